@@ -1,0 +1,68 @@
+cmake_minimum_required(VERSION 3.22)
+project(omnislam VERSION 0.1.0 LANGUAGES C CXX)
+
+# ---------------------------------------------------------------------------
+# Build settings. C++20, Ninja preferred, ccache when present.
+# ---------------------------------------------------------------------------
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+option(OMNISLAM_BUILD_TESTS "Build the tests" ON)
+option(OMNISLAM_BUILD_BENCH "Build the benchmarks" ON)
+option(OMNISLAM_WERROR "Treat warnings as errors" OFF)
+option(OMNISLAM_WITH_DDS "Build the DDS contract, transport, services and their tests" ON)
+
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+if(OMNISLAM_WERROR)
+  add_compile_options(-Werror)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+
+# Dependencies every room uses. Heavy ones (OpenCV, PCL, Ceres, DDS) are found
+# by the rooms that need them, and their headers stay out of common headers.
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(fmt REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+if(OMNISLAM_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+endif()
+
+# Where tests find the shared real-sensor samples (read in place, never copied).
+set(OMNISLAM_SHARED_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data"
+    CACHE PATH "Folder with the shared real sensor samples")
+
+if(OMNISLAM_WITH_DDS)
+  add_subdirectory(idl)
+endif()
+add_subdirectory(common)
+add_subdirectory(fusion)
+add_subdirectory(services)
+add_subdirectory(tools)
+if(OMNISLAM_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
+if(OMNISLAM_BUILD_BENCH)
+  find_package(benchmark QUIET)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,1 @@
+# bench/: benchmarks that print numbers and ratios (never run as tests).

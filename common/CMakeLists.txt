@@ -1,0 +1,7 @@
+# common/: types, camera models, geometry, config, transport interface.
+add_subdirectory(core)
+add_subdirectory(camera)
+add_subdirectory(eval)
+if(OMNISLAM_WITH_DDS)
+  add_subdirectory(transport)
+endif()

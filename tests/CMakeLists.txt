@@ -1,0 +1,9 @@
+# One test executable per room, all registered with CTest.
+# Labels: `unit` (fast, in-process), `multiprocess` (spawns processes / DDS),
+# `long` (full-resolution or soak runs; excluded from the CI set).
+add_subdirectory(core)
+add_subdirectory(camera)
+add_subdirectory(eval)
+if(OMNISLAM_WITH_DDS)
+  add_subdirectory(transport)
+endif()

@@ -1,0 +1,1 @@
+# tools/: replay, record, simulate, evaluate, CLI, benchmarks of the transport.
