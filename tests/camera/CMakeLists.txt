@@ -1,1 +1,1 @@
-# placeholder: filled by the room that owns tests/camera
+# placeholder during bring-up
