@@ -1,1 +1,2 @@
 # tools/: replay, record, simulate, evaluate, CLI, benchmarks of the transport.
+add_subdirectory(evaluate)

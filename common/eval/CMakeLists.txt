@@ -1,1 +1,14 @@
-# placeholder: filled by the room that owns common/eval
+# omnislam::eval — trajectory evaluation (readers, association, alignment,
+# ATE/RPE metrics, reports, gnuplot plots). Used by tools/evaluate.
+add_library(omnislam_eval STATIC
+  trajectory_io.cpp
+  associate.cpp
+  align.cpp
+  metrics.cpp
+  evaluate.cpp
+  report.cpp
+  plot.cpp)
+add_library(omnislam::eval ALIAS omnislam_eval)
+target_include_directories(omnislam_eval PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(omnislam_eval
+  PUBLIC omnislam::core Eigen3::Eigen nlohmann_json::nlohmann_json)

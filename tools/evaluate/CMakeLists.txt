@@ -1,0 +1,4 @@
+# omnislam-evaluate: ATE / RPE of an estimated trajectory against a reference.
+add_executable(omnislam-evaluate main.cpp)
+target_link_libraries(omnislam-evaluate PRIVATE omnislam::eval omnislam::core CLI11::CLI11)
+install(TARGETS omnislam-evaluate RUNTIME DESTINATION bin)
