@@ -50,9 +50,7 @@ class DoubleSphere : public ModelBase<DoubleSphere<Scalar_>, Scalar_, 6> {
     const Scalar zs = xi * d1 + z;
     const Scalar d2 = sqrt(x * x + y * y + zs * zs);
     const Scalar den = alpha * d2 + (Scalar(1) - alpha) * zs;
-    const Scalar w1 = camera_math::unified_fov_w(alpha);
-    const Scalar w2 = (w1 + xi) / sqrt(Scalar(2) * w1 * xi + xi * xi + Scalar(1));
-    if (!(z > -w2 * d1) || !(den > Scalar(0))) return false;
+    if (!in_fov(p_cam) || !(den > Scalar(0))) return false;
     Eigen::Matrix<Scalar, 1, 3> dzs_dp = xi / d1 * p_cam.transpose();
     dzs_dp[2] += Scalar(1);
     const Eigen::Matrix<Scalar, 1, 3> dd2_dp =
@@ -92,7 +90,16 @@ class DoubleSphere : public ModelBase<DoubleSphere<Scalar_>, Scalar_, 6> {
     if (!(disc2 >= Scalar(0))) return false;
     const Scalar k = (mz * xi + sqrt(disc2)) / (mz * mz + r2);
     *bearing_cam = Vec3(k * mx, k * my, k * mz - xi);
-    return true;
+    return in_fov(*bearing_cam);  // the pixel's ray must project back here
+  }
+
+  /// The projection's validity rule z > -w2 |p|.
+  bool in_fov(const Vec3& p) const {
+    using std::sqrt;
+    const Scalar xi = params_[4];
+    const Scalar w1 = camera_math::unified_fov_w(params_[5]);
+    const Scalar w2 = (w1 + xi) / sqrt(Scalar(2) * w1 * xi + xi * xi + Scalar(1));
+    return p[2] > -w2 * sqrt(p.squaredNorm());
   }
 };
 

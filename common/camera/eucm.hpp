@@ -48,7 +48,7 @@ class ExtendedUnified : public ModelBase<ExtendedUnified<Scalar_>, Scalar_, 6> {
     const Scalar rho2 = x * x + y * y;
     const Scalar d = sqrt(beta * rho2 + z * z);
     const Scalar den = alpha * d + (Scalar(1) - alpha) * z;
-    if (!(z > -camera_math::unified_fov_w(alpha) * d) || !(den > Scalar(0))) return false;
+    if (!in_fov(p_cam)) return false;
     const Eigen::Matrix<Scalar, 1, 3> dden_dp(alpha * beta * x / d, alpha * beta * y / d,
                                               alpha * z / d + Scalar(1) - alpha);
     Mat23 J_m_p;
@@ -84,7 +84,16 @@ class ExtendedUnified : public ModelBase<ExtendedUnified<Scalar_>, Scalar_, 6> {
     const Scalar mz = (Scalar(1) - beta * alpha * alpha * r2) /
                       (alpha * sqrt(disc) + Scalar(1) - alpha);
     *bearing_cam = Vec3(mx, my, mz).normalized();
-    return true;
+    return in_fov(*bearing_cam);  // the pixel's ray must project back here
+  }
+
+  /// The projection's validity rule, z > -w d and a positive denominator.
+  bool in_fov(const Vec3& p) const {
+    using std::sqrt;
+    const Scalar alpha = params_[4];
+    const Scalar d = sqrt(params_[5] * (p[0] * p[0] + p[1] * p[1]) + p[2] * p[2]);
+    return p[2] > -camera_math::unified_fov_w(alpha) * d &&
+           alpha * d + (Scalar(1) - alpha) * p[2] > Scalar(0);
   }
 };
 

@@ -84,23 +84,18 @@ class KannalaBrandt : public ModelBase<KannalaBrandt<Scalar_>, Scalar_, 8> {
   }
 
   bool unproject_bearing(const Vec2& uv, Vec3* bearing_cam) const {
-    using std::abs;
     using std::sqrt;
+    using Vec1 = Eigen::Matrix<Scalar, 1, 1>;
     const Vec2 m((uv[0] - params_[2]) / params_[0], (uv[1] - params_[3]) / params_[1]);
-    const Scalar td = sqrt(m.squaredNorm());
-    Scalar t = td;
-    bool converged = td < Scalar(1e-300);
-    for (int it = 0; it < 40 && !converged; ++it) {
-      Scalar d;
-      const Scalar f = theta_d(t, &d) - td;
-      if (!(d > Scalar(0))) return false;
-      const Scalar step = f / d;
-      t -= step;
-      converged = abs(step) < Scalar(1e-15) * (Scalar(1) + t);
-    }
-    Scalar d;
-    theta_d(t, &d);
-    if (!converged || !(t >= Scalar(0)) || !(t < Scalar(M_PI)) || !(d > Scalar(0))) return false;
+    const Vec1 td(sqrt(m.squaredNorm()));
+    Vec1 theta;
+    const bool ok = camera_math::damped_newton<Scalar, 1>(
+        [this](const Vec1& t, Eigen::Matrix<Scalar, 1, 1>* J) {
+          return Vec1(theta_d(t[0], &(*J)(0, 0)));
+        },
+        td, td, &theta);
+    const Scalar t = theta[0];
+    if (!ok || !(t >= Scalar(0)) || !(t < Scalar(M_PI))) return false;
     *bearing_cam = camera_math::bearing_from_theta<Scalar>(m, t);
     return true;
   }

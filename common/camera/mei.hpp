@@ -49,8 +49,7 @@ class Mei : public ModelBase<Mei<Scalar_>, Scalar_, 9> {
     const Scalar xi = params_[4];
     const Scalar d = sqrt(p_cam.squaredNorm());
     const Scalar den = p_cam[2] + xi * d;
-    const Scalar w = xi > Scalar(1) ? Scalar(1) / xi : xi;
-    if (!(p_cam[2] > -w * d) || !(den > Scalar(0))) return false;
+    if (!in_fov(p_cam) || !(den > Scalar(0))) return false;
     Eigen::Matrix<Scalar, 1, 3> dden_dp = xi / d * p_cam.transpose();
     dden_dp[2] += Scalar(1);
     Mat23 J_m_p;
@@ -87,7 +86,15 @@ class Mei : public ModelBase<Mei<Scalar_>, Scalar_, 9> {
     if (!(disc >= Scalar(0))) return false;
     const Scalar k = (xi + sqrt(disc)) / (Scalar(1) + r2);
     *bearing_cam = Vec3(k * m[0], k * m[1], k - xi);
-    return true;
+    return in_fov(*bearing_cam);  // the pixel's ray must project back here
+  }
+
+  /// The projection's validity rule z > -w |p|, w = min(xi, 1 / xi).
+  bool in_fov(const Vec3& p) const {
+    using std::sqrt;
+    const Scalar xi = params_[4];
+    const Scalar w = xi > Scalar(1) ? Scalar(1) / xi : xi;
+    return p[2] > -w * sqrt(p.squaredNorm());
   }
 };
 

@@ -56,28 +56,61 @@ Vec2<S> radtan_distort(const Vec2<S>& m, const RadTan<S>& c, Mat22<S>* J_m = nul
   return md;
 }
 
-/// Inverts radtan_distort by Newton's method. Returns false when it does not
-/// converge or reaches a point where the distortion folds over (det J <= 0),
-/// i.e. m_d is outside the part of the image the distortion maps one-to-one.
-template <class S>
-bool radtan_undistort(const Vec2<S>& md, const RadTan<S>& c, Vec2<S>* m) {
-  using std::abs;
-  Vec2<S> x = md;
-  Mat22<S> J;
-  for (int it = 0; it < 40; ++it) {
-    const Vec2<S> r = radtan_distort(x, c, &J) - md;
-    const S det = J.determinant();
-    if (!(det > S(0))) return false;
-    const Vec2<S> step = J.inverse() * r;
-    x -= step;
-    if (abs(step[0]) + abs(step[1]) < S(1e-15) * (S(1) + abs(x[0]) + abs(x[1]))) {
-      radtan_distort(x, c, &J);
-      if (!(J.determinant() > S(0))) return false;
-      *m = x;
+/// Solves f(x) = target by damped Newton's method. `f(x, &J)` returns the
+/// value and its Jacobian; a step is accepted only where det J > 0 (the map is
+/// one-to-one there) and the residual shrinks, halving it otherwise. Starts
+/// at x0, pulled towards 0 until det J > 0. Returns false when it does not
+/// converge (|residual| <= tol (1 + |target|)) or leaves the one-to-one part.
+template <class S, int D, class F>
+bool damped_newton(F f, const Eigen::Matrix<S, D, 1>& target, Eigen::Matrix<S, D, 1> x,
+                   Eigen::Matrix<S, D, 1>* solution, S tol = S(1e-14)) {
+  using Vec = Eigen::Matrix<S, D, 1>;
+  using Mat = Eigen::Matrix<S, D, D>;
+  using std::sqrt;
+  const S limit = tol * (S(1) + sqrt(target.squaredNorm()));
+  Mat J;
+  Vec r = f(x, &J) - target;
+  for (int shrink = 0; !(J.determinant() > S(0)); ++shrink) {
+    if (shrink == 60) return false;
+    x *= S(0.5);
+    r = f(x, &J) - target;
+  }
+  S r2 = r.squaredNorm();
+  for (int it = 0; it < 100; ++it) {
+    if (r2 <= limit * limit) {
+      *solution = x;
       return true;
     }
+    const Vec step = J.inverse() * r;
+    S t(1);
+    bool accepted = false;
+    for (int bt = 0; bt < 40 && !accepted; ++bt, t *= S(0.5)) {
+      const Vec xn = x - t * step;
+      Mat Jn;
+      const Vec rn = f(xn, &Jn) - target;
+      const S rn2 = rn.squaredNorm();
+      if (Jn.determinant() > S(0) && rn2 < r2) {
+        x = xn;
+        r = rn;
+        J = Jn;
+        r2 = rn2;
+        accepted = true;
+      }
+    }
+    if (!accepted) break;
+  }
+  if (r2 <= limit * limit) {
+    *solution = x;
+    return true;
   }
   return false;
+}
+
+/// Inverts radtan_distort (iterative); false outside the one-to-one part.
+template <class S>
+bool radtan_undistort(const Vec2<S>& md, const RadTan<S>& c, Vec2<S>* m) {
+  return damped_newton<S, 2>(
+      [&c](const Vec2<S>& x, Mat22<S>* J) { return radtan_distort<S>(x, c, J); }, md, md, m);
 }
 
 /// m = (x, y) / den, given d den / d p. Used by pinhole, unified (Mei),
