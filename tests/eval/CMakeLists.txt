@@ -1,1 +1,24 @@
-# placeholder: filled by the room that owns tests/eval
+# test_eval: readers, association, alignment, metrics, plots, and the whole
+# evaluation on the shared KITTI / TUM trajectories against an independent
+# reference implementation (and evo's published figures).
+add_executable(test_eval
+  test_trajectory_io.cpp
+  test_align.cpp
+  test_metrics.cpp
+  test_reference_data.cpp
+  test_plot.cpp)
+target_link_libraries(test_eval PRIVATE omnislam::eval GTest::gtest_main)
+target_compile_definitions(test_eval PRIVATE
+  OMNISLAM_SHARED_DATA_DIR="${OMNISLAM_SHARED_DATA_DIR}")
+gtest_discover_tests(test_eval PROPERTIES LABELS unit)
+
+# The command-line tool end to end: runs omnislam-evaluate on the shared KITTI
+# files and checks its JSON against evo's published figures (and that bad
+# input fails with a message naming the file).
+add_test(NAME eval_cli
+  COMMAND ${CMAKE_COMMAND}
+    -DEVALUATE=$<TARGET_FILE:omnislam-evaluate>
+    -DDATA=${OMNISLAM_SHARED_DATA_DIR}/trajectories
+    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_cli.cmake)
+set_tests_properties(eval_cli PROPERTIES LABELS unit)
