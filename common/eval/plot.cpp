@@ -70,7 +70,7 @@ Status write_data(const Evaluation& e, const fs::path& dir) {
     const std::size_t pose = e.config.metric == Metric::ape ? k : e.rpe_index_pairs[k].second;
     const auto& p_est = e.pairs.T_world_est[pose].translation();
     err << e.seconds_from_start[k] << ' ' << e.distances_from_start[k] << ' ' << e.errors[k] << ' '
-        << p_est(a) << ' ' << p_est(b) << '\n';
+        << p_est(a) << ' ' << p_est(b) << ' ' << pose << '\n';
   }
   if (!traj || !err) return fail(dir.string() + ": cannot write plot data");
   return ok_status();
@@ -102,13 +102,17 @@ std::string gnuplot_script(const Evaluation& e, const std::string& data_dir, con
   s << "set xlabel '" << axis_name(a) << " (m)'\nset ylabel '" << axis_name(b) << " (m)'\n";
   s << "set cblabel " << quoted(label) << "\n";
   s << "plot " << traj << " using 1:2 with lines lw 2 lc rgb 'gray30' dashtype 2 title 'reference', \\\n"
-    << "     " << traj << " using 3:4 with lines lw 1 lc rgb '#b0b0b0' title 'estimate (aligned)', \\\n"
+    << "     " << traj << " using 3:4 with lines lw 1 lc rgb '#b0b0b0' title "
+    << quoted(e.config.align == AlignMode::none ? "estimate" : "estimate (aligned)") << ", \\\n"
     << "     " << err << " using 4:5:3 with points pt 7 ps 0.4 lc palette notitle\n";
   // Right: error over time or distance, with rmse / mean / median.
-  const int x_column = options.x_is_distance ? 2 : 1;
-  s << "set size noratio\nset title " << quoted(label + (options.x_is_distance ? " over distance" : " over time"))
-    << "\nset key top right box opaque\n";
-  s << "set xlabel '" << (options.x_is_distance ? "distance travelled (m)" : "time from start (s)") << "'\n";
+  // Without time stamps (KITTI matched by index) "time" becomes the pose index.
+  const bool by_index = !options.x_is_distance && !e.association.by_time;
+  const int x_column = options.x_is_distance ? 2 : by_index ? 6 : 1;
+  const char* x_name = options.x_is_distance ? "distance" : by_index ? "pose index" : "time";
+  s << "set size noratio\nset title " << quoted(label + " over " + x_name) << "\nset key top right box opaque\n";
+  s << "set xlabel '"
+    << (options.x_is_distance ? "distance travelled (m)" : by_index ? "pose index" : "time from start (s)") << "'\n";
   s << "set ylabel " << quoted(label) << "\nunset colorbox\n";
   s << "plot " << err << " using " << x_column << ":3:3 with lines lw 1.5 lc palette title " << quoted(label)
     << ", \\\n"
