@@ -171,6 +171,40 @@ Result<std::vector<double>> numbers(const std::vector<std::string_view>& fields,
   return values;
 }
 
+/// Line layout of the "stamp, position, quaternion" formats (TUM, EuRoC).
+struct PoseLineLayout {
+  std::size_t columns;
+  bool at_least;  ///< more columns allowed (EuRoC: velocities, biases)
+  const char* description;
+  Result<TimeNs> (*parse_stamp)(std::string_view, const std::string&, std::size_t);
+  bool w_first;  ///< quaternion w x y z (EuRoC) instead of x y z w (TUM)
+};
+
+Result<Trajectory> read_position_quaternion(const std::string& path, const PoseLineLayout& layout,
+                                            const ReadOptions& options) {
+  Trajectory trajectory{path, true, {}};
+  std::vector<std::string> line_of;
+  Status status = for_each_data_line(path, [&](const auto& fields, const std::string& at) -> Status {
+    if (Status s = expect_columns(fields, layout.columns, layout.at_least, at, layout.description); !s) return s;
+    auto stamp = layout.parse_stamp(fields[0], at, 1);
+    if (!stamp) return stamp.error();
+    auto v = numbers(fields, 1, 7, at);
+    if (!v) return v.error();
+    const auto& n = *v;
+    auto q = layout.w_first ? unit_quaternion(n[3], n[4], n[5], n[6], at) : unit_quaternion(n[6], n[3], n[4], n[5], at);
+    if (!q) return q.error();
+    StampedPose pose;
+    pose.stamp = *stamp;
+    pose.T_world_body.linear() = q->toRotationMatrix();
+    pose.T_world_body.translation() = Eigen::Vector3d(n[0], n[1], n[2]);
+    trajectory.poses.push_back(pose);
+    line_of.push_back(at);
+    return ok_status();
+  });
+  if (!status) return status.error();
+  return finish(std::move(trajectory), line_of, options);
+}
+
 }  // namespace
 
 const char* to_string(TrajectoryFormat format) {
@@ -215,26 +249,7 @@ Result<TrajectoryFormat> detect_format(const std::string& path) {
 }
 
 Result<Trajectory> read_tum(const std::string& path, const ReadOptions& options) {
-  Trajectory trajectory{path, true, {}};
-  std::vector<std::string> line_of;
-  Status status = for_each_data_line(path, [&](const auto& fields, const std::string& at) -> Status {
-    if (Status s = expect_columns(fields, 8, false, at, "t tx ty tz qx qy qz qw"); !s) return s;
-    auto stamp = parse_seconds(fields[0], at, 1);
-    if (!stamp) return stamp.error();
-    auto v = numbers(fields, 1, 7, at);
-    if (!v) return v.error();
-    auto q = unit_quaternion((*v)[6], (*v)[3], (*v)[4], (*v)[5], at);
-    if (!q) return q.error();
-    StampedPose pose;
-    pose.stamp = *stamp;
-    pose.T_world_body.linear() = q->toRotationMatrix();
-    pose.T_world_body.translation() = Eigen::Vector3d((*v)[0], (*v)[1], (*v)[2]);
-    trajectory.poses.push_back(pose);
-    line_of.push_back(at);
-    return ok_status();
-  });
-  if (!status) return status.error();
-  return finish(std::move(trajectory), line_of, options);
+  return read_position_quaternion(path, {8, false, "t tx ty tz qx qy qz qw", parse_seconds, false}, options);
 }
 
 Result<Trajectory> read_kitti(const std::string& path, const std::optional<std::string>& times_path,
@@ -288,26 +303,8 @@ Result<Trajectory> read_kitti(const std::string& path, const std::optional<std::
 }
 
 Result<Trajectory> read_euroc(const std::string& path, const ReadOptions& options) {
-  Trajectory trajectory{path, true, {}};
-  std::vector<std::string> line_of;
-  Status status = for_each_data_line(path, [&](const auto& fields, const std::string& at) -> Status {
-    if (Status s = expect_columns(fields, 8, true, at, "t[ns], px, py, pz, qw, qx, qy, qz"); !s) return s;
-    auto stamp = parse_nanoseconds(fields[0], at, 1);
-    if (!stamp) return stamp.error();
-    auto v = numbers(fields, 1, 7, at);
-    if (!v) return v.error();
-    auto q = unit_quaternion((*v)[3], (*v)[4], (*v)[5], (*v)[6], at);
-    if (!q) return q.error();
-    StampedPose pose;
-    pose.stamp = *stamp;
-    pose.T_world_body.linear() = q->toRotationMatrix();
-    pose.T_world_body.translation() = Eigen::Vector3d((*v)[0], (*v)[1], (*v)[2]);
-    trajectory.poses.push_back(pose);
-    line_of.push_back(at);
-    return ok_status();
-  });
-  if (!status) return status.error();
-  return finish(std::move(trajectory), line_of, options);
+  return read_position_quaternion(path, {8, true, "t[ns], px, py, pz, qw, qx, qy, qz", parse_nanoseconds, true},
+                                  options);
 }
 
 Result<Trajectory> read_trajectory(const std::string& path, TrajectoryFormat format,
