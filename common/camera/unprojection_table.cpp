@@ -23,10 +23,34 @@ UnprojectionTable::UnprojectionTable(const Camera& camera, double step_px)
         Eigen::Vector3d b;
         Node& n = nodes_[static_cast<size_t>(j) * nu_ + i];
         const bool ok = model.unproject_bearing(uv, &b);
-        n.valid = ok ? 1u : 0u;
+        n.flags = ok ? kNodeValid : 0u;
         n.bearing = ok ? Eigen::Vector3f(b.cast<float>()) : Eigen::Vector3f::Zero();
       }
     }
+    // Trust a cell when its four nodes are valid and the interpolation is
+    // within kTrustPx at the centre and the four edge midpoints.
+    const float checks[5][2] = {{0.5f, 0.5f}, {0.5f, 0.f}, {0.f, 0.5f}, {0.5f, 1.f}, {1.f, 0.5f}};
+    size_t trusted = 0, cells = 0;
+    for (int j = 0; j + 1 < nv_; ++j) {
+      for (int i = 0; i + 1 < nu_; ++i) {
+        ++cells;
+        Node* n00 = &nodes_[static_cast<size_t>(j) * nu_ + i];
+        const std::uint32_t all = n00->flags & n00[1].flags & n00[nu_].flags & n00[nu_ + 1].flags;
+        if ((all & kNodeValid) == 0) continue;
+        bool ok = true;
+        for (const auto& c : checks) {
+          const Eigen::Vector2d uv(-0.5 + (i + c[0]) * step_, -0.5 + (j + c[1]) * step_);
+          Eigen::Vector2d back;
+          ok = ok && model.project(interpolate(n00, c[0], c[1]), &back) &&
+               (back - uv).norm() <= kTrustPx;
+        }
+        if (ok) {
+          n00->flags |= kCellTrusted;
+          ++trusted;
+        }
+      }
+    }
+    trusted_fraction_ = cells ? static_cast<double>(trusted) / cells : 0.0;
   });
 }
 

@@ -1,7 +1,11 @@
 // Per-camera look-up table for unprojection: unit bearings on a regular pixel
 // grid, bilinearly interpolated and renormalised. Built once at start from the
-// exact (iterative) inverse; a query whose four grid nodes are not all valid
-// reports false so the caller can fall back to the exact inverse.
+// exact (iterative) inverse. Each grid cell is checked at build time: the
+// interpolated bearing at its centre and edge midpoints, projected exactly,
+// must land within kTrustPx of the pixel. Cells that fail (next to the rim of
+// the field of view, where the bearing changes fast per pixel) and cells with
+// an invalid corner make lookup() report false, so the caller falls back to
+// the exact inverse.
 #pragma once
 
 #include <cstdint>
@@ -15,6 +19,9 @@ class Camera;
 
 class UnprojectionTable {
  public:
+  /// Largest error (px) accepted at a cell's check points.
+  static constexpr double kTrustPx = 0.006;
+
   /// Grid nodes at u = -0.5 + i * step, v = -0.5 + j * step covering the image.
   UnprojectionTable(const Camera& camera, double step_px);
 
@@ -22,6 +29,8 @@ class UnprojectionTable {
   int nodes_u() const { return nu_; }
   int nodes_v() const { return nv_; }
   size_t memory_bytes() const { return nodes_.size() * sizeof(Node); }
+  /// Fraction of cells served from the table (the rest fall back).
+  double trusted_fraction() const { return trusted_fraction_; }
 
   /// Interpolated bearing; false when uv is off the grid or next to an
   /// invalid node.
@@ -35,28 +44,35 @@ class UnprojectionTable {
     const float a = static_cast<float>(fu - i);
     const float b = static_cast<float>(fv - j);
     const Node* n00 = &nodes_[static_cast<size_t>(j) * nu_ + i];
-    const Node* n10 = n00 + 1;
-    const Node* n01 = n00 + nu_;
-    const Node* n11 = n01 + 1;
-    if ((n00->valid & n10->valid & n01->valid & n11->valid) == 0) return false;
-    const float w00 = (1.f - a) * (1.f - b), w10 = a * (1.f - b), w01 = (1.f - a) * b,
-                w11 = a * b;
-    const Eigen::Vector3f v = w00 * n00->bearing + w10 * n10->bearing + w01 * n01->bearing +
-                              w11 * n11->bearing;
-    *bearing_cam = v.cast<double>().normalized();
+    if ((n00->flags & kCellTrusted) == 0) return false;
+    *bearing_cam = interpolate(n00, a, b);
     return true;
   }
 
  private:
+  static constexpr std::uint32_t kNodeValid = 1, kCellTrusted = 2;
   struct Node {
     Eigen::Vector3f bearing;
-    std::uint32_t valid;  // 1 or 0; 16-byte nodes
+    std::uint32_t flags;  // kNodeValid | kCellTrusted (cell with this node top-left)
   };
+
+  Eigen::Vector3d interpolate(const Node* n00, float a, float b) const {
+    const Node* n10 = n00 + 1;
+    const Node* n01 = n00 + nu_;
+    const Node* n11 = n01 + 1;
+    const float w00 = (1.f - a) * (1.f - b), w10 = a * (1.f - b), w01 = (1.f - a) * b,
+                w11 = a * b;
+    const Eigen::Vector3f v = w00 * n00->bearing + w10 * n10->bearing + w01 * n01->bearing +
+                              w11 * n11->bearing;
+    return v.cast<double>().normalized();
+  }
+
   std::vector<Node> nodes_;
   int nu_ = 0;
   int nv_ = 0;
   double step_ = 1.0;
   double inv_step_ = 1.0;
+  double trusted_fraction_ = 0.0;
 };
 
 }  // namespace omnislam

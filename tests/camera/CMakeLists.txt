@@ -4,6 +4,11 @@ find_package(Ceres QUIET)
 
 add_executable(test_camera
   test_models.cpp
+  test_closed_forms.cpp
+  test_opencv.cpp
+  test_unprojection_table.cpp
+  test_rig_io.cpp
+  test_theta_s.cpp
 )
 target_include_directories(test_camera PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(test_camera PRIVATE omnislam::camera GTest::gtest_main ${OpenCV_LIBS})
