@@ -1,1 +1,2 @@
 # bench/: benchmarks that print numbers and ratios (never run as tests).
+add_subdirectory(camera)
