@@ -6,6 +6,7 @@
 #include <benchmark/benchmark.h>
 
 #include "common/camera/camera.hpp"
+#include "common/camera/default_cameras.hpp"
 #include "common/camera/unprojection_table.hpp"
 
 namespace omnislam {
@@ -13,22 +14,14 @@ namespace {
 
 constexpr int kPoints = 4096;
 
-template <class M>
-Eigen::Vector2i image_size() {
-  const std::string n = M::kName;
-  if (n == "pinhole-radtan") return {752, 480};
-  if (n == "kannala-brandt") return {1024, 1024};
-  return {640, 640};
-}
-
-/// Pixels inside the valid area of the model's default camera, and their
-/// bearings.
+/// Pixels inside the valid area of the model's default camera, their
+/// bearings, and the camera with its table built.
 template <class M>
 struct Workload {
-  Camera cam;
+  Camera cam = make_default_camera<M>();
   std::vector<Eigen::Vector2d> uv;
   std::vector<Eigen::Vector3d> bearings;
-  Workload() : cam(M::make_default(), image_size<M>()[0], image_size<M>()[1]) {
+  Workload() {
     std::mt19937 rng(1);
     std::uniform_real_distribution<double> U(0, cam.width() - 1), V(0, cam.height() - 1);
     while (static_cast<int>(uv.size()) < kPoints) {
@@ -48,65 +41,62 @@ const Workload<M>& workload() {
   return w;
 }
 
-template <class M>
-void BM_Project(benchmark::State& state) {
-  const auto& w = workload<M>();
-  const M m = M::make_default();
-  Eigen::Vector2d uv;
+/// Times `f(input, &output)` over every input; reports points/s.
+template <class In, class Out, class F>
+void run(benchmark::State& state, const std::vector<In>& inputs, F f) {
+  Out out;
   for (auto _ : state) {
-    for (const auto& b : w.bearings) {
-      benchmark::DoNotOptimize(m.project(b, &uv));
-      benchmark::DoNotOptimize(uv);
+    for (const In& x : inputs) {
+      benchmark::DoNotOptimize(f(x, &out));
+      benchmark::DoNotOptimize(out);
     }
   }
-  state.SetItemsProcessed(state.iterations() * kPoints);
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(inputs.size()));
+}
+
+template <class M>
+void BM_Project(benchmark::State& state) {
+  const M m = M::make_default();
+  run<Eigen::Vector3d, Eigen::Vector2d>(state, workload<M>().bearings,
+                                        [&](const auto& b, auto* uv) { return m.project(b, uv); });
 }
 
 template <class M>
 void BM_ProjectWithJacobians(benchmark::State& state) {
-  const auto& w = workload<M>();
   const M m = M::make_default();
-  Eigen::Vector2d uv;
   typename M::Mat23 Jp;
   typename M::Mat2N Jk;
-  for (auto _ : state) {
-    for (const auto& b : w.bearings) {
-      benchmark::DoNotOptimize(m.project(b, &uv, &Jp, &Jk));
-      benchmark::DoNotOptimize(Jk);
-    }
-  }
-  state.SetItemsProcessed(state.iterations() * kPoints);
+  run<Eigen::Vector3d, Eigen::Vector2d>(state, workload<M>().bearings, [&](const auto& b, auto* uv) {
+    const bool ok = m.project(b, uv, &Jp, &Jk);
+    benchmark::DoNotOptimize(Jk);
+    return ok;
+  });
 }
 
 template <class M>
 void BM_UnprojectExact(benchmark::State& state) {
-  const auto& w = workload<M>();
   const M m = M::make_default();
-  Eigen::Vector3d b;
-  for (auto _ : state) {
-    for (const auto& q : w.uv) {
-      benchmark::DoNotOptimize(m.unproject_bearing(q, &b));
-      benchmark::DoNotOptimize(b);
-    }
-  }
-  state.SetItemsProcessed(state.iterations() * kPoints);
+  run<Eigen::Vector2d, Eigen::Vector3d>(
+      state, workload<M>().uv, [&](const auto& q, auto* b) { return m.unproject_bearing(q, b); });
 }
 
 template <class M>
 void BM_UnprojectTable(benchmark::State& state) {
-  const auto& w = workload<M>();
-  Eigen::Vector3d b;
-  for (auto _ : state) {
-    for (const auto& q : w.uv) {
-      benchmark::DoNotOptimize(w.cam.unproject_fast(q, &b));
-      benchmark::DoNotOptimize(b);
-    }
-  }
-  state.SetItemsProcessed(state.iterations() * kPoints);
-  state.counters["table_cells_trusted"] = w.cam.table()->trusted_fraction();
+  const Camera& cam = workload<M>().cam;
+  run<Eigen::Vector2d, Eigen::Vector3d>(
+      state, workload<M>().uv, [&](const auto& q, auto* b) { return cam.unproject_fast(q, b); });
+  state.counters["table_cells_trusted"] = cam.table()->trusted_fraction();
 }
 
-// Run-time type: one std::visit per batch.
+// Run-time type, one std::visit per point (compare with BM_Project).
+template <class M>
+void BM_VariantPerPointProject(benchmark::State& state) {
+  const CameraModel m(M::make_default());
+  run<Eigen::Vector3d, Eigen::Vector2d>(state, workload<M>().bearings,
+                                        [&](const auto& b, auto* uv) { return m.project(b, uv); });
+}
+
+// Run-time type, one std::visit per batch (compare with BM_UnprojectExact).
 template <class M>
 void BM_VariantBatchUnproject(benchmark::State& state) {
   const auto& w = workload<M>();
@@ -116,21 +106,6 @@ void BM_VariantBatchUnproject(benchmark::State& state) {
   for (auto _ : state) {
     m.unproject(w.uv, &out, &valid);
     benchmark::DoNotOptimize(out.data());
-  }
-  state.SetItemsProcessed(state.iterations() * kPoints);
-}
-
-// Run-time type: one std::visit per point (the slow way, for comparison).
-template <class M>
-void BM_VariantPerPointProject(benchmark::State& state) {
-  const auto& w = workload<M>();
-  const CameraModel m(M::make_default());
-  Eigen::Vector2d uv;
-  for (auto _ : state) {
-    for (const auto& b : w.bearings) {
-      benchmark::DoNotOptimize(m.project(b, &uv));
-      benchmark::DoNotOptimize(uv);
-    }
   }
   state.SetItemsProcessed(state.iterations() * kPoints);
 }

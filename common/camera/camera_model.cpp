@@ -42,30 +42,36 @@ bool CameraModel::unproject(const Eigen::Vector2d& uv, Eigen::Vector3d* bearing_
   return visit([&](const auto& m) { return m.unproject(uv, bearing_cam, J_bearing_uv); });
 }
 
+namespace {
+
+/// One dispatch, then `call(model, in[i], &out[i])` in a loop; failed
+/// elements get a zero output, never a NaN.
+template <class In, class Out, class Call>
+void batch(const CameraModel& model, const std::vector<In>& in, std::vector<Out>* out,
+           std::vector<std::uint8_t>* valid, Call call) {
+  out->resize(in.size());
+  valid->resize(in.size());
+  model.visit([&](const auto& m) {
+    for (size_t i = 0; i < in.size(); ++i) {
+      (*valid)[i] = call(m, in[i], &(*out)[i]);
+      if (!(*valid)[i]) (*out)[i].setZero();
+    }
+  });
+}
+
+}  // namespace
+
 void CameraModel::project(const std::vector<Eigen::Vector3d>& p_cam,
                           std::vector<Eigen::Vector2d>* uv,
                           std::vector<std::uint8_t>* valid) const {
-  uv->resize(p_cam.size());
-  valid->resize(p_cam.size());
-  visit([&](const auto& m) {
-    for (size_t i = 0; i < p_cam.size(); ++i) {
-      (*valid)[i] = m.project(p_cam[i], &(*uv)[i]);
-      if (!(*valid)[i]) (*uv)[i].setZero();
-    }
-  });
+  batch(*this, p_cam, uv, valid, [](const auto& m, const auto& p, auto* q) { return m.project(p, q); });
 }
 
 void CameraModel::unproject(const std::vector<Eigen::Vector2d>& uv,
                             std::vector<Eigen::Vector3d>* bearing_cam,
                             std::vector<std::uint8_t>* valid) const {
-  bearing_cam->resize(uv.size());
-  valid->resize(uv.size());
-  visit([&](const auto& m) {
-    for (size_t i = 0; i < uv.size(); ++i) {
-      (*valid)[i] = m.unproject_bearing(uv[i], &(*bearing_cam)[i]);
-      if (!(*valid)[i]) (*bearing_cam)[i].setZero();
-    }
-  });
+  batch(*this, uv, bearing_cam, valid,
+        [](const auto& m, const auto& q, auto* b) { return m.unproject_bearing(q, b); });
 }
 
 namespace {

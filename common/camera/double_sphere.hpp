@@ -58,21 +58,12 @@ class DoubleSphere : public ModelBase<DoubleSphere<Scalar_>, Scalar_, 6> {
     const Eigen::Matrix<Scalar, 1, 3> dden_dp = alpha * dd2_dp + (Scalar(1) - alpha) * dzs_dp;
     Mat23 J_m_p;
     const Vec2 m = camera_math::divide_by_denominator<Scalar>(p_cam, den, dden_dp, &J_m_p);
-    const Scalar fx = params_[0], fy = params_[1];
-    *uv = camera_math::apply_focal<Scalar>(m, fx, fy, params_[2], params_[3]);
-    if (J_point) *J_point = Eigen::DiagonalMatrix<Scalar, 2>(fx, fy) * J_m_p;
+    camera_math::apply_focal<Scalar>(m, J_m_p, params_.data(), uv, J_point, J_param);
     if (J_param) {
-      J_param->setZero();
-      (*J_param)(0, 0) = m[0];
-      (*J_param)(1, 1) = m[1];
-      (*J_param)(0, 2) = Scalar(1);
-      (*J_param)(1, 3) = Scalar(1);
+      const Scalar* k = params_.data();
       const Scalar dden_dxi = alpha * zs * d1 / d2 + (Scalar(1) - alpha) * d1;
-      const Scalar dden_dalpha = d2 - zs;
-      (*J_param)(0, 4) = -fx * m[0] / den * dden_dxi;
-      (*J_param)(1, 4) = -fy * m[1] / den * dden_dxi;
-      (*J_param)(0, 5) = -fx * m[0] / den * dden_dalpha;
-      (*J_param)(1, 5) = -fy * m[1] / den * dden_dalpha;
+      J_param->col(4) = camera_math::denominator_param_column<Scalar>(m, den, dden_dxi, k);
+      J_param->col(5) = camera_math::denominator_param_column<Scalar>(m, den, d2 - zs, k);
     }
     return true;
   }

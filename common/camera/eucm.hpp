@@ -53,22 +53,12 @@ class ExtendedUnified : public ModelBase<ExtendedUnified<Scalar_>, Scalar_, 6> {
                                               alpha * z / d + Scalar(1) - alpha);
     Mat23 J_m_p;
     const Vec2 m = camera_math::divide_by_denominator<Scalar>(p_cam, den, dden_dp, &J_m_p);
-    const Scalar fx = params_[0], fy = params_[1];
-    *uv = camera_math::apply_focal<Scalar>(m, fx, fy, params_[2], params_[3]);
-    if (J_point) *J_point = Eigen::DiagonalMatrix<Scalar, 2>(fx, fy) * J_m_p;
+    camera_math::apply_focal<Scalar>(m, J_m_p, params_.data(), uv, J_point, J_param);
     if (J_param) {
-      J_param->setZero();
-      (*J_param)(0, 0) = m[0];
-      (*J_param)(1, 1) = m[1];
-      (*J_param)(0, 2) = Scalar(1);
-      (*J_param)(1, 3) = Scalar(1);
-      // d m / d den = -m / den
-      const Scalar dden_dalpha = d - z;
-      const Scalar dden_dbeta = alpha * rho2 / (Scalar(2) * d);
-      (*J_param)(0, 4) = -fx * m[0] / den * dden_dalpha;
-      (*J_param)(1, 4) = -fy * m[1] / den * dden_dalpha;
-      (*J_param)(0, 5) = -fx * m[0] / den * dden_dbeta;
-      (*J_param)(1, 5) = -fy * m[1] / den * dden_dbeta;
+      const Scalar* k = params_.data();
+      J_param->col(4) = camera_math::denominator_param_column<Scalar>(m, den, d - z, k);
+      J_param->col(5) =
+          camera_math::denominator_param_column<Scalar>(m, den, alpha * rho2 / (Scalar(2) * d), k);
     }
     return true;
   }

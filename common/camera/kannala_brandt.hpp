@@ -62,15 +62,9 @@ class KannalaBrandt : public ModelBase<KannalaBrandt<Scalar_>, Scalar_, 8> {
     Scalar dtd;
     theta_d(theta, &dtd);
     if (!(theta < Scalar(M_PI)) || !(dtd > Scalar(0))) return false;
-    const Scalar fx = params_[0], fy = params_[1];
-    *uv = camera_math::apply_focal<Scalar>(m, fx, fy, params_[2], params_[3]);
-    if (J_point) *J_point = Eigen::DiagonalMatrix<Scalar, 2>(fx, fy) * J_m_p;
+    camera_math::apply_focal<Scalar>(m, J_m_p, params_.data(), uv, J_point, J_param);
     if (J_param) {
-      J_param->setZero();
-      (*J_param)(0, 0) = m[0];
-      (*J_param)(1, 1) = m[1];
-      (*J_param)(0, 2) = Scalar(1);
-      (*J_param)(1, 3) = Scalar(1);
+      const Scalar fx = params_[0], fy = params_[1];
       // d m / d k_i = theta^(2i+1) (x, y) / rho = m theta^(2i) / (1 + ...).
       const Scalar poly = theta > Scalar(0) ? theta_d(theta) / theta : Scalar(1);
       Scalar t_pow = theta * theta;

@@ -175,10 +175,49 @@ Vec3<S> bearing_from_theta(const Vec2<S>& m, const S& theta) {
   return Vec3<S>(s * m[0], s * m[1], cos(theta));
 }
 
-/// uv = (fx mx + cx, fy my + cy).
+/// Last link of the models with params [fx, fy, cx, cy, ...]:
+/// uv = (fx mx + cx, fy my + cy), J_point = diag(fx, fy) J_m_p, and J_param
+/// zeroed but for its first four (focal, principal point) columns.
+template <class S, class JParam>
+void apply_focal(const Vec2<S>& m, const Mat23<S>& J_m_p, const S* params, Vec2<S>* uv,
+                 Mat23<S>* J_point, JParam* J_param) {
+  const S fx = params[0], fy = params[1];
+  *uv = Vec2<S>(fx * m[0] + params[2], fy * m[1] + params[3]);
+  if (J_point) *J_point = Eigen::DiagonalMatrix<S, 2>(fx, fy) * J_m_p;
+  if (J_param) {
+    J_param->setZero();
+    (*J_param)(0, 0) = m[0];
+    (*J_param)(1, 1) = m[1];
+    (*J_param)(0, 2) = S(1);
+    (*J_param)(1, 3) = S(1);
+  }
+}
+
+/// d uv / d k for a model whose m = (x, y) / den: diag(fx, fy) (-m / den) dden_dk.
 template <class S>
-Vec2<S> apply_focal(const Vec2<S>& m, const S& fx, const S& fy, const S& cx, const S& cy) {
-  return Vec2<S>(fx * m[0] + cx, fy * m[1] + cy);
+Vec2<S> denominator_param_column(const Vec2<S>& m, const S& den, const S& dden_dk,
+                                 const S* params) {
+  return Vec2<S>(-params[0] * m[0] / den * dden_dk, -params[1] * m[1] / den * dden_dk);
+}
+
+/// m -> radtan -> pixel for the models with params [fx, fy, cx, cy, ...]
+/// (pinhole-radtan, Mei). Fills uv, J_point and the focal columns of
+/// J_param; returns J_uv_m and (when J_param is asked) J_uv_k (2x5, k1 k2 p1
+/// p2 k3) for the model's own columns. False where the distortion folds.
+template <class S, class JParam>
+bool distort_and_apply_focal(const Vec2<S>& m, const Mat23<S>& J_m_p, const RadTan<S>& c,
+                             const S* params, Vec2<S>* uv, Mat23<S>* J_point, JParam* J_param,
+                             Mat22<S>* J_uv_m, Eigen::Matrix<S, 2, 5>* J_uv_k) {
+  Mat22<S> J_md_m;
+  Eigen::Matrix<S, 2, 5> J_md_k;
+  const Vec2<S> md = radtan_distort<S>(m, c, &J_md_m, J_param ? &J_md_k : nullptr);
+  if (!(J_md_m.determinant() > S(0))) return false;
+  const Mat23<S> J_md_p = J_md_m * J_m_p;
+  apply_focal<S>(md, J_md_p, params, uv, J_point, J_param);
+  const Eigen::DiagonalMatrix<S, 2> F(params[0], params[1]);
+  *J_uv_m = F * J_md_m;
+  if (J_param) *J_uv_k = F * J_md_k;
+  return true;
 }
 
 /// Jacobian of a unit bearing b(uv) from the projection's point Jacobian at b:

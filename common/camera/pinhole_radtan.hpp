@@ -45,23 +45,13 @@ class PinholeRadtan : public ModelBase<PinholeRadtan<Scalar_>, Scalar_, 9> {
     Mat23 J_m_p;
     const Vec2 m = camera_math::divide_by_denominator<Scalar>(
         p_cam, z, Eigen::Matrix<Scalar, 1, 3>(Scalar(0), Scalar(0), Scalar(1)), &J_m_p);
-    Eigen::Matrix<Scalar, 2, 2> J_md_m;
-    Eigen::Matrix<Scalar, 2, 5> J_md_k;
-    const Vec2 md = camera_math::radtan_distort<Scalar>(m, distortion(), &J_md_m,
-                                                        J_param ? &J_md_k : nullptr);
-    if (!(J_md_m.determinant() > Scalar(0))) return false;
-    const Scalar fx = params_[0], fy = params_[1];
-    *uv = camera_math::apply_focal<Scalar>(md, fx, fy, params_[2], params_[3]);
-    const Eigen::DiagonalMatrix<Scalar, 2> F(fx, fy);
-    if (J_point) *J_point = F * J_md_m * J_m_p;
-    if (J_param) {
-      J_param->setZero();
-      (*J_param)(0, 0) = md[0];
-      (*J_param)(1, 1) = md[1];
-      (*J_param)(0, 2) = Scalar(1);
-      (*J_param)(1, 3) = Scalar(1);
-      J_param->template rightCols<5>() = F * J_md_k;
+    Eigen::Matrix<Scalar, 2, 2> J_uv_m;
+    Eigen::Matrix<Scalar, 2, 5> J_uv_k;
+    if (!camera_math::distort_and_apply_focal<Scalar>(m, J_m_p, distortion(), params_.data(), uv,
+                                                      J_point, J_param, &J_uv_m, &J_uv_k)) {
+      return false;
     }
+    if (J_param) J_param->template rightCols<5>() = J_uv_k;
     return true;
   }
 

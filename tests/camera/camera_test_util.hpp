@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "common/camera/camera_model.hpp"
+#include "common/camera/default_cameras.hpp"
 
 namespace omnislam::test {
 
@@ -20,10 +21,7 @@ using AllModels = ::testing::Types<PinholeRadtan<double>, KannalaBrandt<double>,
 /// Image size used with each model's make_default() calibration.
 template <class M>
 Eigen::Vector2i default_size() {
-  const std::string n = M::kName;
-  if (n == "pinhole-radtan") return {752, 480};
-  if (n == "kannala-brandt") return {1024, 1024};
-  return {640, 640};
+  return default_image_size<M>();
 }
 
 inline double angle_between(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {

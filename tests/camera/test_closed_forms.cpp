@@ -11,6 +11,19 @@ struct Reference {
   Eigen::Vector2d uv;
 };
 
+/// project(p) must hit the hand-computed pixel; unproject must return p's direction.
+template <class M, size_t N>
+void check_references(const M& m, const Reference (&refs)[N]) {
+  for (const Reference& r : refs) {
+    Eigen::Vector2d uv;
+    ASSERT_TRUE(m.project(r.p_cam, &uv)) << r.p_cam.transpose();
+    EXPECT_NEAR((uv - r.uv).norm(), 0.0, 1e-8) << r.p_cam.transpose();
+    Eigen::Vector3d b;
+    ASSERT_TRUE(m.unproject(r.uv, &b));
+    EXPECT_NEAR((b - r.p_cam.normalized()).norm(), 0.0, 1e-10);
+  }
+}
+
 // Equisolid without distortion: r = 2 f sin(theta / 2), also beyond 90 deg.
 TEST(ClosedForm, EquisolidIsTwoFSinHalfTheta) {
   Equisolid<double>::VecN p = Equisolid<double>::VecN::Zero();
@@ -70,14 +83,7 @@ TEST(ClosedForm, DoubleSphereMatchesPaper) {
       {{0.0, 0.0, 2.0}, {320.304138677013, 318.165562973888}},
       {{2.0, -1.0, -0.5}, {604.243839575966, 177.498701773213}},
   };
-  for (const Reference& r : refs) {
-    Eigen::Vector2d uv;
-    ASSERT_TRUE(m.project(r.p_cam, &uv)) << r.p_cam.transpose();
-    EXPECT_NEAR((uv - r.uv).norm(), 0.0, 1e-8) << r.p_cam.transpose();
-    Eigen::Vector3d b;
-    ASSERT_TRUE(m.unproject(r.uv, &b));
-    EXPECT_NEAR((b - r.p_cam.normalized()).norm(), 0.0, 1e-10);
-  }
+  check_references(m, refs);
 }
 
 // EUCM (Khomutenko 2016, as written in Usenko et al. 2018 eq. 26-28) with
@@ -95,14 +101,7 @@ TEST(ClosedForm, EucmMatchesPaper) {
       {{0.0, 0.0, 2.0}, {320.245416634018, 318.173959969553}},
       {{2.0, -1.0, -0.5}, {602.486061630118, 178.235126883832}},
   };
-  for (const Reference& r : refs) {
-    Eigen::Vector2d uv;
-    ASSERT_TRUE(m.project(r.p_cam, &uv)) << r.p_cam.transpose();
-    EXPECT_NEAR((uv - r.uv).norm(), 0.0, 1e-8) << r.p_cam.transpose();
-    Eigen::Vector3d b;
-    ASSERT_TRUE(m.unproject(r.uv, &b));
-    EXPECT_NEAR((b - r.p_cam.normalized()).norm(), 0.0, 1e-10);
-  }
+  check_references(m, refs);
 }
 
 // The unified family's field-of-view limits in closed form: Mei with xi > 1

@@ -58,8 +58,7 @@ void check(Camera cam, const std::string& what) {
 
 template <class M>
 Camera default_camera() {
-  const Eigen::Vector2i s = test::default_size<M>();
-  return Camera(M::make_default(), s[0], s[1]);
+  return make_default_camera<M>();
 }
 
 TEST(UnprojectionTable, PinholeRadtanWithin001Px) { check(default_camera<PinholeRadtan<double>>(), "default"); }
