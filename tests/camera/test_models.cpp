@@ -172,7 +172,7 @@ TYPED_TEST(CameraModelTest, EdgeOfFieldOfView) {
   EXPECT_FALSE(m.project(Eigen::Vector3d::Zero(), &uv));
   EXPECT_FALSE(m.project(Eigen::Vector3d(0, 0, -1), &uv));
   Eigen::Vector3d b(0, 0, 0);
-  for (const Eigen::Vector2d far : {Eigen::Vector2d(1e7, 3e6), Eigen::Vector2d(-1e9, 0.0)}) {
+  for (const Eigen::Vector2d& far : {Eigen::Vector2d(1e7, 3e6), Eigen::Vector2d(-1e9, 0.0)}) {
     if (m.unproject(far, &b)) {
       EXPECT_TRUE(b.allFinite());
     }
