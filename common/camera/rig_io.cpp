@@ -387,6 +387,11 @@ Result<Rig> parse_rig_yaml(const std::string& text, const std::string& source) {
   for (size_t i = 0; i < cams->size(); ++i) {
     auto rc = read_rig_camera((*cams)[i], top.key("cameras").index(i));
     if (!rc) return rc.error();
+    for (const RigCamera& other : rig.cameras) {
+      if (other.name == rc->name) {
+        return top.key("cameras").index(i).key("name").error(fmt::format("duplicate camera name '{}'", rc->name));
+      }
+    }
     rig.cameras.push_back(std::move(*rc));
   }
   if (const YAML::Node lidar = (*root)["lidar"]) {

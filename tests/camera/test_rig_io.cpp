@@ -240,6 +240,8 @@ TEST(RigYaml, EachMalformedFileGetsItsOwnError) {
   Rig rig;
   rig.cameras.push_back(
       {"front", Camera(Equisolid<double>::make_default(), 640, 640), Eigen::Isometry3d::Identity()});
+  rig.cameras.push_back(
+      {"back", Camera(Equisolid<double>::make_default(), 640, 640), Eigen::Isometry3d::Identity()});
   rig.lidar = RigLidar{"top", Eigen::Isometry3d::Identity()};
   const std::string good = format_rig_yaml(rig);
   ASSERT_TRUE(parse_rig_yaml(good, "rig.yaml")) << good;
@@ -254,6 +256,9 @@ TEST(RigYaml, EachMalformedFileGetsItsOwnError) {
       {"params: [165, ", "params: [.inf, ", "cameras[0].params[0]", "non-finite"},
       {"name: top\n", "", "lidar.name", "missing key"},
       {"resolution: [640, 640]", "resolution: [640, 0]", "cameras[0].resolution", "positive integers"},
+      {"name: back", "name: front", "cameras[1].name", "duplicate camera name 'front'"},
+      {"      - [0, 0, 0, 1]\n  - name: back", "      - [0, 0, 0.5, 1]\n  - name: back",
+       "cameras[0].T_rig_cam", "last row"},
   };
   for (const Case& c : cases) {
     const size_t at = good.find(c.from);

@@ -60,6 +60,7 @@ TEST(ThetaS, ModelsOfTheSameLensAgreeOnBearings) {
     const Camera eucm = kalibr("kalibr_eucm-none_" + lens + ".yaml");
     const Camera omni = kalibr("kalibr_omni-radtan_" + lens + ".yaml");
     const Camera ds_small = kalibr("kalibr_smallboard_ds-none_" + lens + ".yaml");
+    const Camera mei = camodocal(lens);
     const double cx = ds.model().params_vector()[2], cy = ds.model().params_vector()[3];
     struct Pair {
       const char* what;
@@ -81,6 +82,9 @@ TEST(ThetaS, ModelsOfTheSameLensAgreeOnBearings) {
         {"eucm-omni", &eucm, &omni, 250, 0.5, 0.4},
         {"ds-ds_small", &ds, &ds_small, 200, 0.75, 0.7},
         {"ds-ds_small", &ds, &ds_small, 250, 0.75, 0.85},
+        // Same small-board capture: CamOdoCal Mei vs Kalibr DS. (The back
+        // CamOdoCal fit is extreme, xi = 3.0 and k2 = 7.6: 0.97 deg.)
+        {"ds_small-camodocal_mei", &ds_small, &mei, 250, 0.55, 1.1},
     };
     for (const Pair& p : pairs) {
       const double deg = max_disagreement_deg(*p.a, *p.b, cx, cy, 0, p.r1);
