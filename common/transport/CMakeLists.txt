@@ -1,1 +1,16 @@
-# placeholder: filled by [A]
+# omnislam::transport — one interface, two DDS backends chosen at run time.
+find_package(fastcdr REQUIRED)
+find_package(fastrtps REQUIRED)
+find_package(CycloneDDS REQUIRED)
+
+add_library(omnislam_transport STATIC
+  config.cpp
+  qos.cpp
+  participant.cpp
+  fastdds_backend.cpp
+  cyclone_backend.cpp)
+add_library(omnislam::transport ALIAS omnislam_transport)
+target_include_directories(omnislam_transport PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(omnislam_transport
+  PUBLIC omnislam::msg omnislam::core
+  PRIVATE fastrtps CycloneDDS::ddsc yaml-cpp)

@@ -1,1 +1,15 @@
-# placeholder
+# Transport room: CDR, QoS/config, in-process round trips over both backends,
+# and multi-process cross-vendor tests (label `multiprocess`).
+set(OMNISLAM_DEPLOY_DIR ${PROJECT_SOURCE_DIR}/deploy)
+
+add_executable(test_cdr test_cdr.cpp)
+target_include_directories(test_cdr PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(test_cdr PRIVATE omnislam::msg GTest::gtest_main)
+gtest_discover_tests(test_cdr PROPERTIES LABELS unit)
+
+add_executable(test_transport test_transport.cpp)
+target_include_directories(test_transport PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(test_transport PRIVATE OMNISLAM_DEPLOY_DIR="${OMNISLAM_DEPLOY_DIR}")
+target_link_libraries(test_transport PRIVATE omnislam::transport GTest::gtest_main)
+# One process holding both vendors' participants: run its cases serially.
+gtest_discover_tests(test_transport PROPERTIES LABELS "unit;dds" RUN_SERIAL TRUE TIMEOUT 120)

@@ -1,0 +1,502 @@
+// Cyclone DDS backend: the C API with a sertype of our own whose serdata is
+// just the CDR bytes (encapsulation header included). Cyclone then sends and
+// receives exactly the bytes the typed layer encodes with Fast CDR, so the
+// same C++ message classes serve both vendors, and Cyclone's own readers and
+// third-party C clients (idlc-generated types) see plain XCDR1.
+
+#include <atomic>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <mutex>
+
+#include <dds/dds.h>
+#include <dds/ddsi/ddsi_serdata.h>
+#include <dds/ddsi/ddsi_sertype.h>
+#include <dds/ddsi/q_radmin.h>
+
+#include "common/transport/backends.hpp"
+
+namespace omnislam::transport {
+namespace {
+
+// ---------------------------------------------------------------------------
+// serdata: one sample's CDR bytes, padded with zeros to a multiple of 4
+// (the protocol may read up to alignup4(size)).
+// ---------------------------------------------------------------------------
+struct RawSerdata {
+  ddsi_serdata c;     // must be first: Cyclone hands us &c
+  std::uint8_t* data;
+  std::uint32_t size;  // bytes of CDR, header included
+  std::vector<std::uint8_t>* owner;  // set when the bytes are an adopted vector
+};
+static_assert(std::is_standard_layout_v<RawSerdata>);
+
+/// What dds_write()/dds_take() see as a sample with this sertype (C clients
+/// of our library could use it; we use dds_writecdr/dds_takecdr).
+struct RawCSample {
+  std::uint8_t* data;
+  std::uint32_t size;
+};
+
+constexpr std::uint32_t align4(std::uint32_t n) { return (n + 3u) & ~3u; }
+
+RawSerdata* as_raw(const ddsi_serdata* d) {
+  return reinterpret_cast<RawSerdata*>(const_cast<ddsi_serdata*>(d));
+}
+
+extern const ddsi_serdata_ops kSerdataOps;
+
+RawSerdata* new_serdata(const ddsi_sertype* type, ddsi_serdata_kind kind, std::uint32_t size) {
+  auto* d = new RawSerdata{};
+  ddsi_serdata_init(&d->c, type, kind);
+  d->size = size;
+  const std::uint32_t padded = align4(size);
+  d->data = static_cast<std::uint8_t*>(std::calloc(padded ? padded : 4, 1));
+  d->owner = nullptr;
+  return d;
+}
+
+RawSerdata* adopt_vector(const ddsi_sertype* type, std::vector<std::uint8_t>&& bytes) {
+  auto* d = new RawSerdata{};
+  ddsi_serdata_init(&d->c, type, SDK_DATA);
+  d->size = static_cast<std::uint32_t>(bytes.size());
+  d->owner = new std::vector<std::uint8_t>(std::move(bytes));
+  d->owner->resize(align4(d->size), 0);  // zero padding; capacity is usually there already
+  d->data = d->owner->data();
+  return d;
+}
+
+RawSerdata* header_only(const ddsi_sertype* type, ddsi_serdata_kind kind) {
+  RawSerdata* d = new_serdata(type, kind, 4);
+  d->data[1] = 1;  // CDR_LE, empty body
+  return d;
+}
+
+bool sd_eqkey(const ddsi_serdata*, const ddsi_serdata*) { return true; }  // keyless
+std::uint32_t sd_get_size(const ddsi_serdata* d) { return as_raw(d)->size; }
+
+ddsi_serdata* sd_from_ser(const ddsi_sertype* type, ddsi_serdata_kind kind,
+                          const nn_rdata* fragchain, std::size_t size) {
+  RawSerdata* d = new_serdata(type, kind, static_cast<std::uint32_t>(size));
+  std::uint32_t off = 0;
+  for (const nn_rdata* frag = fragchain; frag != nullptr; frag = frag->nextfrag) {
+    if (frag->maxp1 > off && frag->min <= off) {  // fragments may overlap; copy what is new
+      const std::uint32_t end = std::min<std::uint32_t>(frag->maxp1, d->size);
+      if (end <= off) continue;
+      const unsigned char* payload =
+          NN_RMSG_PAYLOADOFF(frag->rmsg, NN_RDATA_PAYLOAD_OFF(frag));
+      std::memcpy(d->data + off, payload + (off - frag->min), end - off);
+      off = end;
+    }
+  }
+  return &d->c;
+}
+
+ddsi_serdata* sd_from_ser_iov(const ddsi_sertype* type, ddsi_serdata_kind kind,
+                              ddsrt_msg_iovlen_t niov, const ddsrt_iovec_t* iov,
+                              std::size_t size) {
+  RawSerdata* d = new_serdata(type, kind, static_cast<std::uint32_t>(size));
+  std::size_t off = 0;
+  for (ddsrt_msg_iovlen_t i = 0; i < niov && off < size; ++i) {
+    const std::size_t n = std::min<std::size_t>(iov[i].iov_len, size - off);
+    std::memcpy(d->data + off, iov[i].iov_base, n);
+    off += n;
+  }
+  return &d->c;
+}
+
+ddsi_serdata* sd_from_keyhash(const ddsi_sertype* type, const ddsi_keyhash*) {
+  return &header_only(type, SDK_KEY)->c;
+}
+
+ddsi_serdata* sd_from_sample(const ddsi_sertype* type, ddsi_serdata_kind kind,
+                             const void* sample) {
+  const auto* s = static_cast<const RawCSample*>(sample);
+  if (kind != SDK_DATA) return &header_only(type, kind)->c;
+  RawSerdata* d = new_serdata(type, kind, s->size);
+  if (s->size) std::memcpy(d->data, s->data, s->size);
+  return &d->c;
+}
+
+void sd_to_ser(const ddsi_serdata* d, std::size_t off, std::size_t sz, void* buf) {
+  std::memcpy(buf, as_raw(d)->data + off, sz);
+}
+
+ddsi_serdata* sd_to_ser_ref(const ddsi_serdata* d, std::size_t off, std::size_t sz,
+                            ddsrt_iovec_t* ref) {
+  ref->iov_base = as_raw(d)->data + off;
+  ref->iov_len = static_cast<ddsrt_iov_len_t>(sz);
+  return ddsi_serdata_ref(d);
+}
+
+void sd_to_ser_unref(ddsi_serdata* d, const ddsrt_iovec_t*) { ddsi_serdata_unref(d); }
+
+bool sd_to_sample(const ddsi_serdata* d, void* sample, void**, void*) {
+  auto* s = static_cast<RawCSample*>(sample);
+  const RawSerdata* r = as_raw(d);
+  std::free(s->data);
+  s->data = static_cast<std::uint8_t*>(std::malloc(r->size ? r->size : 1));
+  if (!s->data) return false;
+  std::memcpy(s->data, r->data, r->size);
+  s->size = r->size;
+  return true;
+}
+
+ddsi_serdata* sd_to_untyped(const ddsi_serdata* d) {
+  return &header_only(d->type, SDK_KEY)->c;
+}
+
+bool sd_untyped_to_sample(const ddsi_sertype*, const ddsi_serdata*, void*, void**, void*) {
+  return true;  // keyless: no key fields to fill
+}
+
+void sd_free(ddsi_serdata* d) {
+  RawSerdata* r = as_raw(d);
+  if (r->owner) delete r->owner; else std::free(r->data);
+  delete r;
+}
+
+std::size_t sd_print(const ddsi_sertype*, const ddsi_serdata* d, char* buf, std::size_t size) {
+  return static_cast<std::size_t>(
+      std::snprintf(buf, size, "(omnislam raw CDR, %u bytes)", as_raw(d)->size));
+}
+
+void sd_get_keyhash(const ddsi_serdata*, ddsi_keyhash* buf, bool) {
+  std::memset(buf->value, 0, sizeof(buf->value));
+}
+
+const ddsi_serdata_ops kSerdataOps = {
+    sd_eqkey,       sd_get_size,  sd_from_ser,     sd_from_ser_iov,
+    sd_from_keyhash, sd_from_sample, sd_to_ser,    sd_to_ser_ref,
+    sd_to_ser_unref, sd_to_sample, sd_to_untyped, sd_untyped_to_sample,
+    sd_free,        sd_print,     sd_get_keyhash,
+#ifdef DDS_HAS_SHM
+    nullptr, nullptr,
+#endif
+};
+
+// ---------------------------------------------------------------------------
+// sertype: the type name and the operations above; no type object (as Fast
+// DDS, which we run without -typeobject).
+// ---------------------------------------------------------------------------
+void st_free(ddsi_sertype* tp) {
+  ddsi_sertype_fini(tp);
+  delete tp;
+}
+void st_zero_samples(const ddsi_sertype*, void* samples, std::size_t count) {
+  std::memset(samples, 0, sizeof(RawCSample) * count);
+}
+void st_realloc_samples(void** ptrs, const ddsi_sertype*, void* old, std::size_t oldcount,
+                        std::size_t count) {
+  auto* fresh = static_cast<char*>(
+      oldcount == count ? old : std::realloc(old, sizeof(RawCSample) * count));
+  if (fresh && count > oldcount)
+    std::memset(fresh + sizeof(RawCSample) * oldcount, 0,
+                sizeof(RawCSample) * (count - oldcount));
+  for (std::size_t i = 0; i < count; ++i) ptrs[i] = fresh + i * sizeof(RawCSample);
+}
+void st_free_samples(const ddsi_sertype*, void** ptrs, std::size_t count, dds_free_op_t op) {
+  if (count == 0) return;
+  if (op & DDS_FREE_CONTENTS_BIT) {
+    for (std::size_t i = 0; i < count; ++i) {
+      auto* s = static_cast<RawCSample*>(ptrs[i]);
+      std::free(s->data);
+      s->data = nullptr;
+      s->size = 0;
+    }
+  }
+  if (op & DDS_FREE_ALL_BIT) std::free(ptrs[0]);
+}
+bool st_equal(const ddsi_sertype*, const ddsi_sertype*) { return true; }
+std::uint32_t st_hash(const ddsi_sertype*) { return 0x6f6d6e69u; }
+std::size_t st_get_serialized_size(const ddsi_sertype*, const void* sample) {
+  return static_cast<const RawCSample*>(sample)->size;
+}
+bool st_serialize_into(const ddsi_sertype*, const void* sample, void* dst, std::size_t dst_size) {
+  const auto* s = static_cast<const RawCSample*>(sample);
+  if (dst_size < s->size) return false;
+  std::memcpy(dst, s->data, s->size);
+  return true;
+}
+
+const ddsi_sertype_ops kSertypeOps = {
+    ddsi_sertype_v0,
+    nullptr,
+    st_free,
+    st_zero_samples,
+    st_realloc_samples,
+    st_free_samples,
+    st_equal,
+    st_hash,
+    nullptr,  // type_id: no type information (matching on type name only)
+    nullptr,  // type_map
+    nullptr,  // type_info
+    nullptr,  // derive_sertype: XCDR1 only
+    st_get_serialized_size,
+    st_serialize_into,
+};
+
+ddsi_sertype* make_sertype(const std::string& type_name) {
+  auto* st = new ddsi_sertype{};
+  ddsi_sertype_init(st, type_name.c_str(), &kSertypeOps, &kSerdataOps, true /*no key*/);
+  st->allowed_data_representation = DDS_DATA_REPRESENTATION_FLAG_XCDR1;
+  return st;
+}
+
+// ---------------------------------------------------------------------------
+// QoS
+// ---------------------------------------------------------------------------
+struct QosHolder {
+  dds_qos_t* q = dds_create_qos();
+  ~QosHolder() { dds_delete_qos(q); }
+};
+
+void apply_qos(dds_qos_t* q, const QosProfile& p) {
+  dds_qset_reliability(q,
+                       p.reliability == Reliability::Reliable ? DDS_RELIABILITY_RELIABLE
+                                                              : DDS_RELIABILITY_BEST_EFFORT,
+                       static_cast<dds_duration_t>(p.max_blocking_time_s * 1e9));
+  dds_qset_durability(q, p.durability == Durability::TransientLocal
+                             ? DDS_DURABILITY_TRANSIENT_LOCAL
+                             : DDS_DURABILITY_VOLATILE);
+  dds_qset_history(q, p.history == History::KeepAll ? DDS_HISTORY_KEEP_ALL : DDS_HISTORY_KEEP_LAST,
+                   p.depth);
+  dds_qset_resource_limits(q, p.max_samples, 1, p.max_samples);
+  if (p.durability == Durability::TransientLocal) {
+    // The durability service history a late joiner receives (Cyclone reads it
+    // for transient-local writers).
+    dds_qset_durability_service(q, 0, p.history == History::KeepAll ? DDS_HISTORY_KEEP_ALL
+                                                                     : DDS_HISTORY_KEEP_LAST,
+                                p.depth, p.max_samples, 1, p.max_samples);
+  }
+  dds_data_representation_id_t rep = DDS_DATA_REPRESENTATION_XCDR1;
+  dds_qset_data_representation(q, 1, &rep);
+}
+
+std::string rc_text(dds_return_t rc) { return dds_strretcode(rc); }
+
+// ---------------------------------------------------------------------------
+// Domains are per process: create each once (with its config), count users.
+// ---------------------------------------------------------------------------
+struct DomainRegistry {
+  std::mutex mutex;
+  std::map<int, std::pair<dds_entity_t, int>> domains;  // id -> (handle or 0, users)
+  std::map<int, std::string> configs;
+};
+DomainRegistry& domains() {
+  static DomainRegistry r;
+  return r;
+}
+
+class CycloneWriter : public RawWriter {
+ public:
+  CycloneWriter(dds_entity_t topic, dds_entity_t writer, const ddsi_sertype* st,
+                const std::string& name)
+      : topic_entity_(topic), writer_(writer), sertype_(st) {
+    topic_ = name;
+  }
+  ~CycloneWriter() override {
+    dds_delete(writer_);
+    dds_delete(topic_entity_);
+  }
+  Status write(std::vector<std::uint8_t>&& cdr) override {
+    if (cdr.size() < 4) return fail(topic_ + ": sample shorter than the CDR header");
+    if (cdr.size() > 0xFFFFFFF0u) return fail(topic_ + ": sample larger than 4 GB");
+    RawSerdata* d = adopt_vector(sertype_, std::move(cdr));
+    const dds_return_t rc = dds_writecdr(writer_, &d->c);  // takes the reference
+    if (rc < 0) return fail(topic_ + ": Cyclone write failed: " + rc_text(rc));
+    return {};
+  }
+  int matched_readers() const override {
+    dds_publication_matched_status_t st{};
+    dds_get_publication_matched_status(writer_, &st);
+    return static_cast<int>(st.current_count);
+  }
+  Status wait_for_acks(std::chrono::milliseconds timeout) override {
+    const dds_return_t rc = dds_wait_for_acks(writer_, DDS_MSECS(timeout.count()));
+    if (rc < 0)
+      return fail(topic_ + ": not all readers acknowledged within " +
+                  std::to_string(timeout.count()) + " ms (" + rc_text(rc) + ")");
+    return {};
+  }
+
+ private:
+  dds_entity_t topic_entity_;
+  dds_entity_t writer_;
+  const ddsi_sertype* sertype_;
+};
+
+struct ReaderContext {
+  RawCallback callback;
+};
+
+void on_data_available(dds_entity_t reader, void* arg) {
+  auto* ctx = static_cast<ReaderContext*>(arg);
+  ddsi_serdata* sd = nullptr;
+  dds_sample_info_t info;
+  while (dds_takecdr(reader, &sd, 1, &info, DDS_ANY_STATE) == 1) {
+    if (info.valid_data) {
+      RawSample s;
+      const std::uint32_t size = ddsi_serdata_size(sd);
+      s.cdr.resize(size);
+      if (sd->ops == &kSerdataOps) {
+        std::memcpy(s.cdr.data(), as_raw(sd)->data, size);
+      } else {
+        ddsi_serdata_to_ser(sd, 0, size, s.cdr.data());
+      }
+      s.source_timestamp_ns = info.source_timestamp;
+      ctx->callback(std::move(s));
+    }
+    ddsi_serdata_unref(sd);
+  }
+}
+
+class CycloneReader : public RawReader {
+ public:
+  CycloneReader(dds_entity_t topic, std::unique_ptr<ReaderContext> ctx, const std::string& name)
+      : topic_entity_(topic), ctx_(std::move(ctx)) {
+    topic_ = name;
+  }
+  ~CycloneReader() override {
+    if (reader_) dds_delete(reader_);  // waits for a running listener to return
+    dds_delete(topic_entity_);
+  }
+  void set_reader(dds_entity_t r) { reader_ = r; }
+  int matched_writers() const override {
+    dds_subscription_matched_status_t st{};
+    dds_get_subscription_matched_status(reader_, &st);
+    return static_cast<int>(st.current_count);
+  }
+
+ private:
+  dds_entity_t topic_entity_;
+  dds_entity_t reader_ = 0;
+  std::unique_ptr<ReaderContext> ctx_;
+};
+
+class CycloneParticipant : public Participant {
+ public:
+  static Result<std::unique_ptr<Participant>> create(const TransportConfig& cfg,
+                                                     QosLibrary qos) {
+    auto& reg = domains();
+    {
+      std::lock_guard<std::mutex> lock(reg.mutex);
+      auto& entry = reg.domains[cfg.domain_id];
+      if (entry.second == 0 && !cfg.cyclonedds_config.empty()) {
+        const std::string uri =
+            "file://" + std::filesystem::absolute(cfg.cyclonedds_config).string();
+        const dds_entity_t dom = dds_create_domain(static_cast<dds_domainid_t>(cfg.domain_id),
+                                                   uri.c_str());
+        if (dom < 0 && dom != DDS_RETCODE_PRECONDITION_NOT_MET)
+          return fail(cfg.cyclonedds_config + ": Cyclone DDS rejected this configuration (" +
+                      rc_text(dom) + ")");
+        entry.first = dom > 0 ? dom : 0;
+        reg.configs[cfg.domain_id] = cfg.cyclonedds_config;
+      } else if (entry.second > 0 && cfg.cyclonedds_config != reg.configs[cfg.domain_id]) {
+        return fail("Cyclone DDS domain " + std::to_string(cfg.domain_id) +
+                    " already exists in this process with config '" +
+                    reg.configs[cfg.domain_id] + "', not '" + cfg.cyclonedds_config + "'");
+      }
+      ++entry.second;
+    }
+    const dds_entity_t p =
+        dds_create_participant(static_cast<dds_domainid_t>(cfg.domain_id), nullptr, nullptr);
+    if (p < 0) {
+      release_domain(cfg.domain_id);
+      return fail("Cyclone DDS: cannot create a participant in domain " +
+                  std::to_string(cfg.domain_id) + " (" + rc_text(p) + ")");
+    }
+    auto part = std::unique_ptr<CycloneParticipant>(new CycloneParticipant(p, cfg.domain_id));
+    part->qos_ = std::move(qos);
+    return std::unique_ptr<Participant>(std::move(part));
+  }
+
+  ~CycloneParticipant() override {
+    dds_delete(participant_);
+    release_domain(domain_);
+  }
+
+  Backend backend() const override { return Backend::Cyclone; }
+  int domain_id() const override { return domain_; }
+
+  Result<std::unique_ptr<RawWriter>> create_writer(const std::string& topic,
+                                                   const std::string& type_name,
+                                                   const QosProfile& qos) override {
+    if (auto s = qos.validate(); !s) return s.error();
+    ddsi_sertype* st = make_sertype(type_name);
+    const dds_entity_t t =
+        dds_create_topic_sertype(participant_, topic.c_str(), &st, nullptr, nullptr, nullptr);
+    if (t < 0) {
+      st_free(st);
+      return fail(topic + ": Cyclone cannot create the topic with type " + type_name + " (" +
+                  rc_text(t) + ")");
+    }
+    QosHolder q;
+    apply_qos(q.q, qos);
+    const dds_entity_t w = dds_create_writer(participant_, t, q.q, nullptr);
+    if (w < 0) {
+      dds_delete(t);
+      return fail(topic + ": Cyclone cannot create a writer with QoS '" + qos.name + "' (" +
+                  rc_text(w) + ")");
+    }
+    return std::unique_ptr<RawWriter>(new CycloneWriter(t, w, st, topic));
+  }
+
+  Result<std::unique_ptr<RawReader>> create_reader(const std::string& topic,
+                                                   const std::string& type_name,
+                                                   const QosProfile& qos,
+                                                   RawCallback on_sample) override {
+    if (auto s = qos.validate(); !s) return s.error();
+    ddsi_sertype* st = make_sertype(type_name);
+    const dds_entity_t t =
+        dds_create_topic_sertype(participant_, topic.c_str(), &st, nullptr, nullptr, nullptr);
+    if (t < 0) {
+      st_free(st);
+      return fail(topic + ": Cyclone cannot create the topic with type " + type_name + " (" +
+                  rc_text(t) + ")");
+    }
+    auto ctx = std::make_unique<ReaderContext>(ReaderContext{std::move(on_sample)});
+    dds_listener_t* listener = dds_create_listener(ctx.get());
+    dds_lset_data_available(listener, on_data_available);
+    QosHolder q;
+    apply_qos(q.q, qos);
+    auto reader = std::unique_ptr<CycloneReader>(new CycloneReader(t, std::move(ctx), topic));
+    const dds_entity_t r = dds_create_reader(participant_, t, q.q, listener);
+    dds_delete_listener(listener);
+    if (r < 0)
+      return fail(topic + ": Cyclone cannot create a reader with QoS '" + qos.name + "' (" +
+                  rc_text(r) + ")");
+    reader->set_reader(r);
+    return std::unique_ptr<RawReader>(std::move(reader));
+  }
+
+ private:
+  CycloneParticipant(dds_entity_t p, int domain) : participant_(p), domain_(domain) {}
+
+  static void release_domain(int id) {
+    auto& reg = domains();
+    std::lock_guard<std::mutex> lock(reg.mutex);
+    auto it = reg.domains.find(id);
+    if (it == reg.domains.end()) return;
+    if (--it->second.second == 0) {
+      if (it->second.first > 0) dds_delete(it->second.first);
+      reg.domains.erase(it);
+      reg.configs.erase(id);
+    }
+  }
+
+  dds_entity_t participant_;
+  int domain_;
+};
+
+}  // namespace
+
+Result<std::unique_ptr<Participant>> create_cyclone_participant(const TransportConfig& cfg,
+                                                                QosLibrary qos) {
+  return CycloneParticipant::create(cfg, std::move(qos));
+}
+
+}  // namespace omnislam::transport
