@@ -10,5 +10,5 @@ add_library(omnislam_camera STATIC
 add_library(omnislam::camera ALIAS omnislam_camera)
 target_include_directories(omnislam_camera PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(omnislam_camera
-  PUBLIC Eigen3::Eigen omnislam::core fmt::fmt
-  PRIVATE yaml-cpp)
+  PUBLIC Eigen3::Eigen omnislam::core
+  PRIVATE yaml-cpp fmt::fmt)

@@ -71,8 +71,8 @@ class DoubleSphere : public ModelBase<DoubleSphere<Scalar_>, Scalar_, 6> {
   bool unproject_bearing(const Vec2& uv, Vec3* bearing_cam) const {
     using std::sqrt;
     const Scalar xi = params_[4], alpha = params_[5];
-    const Scalar mx = (uv[0] - params_[2]) / params_[0];
-    const Scalar my = (uv[1] - params_[3]) / params_[1];
+    const Vec2 m = camera_math::remove_focal<Scalar>(uv, params_.data());
+    const Scalar mx = m[0], my = m[1];
     const Scalar r2 = mx * mx + my * my;
     const Scalar disc1 = Scalar(1) - (Scalar(2) * alpha - Scalar(1)) * r2;
     if (!(disc1 >= Scalar(0))) return false;

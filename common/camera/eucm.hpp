@@ -66,8 +66,8 @@ class ExtendedUnified : public ModelBase<ExtendedUnified<Scalar_>, Scalar_, 6> {
   bool unproject_bearing(const Vec2& uv, Vec3* bearing_cam) const {
     using std::sqrt;
     const Scalar alpha = params_[4], beta = params_[5];
-    const Scalar mx = (uv[0] - params_[2]) / params_[0];
-    const Scalar my = (uv[1] - params_[3]) / params_[1];
+    const Vec2 m = camera_math::remove_focal<Scalar>(uv, params_.data());
+    const Scalar mx = m[0], my = m[1];
     const Scalar r2 = mx * mx + my * my;
     const Scalar disc = Scalar(1) - (Scalar(2) * alpha - Scalar(1)) * beta * r2;
     if (!(disc >= Scalar(0))) return false;

@@ -80,7 +80,7 @@ class KannalaBrandt : public ModelBase<KannalaBrandt<Scalar_>, Scalar_, 8> {
   bool unproject_bearing(const Vec2& uv, Vec3* bearing_cam) const {
     using std::sqrt;
     using Vec1 = Eigen::Matrix<Scalar, 1, 1>;
-    const Vec2 m((uv[0] - params_[2]) / params_[0], (uv[1] - params_[3]) / params_[1]);
+    const Vec2 m = camera_math::remove_focal<Scalar>(uv, params_.data());
     const Vec1 td(sqrt(m.squaredNorm()));
     Vec1 theta;
     const bool ok = camera_math::damped_newton<Scalar, 1>(

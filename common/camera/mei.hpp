@@ -70,7 +70,7 @@ class Mei : public ModelBase<Mei<Scalar_>, Scalar_, 9> {
   bool unproject_bearing(const Vec2& uv, Vec3* bearing_cam) const {
     using std::sqrt;
     const Scalar xi = params_[4];
-    const Vec2 md((uv[0] - params_[2]) / params_[0], (uv[1] - params_[3]) / params_[1]);
+    const Vec2 md = camera_math::remove_focal<Scalar>(uv, params_.data());
     Vec2 m;
     if (!camera_math::radtan_undistort<Scalar>(md, distortion(), &m)) return false;
     const Scalar r2 = m.squaredNorm();

@@ -193,6 +193,12 @@ void apply_focal(const Vec2<S>& m, const Mat23<S>& J_m_p, const S* params, Vec2<
   }
 }
 
+/// Inverse of the focal step: m = ((u - cx) / fx, (v - cy) / fy).
+template <class S>
+Vec2<S> remove_focal(const Vec2<S>& uv, const S* params) {
+  return Vec2<S>((uv[0] - params[2]) / params[0], (uv[1] - params[3]) / params[1]);
+}
+
 /// d uv / d k for a model whose m = (x, y) / den: diag(fx, fy) (-m / den) dden_dk.
 template <class S>
 Vec2<S> denominator_param_column(const Vec2<S>& m, const S& den, const S& dden_dk,

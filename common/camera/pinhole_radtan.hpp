@@ -56,7 +56,7 @@ class PinholeRadtan : public ModelBase<PinholeRadtan<Scalar_>, Scalar_, 9> {
   }
 
   bool unproject_bearing(const Vec2& uv, Vec3* bearing_cam) const {
-    const Vec2 md((uv[0] - params_[2]) / params_[0], (uv[1] - params_[3]) / params_[1]);
+    const Vec2 md = camera_math::remove_focal<Scalar>(uv, params_.data());
     Vec2 m;
     if (!camera_math::radtan_undistort<Scalar>(md, distortion(), &m)) return false;
     *bearing_cam = Vec3(m[0], m[1], Scalar(1)).normalized();
