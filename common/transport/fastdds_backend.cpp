@@ -3,6 +3,7 @@
 // type support would produce, without a per-type registration.
 
 #include <cstring>
+#include <filesystem>
 #include <map>
 #include <mutex>
 
@@ -176,8 +177,17 @@ class FastDdsParticipant : public Participant {
     auto* factory = dds::DomainParticipantFactory::get_instance();
     dds::DomainParticipant* p = nullptr;
     if (!cfg.fastdds_profiles_file.empty()) {
-      if (factory->load_XML_profiles_file(cfg.fastdds_profiles_file) != ReturnCode_t::RETCODE_OK)
-        return fail(cfg.fastdds_profiles_file + ": Fast DDS could not load this XML profiles file");
+      // Fast DDS keeps loaded profiles for the process: load each file once
+      // (profile and transport names must be unique across files).
+      static std::mutex files_mutex;
+      static std::set<std::string> loaded;
+      std::lock_guard<std::mutex> lock(files_mutex);
+      const std::string key = std::filesystem::absolute(cfg.fastdds_profiles_file).lexically_normal();
+      if (!loaded.count(key)) {
+        if (factory->load_XML_profiles_file(cfg.fastdds_profiles_file) != ReturnCode_t::RETCODE_OK)
+          return fail(cfg.fastdds_profiles_file + ": Fast DDS could not load this XML profiles file");
+        loaded.insert(key);
+      }
     }
     dds::DomainParticipantQos pqos;
     if (!cfg.fastdds_participant_profile.empty()) {

@@ -22,6 +22,13 @@
       </Peers>
     </Discovery>
     <Internal>
+      <!-- Unacknowledged bytes a writer may have in flight before it waits:
+           the default (500 kB) throttles every 6 MB image to one ack round. -->
+      <Watermarks>
+        <WhcHigh>64MB</WhcHigh>
+        <WhcHighInit>16MB</WhcHighInit>
+        <WhcLow>4MB</WhcLow>
+      </Watermarks>
       <SocketReceiveBufferSize min="default" max="4MB"/>
       <SocketSendBufferSize min="default" max="4MB"/>
     </Internal>

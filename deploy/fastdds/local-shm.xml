@@ -8,13 +8,13 @@
   <profiles>
     <transport_descriptors>
       <transport_descriptor>
-        <transport_id>shm</transport_id>
+        <transport_id>omnislam_local_shm</transport_id>
         <type>SHM</type>
         <segment_size>33554432</segment_size>
         <maxMessageSize>4194304</maxMessageSize>
       </transport_descriptor>
       <transport_descriptor>
-        <transport_id>udp_loopback</transport_id>
+        <transport_id>omnislam_local_udp</transport_id>
         <type>UDPv4</type>
         <interfaceWhiteList>
           <address>127.0.0.1</address>
@@ -24,12 +24,12 @@
         <receiveBufferSize>4194304</receiveBufferSize>
       </transport_descriptor>
     </transport_descriptors>
-    <participant profile_name="omnislam" is_default_profile="true">
+    <participant profile_name="omnislam_local">
       <rtps>
         <useBuiltinTransports>false</useBuiltinTransports>
         <userTransports>
-          <transport_id>shm</transport_id>
-          <transport_id>udp_loopback</transport_id>
+          <transport_id>omnislam_local_shm</transport_id>
+          <transport_id>omnislam_local_udp</transport_id>
         </userTransports>
         <builtin>
           <initialPeersList>

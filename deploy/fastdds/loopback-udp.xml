@@ -12,7 +12,7 @@
   <profiles>
     <transport_descriptors>
       <transport_descriptor>
-        <transport_id>udp_loopback</transport_id>
+        <transport_id>omnislam_loopback_udp</transport_id>
         <type>UDPv4</type>
         <interfaceWhiteList>
           <address>127.0.0.1</address>
@@ -26,7 +26,7 @@
       <rtps>
         <useBuiltinTransports>false</useBuiltinTransports>
         <userTransports>
-          <transport_id>udp_loopback</transport_id>
+          <transport_id>omnislam_loopback_udp</transport_id>
         </userTransports>
         <builtin>
           <metatrafficUnicastLocatorList>

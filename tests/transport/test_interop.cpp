@@ -6,9 +6,9 @@
 #include <chrono>
 #include <string>
 
-#include "tests/support/subprocess.hpp"
+#include "common/core/subprocess.hpp"
 
-using omnislam::testing_support::Child;
+using omnislam::Child;
 using namespace std::chrono_literals;
 
 #ifndef OMNISLAM_PROBE

@@ -1,4 +1,4 @@
-// Child processes for multi-process tests: spawn with arguments and extra
+// Child processes (multi-process tests, benchmarks, the launcher): spawn with arguments and extra
 // environment, capture stdout+stderr to a file, wait with a timeout (the
 // child is killed when it overstays).
 #pragma once
@@ -19,7 +19,7 @@
 
 extern char** environ;
 
-namespace omnislam::testing_support {
+namespace omnislam {
 
 class Child {
  public:
@@ -87,4 +87,4 @@ class Child {
   bool done_ = false;
 };
 
-}  // namespace omnislam::testing_support
+}  // namespace omnislam

@@ -1,0 +1,332 @@
+// omnislam-bench-transport: latency (p50/p99 round trip) and throughput of
+// the omnislam transport for small and image-sized samples, per backend and
+// network profile, printed beside Cyclone's own `ddsperf` run in the same
+// invocation on the same loopback configuration (ratio ours / ddsperf).
+//
+// Our numbers include the whole typed path: fill an Image, CDR-encode,
+// DDS write, receive, CDR-decode (and for ping-pong the echo does it again).
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <numeric>
+#include <regex>
+#include <sstream>
+#include <thread>
+
+#include <CLI/CLI.hpp>
+
+#include "common/core/subprocess.hpp"
+#include "common/core/time.hpp"
+#include "common/transport/participant.hpp"
+#include "common/transport/typed.hpp"
+
+using namespace omnislam;
+using namespace std::chrono_literals;
+
+namespace {
+
+struct Options {
+  std::string role = "main";
+  std::string profile = "fastdds-udp";  // for child roles
+  std::vector<std::string> profiles = {"fastdds-udp", "fastdds-shm", "cyclone-udp"};
+  std::vector<std::size_t> sizes = {1024, 1616 * 1232 * 3};
+  double seconds = 3.0;
+  int domain = 77;
+  std::size_t size = 1024;
+  std::string deploy = OMNISLAM_DEPLOY_DIR;
+  bool ddsperf = true;
+};
+
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+
+Result<transport::TransportConfig> config_for(const Options& o, const std::string& profile) {
+  transport::TransportConfig c;
+  c.domain_id = o.domain;
+  c.qos_profiles_file = o.deploy + "/qos_profiles.yaml";
+  c.cyclonedds_config = o.deploy + "/cyclonedds/loopback.xml";
+  c.fastdds_participant_profile = "omnislam";
+  if (profile == "fastdds-udp") {
+    c.backend = transport::Backend::FastDds;
+    c.fastdds_profiles_file = o.deploy + "/fastdds/loopback-udp.xml";
+  } else if (profile == "fastdds-shm") {
+    c.backend = transport::Backend::FastDds;
+    c.fastdds_profiles_file = o.deploy + "/fastdds/local-shm.xml";
+    c.fastdds_participant_profile = "omnislam_local";
+  } else if (profile == "cyclone-udp") {
+    c.backend = transport::Backend::Cyclone;
+  } else {
+    return fail("unknown profile '" + profile + "' (fastdds-udp, fastdds-shm, cyclone-udp)");
+  }
+  return c;
+}
+
+msg::Image make_image(std::size_t bytes) {
+  msg::Image m;
+  m.encoding("mono8");
+  m.width(static_cast<std::uint32_t>(std::min<std::size_t>(bytes, 1616)));
+  m.height(static_cast<std::uint32_t>(std::max<std::size_t>(1, bytes / m.width())));
+  m.step(m.width());
+  m.data().assign(bytes, 0x5a);
+  return m;
+}
+
+transport::QosProfile reliable_depth(int depth) {
+  transport::QosProfile q;
+  q.name = "bench";
+  q.depth = depth;
+  q.max_samples = depth;
+  q.max_blocking_time_s = 5;
+  return q;
+}
+
+// --- child roles -------------------------------------------------------------
+int run_pong(const Options& o) {
+  auto cfg = config_for(o, o.profile);
+  if (!cfg) return 2;
+  auto p = transport::create_participant(*cfg);
+  if (!p) { std::fprintf(stderr, "%s\n", p.message().c_str()); return 2; }
+  auto pub = transport::Publisher<msg::Image>::create(**p, "omnislam/bench/pong", reliable_depth(4));
+  if (!pub) return 2;
+  transport::Publisher<msg::Image>* out = pub->get();
+  transport::Subscriber<msg::Image>::Options so;
+  so.on_message = [out](msg::Image&& m) { (void)out->publish(m); };
+  auto sub = transport::Subscriber<msg::Image>::create(**p, "omnislam/bench/ping", reliable_depth(4), so);
+  if (!sub) return 2;
+  while (!g_stop) std::this_thread::sleep_for(20ms);
+  return 0;
+}
+
+int run_sink(const Options& o) {
+  auto cfg = config_for(o, o.profile);
+  if (!cfg) return 2;
+  auto p = transport::create_participant(*cfg);
+  if (!p) return 2;
+  std::atomic<std::uint64_t> bytes{0}, count{0};
+  std::atomic<std::int64_t> first_ns{0}, last_ns{0};
+  transport::Subscriber<msg::Image>::Options so;
+  so.on_message = [&](msg::Image&& m) {
+    const auto now = steady_now_ns();
+    if (count.fetch_add(1) == 0) first_ns = now;
+    last_ns = now;
+    bytes += m.data().size();
+  };
+  auto sub = transport::Subscriber<msg::Image>::create(**p, "omnislam/bench/stream", reliable_depth(8), so);
+  if (!sub) return 2;
+  while (!g_stop) std::this_thread::sleep_for(20ms);
+  const double secs = (last_ns - first_ns) * 1e-9;
+  // Rate over all but the first sample (its arrival starts the clock).
+  std::printf("SINK %llu %llu %.9f\n", static_cast<unsigned long long>(count.load()),
+              static_cast<unsigned long long>(bytes.load()), secs);
+  return 0;
+}
+
+// --- measurements --------------------------------------------------------------
+struct Latency {
+  double p50_us = 0, p99_us = 0;
+  std::size_t samples = 0;
+};
+
+std::vector<std::string> child_args(const char* self, const Options& o, const std::string& role,
+                                    const std::string& profile) {
+  return {self, "--role", role, "--profile", profile, "--domain", std::to_string(o.domain),
+          "--deploy", o.deploy};
+}
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<std::size_t>(q * (v.size() - 1) + 0.5))];
+}
+
+Result<Latency> ping(const char* self, const Options& o, const std::string& profile, std::size_t size) {
+  Child pong(child_args(self, o, "pong", profile), {}, "/tmp/omnislam_bench_pong.log");
+  auto cfg = config_for(o, profile);
+  if (!cfg) return cfg.error();
+  auto p = transport::create_participant(*cfg);
+  if (!p) return p.error();
+  std::atomic<std::int64_t> back{-1};
+  transport::Subscriber<msg::Image>::Options so;
+  so.on_message = [&](msg::Image&& m) { back = static_cast<std::int64_t>(m.image_seq()); };
+  auto sub = transport::Subscriber<msg::Image>::create(**p, "omnislam/bench/pong", reliable_depth(4), so);
+  auto pub = transport::Publisher<msg::Image>::create(**p, "omnislam/bench/ping", reliable_depth(4));
+  if (!sub || !pub) return fail("cannot create bench endpoints");
+  if (!(*pub)->wait_for_readers(1, 15s) || !(*sub)->wait_for_writers(1, 15s))
+    return fail(profile + ": pong did not appear");
+  msg::Image img = make_image(size);
+  std::vector<double> rtt_us;
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(o.seconds);
+  std::uint64_t seq = 0;
+  int timeouts = 0;
+  while (std::chrono::steady_clock::now() < end) {
+    img.image_seq(++seq);
+    const auto t0 = steady_now_ns();
+    if (!(*pub)->publish(img).ok()) return fail("publish failed");
+    while (back.load() != static_cast<std::int64_t>(seq)) {
+      if (steady_now_ns() - t0 > 2'000'000'000ll) break;
+    }
+    const auto t1 = steady_now_ns();
+    if (back.load() != static_cast<std::int64_t>(seq)) { ++timeouts; continue; }
+    if (seq > 10) rtt_us.push_back((t1 - t0) * 1e-3);  // skip warm-up
+  }
+  pong.terminate();
+  pong.wait(5s);
+  Latency l;
+  l.p50_us = percentile(rtt_us, 0.5);
+  l.p99_us = percentile(rtt_us, 0.99);
+  l.samples = rtt_us.size();
+  if (rtt_us.empty()) return fail(profile + ": no round trip completed (" + std::to_string(timeouts) + " timeouts)");
+  return l;
+}
+
+Result<double> throughput_MBps(const char* self, const Options& o, const std::string& profile, std::size_t size) {
+  Child sink(child_args(self, o, "sink", profile), {}, "/tmp/omnislam_bench_sink.log");
+  auto cfg = config_for(o, profile);
+  if (!cfg) return cfg.error();
+  auto p = transport::create_participant(*cfg);
+  if (!p) return p.error();
+  auto pub = transport::Publisher<msg::Image>::create(**p, "omnislam/bench/stream", reliable_depth(8));
+  if (!pub) return pub.error();
+  if (!(*pub)->wait_for_readers(1, 15s)) return fail(profile + ": sink did not appear");
+  std::this_thread::sleep_for(300ms);
+  msg::Image img = make_image(size);
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(o.seconds);
+  while (std::chrono::steady_clock::now() < end) {
+    if (auto s = (*pub)->publish(img); !s) return s.error();
+  }
+  (void)(*pub)->wait_for_acks(10s);
+  sink.terminate();
+  sink.wait(10s);
+  std::istringstream in(sink.output());
+  std::string word;
+  unsigned long long count = 0, bytes = 0;
+  double secs = 0;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (std::sscanf(line.c_str(), "SINK %llu %llu %lf", &count, &bytes, &secs) == 3) break;
+  }
+  if (count < 2 || secs <= 0) return fail(profile + ": sink received " + std::to_string(count) + " samples");
+  return (bytes - bytes / count) / secs / 1e6;
+}
+
+// --- ddsperf ---------------------------------------------------------------------
+std::string ddsperf_env(const Options& o) {
+  return "CYCLONEDDS_URI=file://" + std::filesystem::absolute(o.deploy + "/cyclonedds/loopback.xml").string();
+}
+
+Result<Latency> ddsperf_ping(const Options& o, std::size_t size) {
+  const std::string d = std::to_string(static_cast<int>(o.seconds + 1.5));
+  const std::string dom = std::to_string(o.domain + 1);
+  Child pong({"/usr/bin/ddsperf", "-D", d, "-i", dom, "pong"}, {ddsperf_env(o)}, "/tmp/omnislam_ddsperf_pong.log");
+  std::this_thread::sleep_for(300ms);
+  Child pingc({"/usr/bin/ddsperf", "-D", d, "-i", dom, "ping", "size", std::to_string(size)}, {ddsperf_env(o)},
+              "/tmp/omnislam_ddsperf_ping.log");
+  pingc.wait(std::chrono::seconds(static_cast<int>(o.seconds) + 20));
+  pong.wait(5s);
+  // "... size 1024 mean 12.1us min 10.5us 50% 11.5us 90% 12.6us 99% 22.1us max ... cnt N"
+  const std::regex re(R"(size (\d+) mean [\d.]+us min [\d.]+us 50% ([\d.]+)us 90% [\d.]+us 99% ([\d.]+)us)");
+  std::istringstream in(pingc.output());
+  std::string line;
+  std::vector<double> p50, p99;
+  while (std::getline(in, line)) {
+    std::smatch m;
+    if (std::regex_search(line, m, re)) {
+      p50.push_back(std::stod(m[2]));
+      p99.push_back(std::stod(m[3]));
+    }
+  }
+  if (p50.empty()) return fail("ddsperf ping printed no latency line (is cyclonedds-tools installed?)");
+  Latency l;
+  l.p50_us = percentile(p50, 0.5);
+  l.p99_us = percentile(p99, 0.5);
+  l.samples = p50.size();
+  return l;
+}
+
+Result<double> ddsperf_throughput_MBps(const Options& o, std::size_t size) {
+  const std::string d = std::to_string(static_cast<int>(o.seconds + 1.5));
+  const std::string dom = std::to_string(o.domain + 2);
+  Child sub({"/usr/bin/ddsperf", "-D", d, "-i", dom, "sub"}, {ddsperf_env(o)}, "/tmp/omnislam_ddsperf_sub.log");
+  std::this_thread::sleep_for(300ms);
+  Child pub({"/usr/bin/ddsperf", "-D", d, "-i", dom, "pub", "size", std::to_string(size)}, {ddsperf_env(o)},
+            "/tmp/omnislam_ddsperf_pub.log");
+  pub.wait(std::chrono::seconds(static_cast<int>(o.seconds) + 20));
+  sub.wait(5s);
+  // "... size 5976576 total 1055 lost 0 delta 427 lost 0 rate 0.43 kS/s 21491.70 Mb/s (...)"
+  const std::regex re(R"(size \d+ total \d+ lost \d+ delta \d+ lost \d+ rate [\d.]+ kS/s ([\d.]+) Mb/s)");
+  std::istringstream in(sub.output());
+  std::string line;
+  std::vector<double> rates;
+  while (std::getline(in, line)) {
+    std::smatch m;
+    if (std::regex_search(line, m, re)) rates.push_back(std::stod(m[1]));
+  }
+  if (rates.size() > 1) rates.erase(rates.begin());  // first interval is partial
+  if (rates.empty()) return fail("ddsperf sub printed no rate line");
+  return percentile(rates, 0.5) / 8.0;  // Mb/s -> MB/s
+}
+
+std::string human(std::size_t bytes) {
+  char b[32];
+  if (bytes >= 1000000) std::snprintf(b, sizeof b, "%.1f MB", bytes / 1e6);
+  else std::snprintf(b, sizeof b, "%zu B", bytes);
+  return b;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  CLI::App app{"omnislam-bench-transport: transport latency and throughput, beside ddsperf"};
+  app.add_option("--role", o.role, "internal: main | pong | sink");
+  app.add_option("--profile", o.profile, "internal: network profile of a child role");
+  app.add_option("--profiles", o.profiles, "profiles to measure: fastdds-udp fastdds-shm cyclone-udp");
+  app.add_option("--sizes", o.sizes, "payload sizes in bytes");
+  app.add_option("--seconds", o.seconds, "duration of each measurement");
+  app.add_option("--domain", o.domain, "DDS domain (ddsperf uses the next two)");
+  app.add_option("--deploy", o.deploy, "deploy/ folder with the loopback profiles");
+  app.add_flag("!--no-ddsperf", o.ddsperf, "skip the ddsperf reference runs");
+  CLI11_PARSE(app, argc, argv);
+  std::signal(SIGTERM, on_signal);
+  std::signal(SIGINT, on_signal);
+  if (o.role == "pong") return run_pong(o);
+  if (o.role == "sink") return run_sink(o);
+
+  std::printf("omnislam transport benchmark (%g s per point, loopback, two processes)\n", o.seconds);
+  std::printf("%-12s %-8s | %-10s %-10s | %-12s | %-28s | %s\n", "profile", "size", "rtt p50 us",
+              "rtt p99 us", "MB/s", "ddsperf p50/p99 us, MB/s", "ratio ours/ddsperf p50, MB/s");
+  std::map<std::size_t, std::pair<Result<Latency>, Result<double>>> reference;
+  if (o.ddsperf) {
+    for (auto size : o.sizes) reference.emplace(size, std::make_pair(ddsperf_ping(o, size), ddsperf_throughput_MBps(o, size)));
+  }
+  for (const auto& profile : o.profiles) {
+    for (auto size : o.sizes) {
+      auto lat = ping(argv[0], o, profile, size);
+      auto thr = throughput_MBps(argv[0], o, profile, size);
+      char ref[64] = "-", ratio[64] = "-";
+      auto it = reference.find(size);
+      if (it != reference.end() && it->second.first.ok() && it->second.second.ok()) {
+        std::snprintf(ref, sizeof ref, "%.1f/%.1f, %.0f", it->second.first->p50_us,
+                      it->second.first->p99_us, *it->second.second);
+        if (lat.ok() && thr.ok())
+          std::snprintf(ratio, sizeof ratio, "%.2fx, %.2fx", lat->p50_us / it->second.first->p50_us,
+                        *thr / *it->second.second);
+      } else if (it != reference.end()) {
+        std::snprintf(ref, sizeof ref, "ddsperf failed");
+      }
+      std::printf("%-12s %-8s | %-10.1f %-10.1f | %-12.0f | %-28s | %s\n", profile.c_str(),
+                  human(size).c_str(), lat.ok() ? lat->p50_us : -1.0, lat.ok() ? lat->p99_us : -1.0,
+                  thr.ok() ? *thr : -1.0, ref, ratio);
+      if (!lat.ok()) std::printf("  latency: %s\n", lat.message().c_str());
+      if (!thr.ok()) std::printf("  throughput: %s\n", thr.message().c_str());
+      std::fflush(stdout);
+    }
+  }
+  std::printf("rtt = round trip (ping -> pong -> ping) as ddsperf reports it; MB/s = payload bytes "
+              "received per second, reliable.\n");
+  return 0;
+}
