@@ -71,12 +71,12 @@ std::string fresh_topic(const std::string& what) {
 /// counted as written before the match and skipped (DDS volatile semantics,
 /// not loss). So, as the lockstep replayer does, repeat a small sample until
 /// one arrives; after that the stream is reliable.
-template <class T>
-void warm_up(transport::Publisher<T>& pub, transport::Subscriber<T>& sub) {
+template <class T, class Send>
+void warm_up_with(Send send, transport::Subscriber<T>& sub) {
   const T probe = fixtures::make_sample<T>(999, 2);
   const auto end = std::chrono::steady_clock::now() + 15s;
   while (std::chrono::steady_clock::now() < end) {
-    ASSERT_TRUE(pub.publish(probe).ok());
+    ASSERT_TRUE(send(probe).ok());
     if (auto got = sub.wait_take(100ms)) {
       ASSERT_TRUE(*got == probe);
       while (sub.wait_take(200ms)) {}  // drain repeated probes
@@ -84,6 +84,11 @@ void warm_up(transport::Publisher<T>& pub, transport::Subscriber<T>& sub) {
     }
   }
   FAIL() << "no warm-up sample arrived in 15 s";
+}
+
+template <class T>
+void warm_up(transport::Publisher<T>& pub, transport::Subscriber<T>& sub) {
+  warm_up_with<T>([&](const T& m) { return pub.publish(m); }, sub);
 }
 
 /// Publishes samples 0..count-1 of T and checks that the subscriber receives
@@ -227,6 +232,13 @@ TEST_P(TransportPairs, MalformedBytesAreCountedAndTheStreamGoesOn) {
   while ((*raw)->matched_readers() < 1 && std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(5ms);
   ASSERT_GE((*raw)->matched_readers(), 1);
+  warm_up_with<msg::FeatureSet>(
+      [&](const msg::FeatureSet& m) -> Status {
+        auto b = msg::encode(m);
+        if (!b) return b.error();
+        return (*raw)->write(std::move(*b));
+      },
+      **sub);
   auto good = msg::encode(fixtures::make_sample<msg::FeatureSet>(4, 10));
   ASSERT_TRUE(good.ok());
   std::vector<std::uint8_t> truncated(good->begin(), good->begin() + good->size() / 2);
