@@ -2,4 +2,5 @@
 add_subdirectory(evaluate)
 if(OMNISLAM_WITH_DDS)
   add_subdirectory(bench-transport)
+  add_subdirectory(dds-probe)
 endif()

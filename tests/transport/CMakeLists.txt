@@ -14,15 +14,6 @@ target_link_libraries(test_transport PRIVATE omnislam::transport GTest::gtest_ma
 # One process holding both vendors' participants: run its cases serially.
 gtest_discover_tests(test_transport PROPERTIES LABELS "unit;dds" RUN_SERIAL TRUE TIMEOUT 120)
 
-# The probe: one side of a cross-process, cross-vendor exchange.
-add_executable(omnislam-dds-probe dds_probe.cpp)
-target_include_directories(omnislam-dds-probe PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(omnislam-dds-probe PRIVATE omnislam::transport CLI11::CLI11)
-
-# A plain C client built from idl/ with idlc: what a third-party tool does.
-add_executable(omnislam-pose-follower c_client/pose_follower.c)
-target_link_libraries(omnislam-pose-follower PRIVATE omnislam::msgs_c m)
-
 add_executable(test_interop test_interop.cpp)
 target_include_directories(test_interop PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(test_interop PRIVATE

@@ -8,7 +8,7 @@
 
 #include "common/msg/cdr.hpp"
 #include "common/msg/messages.hpp"
-#include "tests/transport/samples.hpp"
+#include "tools/dds-probe/samples.hpp"
 
 using namespace omnislam;
 

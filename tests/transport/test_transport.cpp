@@ -9,7 +9,7 @@
 #include "common/transport/participant.hpp"
 #include "common/transport/typed.hpp"
 #include "tests/transport/loopback.hpp"
-#include "tests/transport/samples.hpp"
+#include "tools/dds-probe/samples.hpp"
 
 using namespace omnislam;
 using namespace std::chrono_literals;

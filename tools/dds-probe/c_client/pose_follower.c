@@ -1,6 +1,6 @@
 /* A headless third-party client: plain C, Cyclone DDS, types generated from
  * idl/ by `idlc -l c`. It follows RigPose samples and checks them against the
- * values the omnislam publisher is known to send (tests/transport/samples.hpp:
+ * values the omnislam publisher is known to send (tools/dds-probe/samples.hpp:
  * make_sample<RigPose>(k)), so every field is decoded by Cyclone's own
  * generated deserialiser, independently of omnislam's C++ classes.
  *
