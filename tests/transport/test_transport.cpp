@@ -277,3 +277,35 @@ TEST(TransportConfig, UnknownQosProfileIsAnError) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(TransportLocalPath, FastDdsSharedMemoryCarriesFullImagesReliably) {
+  // deploy/fastdds/local-shm.xml: the one-machine profile (shared memory
+  // between Fast DDS processes, UDP loopback for the rest).
+  auto cfg = fixtures::loopback_config(Backend::FastDds, kDomain + 1);
+  cfg.fastdds_profiles_file = std::string(OMNISLAM_DEPLOY_DIR) + "/fastdds/local-shm.xml";
+  cfg.fastdds_participant_profile = "omnislam_local";
+  auto a = transport::create_participant(cfg);
+  auto b = transport::create_participant(cfg);
+  ASSERT_TRUE(a.ok()) << a.message();
+  ASSERT_TRUE(b.ok()) << b.message();
+  const std::string topic = "omnislam/test/shm_image";
+  transport::Subscriber<msg::Image>::Options opts;
+  opts.queue_capacity = 8;
+  auto sub = transport::Subscriber<msg::Image>::create(**b, topic, "state", opts);
+  ASSERT_TRUE(sub.ok()) << sub.message();
+  auto pub = transport::Publisher<msg::Image>::create(**a, topic, "state");
+  ASSERT_TRUE(pub.ok()) << pub.message();
+  ASSERT_TRUE((*pub)->wait_for_readers(1, 10s));
+  warm_up(**pub, **sub);
+  for (int k = 0; k < 3; ++k)
+    ASSERT_TRUE((*pub)->publish(fixtures::make_sample<msg::Image>(k, kFullImage)).ok());
+  for (int k = 0; k < 3; ++k) {
+    auto got = (*sub)->wait_take(20s);
+    ASSERT_TRUE(got.has_value()) << "image " << k << " not received";
+    EXPECT_TRUE(*got == fixtures::make_sample<msg::Image>(k, kFullImage)) << "image " << k;
+  }
+}
+
+}  // namespace
