@@ -23,3 +23,8 @@ target_compile_definitions(test_interop PRIVATE
 target_link_libraries(test_interop PRIVATE GTest::gtest_main)
 add_dependencies(test_interop omnislam-dds-probe omnislam-pose-follower)
 gtest_discover_tests(test_interop PROPERTIES LABELS "multiprocess;dds" RUN_SERIAL TRUE TIMEOUT 180)
+
+add_executable(test_validate test_validate.cpp)
+target_include_directories(test_validate PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(test_validate PRIVATE omnislam::msg GTest::gtest_main)
+gtest_discover_tests(test_validate PROPERTIES LABELS unit)
