@@ -7,6 +7,7 @@ add_library(omnislam_transport STATIC
   config.cpp
   qos.cpp
   participant.cpp
+  health.cpp
   fastdds_backend.cpp
   cyclone_backend.cpp)
 add_library(omnislam::transport ALIAS omnislam_transport)

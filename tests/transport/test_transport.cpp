@@ -309,3 +309,48 @@ TEST(TransportLocalPath, FastDdsSharedMemoryCarriesFullImagesReliably) {
 }
 
 }  // namespace
+
+#include "common/transport/health.hpp"
+
+namespace {
+
+TEST(Health, ReporterPublishesStateCountersAndLastErrorAcrossVendors) {
+  const std::string topic = "omnislam/test/health";
+  auto sub = transport::Subscriber<msg::Health>::create(*participants().cyc_b, topic, "health");
+  ASSERT_TRUE(sub.ok()) << sub.message();
+  transport::HealthReporter::Options opts;
+  opts.period = 50ms;
+  opts.topic = topic;
+  auto rep = transport::HealthReporter::create(*participants().fast_a, "tracker3", opts);
+  ASSERT_TRUE(rep.ok()) << rep.message();
+  (*rep)->set_state(msg::SERVICE_OK);
+  (*rep)->add("frames_in", 5);
+  (*rep)->add("frames_in");
+  (*rep)->report_error("omnislam/cam/3/image: frame 7 is 640x480, calibration says 1616x1232");
+  // Wait for a sample that shows all of it (periodic publishing).
+  std::optional<msg::Health> last;
+  const auto end = std::chrono::steady_clock::now() + 10s;
+  while (std::chrono::steady_clock::now() < end) {
+    auto h = (*sub)->wait_take(100ms);
+    if (h && h->state() == msg::SERVICE_DEGRADED && !h->counters().empty()) {
+      last = h;
+      break;
+    }
+  }
+  ASSERT_TRUE(last.has_value()) << "no DEGRADED health sample with counters arrived";
+  EXPECT_EQ(last->service().to_string(), "tracker3");
+  EXPECT_EQ(last->pid(), static_cast<std::int32_t>(getpid()));
+  ASSERT_EQ(last->counters().size(), 1u);
+  EXPECT_EQ(last->counters()[0].name().to_string(), "frames_in");
+  EXPECT_EQ(last->counters()[0].value(), 6u);
+  EXPECT_NE(last->last_error().to_string().find("calibration says 1616x1232"), std::string::npos);
+  EXPECT_GT(last->last_error_ns(), 0);
+  rep->reset();  // a stopping service says so
+  bool stopping = false;
+  while (auto h = (*sub)->wait_take(2s)) {
+    if (h->state() == msg::SERVICE_STOPPING) { stopping = true; break; }
+  }
+  EXPECT_TRUE(stopping);
+}
+
+}  // namespace

@@ -8,8 +8,8 @@
 #include <map>
 #include <thread>
 
-#include <CLI/CLI.hpp>
 
+#include "common/transport/cli_options.hpp"
 #include "common/transport/participant.hpp"
 #include "common/transport/typed.hpp"
 #include "tools/dds-probe/samples.hpp"
@@ -24,9 +24,7 @@ void on_signal(int) { g_stop = 1; }
 
 struct Options {
   std::string mode;
-  std::string dds = "fastdds";
-  std::string config;
-  int domain = 0;
+  transport::TransportCli transport;
   int count = 5;
   double timeout_s = 30;
   std::string prefix = "omnislam/interop/";
@@ -144,9 +142,7 @@ int main(int argc, char** argv) {
   Options o;
   CLI::App app{"omnislam-dds-probe: publish or check deterministic samples of every contract type"};
   app.add_option("mode", o.mode, "publish | subscribe")->required()->check(CLI::IsMember({"publish", "subscribe"}));
-  app.add_option("--dds", o.dds, "fastdds | cyclone");
-  app.add_option("--config", o.config, "transport YAML (deploy/transport-*.yaml)")->required();
-  app.add_option("--domain", o.domain, "DDS domain id");
+  transport::add_transport_options(app, o.transport);
   app.add_option("--count", o.count, "samples per type");
   app.add_option("--timeout", o.timeout_s, "seconds to wait for readers / samples");
   app.add_option("--prefix", o.prefix, "topic name prefix (type name is appended)");
@@ -156,12 +152,9 @@ int main(int argc, char** argv) {
   std::signal(SIGTERM, on_signal);
   std::signal(SIGINT, on_signal);
 
-  auto cfg = transport::TransportConfig::from_yaml_file(o.config);
+  auto cfg = transport::resolve_transport(o.transport);
   if (!cfg) { std::fprintf(stderr, "%s\n", cfg.message().c_str()); return 2; }
-  auto backend = transport::parse_backend(o.dds);
-  if (!backend) { std::fprintf(stderr, "%s\n", backend.message().c_str()); return 2; }
-  cfg->backend = *backend;
-  cfg->domain_id = o.domain;
+  const char* dds = transport::to_string(cfg->backend);
   cfg->participant_name = "dds-probe-" + o.mode;
   auto participant = transport::create_participant(*cfg);
   if (!participant) { std::fprintf(stderr, "%s\n", participant.message().c_str()); return 2; }
@@ -173,7 +166,7 @@ int main(int argc, char** argv) {
   if (o.mode == "publish") {
     if (publish_all<msg::TopicTypes>(**participant, o, keep, kAll) != 0) return 1;
     std::printf("published %d samples of each type over %s; waiting for the subscriber\n", o.count,
-                o.dds.c_str());
+                dds);
     std::fflush(stdout);
     // Serve late joiners (transient local) until told to stop or timed out.
     while (!g_stop && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(50ms);
@@ -196,6 +189,6 @@ int main(int argc, char** argv) {
     failures += ok ? 0 : 1;
   }
   std::printf("%s: %zu types, %d failed (subscriber over %s)\n", failures ? "FAIL" : "OK",
-              checks.size(), failures, o.dds.c_str());
+              checks.size(), failures, dds);
   return failures ? 1 : 0;
 }

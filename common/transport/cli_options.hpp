@@ -1,0 +1,47 @@
+// Command-line options for the transport, the same in every executable:
+//   --config FILE  --dds fastdds|cyclone  --domain N
+//   --fastdds-profiles FILE  --cyclonedds-config FILE  --qos-profiles FILE
+// CLI11 is header-only; include this only in main() files.
+#pragma once
+
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "common/transport/config.hpp"
+
+namespace omnislam::transport {
+
+struct TransportCli {
+  std::string config_file;
+  TransportOverrides overrides;
+};
+
+inline void add_transport_options(CLI::App& app, TransportCli& cli) {
+  auto* g = app.add_option_group("DDS transport");
+  g->add_option("--config", cli.config_file,
+                "YAML file with a transport: section (e.g. deploy/transport-loopback-fastdds.yaml)");
+  g->add_option("--dds", cli.overrides.backend, "DDS backend: fastdds | cyclone (env OMNISLAM_DDS)");
+  g->add_option("--domain", cli.overrides.domain_id, "DDS domain id 0..232 (env OMNISLAM_DOMAIN_ID)");
+  g->add_option("--fastdds-profiles", cli.overrides.fastdds_profiles_file,
+                "Fast DDS XML profiles file (env OMNISLAM_FASTDDS_PROFILES)");
+  g->add_option("--cyclonedds-config", cli.overrides.cyclonedds_config,
+                "Cyclone DDS XML config (env OMNISLAM_CYCLONEDDS_CONFIG)");
+  g->add_option("--qos-profiles", cli.overrides.qos_profiles_file,
+                "QoS profiles YAML (env OMNISLAM_QOS_PROFILES)");
+}
+
+/// Defaults < config file < environment < command line.
+inline Result<TransportConfig> resolve_transport(const TransportCli& cli) {
+  TransportConfig cfg;
+  if (!cli.config_file.empty()) {
+    auto f = TransportConfig::from_yaml_file(cli.config_file);
+    if (!f) return f.error();
+    cfg = std::move(*f);
+  }
+  if (auto s = cfg.apply_environment(); !s) return s.error();
+  if (auto s = cli.overrides.apply_to(cfg); !s) return s.error();
+  return cfg;
+}
+
+}  // namespace omnislam::transport
