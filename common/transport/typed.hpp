@@ -28,6 +28,19 @@
 
 namespace omnislam::transport {
 
+namespace detail {
+/// Polls `done` every 5 ms until it holds or `timeout` passes.
+template <class Pred>
+bool wait_until(Pred done, std::chrono::milliseconds timeout) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (!done()) {
+    if (std::chrono::steady_clock::now() > end) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return true;
+}
+}  // namespace detail
+
 template <class T>
 class Publisher {
  public:
@@ -54,12 +67,7 @@ class Publisher {
   int matched_readers() const { return writer_->matched_readers(); }
   /// Waits until at least `n` readers matched; false on timeout.
   bool wait_for_readers(int n, std::chrono::milliseconds timeout) const {
-    const auto end = std::chrono::steady_clock::now() + timeout;
-    while (writer_->matched_readers() < n) {
-      if (std::chrono::steady_clock::now() > end) return false;
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-    return true;
+    return detail::wait_until([&] { return writer_->matched_readers() >= n; }, timeout);
   }
   Status wait_for_acks(std::chrono::milliseconds timeout) { return writer_->wait_for_acks(timeout); }
   RawWriter& raw() { return *writer_; }
@@ -127,12 +135,7 @@ class Subscriber {
   }
   int matched_writers() const { return reader_->matched_writers(); }
   bool wait_for_writers(int n, std::chrono::milliseconds timeout) const {
-    const auto end = std::chrono::steady_clock::now() + timeout;
-    while (reader_->matched_writers() < n) {
-      if (std::chrono::steady_clock::now() > end) return false;
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-    return true;
+    return detail::wait_until([&] { return reader_->matched_writers() >= n; }, timeout);
   }
   const std::string& topic() const { return topic_; }
 
