@@ -11,6 +11,9 @@
 #include <filesystem>
 #include <map>
 #include <mutex>
+#include <vector>
+
+#include <malloc.h>
 
 #include <dds/dds.h>
 #include <dds/ddsi/ddsi_serdata.h>
@@ -20,6 +23,31 @@
 #include "common/transport/backends.hpp"
 
 namespace omnislam::transport {
+
+namespace detail {
+// Large samples (6 MB images) are allocated and freed several times per frame
+// on each side (encode, serdata, received bytes, decoded message). With
+// glibc's defaults those blocks are mmapped or trimmed back to the kernel
+// after every frame, and the next frame faults every page in again: on this
+// class of (virtualised) host that cost ~100 ms per 6 MB sample, 30x the
+// copy itself. Keep freed memory in the process instead: blocks up to 32 MB
+// come from the heap and the heap is trimmed only above 256 MB free.
+// Opt out with OMNISLAM_MALLOC_TUNING=0; glibc's own MALLOC_MMAP_THRESHOLD_ /
+// MALLOC_TRIM_THRESHOLD_ environment settings are left as they are.
+void tune_allocator_for_large_samples() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    const char* opt = std::getenv("OMNISLAM_MALLOC_TUNING");
+    if (opt && std::string(opt) == "0") return;
+    if (std::getenv("MALLOC_MMAP_THRESHOLD_") || std::getenv("MALLOC_TRIM_THRESHOLD_")) return;
+#if defined(__GLIBC__)
+    mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024);
+    mallopt(M_TRIM_THRESHOLD, 256 * 1024 * 1024);
+#endif
+  });
+}
+}  // namespace detail
+
 namespace {
 
 // ---------------------------------------------------------------------------
@@ -28,10 +56,13 @@ namespace {
 // ---------------------------------------------------------------------------
 struct RawSerdata {
   ddsi_serdata c;     // must be first: Cyclone hands us &c
-  std::uint8_t* data;
   std::uint32_t size;  // bytes of CDR, header included
-  std::vector<std::uint8_t>* owner;  // set when the bytes are an adopted vector
+  /// The bytes, zero-padded to align4(size). A vector so that a reader holding
+  /// the only reference can hand it on (RawSample) without copying.
+  std::vector<std::uint8_t> bytes;
+  std::uint8_t* data() { return bytes.data(); }
 };
+
 static_assert(std::is_standard_layout_v<RawSerdata>);
 
 /// What dds_write()/dds_take() see as a sample with this sertype (C clients
@@ -54,8 +85,7 @@ RawSerdata* new_serdata(const ddsi_sertype* type, ddsi_serdata_kind kind, std::u
   ddsi_serdata_init(&d->c, type, kind);
   d->size = size;
   const std::uint32_t padded = align4(size);
-  d->data = static_cast<std::uint8_t*>(std::calloc(padded ? padded : 4, 1));
-  d->owner = nullptr;
+  d->bytes.resize(padded ? padded : 4);
   return d;
 }
 
@@ -63,15 +93,29 @@ RawSerdata* adopt_vector(const ddsi_sertype* type, std::vector<std::uint8_t>&& b
   auto* d = new RawSerdata{};
   ddsi_serdata_init(&d->c, type, SDK_DATA);
   d->size = static_cast<std::uint32_t>(bytes.size());
-  d->owner = new std::vector<std::uint8_t>(std::move(bytes));
-  d->owner->resize(align4(d->size), 0);  // zero padding; capacity is usually there already
-  d->data = d->owner->data();
+  d->bytes = std::move(bytes);
+  d->bytes.resize(align4(d->size), 0);  // zero padding; no-op for sizes that are multiples of 4
   return d;
+}
+
+/// The bytes of a sample we just took: moved out when no one else holds the
+/// serdata (the usual case for data from the network), copied otherwise (a
+/// local writer's serdata is shared with its history and other readers).
+void take_bytes(ddsi_serdata* sd, std::vector<std::uint8_t>& out) {
+  RawSerdata* r = as_raw(sd);
+  if (ddsrt_atomic_ld32(&sd->refc) == 1) {
+    out = std::move(r->bytes);
+    out.resize(r->size);  // drop the padding (shrinks: no reallocation)
+    r->bytes.clear();
+    r->size = 0;
+  } else {
+    out.assign(r->data(), r->data() + r->size);
+  }
 }
 
 RawSerdata* header_only(const ddsi_sertype* type, ddsi_serdata_kind kind) {
   RawSerdata* d = new_serdata(type, kind, 4);
-  d->data[1] = 1;  // CDR_LE, empty body
+  d->data()[1] = 1;  // CDR_LE, empty body
   return d;
 }
 
@@ -88,7 +132,7 @@ ddsi_serdata* sd_from_ser(const ddsi_sertype* type, ddsi_serdata_kind kind,
       if (end <= off) continue;
       const unsigned char* payload =
           NN_RMSG_PAYLOADOFF(frag->rmsg, NN_RDATA_PAYLOAD_OFF(frag));
-      std::memcpy(d->data + off, payload + (off - frag->min), end - off);
+      std::memcpy(d->data() + off, payload + (off - frag->min), end - off);
       off = end;
     }
   }
@@ -102,7 +146,7 @@ ddsi_serdata* sd_from_ser_iov(const ddsi_sertype* type, ddsi_serdata_kind kind,
   std::size_t off = 0;
   for (ddsrt_msg_iovlen_t i = 0; i < niov && off < size; ++i) {
     const std::size_t n = std::min<std::size_t>(iov[i].iov_len, size - off);
-    std::memcpy(d->data + off, iov[i].iov_base, n);
+    std::memcpy(d->data() + off, iov[i].iov_base, n);
     off += n;
   }
   return &d->c;
@@ -117,17 +161,17 @@ ddsi_serdata* sd_from_sample(const ddsi_sertype* type, ddsi_serdata_kind kind,
   const auto* s = static_cast<const RawCSample*>(sample);
   if (kind != SDK_DATA) return &header_only(type, kind)->c;
   RawSerdata* d = new_serdata(type, kind, s->size);
-  if (s->size) std::memcpy(d->data, s->data, s->size);
+  if (s->size) std::memcpy(d->data(), s->data, s->size);
   return &d->c;
 }
 
 void sd_to_ser(const ddsi_serdata* d, std::size_t off, std::size_t sz, void* buf) {
-  std::memcpy(buf, as_raw(d)->data + off, sz);
+  std::memcpy(buf, as_raw(d)->data() + off, sz);
 }
 
 ddsi_serdata* sd_to_ser_ref(const ddsi_serdata* d, std::size_t off, std::size_t sz,
                             ddsrt_iovec_t* ref) {
-  ref->iov_base = as_raw(d)->data + off;
+  ref->iov_base = as_raw(d)->data() + off;
   ref->iov_len = static_cast<ddsrt_iov_len_t>(sz);
   return ddsi_serdata_ref(d);
 }
@@ -140,7 +184,7 @@ bool sd_to_sample(const ddsi_serdata* d, void* sample, void**, void*) {
   std::free(s->data);
   s->data = static_cast<std::uint8_t*>(std::malloc(r->size ? r->size : 1));
   if (!s->data) return false;
-  std::memcpy(s->data, r->data, r->size);
+  std::memcpy(s->data, r->bytes.data(), r->size);
   s->size = r->size;
   return true;
 }
@@ -153,11 +197,7 @@ bool sd_untyped_to_sample(const ddsi_sertype*, const ddsi_serdata*, void*, void*
   return true;  // keyless: no key fields to fill
 }
 
-void sd_free(ddsi_serdata* d) {
-  RawSerdata* r = as_raw(d);
-  if (r->owner) delete r->owner; else std::free(r->data);
-  delete r;
-}
+void sd_free(ddsi_serdata* d) { delete as_raw(d); }
 
 std::size_t sd_print(const ddsi_sertype*, const ddsi_serdata* d, char* buf, std::size_t size) {
   return static_cast<std::size_t>(
@@ -340,11 +380,11 @@ void on_data_available(dds_entity_t reader, void* arg) {
   while (dds_takecdr(reader, &sd, 1, &info, DDS_ANY_STATE) == 1) {
     if (info.valid_data) {
       RawSample s;
-      const std::uint32_t size = ddsi_serdata_size(sd);
-      s.cdr.resize(size);
       if (sd->ops == &kSerdataOps) {
-        std::memcpy(s.cdr.data(), as_raw(sd)->data, size);
+        take_bytes(sd, s.cdr);
       } else {
+        const std::uint32_t size = ddsi_serdata_size(sd);
+        s.cdr.resize(size);
         ddsi_serdata_to_ser(sd, 0, size, s.cdr.data());
       }
       s.source_timestamp_ns = info.source_timestamp;
@@ -381,6 +421,7 @@ class CycloneParticipant : public Participant {
  public:
   static Result<std::unique_ptr<Participant>> create(const TransportConfig& cfg,
                                                      QosLibrary qos) {
+    detail::tune_allocator_for_large_samples();
     auto& reg = domains();
     {
       std::lock_guard<std::mutex> lock(reg.mutex);

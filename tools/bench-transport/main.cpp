@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
+#include <mutex>
 #include <cstdio>
 #include <csignal>
 #include <filesystem>
@@ -149,9 +151,17 @@ Result<Latency> ping(const char* self, const Options& o, const std::string& prof
   if (!cfg) return cfg.error();
   auto p = transport::create_participant(*cfg);
   if (!p) return p.error();
-  std::atomic<std::int64_t> back{-1};
+  std::mutex back_mutex;
+  std::condition_variable back_cv;
+  std::int64_t back = -1;  // guarded by back_mutex
   transport::Subscriber<msg::Image>::Options so;
-  so.on_message = [&](msg::Image&& m) { back = static_cast<std::int64_t>(m.image_seq()); };
+  so.on_message = [&](msg::Image&& m) {
+    {
+      std::lock_guard<std::mutex> lock(back_mutex);
+      back = static_cast<std::int64_t>(m.image_seq());
+    }
+    back_cv.notify_one();
+  };
   auto sub = transport::Subscriber<msg::Image>::create(**p, "omnislam/bench/pong", reliable_depth(4), so);
   auto pub = transport::Publisher<msg::Image>::create(**p, "omnislam/bench/ping", reliable_depth(4));
   if (!sub || !pub) return fail("cannot create bench endpoints");
@@ -166,11 +176,15 @@ Result<Latency> ping(const char* self, const Options& o, const std::string& prof
     img.image_seq(++seq);
     const auto t0 = steady_now_ns();
     if (!(*pub)->publish(img).ok()) return fail("publish failed");
-    while (back.load() != static_cast<std::int64_t>(seq)) {
-      if (steady_now_ns() - t0 > 2'000'000'000ll) break;
+    // Block rather than spin: a spinning ping takes one of the two cores away
+    // from the middleware threads of both processes (ddsperf blocks too).
+    bool got = false;
+    {
+      std::unique_lock<std::mutex> lock(back_mutex);
+      got = back_cv.wait_for(lock, 2s, [&] { return back == static_cast<std::int64_t>(seq); });
     }
     const auto t1 = steady_now_ns();
-    if (back.load() != static_cast<std::int64_t>(seq)) { ++timeouts; continue; }
+    if (!got) { ++timeouts; continue; }
     if (seq > 10) rtt_us.push_back((t1 - t0) * 1e-3);  // skip warm-up
   }
   pong.terminate();
@@ -184,7 +198,9 @@ Result<Latency> ping(const char* self, const Options& o, const std::string& prof
 }
 
 Result<double> throughput_MBps(const char* self, const Options& o, const std::string& profile, std::size_t size) {
-  Child sink(child_args(self, o, "sink", profile), {}, "/tmp/omnislam_bench_sink.log");
+  auto sink_args = child_args(self, o, "sink", profile);
+  sink_args.insert(sink_args.end(), {"--size", std::to_string(size)});
+  Child sink(sink_args, {}, "/tmp/omnislam_bench_sink.log");
   auto cfg = config_for(o, profile);
   if (!cfg) return cfg.error();
   auto p = transport::create_participant(*cfg);
@@ -195,8 +211,11 @@ Result<double> throughput_MBps(const char* self, const Options& o, const std::st
   std::this_thread::sleep_for(300ms);
   msg::Image img = make_image(size);
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(o.seconds);
+  std::uint64_t sent = 0;
   while (std::chrono::steady_clock::now() < end) {
-    if (auto s = (*pub)->publish(img); !s) return s.error();
+    img.image_seq(++sent);
+    if (auto s = (*pub)->publish(img); !s)
+      return fail(s.message() + " (after " + std::to_string(sent - 1) + " samples)");
   }
   (void)(*pub)->wait_for_acks(10s);
   sink.terminate();
@@ -210,6 +229,8 @@ Result<double> throughput_MBps(const char* self, const Options& o, const std::st
     if (std::sscanf(line.c_str(), "SINK %llu %llu %lf", &count, &bytes, &secs) == 3) break;
   }
   if (count < 2 || secs <= 0) return fail(profile + ": sink received " + std::to_string(count) + " samples");
+  std::fprintf(stderr, "  [%s %zu B] sent %llu, received %llu in %.3f s\n", profile.c_str(), size,
+               static_cast<unsigned long long>(sent), count, secs);
   return (bytes - bytes / count) / secs / 1e6;
 }
 
@@ -284,6 +305,7 @@ int main(int argc, char** argv) {
   CLI::App app{"omnislam-bench-transport: transport latency and throughput, beside ddsperf"};
   app.add_option("--role", o.role, "internal: main | pong | sink");
   app.add_option("--profile", o.profile, "internal: network profile of a child role");
+  app.add_option("--size", o.size, "internal: payload size of a sink child role");
   app.add_option("--profiles", o.profiles, "profiles to measure: fastdds-udp fastdds-shm cyclone-udp");
   app.add_option("--sizes", o.sizes, "payload sizes in bytes");
   app.add_option("--seconds", o.seconds, "duration of each measurement");
