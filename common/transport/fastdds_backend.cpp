@@ -26,9 +26,6 @@
 #include "common/transport/backends.hpp"
 
 namespace omnislam::transport {
-namespace detail {
-void tune_allocator_for_large_samples();  // cyclone_backend.cpp: glibc settings for MB samples
-}
 namespace dds = eprosima::fastdds::dds;
 using eprosima::fastrtps::rtps::SerializedPayload_t;
 
@@ -177,7 +174,6 @@ class FastDdsParticipant : public Participant {
  public:
   static Result<std::unique_ptr<Participant>> create(const TransportConfig& cfg,
                                                      QosLibrary qos) {
-    detail::tune_allocator_for_large_samples();
     auto* factory = dds::DomainParticipantFactory::get_instance();
     dds::DomainParticipant* p = nullptr;
     if (!cfg.fastdds_profiles_file.empty()) {

@@ -19,6 +19,8 @@
 #include <sstream>
 #include <thread>
 
+#include <sys/prctl.h>
+
 #include <CLI/CLI.hpp>
 
 #include "common/core/subprocess.hpp"
@@ -77,6 +79,17 @@ msg::Image make_image(std::size_t bytes) {
   return m;
 }
 
+/// Lossless stream for the throughput test (as ddsperf's reliable keep-all):
+/// history bounded to ~256 MB of samples; a full history holds the writer back.
+transport::QosProfile lossless_for(std::size_t bytes) {
+  transport::QosProfile q;
+  q.name = "bench_lossless";
+  q.history = transport::History::KeepAll;
+  q.max_samples = static_cast<int>(std::clamp<std::size_t>((256u << 20) / std::max<std::size_t>(bytes, 1), 8, 20000));
+  q.max_blocking_time_s = 1.0;
+  return q;
+}
+
 transport::QosProfile reliable_depth(int depth) {
   transport::QosProfile q;
   q.name = "bench";
@@ -117,7 +130,7 @@ int run_sink(const Options& o) {
     last_ns = now;
     bytes += m.data().size();
   };
-  auto sub = transport::Subscriber<msg::Image>::create(**p, "omnislam/bench/stream", reliable_depth(8), so);
+  auto sub = transport::Subscriber<msg::Image>::create(**p, "omnislam/bench/stream", lossless_for(o.size), so);
   if (!sub) return 2;
   while (!g_stop) std::this_thread::sleep_for(20ms);
   const double secs = (last_ns - first_ns) * 1e-9;
@@ -205,17 +218,23 @@ Result<double> throughput_MBps(const char* self, const Options& o, const std::st
   if (!cfg) return cfg.error();
   auto p = transport::create_participant(*cfg);
   if (!p) return p.error();
-  auto pub = transport::Publisher<msg::Image>::create(**p, "omnislam/bench/stream", reliable_depth(8));
+  auto pub = transport::Publisher<msg::Image>::create(**p, "omnislam/bench/stream", lossless_for(size));
   if (!pub) return pub.error();
   if (!(*pub)->wait_for_readers(1, 15s)) return fail(profile + ": sink did not appear");
   std::this_thread::sleep_for(300ms);
   msg::Image img = make_image(size);
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(o.seconds);
-  std::uint64_t sent = 0;
+  std::uint64_t sent = 0, refused = 0;
   while (std::chrono::steady_clock::now() < end) {
-    img.image_seq(++sent);
-    if (auto s = (*pub)->publish(img); !s)
-      return fail(s.message() + " (after " + std::to_string(sent - 1) + " samples)");
+    img.image_seq(sent + 1);
+    if (auto s = (*pub)->publish(img); s.ok()) {
+      ++sent;
+    } else {
+      // Full history: Fast DDS 2.9 refuses at once instead of blocking for
+      // max_blocking_time; back off and write the same sample again.
+      ++refused;
+      std::this_thread::sleep_for(100us);
+    }
   }
   (void)(*pub)->wait_for_acks(10s);
   sink.terminate();
@@ -229,8 +248,9 @@ Result<double> throughput_MBps(const char* self, const Options& o, const std::st
     if (std::sscanf(line.c_str(), "SINK %llu %llu %lf", &count, &bytes, &secs) == 3) break;
   }
   if (count < 2 || secs <= 0) return fail(profile + ": sink received " + std::to_string(count) + " samples");
-  std::fprintf(stderr, "  [%s %zu B] sent %llu, received %llu in %.3f s\n", profile.c_str(), size,
-               static_cast<unsigned long long>(sent), count, secs);
+  std::fprintf(stderr, "  [%s %zu B] sent %llu (%llu writes refused on a full history), received %llu in %.3f s\n",
+               profile.c_str(), size, static_cast<unsigned long long>(sent),
+               static_cast<unsigned long long>(refused), count, secs);
   return (bytes - bytes / count) / secs / 1e6;
 }
 
@@ -313,8 +333,13 @@ int main(int argc, char** argv) {
   app.add_option("--deploy", o.deploy, "deploy/ folder with the loopback profiles");
   app.add_flag("!--no-ddsperf", o.ddsperf, "skip the ddsperf reference runs");
   CLI11_PARSE(app, argc, argv);
-  std::signal(SIGTERM, on_signal);
-  std::signal(SIGINT, on_signal);
+  // Only the child roles stop on a signal flag; the main role keeps the
+  // default handlers so that Ctrl-C or `timeout` end it (and its children).
+  if (o.role == "pong" || o.role == "sink") {
+    std::signal(SIGTERM, on_signal);
+    std::signal(SIGINT, on_signal);
+    prctl(PR_SET_PDEATHSIG, SIGTERM);  // end with the benchmark, however it ends
+  }
   if (o.role == "pong") return run_pong(o);
   if (o.role == "sink") return run_sink(o);
 
