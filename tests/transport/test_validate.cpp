@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "common/msg/cdr.hpp"
 #include "common/msg/validate.hpp"
 #include "tools/dds-probe/samples.hpp"
 
@@ -85,4 +86,30 @@ TEST(Validate, FeaturesAndDepthsAndPoses) {
   auto pose = fixtures::make_sample<msg::RigPose>(0);
   pose.T_world_rig().translation().x(INFINITY);
   expect_error(msg::validate(pose, "topic/x"), "translation is not finite");
+}
+
+#include "common/msg/trace.hpp"
+
+TEST(Trace, StagesGiveLatenciesFromExposure) {
+  msg::Trace t;
+  t.exposure_ns(1000);
+  EXPECT_TRUE(msg::add_stage(t, "replayer", 1500));
+  EXPECT_TRUE(msg::add_stage(t, "tracker0", 4500));
+  EXPECT_TRUE(msg::add_stage(t, "optimiser", 9000));
+  const auto l = msg::stage_latencies(t);
+  ASSERT_EQ(l.size(), 4u);
+  EXPECT_EQ(l[0], std::make_pair(std::string("replayer"), TimeNs{500}));
+  EXPECT_EQ(l[1], std::make_pair(std::string("tracker0"), TimeNs{3000}));
+  EXPECT_EQ(l[2], std::make_pair(std::string("optimiser"), TimeNs{4500}));
+  EXPECT_EQ(l[3], std::make_pair(std::string("total"), TimeNs{8000}));
+}
+
+TEST(Trace, AFullTraceKeepsTheNewestStage) {
+  msg::Trace t;
+  for (int i = 0; i < 16; ++i) EXPECT_TRUE(msg::add_stage(t, "s" + std::to_string(i), i));
+  EXPECT_FALSE(msg::add_stage(t, "last", 99));
+  ASSERT_EQ(t.stages().size(), 16u);
+  EXPECT_EQ(t.stages().back().stage().to_string(), "last");
+  // Still encodable within the IDL bound.
+  EXPECT_TRUE(msg::decode<msg::Trace>(*msg::encode(t)).ok());
 }
