@@ -164,49 +164,63 @@ Result<Latency> ping(const char* self, const Options& o, const std::string& prof
   if (!cfg) return cfg.error();
   auto p = transport::create_participant(*cfg);
   if (!p) return p.error();
-  std::mutex back_mutex;
-  std::condition_variable back_cv;
-  std::int64_t back = -1;  // guarded by back_mutex
+  // As ddsperf does: the reply callback takes the time and sends the next
+  // ping itself, so no thread wake-up sits inside the measured round trip.
+  std::mutex mutex;
+  msg::Image img = make_image(size);
+  std::uint64_t seq = 0;
+  std::int64_t t0 = 0, last_progress = 0;
+  bool running = true;
+  std::vector<double> rtt_us;
+  transport::Publisher<msg::Image>* out = nullptr;
+  auto send_next_locked = [&] {
+    img.image_seq(++seq);
+    t0 = steady_now_ns();
+    (void)out->publish(img);
+  };
   transport::Subscriber<msg::Image>::Options so;
   so.on_message = [&](msg::Image&& m) {
-    {
-      std::lock_guard<std::mutex> lock(back_mutex);
-      back = static_cast<std::int64_t>(m.image_seq());
-    }
-    back_cv.notify_one();
+    const auto t1 = steady_now_ns();
+    std::lock_guard<std::mutex> lock(mutex);
+    if (m.image_seq() != seq) return;
+    if (seq > 10) rtt_us.push_back((t1 - t0) * 1e-3);  // skip warm-up
+    last_progress = t1;
+    if (running) send_next_locked();
   };
   auto sub = transport::Subscriber<msg::Image>::create(**p, "omnislam/bench/pong", reliable_depth(4), so);
   auto pub = transport::Publisher<msg::Image>::create(**p, "omnislam/bench/ping", reliable_depth(4));
   if (!sub || !pub) return fail("cannot create bench endpoints");
   if (!(*pub)->wait_for_readers(1, 15s) || !(*sub)->wait_for_writers(1, 15s))
     return fail(profile + ": pong did not appear");
-  msg::Image img = make_image(size);
-  std::vector<double> rtt_us;
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(o.seconds);
-  std::uint64_t seq = 0;
-  int timeouts = 0;
-  while (std::chrono::steady_clock::now() < end) {
-    img.image_seq(++seq);
-    const auto t0 = steady_now_ns();
-    if (!(*pub)->publish(img).ok()) return fail("publish failed");
-    // Block rather than spin: a spinning ping takes one of the two cores away
-    // from the middleware threads of both processes (ddsperf blocks too).
-    bool got = false;
-    {
-      std::unique_lock<std::mutex> lock(back_mutex);
-      got = back_cv.wait_for(lock, 2s, [&] { return back == static_cast<std::int64_t>(seq); });
-    }
-    const auto t1 = steady_now_ns();
-    if (!got) { ++timeouts; continue; }
-    if (seq > 10) rtt_us.push_back((t1 - t0) * 1e-3);  // skip warm-up
+  out = pub->get();
+  int restarts = 0;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    last_progress = steady_now_ns();
+    send_next_locked();
   }
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(o.seconds);
+  while (std::chrono::steady_clock::now() < end) {
+    std::this_thread::sleep_for(50ms);
+    std::lock_guard<std::mutex> lock(mutex);
+    if (steady_now_ns() - last_progress > 2'000'000'000ll) {  // a ping or pong was lost
+      ++restarts;
+      last_progress = steady_now_ns();
+      send_next_locked();
+    }
+  }
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    running = false;
+  }
+  sub->reset();  // no callbacks after this point
   pong.terminate();
   pong.wait(5s);
   Latency l;
   l.p50_us = percentile(rtt_us, 0.5);
   l.p99_us = percentile(rtt_us, 0.99);
   l.samples = rtt_us.size();
-  if (rtt_us.empty()) return fail(profile + ": no round trip completed (" + std::to_string(timeouts) + " timeouts)");
+  if (rtt_us.empty()) return fail(profile + ": no round trip completed (" + std::to_string(restarts) + " restarts)");
   return l;
 }
 
