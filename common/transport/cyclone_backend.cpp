@@ -441,14 +441,9 @@ class CycloneParticipant : public Participant {
                                                    const std::string& type_name,
                                                    const QosProfile& qos) override {
     if (auto s = qos.validate(); !s) return s.error();
-    ddsi_sertype* st = make_sertype(type_name);
-    const dds_entity_t t =
-        dds_create_topic_sertype(participant_, topic.c_str(), &st, nullptr, nullptr, nullptr);
-    if (t < 0) {
-      st_free(st);
-      return fail(topic + ": Cyclone cannot create the topic with type " + type_name + " (" +
-                  rc_text(t) + ")");
-    }
+    auto created = create_topic(topic, type_name);
+    if (!created) return created.error();
+    const auto [t, st] = *created;
     QosHolder q;
     apply_qos(q.q, qos);
     const dds_entity_t w = dds_create_writer(participant_, t, q.q, nullptr);
@@ -465,14 +460,9 @@ class CycloneParticipant : public Participant {
                                                    const QosProfile& qos,
                                                    RawCallback on_sample) override {
     if (auto s = qos.validate(); !s) return s.error();
-    ddsi_sertype* st = make_sertype(type_name);
-    const dds_entity_t t =
-        dds_create_topic_sertype(participant_, topic.c_str(), &st, nullptr, nullptr, nullptr);
-    if (t < 0) {
-      st_free(st);
-      return fail(topic + ": Cyclone cannot create the topic with type " + type_name + " (" +
-                  rc_text(t) + ")");
-    }
+    auto created = create_topic(topic, type_name);
+    if (!created) return created.error();
+    const dds_entity_t t = created->first;
     auto ctx = std::make_unique<ReaderContext>(ReaderContext{std::move(on_sample)});
     dds_listener_t* listener = dds_create_listener(ctx.get());
     dds_lset_data_available(listener, on_data_available);
@@ -490,6 +480,21 @@ class CycloneParticipant : public Participant {
 
  private:
   CycloneParticipant(dds_entity_t p, int domain) : participant_(p), domain_(domain) {}
+
+  /// A topic entity with our raw sertype; the sertype is the one the domain
+  /// actually uses (an equal one may already be registered).
+  Result<std::pair<dds_entity_t, const ddsi_sertype*>> create_topic(const std::string& topic,
+                                                                    const std::string& type_name) {
+    ddsi_sertype* st = make_sertype(type_name);
+    const dds_entity_t t =
+        dds_create_topic_sertype(participant_, topic.c_str(), &st, nullptr, nullptr, nullptr);
+    if (t < 0) {
+      st_free(st);
+      return fail(topic + ": Cyclone cannot create the topic with type " + type_name + " (" +
+                  rc_text(t) + ")");
+    }
+    return std::make_pair(t, static_cast<const ddsi_sertype*>(st));
+  }
 
   static void release_domain(int id) {
     auto& reg = domains();
