@@ -231,6 +231,11 @@ class FastDdsParticipant : public Participant {
     dds::DataWriterQos wqos = publisher_->get_default_datawriter_qos();
     apply_common(wqos, qos);
     wqos.publish_mode().kind = dds::SYNCHRONOUS_PUBLISH_MODE;
+    // Fast DDS piggy-backs a HEARTBEAT announcing the sample on the fragments
+    // of that sample; a Cyclone 0.10.2 reader then acknowledges the sample
+    // while still reassembling it and drops it when complete (reliable 6 MB
+    // images were lost Fast DDS -> Cyclone). Periodic heartbeats only.
+    wqos.reliable_writer_qos().disable_heartbeat_piggyback = true;
     dds::DataWriter* w = publisher_->create_datawriter(*t, wqos);
     if (!w) {
       release_topic_locked(*t);

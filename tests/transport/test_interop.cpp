@@ -51,7 +51,7 @@ void run_pair(const std::string& pub_vendor, const std::string& sub_vendor, int 
 }
 
 TEST(Interop, FastDdsPublisherToCycloneSubscriberEveryType) {
-  run_pair("fastdds", "cyclone", 51, {});
+  run_pair("fastdds", "cyclone", 51, {"--image-bytes", "6000000"});
 }
 
 TEST(Interop, CyclonePublisherToFastDdsSubscriberEveryType) {

@@ -137,13 +137,6 @@ constexpr std::size_t kFullImage = 1616 * 1232 * 3;  // full-resolution rgb8, ~6
 TEST_P(TransportPairs, ReliableImagesFrom1KiBTo6MBPass) {
   round_trip<msg::Image>(GetParam(), 2, 1024);
   round_trip<msg::Image>(GetParam(), 2, 300 * 1024);  // fragmented over UDP
-  if (GetParam().pub == Backend::FastDds && GetParam().sub == Backend::Cyclone) {
-    // Known interop defect (docs/transport.md): a Cyclone 0.10.2 reader
-    // acknowledges a multi-megabyte reliable sample from Fast DDS 2.9 while it
-    // is still reassembling it and then drops it. Images travel best effort
-    // ("sensor"), covered for this pair by SensorProfileDeliversIntact6MBImages.
-    return;
-  }
   round_trip<msg::Image>(GetParam(), 2, kFullImage);
 }
 
