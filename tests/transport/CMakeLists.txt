@@ -12,7 +12,7 @@ target_include_directories(test_transport PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(test_transport PRIVATE OMNISLAM_DEPLOY_DIR="${OMNISLAM_DEPLOY_DIR}")
 target_link_libraries(test_transport PRIVATE omnislam::transport GTest::gtest_main)
 # One process holding both vendors' participants: run its cases serially.
-gtest_discover_tests(test_transport PROPERTIES LABELS "unit;dds" RUN_SERIAL TRUE TIMEOUT 120)
+gtest_discover_tests(test_transport PROPERTIES LABELS dds RUN_SERIAL TRUE TIMEOUT 120)
 
 add_executable(test_interop test_interop.cpp)
 target_include_directories(test_interop PRIVATE ${PROJECT_SOURCE_DIR})
@@ -22,7 +22,7 @@ target_compile_definitions(test_interop PRIVATE
   OMNISLAM_POSE_FOLLOWER="$<TARGET_FILE:omnislam-pose-follower>")
 target_link_libraries(test_interop PRIVATE GTest::gtest_main)
 add_dependencies(test_interop omnislam-dds-probe omnislam-pose-follower)
-gtest_discover_tests(test_interop PROPERTIES LABELS "multiprocess;dds" RUN_SERIAL TRUE TIMEOUT 180)
+gtest_discover_tests(test_interop PROPERTIES LABELS multiprocess RUN_SERIAL TRUE TIMEOUT 180)
 
 add_executable(test_validate test_validate.cpp)
 target_include_directories(test_validate PRIVATE ${PROJECT_SOURCE_DIR})
