@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <map>
 #include <mutex>
+#include <set>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -21,7 +22,6 @@
 #include <fastdds/dds/topic/TopicDataType.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <fastrtps/rtps/common/SerializedPayload.h>
-#include <fastrtps/xmlparser/XMLProfileManager.h>
 
 #include "common/transport/backends.hpp"
 
@@ -325,9 +325,6 @@ class FastDdsParticipant : public Participant {
   std::mutex mutex_;
   std::map<std::string, TopicEntry> topics_;
   std::set<std::string> types_;
-
-  friend class FastDdsWriter;
-  friend class FastDdsReader;
 };
 
 FastDdsWriter::~FastDdsWriter() { owner_->delete_writer(topic_entity_, writer_); }

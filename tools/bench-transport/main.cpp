@@ -254,7 +254,6 @@ Result<double> throughput_MBps(const char* self, const Options& o, const std::st
   sink.terminate();
   sink.wait(10s);
   std::istringstream in(sink.output());
-  std::string word;
   unsigned long long count = 0, bytes = 0;
   double secs = 0;
   std::string line;
@@ -273,28 +272,43 @@ std::string ddsperf_env(const Options& o) {
   return "CYCLONEDDS_URI=file://" + std::filesystem::absolute(o.deploy + "/cyclonedds/loopback.xml").string();
 }
 
-Result<Latency> ddsperf_ping(const Options& o, std::size_t size) {
+/// Runs a ddsperf server role (pong / sub) and a client role (ping / pub) on
+/// their own domain and returns the regex captures of every line of
+/// `reader`'s output (the client for ping, the server for sub) matching `re`.
+std::vector<std::vector<std::string>> ddsperf_pair(const Options& o, int domain_offset,
+                                                   const std::string& server,
+                                                   const std::vector<std::string>& client,
+                                                   bool read_server, const std::regex& re) {
   const std::string d = std::to_string(static_cast<int>(o.seconds + 1.5));
-  const std::string dom = std::to_string(o.domain + 1);
-  Child pong({"/usr/bin/ddsperf", "-D", d, "-i", dom, "pong"}, {ddsperf_env(o)}, "/tmp/omnislam_ddsperf_pong.log");
+  const std::string dom = std::to_string(o.domain + domain_offset);
+  Child srv({"/usr/bin/ddsperf", "-D", d, "-i", dom, server}, {ddsperf_env(o)},
+            "/tmp/omnislam_ddsperf_" + server + ".log");
   std::this_thread::sleep_for(300ms);
-  Child pingc({"/usr/bin/ddsperf", "-D", d, "-i", dom, "ping", "size", std::to_string(size)}, {ddsperf_env(o)},
-              "/tmp/omnislam_ddsperf_ping.log");
-  pingc.wait(std::chrono::seconds(static_cast<int>(o.seconds) + 20));
-  pong.wait(5s);
-  // "... size 1024 mean 12.1us min 10.5us 50% 11.5us 90% 12.6us 99% 22.1us max ... cnt N"
-  const std::regex re(R"(size (\d+) mean [\d.]+us min [\d.]+us 50% ([\d.]+)us 90% [\d.]+us 99% ([\d.]+)us)");
-  std::istringstream in(pingc.output());
+  std::vector<std::string> args = {"/usr/bin/ddsperf", "-D", d, "-i", dom};
+  args.insert(args.end(), client.begin(), client.end());
+  Child cli(args, {ddsperf_env(o)}, "/tmp/omnislam_ddsperf_" + client[0] + ".log");
+  cli.wait(std::chrono::seconds(static_cast<int>(o.seconds) + 20));
+  srv.wait(5s);
+  std::istringstream in(read_server ? srv.output() : cli.output());
+  std::vector<std::vector<std::string>> rows;
   std::string line;
-  std::vector<double> p50, p99;
   while (std::getline(in, line)) {
     std::smatch m;
-    if (std::regex_search(line, m, re)) {
-      p50.push_back(std::stod(m[2]));
-      p99.push_back(std::stod(m[3]));
-    }
+    if (std::regex_search(line, m, re)) rows.emplace_back(m.begin() + 1, m.end());
   }
-  if (p50.empty()) return fail("ddsperf ping printed no latency line (is cyclonedds-tools installed?)");
+  return rows;
+}
+
+Result<Latency> ddsperf_ping(const Options& o, std::size_t size) {
+  // "... size 1024 mean 12.1us min 10.5us 50% 11.5us 90% 12.6us 99% 22.1us max ... cnt N"
+  const std::regex re(R"(size \d+ mean [\d.]+us min [\d.]+us 50% ([\d.]+)us 90% [\d.]+us 99% ([\d.]+)us)");
+  const auto rows = ddsperf_pair(o, 1, "pong", {"ping", "size", std::to_string(size)}, false, re);
+  if (rows.empty()) return fail("ddsperf ping printed no latency line (is cyclonedds-tools installed?)");
+  std::vector<double> p50, p99;
+  for (const auto& r : rows) {
+    p50.push_back(std::stod(r[0]));
+    p99.push_back(std::stod(r[1]));
+  }
   Latency l;
   l.p50_us = percentile(p50, 0.5);
   l.p99_us = percentile(p99, 0.5);
@@ -303,23 +317,11 @@ Result<Latency> ddsperf_ping(const Options& o, std::size_t size) {
 }
 
 Result<double> ddsperf_throughput_MBps(const Options& o, std::size_t size) {
-  const std::string d = std::to_string(static_cast<int>(o.seconds + 1.5));
-  const std::string dom = std::to_string(o.domain + 2);
-  Child sub({"/usr/bin/ddsperf", "-D", d, "-i", dom, "sub"}, {ddsperf_env(o)}, "/tmp/omnislam_ddsperf_sub.log");
-  std::this_thread::sleep_for(300ms);
-  Child pub({"/usr/bin/ddsperf", "-D", d, "-i", dom, "pub", "size", std::to_string(size)}, {ddsperf_env(o)},
-            "/tmp/omnislam_ddsperf_pub.log");
-  pub.wait(std::chrono::seconds(static_cast<int>(o.seconds) + 20));
-  sub.wait(5s);
   // "... size 5976576 total 1055 lost 0 delta 427 lost 0 rate 0.43 kS/s 21491.70 Mb/s (...)"
   const std::regex re(R"(size \d+ total \d+ lost \d+ delta \d+ lost \d+ rate [\d.]+ kS/s ([\d.]+) Mb/s)");
-  std::istringstream in(sub.output());
-  std::string line;
+  const auto rows = ddsperf_pair(o, 2, "sub", {"pub", "size", std::to_string(size)}, true, re);
   std::vector<double> rates;
-  while (std::getline(in, line)) {
-    std::smatch m;
-    if (std::regex_search(line, m, re)) rates.push_back(std::stod(m[1]));
-  }
+  for (const auto& r : rows) rates.push_back(std::stod(r[0]));
   if (rates.size() > 1) rates.erase(rates.begin());  // first interval is partial
   if (rates.empty()) return fail("ddsperf sub printed no rate line");
   return percentile(rates, 0.5) / 8.0;  // Mb/s -> MB/s

@@ -63,7 +63,7 @@ bool wanted(const Options& o, const std::string& name) {
 }
 
 template <class T>
-int publish_type(transport::Participant& p, const Options& o, std::vector<std::unique_ptr<transport::Publisher<T>>>& keep) {
+int publish_type(transport::Participant& p, const Options& o, std::vector<std::shared_ptr<void>>& keep) {
   if (!wanted(o, short_name<T>())) return 0;
   auto pub = transport::Publisher<T>::create(p, o.prefix + short_name<T>(), probe_qos(o.count));
   if (!pub) {
@@ -76,7 +76,7 @@ int publish_type(transport::Participant& p, const Options& o, std::vector<std::u
       return 1;
     }
   }
-  keep.push_back(std::move(*pub));
+  keep.push_back(std::shared_ptr<transport::Publisher<T>>(std::move(*pub)));
   return 0;
 }
 
@@ -118,16 +118,7 @@ void subscribe_type(transport::Participant& p, const Options& o, std::vector<Che
 template <class Tuple, std::size_t... I>
 int publish_all(transport::Participant& p, const Options& o, std::vector<std::shared_ptr<void>>& keep,
                 std::index_sequence<I...>) {
-  int errors = 0;
-  (
-      [&] {
-        using T = std::tuple_element_t<I, Tuple>;
-        std::vector<std::unique_ptr<transport::Publisher<T>>> pubs;
-        errors += publish_type<T>(p, o, pubs);
-        for (auto& pb : pubs) keep.push_back(std::shared_ptr<transport::Publisher<T>>(std::move(pb)));
-      }(),
-      ...);
-  return errors;
+  return (publish_type<std::tuple_element_t<I, Tuple>>(p, o, keep) + ...);
 }
 
 template <class Tuple, std::size_t... I>
