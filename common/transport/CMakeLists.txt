@@ -8,10 +8,11 @@ add_library(omnislam_transport STATIC
   qos.cpp
   participant.cpp
   health.cpp
+  service.cpp
   fastdds_backend.cpp
   cyclone_backend.cpp)
 add_library(omnislam::transport ALIAS omnislam_transport)
 target_include_directories(omnislam_transport PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(omnislam_transport
-  PUBLIC omnislam::msg omnislam::core
+  PUBLIC omnislam::msg omnislam::msg_rig omnislam::core
   PRIVATE fastrtps CycloneDDS::ddsc yaml-cpp)

@@ -34,3 +34,11 @@ target_include_directories(test_rig_calibration PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(test_rig_calibration PRIVATE OMNISLAM_SHARED_DATA_DIR="${OMNISLAM_SHARED_DATA_DIR}")
 target_link_libraries(test_rig_calibration PRIVATE omnislam::msg_rig GTest::gtest_main)
 gtest_discover_tests(test_rig_calibration PROPERTIES LABELS unit)
+
+add_executable(test_service test_service.cpp)
+target_include_directories(test_service PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(test_service PRIVATE OMNISLAM_DEPLOY_DIR="${OMNISLAM_DEPLOY_DIR}")
+target_link_libraries(test_service PRIVATE omnislam::transport GTest::gtest_main)
+# The stop-flag case raises SIGTERM in the process: one case per process is
+# what gtest_discover_tests gives; RUN_SERIAL keeps domain 42 to one user.
+gtest_discover_tests(test_service PROPERTIES LABELS dds RUN_SERIAL TRUE TIMEOUT 60)
