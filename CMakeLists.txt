@@ -52,6 +52,10 @@ endif()
 set(OMNISLAM_SHARED_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data"
     CACHE PATH "Folder with the shared real sensor samples")
 
+# Every omnislam-* executable is linked into this folder (cmake/OmnislamBinDir.cmake).
+set(OMNISLAM_BIN_DIR "${CMAKE_BINARY_DIR}/bin")
+include(OmnislamBinDir)
+
 if(OMNISLAM_WITH_DDS)
   add_subdirectory(idl)
 endif()
@@ -66,3 +70,5 @@ if(OMNISLAM_BUILD_BENCH)
   find_package(benchmark QUIET)
   add_subdirectory(bench)
 endif()
+
+omnislam_link_executables_into_bin_dir()

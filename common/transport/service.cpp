@@ -25,6 +25,7 @@ void install_stop_handlers() {
 
 bool stop_requested() { return g_stop != 0; }
 void request_stop() { g_stop = 1; }
+void clear_stop_request() { g_stop = 0; }
 
 bool sleep_unless_stopped(std::chrono::milliseconds d) {
   const auto end = std::chrono::steady_clock::now() + d;

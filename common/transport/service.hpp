@@ -31,6 +31,8 @@ void install_stop_handlers();
 bool stop_requested();
 /// Sets the stop flag from code (tests, a fatal condition in a service).
 void request_stop();
+/// Clears the stop flag (tests; a tool that runs several sessions in one process).
+void clear_stop_request();
 /// Sleeps up to `d`, returning early (false) when a stop was requested.
 bool sleep_unless_stopped(std::chrono::milliseconds d);
 

@@ -1,0 +1,303 @@
+// The launcher: launch-file expansion and errors, and the supervisor driving
+// real child processes (/bin/sh scripts): prefixed logs, restarts with
+// back-off, giving up, ends_launch, stop with SIGTERM then SIGKILL.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "common/core/subprocess.hpp"
+#include "common/transport/service.hpp"
+#include "tools/launch/health_watch.hpp"
+#include "tools/launch/launch_file.hpp"
+#include "tools/launch/supervisor.hpp"
+
+using namespace omnislam;
+using namespace omnislam::launch;
+using namespace std::chrono_literals;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("omnislam_test_launch_" + name + "_" + std::to_string(getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+LaunchPlan plan_of(const std::string& yaml, LaunchContext ctx = {}) {
+  auto p = parse_launch_yaml(yaml, "test.yaml", ctx);
+  EXPECT_TRUE(p.ok()) << p.message();
+  return p.ok() ? *p : LaunchPlan{};
+}
+
+struct RunResult {
+  int code;
+  std::string out;
+  std::vector<ServiceStatus> status;
+};
+
+RunResult run_plan(const LaunchPlan& plan, std::function<void()> tick = {}) {
+  transport::clear_stop_request();
+  std::ostringstream out;
+  SupervisorOptions o;
+  o.out = &out;
+  Supervisor s(plan, o);
+  auto r = s.resolve();
+  EXPECT_TRUE(r.ok()) << r.message();
+  const int code = s.run(tick);
+  return {code, out.str(), s.status()};
+}
+
+}  // namespace
+
+TEST(LaunchFile, PerCameraServicesAreExpandedAndLidarOnlyServicesFollowTheRig) {
+  const std::string yaml = R"(
+launch:
+  transport_config: ${launch_dir}/t.yaml
+services:
+  - name: replayer
+    exec: omnislam-sensor-replayer
+    args: [--dataset, "${dataset}"]
+    ends_launch: true
+    restart: never
+  - name: tracker_{camera}
+    exec: omnislam-tracker
+    args: [--camera, "{camera}", --of, "${num_cameras}"]
+    per_camera: true
+  - name: depth
+    exec: omnislam-depth-registration
+    when: lidar
+  - name: recorder
+    exec: omnislam-record
+    when: ${record}
+)";
+  LaunchContext ctx;
+  ctx.num_cameras = 3;
+  ctx.has_lidar = false;
+  ctx.launch_dir = "/deploy";
+  ctx.vars = {{"dataset", "/data/seq1"}, {"record", "false"}};
+  LaunchPlan p = plan_of(yaml, ctx);
+  ASSERT_EQ(p.services.size(), 4u);
+  EXPECT_EQ(p.transport_config, "/deploy/t.yaml");
+  EXPECT_EQ(p.services[0].args, (std::vector<std::string>{"--dataset", "/data/seq1"}));
+  EXPECT_TRUE(p.services[0].ends_launch);
+  EXPECT_EQ(p.services[0].restart.mode, RestartPolicy::Mode::never);
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_EQ(p.services[1 + c].name, "tracker_" + std::to_string(c));
+    EXPECT_EQ(p.services[1 + c].args, (std::vector<std::string>{"--camera", std::to_string(c), "--of", "3"}));
+  }
+  ctx.has_lidar = true;
+  ctx.vars["record"] = "true";
+  LaunchPlan q = plan_of(yaml, ctx);
+  ASSERT_EQ(q.services.size(), 6u);
+  EXPECT_EQ(q.services[4].name, "depth");
+  EXPECT_EQ(q.services[5].name, "recorder");
+}
+
+TEST(LaunchFile, ErrorsNameTheServiceAndTheKey) {
+  LaunchContext ctx;
+  auto expect_error = [&](const std::string& yaml, std::vector<std::string> words) {
+    auto p = parse_launch_yaml(yaml, "bad.yaml", ctx);
+    ASSERT_FALSE(p.ok()) << yaml;
+    for (const auto& w : words) EXPECT_NE(p.message().find(w), std::string::npos) << p.message();
+  };
+  expect_error("services:\n  - name: a\n    exec: x\n    args: [\"${nope}\"]\n",
+               {"bad.yaml", "'a'", "args[0]", "${nope}", "--set nope="});
+  expect_error("services:\n  - name: a\n    exec: x\n    restrat: never\n", {"'a'", "unknown key 'restrat'"});
+  expect_error("services:\n  - name: a\n    exec: x\n    restart: sometimes\n", {"'a'", "restart", "sometimes"});
+  expect_error("services:\n  - name: a\n    exec: x\n  - name: a\n    exec: y\n", {"duplicate service name 'a'"});
+  expect_error("services:\n  - name: t_{camera}\n    exec: x\n    per_camera: true\n", {"no cameras", "--rig"});
+  expect_error("services:\n  - name: a\n    exec: x\n    args: [\"{camera}\"]\n", {"only allowed in per_camera"});
+  expect_error("services:\n  - name: a\n    exec: x\n    restart: {max_restarts: -1}\n", {"max_restarts"});
+  expect_error("services: [\n", {"bad.yaml", "not valid YAML"});
+  expect_error("launch: {stop_grace_s: 0}\nservices:\n  - {name: a, exec: x}\n", {"stop_grace_s", "> 0"});
+  expect_error("services: []\n", {"non-empty"});
+}
+
+TEST(Supervisor, UnknownExecutableIsAnErrorNamingTheService) {
+  LaunchPlan p = plan_of("services:\n  - {name: ghost, exec: omnislam-no-such-service}\n");
+  Supervisor s(p, {});
+  auto r = s.resolve();
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.message().find("ghost"), std::string::npos) << r.message();
+  EXPECT_NE(r.message().find("omnislam-no-such-service"), std::string::npos) << r.message();
+}
+
+TEST(Supervisor, OutputLinesArePrefixedByServiceAndEnvironmentIsPassed) {
+  LaunchPlan p = plan_of(R"(
+env: {GREETING: hello}
+services:
+  - name: talker
+    exec: /bin/sh
+    args: [-c, "echo \"$GREETING from $WHO\"; echo to-stderr >&2; printf no-newline"]
+    env: {WHO: talker}
+    restart: never
+)");
+  RunResult r = run_plan(p);
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("[talker] hello from talker\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("[talker] to-stderr\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("[talker] no-newline\n"), std::string::npos) << r.out;
+}
+
+TEST(Supervisor, CrashedServiceIsRestartedWithBackoffUntilItRuns) {
+  const fs::path dir = temp_dir("restart");
+  const std::string counter = (dir / "count").string();
+  // Fails twice (exit 3), then succeeds.
+  LaunchPlan p = plan_of("services:\n  - name: flaky\n    exec: /bin/sh\n    args: [-c, \"n=$(cat " + counter +
+                         " 2>/dev/null || echo 0); echo $((n+1)) > " + counter +
+                         "; echo run $n; [ $n -ge 2 ] && exit 0 || exit 3\"]\n"
+                         "    restart: {mode: on-failure, max_restarts: 5, backoff_initial_s: 0.1, backoff_max_s: 0.2}\n");
+  const auto t0 = std::chrono::steady_clock::now();
+  RunResult r = run_plan(p);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(r.code, 0) << r.out;
+  ASSERT_EQ(r.status.size(), 1u);
+  EXPECT_EQ(r.status[0].restarts, 2);
+  EXPECT_EQ(r.status[0].state, ServiceStatus::State::exited);
+  EXPECT_NE(r.out.find("[flaky] run 2"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("restart 1/5 in 0.1 s"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("restart 2/5 in 0.2 s"), std::string::npos) << r.out;
+  EXPECT_GE(s, 0.3);  // the back-off was waited (0.1 + 0.2 s), not skipped
+  fs::remove_all(dir);
+}
+
+TEST(Supervisor, GivesUpAfterMaxRestartsAndReportsFailure) {
+  LaunchPlan p = plan_of(
+      "services:\n  - name: broken\n    exec: /bin/sh\n    args: [-c, \"exit 7\"]\n"
+      "    restart: {max_restarts: 2, backoff_initial_s: 0.01}\n");
+  RunResult r = run_plan(p);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.status[0].state, ServiceStatus::State::failed);
+  EXPECT_EQ(r.status[0].restarts, 2);
+  EXPECT_EQ(r.status[0].last_exit, 7);
+  EXPECT_NE(r.out.find("gave up after 2 restarts"), std::string::npos) << r.out;
+}
+
+TEST(Supervisor, EndsLaunchServiceStopsTheOthersAndAnIgnoringOneIsKilled) {
+  LaunchPlan p = plan_of(R"(
+launch: {stop_grace_s: 0.5}
+services:
+  - {name: worker, exec: /bin/sleep, args: ["30"]}
+  - {name: stubborn, exec: /bin/sh, args: [-c, "trap '' TERM; echo ready; while true; do sleep 0.05; done"]}
+  - {name: replay, exec: /bin/sh, args: [-c, "sleep 0.5; echo replay done"], ends_launch: true, restart: never}
+)");
+  const auto t0 = std::chrono::steady_clock::now();
+  RunResult r = run_plan(p);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_LT(s, 10.0) << r.out;  // not the 30 s of the sleeper
+  EXPECT_NE(r.out.find("[  replay] replay done"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("worker was killed by signal 15"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("stubborn did not stop within"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("stubborn was killed by signal 9"), std::string::npos) << r.out;
+  for (const auto& st : r.status) EXPECT_EQ(st.pid, -1) << st.name;
+}
+
+TEST(Supervisor, StopRequestTerminatesEverythingWithCode130AndNoRestart) {
+  LaunchPlan p = plan_of(
+      "services:\n  - {name: a, exec: /bin/sleep, args: [\"30\"], restart: always}\n"
+      "  - {name: b, exec: /bin/sleep, args: [\"30\"], start_delay_s: 60}\n");
+  int ticks = 0;
+  RunResult r = run_plan(p, [&] {
+    if (++ticks == 3) transport::request_stop();
+  });
+  EXPECT_EQ(r.code, 130) << r.out;
+  EXPECT_EQ(r.status[0].restarts, 0) << r.out;
+  EXPECT_EQ(r.status[1].pid, -1);  // the delayed one never started
+  EXPECT_EQ(r.out.find("started b"), std::string::npos) << r.out;
+  transport::clear_stop_request();
+}
+
+TEST(LaunchTool, SigtermToTheLauncherStopsItsServicesCleanly) {
+  const fs::path dir = temp_dir("tool");
+  const fs::path file = dir / "launch.yaml";
+  std::ofstream(file) << "services:\n"
+                         "  - name: sleeper_{camera}\n    exec: /bin/sleep\n    args: [\"30\"]\n    per_camera: true\n";
+  Child launcher({OMNISLAM_LAUNCH_EXE, file.string(), "--cameras", "2", "--no-health", "--log-dir",
+                  (dir / "logs").string()},
+                 {}, (dir / "out.txt").string());
+  ASSERT_TRUE(launcher.started());
+  const auto end = std::chrono::steady_clock::now() + 10s;
+  while (launcher.output().find("started sleeper_1") == std::string::npos && std::chrono::steady_clock::now() < end)
+    std::this_thread::sleep_for(20ms);
+  launcher.terminate();
+  EXPECT_EQ(launcher.wait(20s), 130) << launcher.output();
+  const std::string out = launcher.output();
+  EXPECT_NE(out.find("sleeper_0 was killed by signal 15"), std::string::npos) << out;
+  EXPECT_NE(out.find("sleeper_1 was killed by signal 15"), std::string::npos) << out;
+  EXPECT_TRUE(fs::exists(dir / "logs" / "sleeper_0.log"));
+  fs::remove_all(dir);
+}
+
+TEST(LaunchTool, DryRunPrintsTheExpandedCommandsAndBadFilesFailWithTheirName) {
+  const fs::path dir = temp_dir("dry");
+  std::ofstream(dir / "ok.yaml") << "launch: {transport_config: cfg.yaml}\n"
+                                    "services:\n  - name: t_{camera}\n    exec: /bin/true\n    args: [\"{camera}\"]\n    per_camera: true\n";
+  std::ofstream(dir / "bad.yaml") << "services:\n  - {name: t, exec: /bin/true, bogus: 1}\n";
+  Child dry({OMNISLAM_LAUNCH_EXE, (dir / "ok.yaml").string(), "--cameras", "2", "--dry-run"}, {},
+            (dir / "dry.txt").string());
+  EXPECT_EQ(dry.wait(20s), 0);
+  EXPECT_EQ(dry.output(), "t_0: /bin/true 0 --config cfg.yaml\nt_1: /bin/true 1 --config cfg.yaml\n");
+  Child bad({OMNISLAM_LAUNCH_EXE, (dir / "bad.yaml").string(), "--dry-run"}, {}, (dir / "bad.txt").string());
+  EXPECT_EQ(bad.wait(20s), 2);
+  EXPECT_NE(bad.output().find("bad.yaml"), std::string::npos) << bad.output();
+  EXPECT_NE(bad.output().find("bogus"), std::string::npos) << bad.output();
+  fs::remove_all(dir);
+}
+
+TEST(HealthWatch, MatchesHealthToLaunchedServicesByPidAndFlagsSilentOnes) {
+  const std::string deploy = OMNISLAM_DEPLOY_DIR;
+  auto make = [&](transport::Backend b) {
+    transport::TransportConfig c;
+    c.backend = b;
+    c.domain_id = 43;
+    c.fastdds_profiles_file = deploy + "/fastdds/loopback-udp.xml";
+    c.fastdds_participant_profile = "omnislam";
+    c.cyclonedds_config = deploy + "/cyclonedds/loopback.xml";
+    c.qos_profiles_file = deploy + "/qos_profiles.yaml";
+    auto p = transport::create_participant(c);
+    EXPECT_TRUE(p.ok()) << p.message();
+    return std::move(*p);
+  };
+  auto reporter_side = make(transport::Backend::FastDds);
+  auto watch_side = make(transport::Backend::Cyclone);
+  auto watch = HealthWatch::create(*watch_side);
+  ASSERT_TRUE(watch.ok()) << watch.message();
+  auto reporter = transport::HealthReporter::create(*reporter_side, "tracker0");
+  ASSERT_TRUE(reporter.ok()) << reporter.message();
+  (*reporter)->set_state(msg::SERVICE_OK);
+  (*reporter)->set("frames_in", 42);
+  (*reporter)->report_error("cam/0/image: wrong size");
+
+  ServiceStatus me;
+  me.name = "tracker_0";
+  me.pid = getpid();  // the reporter lives in this process
+  me.state = ServiceStatus::State::running;
+  ServiceStatus other = me;
+  other.name = "mute";
+  other.pid = 999999;
+  const auto end = std::chrono::steady_clock::now() + 15s;
+  while (!(*watch)->of_pid(getpid()) && std::chrono::steady_clock::now() < end) {
+    (void)(*reporter)->publish();
+    std::this_thread::sleep_for(50ms);
+  }
+  ASSERT_TRUE((*watch)->of_pid(getpid()).has_value());
+  const std::string table = (*watch)->table({me, other});
+  EXPECT_NE(table.find("tracker_0"), std::string::npos) << table;
+  EXPECT_NE(table.find("frames_in=42"), std::string::npos) << table;
+  EXPECT_NE(table.find("wrong size"), std::string::npos) << table;
+  EXPECT_NE(table.find("mute"), std::string::npos) << table;
+  EXPECT_NE(table.find("health: none yet"), std::string::npos) << table;
+  (void)(*watch)->silent({me, other}, 0.2);  // first sight starts the clock
+  std::this_thread::sleep_for(400ms);
+  (void)(*reporter)->publish();
+  std::this_thread::sleep_for(100ms);
+  const auto silent = (*watch)->silent({me, other}, 0.3);
+  ASSERT_EQ(silent.size(), 1u);
+  EXPECT_EQ(silent[0], "mute");
+}

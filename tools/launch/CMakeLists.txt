@@ -1,0 +1,9 @@
+# omnislam-launch: the launcher / supervisor (docs/launch.md).
+add_library(omnislam_launch STATIC launch_file.cpp supervisor.cpp health_watch.cpp)
+target_include_directories(omnislam_launch PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(omnislam_launch PUBLIC omnislam::transport omnislam::core yaml-cpp)
+
+add_executable(omnislam-launch main.cpp)
+target_compile_definitions(omnislam-launch PRIVATE OMNISLAM_BIN_DIR="${OMNISLAM_BIN_DIR}")
+target_link_libraries(omnislam-launch PRIVATE omnislam_launch omnislam::camera CLI11::CLI11)
+install(TARGETS omnislam-launch RUNTIME DESTINATION bin)

@@ -1,0 +1,139 @@
+// omnislam-launch: starts a whole omnislam system from one launch file, each
+// service as its own process, logs prefixed by service, Health watched,
+// crashed services restarted with back-off, everything stopped cleanly on
+// Ctrl-C. See docs/launch.md.
+#include <filesystem>
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "common/camera/rig_io.hpp"
+#include "common/core/log.hpp"
+#include "common/transport/cli_options.hpp"
+#include "common/transport/service.hpp"
+#include "tools/launch/health_watch.hpp"
+#include "tools/launch/launch_file.hpp"
+#include "tools/launch/supervisor.hpp"
+
+using namespace omnislam;
+
+int main(int argc, char** argv) {
+  CLI::App app{"omnislam-launch: run every service of a launch file as its own process, "
+               "watch their Health, restart crashed ones, stop all on Ctrl-C"};
+  std::string launch_path;
+  std::vector<std::string> sets;
+  std::string rig_path, dataset;
+  int cameras = -1;
+  std::optional<bool> lidar;
+  std::vector<std::string> bin_dirs;
+  std::string log_dir;
+  double status_every_s = 5.0;
+  bool no_health = false, dry_run = false;
+  transport::TransportCli tcli;
+
+  app.add_option("launch_file", launch_path, "launch YAML (e.g. deploy/launch/pipeline.yaml)")->required();
+  app.add_option("--set", sets, "variable for ${name} in the launch file, as name=value (repeatable)");
+  app.add_option("--rig", rig_path, "rig YAML: its cameras give per_camera services, its LiDAR enables 'when: lidar'");
+  app.add_option("--dataset", dataset,
+                 "dataset folder: sets ${dataset}, and its rig.yaml is used when --rig is not given");
+  app.add_option("--cameras", cameras, "number of cameras (overrides the rig)")->check(CLI::Range(0, 32));
+  app.add_flag("--lidar,!--no-lidar", lidar, "the rig has a LiDAR (overrides the rig)");
+  app.add_option("--bin-dir", bin_dirs, "folder searched for service executables before PATH (repeatable)");
+  app.add_option("--log-dir", log_dir, "also write each service's output to <dir>/<service>.log");
+  app.add_option("--status-every", status_every_s, "print the Health table every S seconds (0 = never)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_flag("--no-health", no_health, "do not join DDS to watch Health");
+  app.add_flag("--dry-run", dry_run, "print the expanded services and exit");
+  transport::add_transport_options(app, tcli);
+  CLI11_PARSE(app, argc, argv);
+  init_logging("launch");
+
+  launch::LaunchContext ctx;
+  for (const auto& s : sets) {
+    const auto eq = s.find('=');
+    if (eq == std::string::npos || eq == 0) {
+      std::cerr << "omnislam-launch: --set '" << s << "': expected name=value\n";
+      return 2;
+    }
+    ctx.vars[s.substr(0, eq)] = s.substr(eq + 1);
+  }
+  if (!dataset.empty()) {
+    ctx.vars["dataset"] = dataset;
+    if (rig_path.empty() && std::filesystem::exists(std::filesystem::path(dataset) / "rig.yaml"))
+      rig_path = (std::filesystem::path(dataset) / "rig.yaml").string();
+  }
+  if (!rig_path.empty()) {
+    auto rig = read_rig_yaml(rig_path);
+    if (!rig) {
+      std::cerr << "omnislam-launch: --rig: " << rig.message() << "\n";
+      return 2;
+    }
+    ctx.num_cameras = static_cast<int>(rig->cameras.size());
+    ctx.has_lidar = rig->lidar.has_value();
+    ctx.vars.emplace("rig", rig_path);
+  }
+  if (cameras >= 0) ctx.num_cameras = cameras;
+  if (lidar) ctx.has_lidar = *lidar;
+
+  auto plan = launch::read_launch_file(launch_path, ctx);
+  if (!plan) {
+    std::cerr << "omnislam-launch: " << plan.message() << "\n";
+    return 2;
+  }
+  launch::SupervisorOptions sopt;
+  sopt.bin_dirs = bin_dirs;
+#ifdef OMNISLAM_BIN_DIR
+  sopt.bin_dirs.push_back(OMNISLAM_BIN_DIR);
+#endif
+  sopt.log_dir = log_dir;
+  launch::Supervisor supervisor(*plan, sopt);
+  if (auto s = supervisor.resolve(); !s) {
+    std::cerr << "omnislam-launch: " << s.message() << "\n";
+    return 2;
+  }
+  if (dry_run) {
+    for (const auto& s : plan->services) {
+      std::cout << s.name << ": " << s.exec;
+      for (const auto& a : s.args) std::cout << " " << a;
+      if (s.pass_transport && !plan->transport_config.empty()) std::cout << " --config " << plan->transport_config;
+      std::cout << "\n";
+    }
+    return 0;
+  }
+
+  transport::install_stop_handlers();
+  std::unique_ptr<transport::Participant> participant;
+  std::unique_ptr<launch::HealthWatch> watch;
+  if (!no_health) {
+    if (tcli.config_file.empty()) tcli.config_file = plan->transport_config;
+    auto cfg = transport::resolve_transport(tcli);
+    auto part = cfg ? transport::create_participant(*cfg) : Result<std::unique_ptr<transport::Participant>>(cfg.error());
+    if (!part) {
+      supervisor.say("not watching Health: " + part.message());
+    } else {
+      participant = std::move(*part);
+      auto w = launch::HealthWatch::create(*participant);
+      if (!w) supervisor.say("not watching Health: " + w.message());
+      else watch = std::move(*w);
+    }
+  }
+  supervisor.say("launching " + std::to_string(plan->services.size()) + " services from " + launch_path);
+  auto last_table = std::chrono::steady_clock::now();
+  std::set<std::string> warned_silent;
+  const int code = supervisor.run([&] {
+    if (!watch) return;
+    const auto services = supervisor.status();
+    for (const auto& name : watch->silent(services, plan->health_timeout_s)) {
+      if (warned_silent.insert(name).second)
+        supervisor.say("warning: no Health from " + name + " for " + std::to_string(plan->health_timeout_s) + " s");
+    }
+    if (status_every_s > 0 &&
+        std::chrono::steady_clock::now() - last_table >= std::chrono::duration<double>(status_every_s)) {
+      supervisor.say("status\n" + watch->table(services));
+      last_table = std::chrono::steady_clock::now();
+    }
+  });
+  if (watch) supervisor.say("final status\n" + watch->table(supervisor.status()));
+  supervisor.say("done, exit code " + std::to_string(code));
+  return code;
+}
