@@ -426,6 +426,9 @@ class CycloneParticipant : public Participant {
     }
     auto part = std::unique_ptr<CycloneParticipant>(new CycloneParticipant(p, cfg.domain_id));
     part->qos_ = std::move(qos);
+    // Built-in readers keep every endpoint discovered since they were made.
+    part->publications_ = dds_create_reader(p, DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr);
+    part->subscriptions_ = dds_create_reader(p, DDS_BUILTIN_TOPIC_DCPSSUBSCRIPTION, nullptr, nullptr);
     return std::unique_ptr<Participant>(std::move(part));
   }
 
@@ -435,6 +438,33 @@ class CycloneParticipant : public Participant {
   }
 
   Backend backend() const override { return Backend::Cyclone; }
+
+  std::vector<DiscoveredTopic> discovered_topics() override {
+    dds_guid_t own;
+    const bool have_own = dds_get_guid(participant_, &own) == DDS_RETCODE_OK;
+    std::map<std::string, DiscoveredTopic> by_name;
+    for (const dds_entity_t reader : {publications_, subscriptions_}) {
+      if (reader <= 0) continue;
+      constexpr int kMax = 4096;  // endpoints in the domain, more than a vehicle has
+      std::vector<void*> samples(kMax, nullptr);
+      std::vector<dds_sample_info_t> infos(kMax);
+      const int n = dds_read_mask(reader, samples.data(), infos.data(), kMax, kMax,
+                                  DDS_ANY_SAMPLE_STATE | DDS_ANY_VIEW_STATE | DDS_ALIVE_INSTANCE_STATE);
+      for (int i = 0; i < n; ++i) {
+        if (!infos[i].valid_data) continue;
+        const auto* e = static_cast<const dds_builtintopic_endpoint_t*>(samples[i]);
+        if (have_own && std::memcmp(e->participant_key.v, own.v, sizeof own.v) == 0) continue;
+        auto& t = by_name[e->topic_name];
+        t.topic = e->topic_name;
+        t.type_name = e->type_name;
+        (reader == publications_ ? t.writers : t.readers)++;
+      }
+      if (n > 0) dds_return_loan(reader, samples.data(), n);
+    }
+    std::vector<DiscoveredTopic> out;
+    for (auto& [name, t] : by_name) out.push_back(std::move(t));
+    return out;
+  }
   int domain_id() const override { return domain_; }
 
   Result<std::unique_ptr<RawWriter>> create_writer(const std::string& topic,
@@ -510,6 +540,8 @@ class CycloneParticipant : public Participant {
 
   dds_entity_t participant_;
   int domain_;
+  dds_entity_t publications_ = 0;
+  dds_entity_t subscriptions_ = 0;
 };
 
 }  // namespace

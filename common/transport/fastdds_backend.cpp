@@ -7,9 +7,15 @@
 #include <map>
 #include <mutex>
 #include <set>
+#include <sstream>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/rtps/builtin/data/ReaderProxyData.h>
+#include <fastdds/rtps/builtin/data/WriterProxyData.h>
+#include <fastdds/rtps/reader/ReaderDiscoveryInfo.h>
+#include <fastdds/rtps/writer/WriterDiscoveryInfo.h>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
@@ -170,6 +176,53 @@ class FastDdsReader : public RawReader {
   dds::DataReader* reader_ = nullptr;
 };
 
+/// Remote writers and readers by GUID, from Fast DDS's discovery callbacks.
+class DiscoveryListener : public dds::DomainParticipantListener {
+ public:
+  void on_publisher_discovery(dds::DomainParticipant* p,
+                              eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
+    using S = eprosima::fastrtps::rtps::WriterDiscoveryInfo;
+    record(p, info.info.guid(), info.info.topicName().to_string(), info.info.typeName().to_string(),
+           true, info.status == S::REMOVED_WRITER);
+  }
+  void on_subscriber_discovery(dds::DomainParticipant* p,
+                               eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override {
+    using S = eprosima::fastrtps::rtps::ReaderDiscoveryInfo;
+    record(p, info.info.guid(), info.info.topicName().to_string(), info.info.typeName().to_string(),
+           false, info.status == S::REMOVED_READER);
+  }
+  std::vector<DiscoveredTopic> topics() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::map<std::string, DiscoveredTopic> by_name;
+    for (const auto& [guid, e] : endpoints_) {
+      auto& t = by_name[e.topic];
+      t.topic = e.topic;
+      t.type_name = e.type_name;
+      (e.writer ? t.writers : t.readers)++;
+    }
+    std::vector<DiscoveredTopic> out;
+    for (auto& [name, t] : by_name) out.push_back(std::move(t));
+    return out;
+  }
+
+ private:
+  struct Endpoint {
+    std::string topic, type_name;
+    bool writer;
+  };
+  void record(dds::DomainParticipant* p, const eprosima::fastrtps::rtps::GUID_t& guid,
+              std::string topic, std::string type_name, bool writer, bool removed) {
+    if (p && guid.guidPrefix == p->guid().guidPrefix) return;  // our own endpoint
+    std::ostringstream key;
+    key << guid;
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (removed) endpoints_.erase(key.str());
+    else endpoints_[key.str()] = {std::move(topic), std::move(type_name), writer};
+  }
+  std::mutex mutex_;
+  std::map<std::string, Endpoint> endpoints_;
+};
+
 class FastDdsParticipant : public Participant {
  public:
   static Result<std::unique_ptr<Participant>> create(const TransportConfig& cfg,
@@ -201,10 +254,12 @@ class FastDdsParticipant : public Participant {
       factory->get_default_participant_qos(pqos);
     }
     pqos.name(cfg.participant_name);
-    p = factory->create_participant(cfg.domain_id, pqos);
+    auto discovery = std::make_unique<DiscoveryListener>();
+    p = factory->create_participant(cfg.domain_id, pqos, discovery.get(), dds::StatusMask::none());
     if (!p) return fail("Fast DDS: cannot create a participant in domain " +
                         std::to_string(cfg.domain_id));
     auto part = std::unique_ptr<FastDdsParticipant>(new FastDdsParticipant(p, cfg.domain_id));
+    part->discovery_ = std::move(discovery);
     part->qos_ = std::move(qos);
     part->publisher_ = p->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
     part->subscriber_ = p->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
@@ -219,6 +274,7 @@ class FastDdsParticipant : public Participant {
   }
 
   Backend backend() const override { return Backend::FastDds; }
+  std::vector<DiscoveredTopic> discovered_topics() override { return discovery_->topics(); }
   int domain_id() const override { return domain_; }
 
   Result<std::unique_ptr<RawWriter>> create_writer(const std::string& topic,
@@ -318,6 +374,7 @@ class FastDdsParticipant : public Participant {
     std::string type_name;
     int refs;
   };
+  std::unique_ptr<DiscoveryListener> discovery_;  // outlives participant_ (deleted first)
   dds::DomainParticipant* participant_;
   int domain_;
   dds::Publisher* publisher_ = nullptr;

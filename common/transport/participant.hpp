@@ -55,6 +55,14 @@ class RawReader {
   std::string topic_;
 };
 
+/// A topic seen on the network through discovery (any vendor, any host).
+struct DiscoveredTopic {
+  std::string topic;
+  std::string type_name;
+  int writers = 0;  ///< remote writers currently known (other participants)
+  int readers = 0;  ///< remote readers currently known
+};
+
 class Participant {
  public:
   virtual ~Participant() = default;
@@ -70,6 +78,10 @@ class Participant {
                                                            const std::string& type_name,
                                                            const QosProfile& qos,
                                                            RawCallback on_sample) = 0;
+
+  /// Topics of the other participants in the domain, from discovery so far
+  /// (endpoints of this participant are not counted), sorted by name.
+  virtual std::vector<DiscoveredTopic> discovered_topics() = 0;
 
   /// The QoS profiles this participant was configured with.
   const QosLibrary& qos() const { return qos_; }

@@ -120,3 +120,45 @@ TEST(StopFlag, SigtermSetsItAndSleepReturnsEarly) {
   EXPECT_TRUE(transport::stop_requested());
   EXPECT_FALSE(transport::sleep_unless_stopped(10s));
 }
+
+TEST(Discovery, EachVendorSeesTheOthersTopicsWithTypeAndEndpointCounts) {
+  auto fast = make(Backend::FastDds);
+  auto cyc = make(Backend::Cyclone);
+  ASSERT_TRUE(fast && cyc);
+  auto pose_pub = transport::Publisher<msg::RigPose>::create(*fast, "omnislam/test/discovery/pose", "state");
+  auto pose_pub2 = transport::Publisher<msg::RigPose>::create(*fast, "omnislam/test/discovery/pose", "state");
+  auto health_sub = transport::Subscriber<msg::Health>::create(*cyc, "omnislam/test/discovery/health", "health");
+  ASSERT_TRUE(pose_pub.ok() && pose_pub2.ok() && health_sub.ok());
+  auto find = [](const std::vector<transport::DiscoveredTopic>& ts, const std::string& name) {
+    for (const auto& t : ts)
+      if (t.topic == name) return std::optional<transport::DiscoveredTopic>(t);
+    return std::optional<transport::DiscoveredTopic>();
+  };
+  std::optional<transport::DiscoveredTopic> pose, health;
+  const auto end = std::chrono::steady_clock::now() + 15s;
+  while (std::chrono::steady_clock::now() < end) {
+    pose = find(cyc->discovered_topics(), "omnislam/test/discovery/pose");
+    health = find(fast->discovered_topics(), "omnislam/test/discovery/health");
+    if (pose && pose->writers == 2 && health && health->readers == 1) break;
+    std::this_thread::sleep_for(50ms);
+  }
+  ASSERT_TRUE(pose && health);
+  EXPECT_EQ(pose->type_name, "omnislam::msg::RigPose");
+  EXPECT_EQ(pose->writers, 2);
+  EXPECT_EQ(pose->readers, 0);
+  EXPECT_EQ(health->type_name, "omnislam::msg::Health");
+  EXPECT_EQ(health->readers, 1);
+  // A participant's own endpoints are not "discovered".
+  EXPECT_FALSE(find(fast->discovered_topics(), "omnislam/test/discovery/pose"));
+  EXPECT_FALSE(find(cyc->discovered_topics(), "omnislam/test/discovery/health"));
+  // Removal is seen too.
+  pose_pub2->reset();
+  const auto end2 = std::chrono::steady_clock::now() + 15s;
+  while (std::chrono::steady_clock::now() < end2) {
+    pose = find(cyc->discovered_topics(), "omnislam/test/discovery/pose");
+    if (pose && pose->writers == 1) break;
+    std::this_thread::sleep_for(50ms);
+  }
+  ASSERT_TRUE(pose);
+  EXPECT_EQ(pose->writers, 1);
+}
