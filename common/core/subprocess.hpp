@@ -40,7 +40,9 @@ class Child {
     posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log_path.c_str(),
                                      O_WRONLY | O_CREAT | O_TRUNC, 0644);
     posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
-    posix_spawn_file_actions_addclose(&fa, STDIN_FILENO);
+    // stdin from /dev/null, never closed: a closed fd 0 is handed to the
+    // child's first socket, and Cyclone DDS then loses Health samples.
+    posix_spawn_file_actions_addopen(&fa, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
     if (posix_spawn(&pid_, args[0], &fa, nullptr, args.data(), env.data()) != 0) pid_ = -1;
     posix_spawn_file_actions_destroy(&fa);
   }

@@ -292,6 +292,11 @@ class FastDdsParticipant : public Participant {
     // while still reassembling it and drops it when complete (reliable 6 MB
     // images were lost Fast DDS -> Cyclone). Periodic heartbeats only.
     wqos.reliable_writer_qos().disable_heartbeat_piggyback = true;
+    // With periodic heartbeats only, their period (Fast DDS default 3 s) is
+    // how long a new transient-local reader waits for the history (a Cyclone
+    // reader accepts nothing before the first heartbeat: `omnislam status`
+    // saw no Health for 3 s) and how late a lost fragment is repaired.
+    wqos.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 100'000'000);
     dds::DataWriter* w = publisher_->create_datawriter(*t, wqos);
     if (!w) {
       release_topic_locked(*t);
