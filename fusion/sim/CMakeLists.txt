@@ -1,0 +1,19 @@
+# omnislam::sim — the rig simulator: procedural world, trajectories, ray-cast
+# rendering through any camera model, spinning LiDAR, presets, sequences,
+# and the EuRoC/Kalibr dataset writer. No OpenCV in its headers (images are
+# plain structs); OpenCV is used only to write PNGs in dataset_writer.cpp.
+find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
+add_library(omnislam_sim STATIC
+  world.cpp
+  trajectory.cpp
+  render.cpp
+  lidar.cpp
+  presets.cpp
+  sequence.cpp
+  dataset_writer.cpp
+)
+add_library(omnislam::sim ALIAS omnislam_sim)
+target_include_directories(omnislam_sim PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(omnislam_sim
+  PUBLIC omnislam::camera omnislam::core Eigen3::Eigen Threads::Threads
+  PRIVATE fmt::fmt opencv_core opencv_imgcodecs)

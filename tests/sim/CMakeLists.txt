@@ -1,0 +1,13 @@
+# test_sim: the rig simulator against independent references (brute-force
+# ray casting, signed distances, camera projection, trajectory closed forms,
+# OpenCV FAST/KLT, the common/eval readers).
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs video features2d)
+add_executable(test_sim
+  test_geometry.cpp
+  test_lidar.cpp
+  test_trajectory.cpp
+  test_sequence.cpp
+)
+target_include_directories(test_sim PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(test_sim PRIVATE omnislam::sim omnislam::eval GTest::gtest_main fmt::fmt ${OpenCV_LIBS})
+gtest_discover_tests(test_sim PROPERTIES LABELS unit)
