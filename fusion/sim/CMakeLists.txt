@@ -2,7 +2,7 @@
 # rendering through any camera model, spinning LiDAR, presets, sequences,
 # and the EuRoC/Kalibr dataset writer. No OpenCV in its headers (images are
 # plain structs); OpenCV is used only to write PNGs in dataset_writer.cpp.
-find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 add_library(omnislam_sim STATIC
   world.cpp
   trajectory.cpp
@@ -16,4 +16,4 @@ add_library(omnislam::sim ALIAS omnislam_sim)
 target_include_directories(omnislam_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(omnislam_sim
   PUBLIC omnislam::camera omnislam::core Eigen3::Eigen Threads::Threads
-  PRIVATE fmt::fmt opencv_core opencv_imgcodecs)
+  PRIVATE fmt::fmt opencv_core opencv_imgproc opencv_imgcodecs)

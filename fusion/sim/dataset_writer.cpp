@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "common/camera/rig_io.hpp"
 
@@ -18,6 +19,20 @@ static_assert(std::endian::native == std::endian::little,
               "the LiDAR .bin records are written as little-endian float32");
 
 namespace {
+
+// A YAML double-quoted scalar (backslash and quote escaped).
+std::string quote(const std::string& text) {
+  std::string q = "\"";
+  for (char c : text) {
+    if (c == '"' || c == '\\') q += '\\';
+    if (c == '\n') {
+      q += "\\n";
+      continue;
+    }
+    q += c;
+  }
+  return q + "\"";
+}
 
 std::string num(double v) { return fmt::format("{:.17g}", v); }
 
@@ -58,7 +73,7 @@ std::string camera_sensor_yaml(const RigCamera& rc, int index, double rate_hz) {
   const std::string model(c.model().name());
   std::string s = "%YAML:1.0\n";
   s += "sensor_type: camera\n";
-  s += fmt::format("comment: cam{} '{}' of omnislam-simulate\n", index, rc.name);
+  s += fmt::format("comment: {}\n", quote(fmt::format("cam{} '{}' of omnislam-simulate", index, rc.name)));
   s += "T_BS:\n" + matrix_yaml(rc.T_rig_cam, "  ");
   s += fmt::format("rate_hz: {}\n", num(rate_hz));
   s += fmt::format("resolution: [{}, {}]\n", c.width(), c.height());
@@ -88,7 +103,8 @@ std::string lidar_sensor_yaml(const RigLidar& l, const LidarModel& m) {
   for (double e : m.elevations()) el.push_back(e * 180.0 / M_PI);
   std::string s = "%YAML:1.0\n";
   s += "sensor_type: lidar\n";
-  s += fmt::format("comment: '{}' of omnislam-simulate, spinning counter-clockwise from +x\n", l.name);
+  s += fmt::format("comment: {}\n",
+                   quote(fmt::format("'{}' of omnislam-simulate, spinning counter-clockwise from +x", l.name)));
   s += "T_BS:\n" + matrix_yaml(l.T_rig_lidar, "  ");
   s += fmt::format("rate_hz: {}\n", num(m.rate_hz));
   s += fmt::format("beams: {}\n", m.beams);
@@ -98,8 +114,8 @@ std::string lidar_sensor_yaml(const RigLidar& l, const LidarModel& m) {
   s += fmt::format("dropout_prob: {}\n", num(m.dropout_prob));
   s += fmt::format("min_range_m: {}\nmax_range_m: {}\n", num(m.min_range_m), num(m.max_range_m));
   s += fmt::format("instantaneous: {}\n", m.instantaneous ? "true" : "false");
-  s += "record: float32 little-endian x y z intensity time (20 bytes); x y z in m, LiDAR frame at "
-       "the point's time; intensity 0..255; time in s since the file's stamp (sweep start)\n";
+  s += "record: \"float32 little-endian x y z intensity time (20 bytes); x y z in m, LiDAR frame at "
+       "the point's time; intensity 0..255; time in s since the file's stamp (sweep start)\"\n";
   return s;
 }
 
@@ -107,8 +123,8 @@ std::string simulation_yaml(const Sequence& seq, const DatasetWriteOptions& w) {
   const SequenceOptions& o = seq.options();
   std::string s;
   s += fmt::format("omnislam_simulation_version: {}\n", kDatasetVersion);
-  for (const auto& [k, v] : w.provenance) s += fmt::format("{}: {}\n", k, v);
-  s += fmt::format("rig: '{}'\n", o.rig.name);
+  for (const auto& [k, v] : w.provenance) s += fmt::format("{}: {}\n", k, quote(v));
+  s += fmt::format("rig: {}\n", quote(o.rig.name));
   s += fmt::format("seed: {}\n", o.seed);
   s += "trajectory:\n";
   s += fmt::format("  kind: {}\n", seq.trajectory().kind());
@@ -130,7 +146,6 @@ std::string simulation_yaml(const Sequence& seq, const DatasetWriteOptions& w) {
   s += fmt::format("  max_range_m: {}\n", num(o.render.max_range_m));
   s += "world:\n";
   s += fmt::format("  road_half_width_m: {}\n", num(o.world.road_half_width_m));
-  s += fmt::format("  margin_m: {}\n", num(o.world.margin_m));
   s += fmt::format("  building_density: {}\n  car_density: {}\n  pole_density: {}\n  box_density: {}\n",
                    num(o.world.building_density), num(o.world.car_density),
                    num(o.world.pole_density), num(o.world.box_density));
@@ -201,6 +216,39 @@ Status write_png(const GrayImage& image, const std::string& path) {
   return ok_status();
 }
 
+Status write_contact_sheet(const std::vector<GrayImage>& images, const std::string& path,
+                           int tile_width, int per_row) {
+  if (images.empty()) return fail(fmt::format("{}: no images for the contact sheet", path));
+  std::vector<cv::Mat> tiles;
+  int tile_h = 0;
+  for (const auto& img : images) {
+    const cv::Mat m(img.height, img.width, CV_8UC1, const_cast<std::uint8_t*>(img.pixels.data()));
+    cv::Mat t;
+    const int h = std::max(1, static_cast<int>(std::lround(double(img.height) * tile_width / img.width)));
+    cv::resize(m, t, cv::Size(tile_width, h), 0, 0, cv::INTER_AREA);
+    tile_h = std::max(tile_h, h);
+    tiles.push_back(t);
+  }
+  const int gap = 4;
+  const int cols = std::min<int>(per_row, static_cast<int>(tiles.size()));
+  const int rows = (static_cast<int>(tiles.size()) + cols - 1) / cols;
+  cv::Mat sheet(rows * tile_h + (rows + 1) * gap, cols * tile_width + (cols + 1) * gap, CV_8UC1,
+                cv::Scalar(128));
+  for (std::size_t i = 0; i < tiles.size(); ++i) {
+    const int r = static_cast<int>(i) / cols, c = static_cast<int>(i) % cols;
+    tiles[i].copyTo(sheet(cv::Rect(gap + c * (tile_width + gap), gap + r * (tile_h + gap),
+                                   tiles[i].cols, tiles[i].rows)));
+  }
+  try {
+    if (!cv::imwrite(path, sheet, {cv::IMWRITE_PNG_COMPRESSION, 9})) {
+      return fail(fmt::format("{}: cannot write PNG", path));
+    }
+  } catch (const cv::Exception& e) {
+    return fail(fmt::format("{}: cannot write PNG: {}", path, e.what()));
+  }
+  return ok_status();
+}
+
 Status write_range_png_mm(const FloatImage& range, const std::string& path) {
   cv::Mat m(range.height, range.width, CV_16UC1);
   for (int v = 0; v < range.height; ++v) {
@@ -240,7 +288,7 @@ Status write_dataset(const Sequence& seq, const std::string& out_dir,
     }
   }
   DatasetWriteOptions wp = w;
-  wp.provenance.emplace_back("camchain", "'" + camchain_note + "'");
+  wp.provenance.emplace_back("camchain", camchain_note);
   if (auto s = write_text(out / "simulation.yaml", simulation_yaml(seq, wp)); !s) return s;
 
   // Ground truth of the rig (EuRoC + TUM) over the whole sequence.

@@ -38,6 +38,10 @@ Status write_dataset(const Sequence& sequence, const std::string& out_dir,
 
 /// Writes one 8-bit grey PNG (used by the writer; handy for debugging).
 Status write_png(const GrayImage& image, const std::string& path);
+/// Writes the images side by side (rows of up to `per_row`, each scaled to
+/// `tile_width` px wide, 4 px grey gaps): a picture of one rig frame.
+Status write_contact_sheet(const std::vector<GrayImage>& images, const std::string& path,
+                           int tile_width = 400, int per_row = 3);
 /// Writes a 16-bit PNG of a range map in millimetres (0 = none or > 65.534 m).
 Status write_range_png_mm(const FloatImage& range, const std::string& path);
 

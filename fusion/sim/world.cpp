@@ -87,9 +87,6 @@ Status WorldOptions::validate() const {
   if (!(road_half_width_m > 0.0 && std::isfinite(road_half_width_m))) {
     return fail(fmt::format("world.road_half_width_m: must be > 0, got {}", road_half_width_m));
   }
-  if (!(margin_m > 0.0 && std::isfinite(margin_m))) {
-    return fail(fmt::format("world.margin_m: must be > 0, got {}", margin_m));
-  }
   const std::pair<const char*, double> densities[] = {{"building_density", building_density},
                                                       {"car_density", car_density},
                                                       {"pole_density", pole_density},
@@ -424,18 +421,18 @@ double World::albedo(int object_id, int material, double base, double u, double 
   const std::uint64_t s = hash_keys(texture_seed_, static_cast<std::uint64_t>(object_id));
   double a = base;
   switch (material) {
-    case -1:  // ground: asphalt / gravel with paint marks, stains, cracks
-      a += 0.16 * fbm(hash_keys(s, 1), u, v, 8.0, 9, fp);
-      a += 0.22 * marks(hash_keys(s, 2), u, v, 0.9, 0.40, fp);
+    case -1:  // ground: asphalt / gravel with paint marks, stains, grit
+      a += 0.20 * fbm(hash_keys(s, 1), u, v, 8.0, 9, fp);
+      a += 0.25 * marks(hash_keys(s, 2), u, v, 0.9, 0.45, fp);
       a += 0.16 * marks(hash_keys(s, 3), u, v, 3.0, 0.35, fp);
-      a += 0.16 * marks(hash_keys(s, 4), u, v, 0.25, 0.35, fp);
-      a += 0.10 * marks(hash_keys(s, 5), u, v, 0.08, 0.30, fp);
+      a += 0.22 * marks(hash_keys(s, 4), u, v, 0.25, 0.45, fp);
+      a += 0.18 * marks(hash_keys(s, 5), u, v, 0.08, 0.40, fp);
       break;
     case 0:  // façade: panels, windows, posters, stains
-      a += 0.15 * fbm(hash_keys(s, 1), u, v, 6.0, 9, fp);
+      a += 0.18 * fbm(hash_keys(s, 1), u, v, 6.0, 9, fp);
       a += 0.30 * marks(hash_keys(s, 2), u, v, 1.8, 0.60, fp);
-      a += 0.20 * marks(hash_keys(s, 3), u, v, 0.5, 0.40, fp);
-      a += 0.12 * marks(hash_keys(s, 4), u, v, 0.12, 0.30, fp);
+      a += 0.25 * marks(hash_keys(s, 3), u, v, 0.5, 0.50, fp);
+      a += 0.20 * marks(hash_keys(s, 4), u, v, 0.12, 0.45, fp);
       break;
     case 1:  // car
       a += 0.12 * fbm(hash_keys(s, 1), u, v, 1.5, 8, fp);

@@ -28,12 +28,11 @@ namespace omnislam::sim {
 
 struct WorldOptions {
   std::uint64_t seed = 1;
-  /// xy points of the road the world keeps free of objects (e.g.
-  /// Trajectory::path_xy). Empty: a 120 m x 80 m lot centred at the origin
-  /// with a clear disc of radius `road_half_width_m` at the origin.
+  /// xy points of the road (spaced ~1 m) the world is built along and keeps
+  /// free of objects (e.g. Trajectory::path_xy(1.0)). Empty: a straight
+  /// street along x from -60 m to 60 m.
   std::vector<Eigen::Vector2d> road_xy;
   double road_half_width_m = 4.0;  ///< clearance from the road centre line to any object
-  double margin_m = 45.0;          ///< objects are placed up to this far from the road
   double building_density = 1.0;  ///< multipliers of the default object counts
   double car_density = 1.0;
   double pole_density = 1.0;

@@ -47,6 +47,8 @@ struct Arguments {
   long long start_ns = omnislam::sim::kDefaultStartNs;
   double height_m = 1.8;
   bool force = false;
+  std::string contact_sheet;
+  long long contact_frame = 0;
 };
 
 }  // namespace
@@ -104,11 +106,40 @@ int main(int argc, char** argv) {
   app.add_option("--threads", a.threads, "render threads (0 = all cores)")->capture_default_str();
   app.add_option("--start-ns", a.start_ns, "stamp of the first frame, ns since the epoch")
       ->capture_default_str();
+  app.add_option("--contact-sheet", a.contact_sheet,
+                 "also write one PNG with every camera of frame --contact-frame side by side");
+  app.add_option("--contact-frame", a.contact_frame, "frame index for --contact-sheet")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   auto error = [](const std::string& m) {
     std::fprintf(stderr, "omnislam-simulate: %s\n", m.c_str());
     return 2;
+  };
+  // Library errors name their config key; say which option sets it.
+  auto option_error = [&](const std::string& m) {
+    static const std::pair<const char*, const char*> keys[] = {
+        {"lidar.beams", "--lidar-beams"},
+        {"lidar.min_elevation_deg", "--lidar-min-elevation / --lidar-max-elevation"},
+        {"lidar.azimuth_steps", "--lidar-columns"},
+        {"lidar.rate_hz", "--camera-rate"},
+        {"lidar.range_noise_m", "--lidar-noise"},
+        {"lidar.dropout_prob", "--lidar-dropout"},
+        {"lidar.min_range_m", "--lidar-max-range"},
+        {"sequence.trajectory", "--trajectory"},
+        {"trajectory length", "--length"},
+        {"trajectory speed", "--speed"},
+        {"trajectory height_m", "--height"},
+        {"sequence.duration_s", "--duration"},
+        {"sequence.camera_rate_hz", "--camera-rate"},
+        {"sequence.lidar_rate_hz", "--camera-rate"},
+        {"sequence.lidar_offset_ns", "--lidar-offset-ms"},
+        {"render.noise_sigma", "--noise"},
+    };
+    for (const auto& [key, option] : keys) {
+      if (m.find(key) != std::string::npos) return error(std::string(option) + ": " + m);
+    }
+    return error(m);
   };
   if (!(a.duration_s > 0.0)) return error(fmt::format("--duration: must be > 0 s, got {}", a.duration_s));
   if (a.threads < 0) return error(fmt::format("--threads: must be >= 0, got {}", a.threads));
@@ -132,10 +163,7 @@ int main(int argc, char** argv) {
   lm.dropout_prob = a.lidar_dropout;
   lm.max_range_m = a.lidar_max_range_m;
   lm.instantaneous = a.lidar_instantaneous;
-  if (auto s = lm.validate(); !s && rig->rig.lidar) {
-    // Map "lidar.beams" etc. to the option name.
-    return error("--lidar-*: " + s.message());
-  }
+  if (auto s = lm.validate(); !s && rig->rig.lidar) return option_error(s.message());
 
   sim::SequenceOptions so;
   so.rig = *rig;
@@ -161,7 +189,7 @@ int main(int argc, char** argv) {
 
   const auto t0 = std::chrono::steady_clock::now();
   auto seq = sim::Sequence::create(so);
-  if (!seq) return error(seq.message());
+  if (!seq) return option_error(seq.message());
   const double setup_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::fprintf(stderr, "omnislam-simulate: %s, %zu cameras, %s %.0f m, %lld frames, %lld scans, "
                "%zu objects (setup %.2f s)\n",
@@ -170,6 +198,17 @@ int main(int argc, char** argv) {
                static_cast<long long>(seq->scan_count()),
                seq->world().boxes().size() + seq->world().cylinders().size(), setup_s);
 
+  if (!a.contact_sheet.empty()) {
+    if (a.contact_frame < 0 || a.contact_frame >= seq->frame_count()) {
+      return error(fmt::format("--contact-frame: must be in [0, {}), got {}", seq->frame_count(),
+                               a.contact_frame));
+    }
+    const auto frame = seq->frame(a.contact_frame);
+    const int per_row = frame.images.size() == 6 ? 3 : 2;
+    if (auto s = sim::write_contact_sheet(frame.images, a.contact_sheet, 1200 / per_row, per_row); !s) {
+      return error("--contact-sheet: " + s.message());
+    }
+  }
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   std::string cmdline;
@@ -177,7 +216,7 @@ int main(int argc, char** argv) {
   sim::DatasetWriteOptions wo;
   wo.depth_maps = a.depth_maps;
   wo.stop = &g_stop;
-  wo.provenance = {{"command", "'" + cmdline + "'"},
+  wo.provenance = {{"command", cmdline},
                    {"preset", a.rig_path.empty() ? a.preset : "none"},
                    {"scale", a.rig_path.empty() ? fmt::format("{}", a.scale) : "1"}};
   wo.progress = [&](std::int64_t done, std::int64_t total) {
