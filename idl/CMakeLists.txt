@@ -10,7 +10,9 @@ find_program(FASTDDSGEN_EXECUTABLE fastddsgen REQUIRED)
 find_program(IDLC_EXECUTABLE idlc REQUIRED)
 
 # IDL files, in include order (common.idl is included by the others).
-set(OMNISLAM_IDL_NAMES common sensors features state health)
+set(OMNISLAM_IDL_NAMES common sensors features state health replay)
+# Visible to common/msg, which embeds the IDL text for MCAP schemas.
+set(OMNISLAM_IDL_NAMES ${OMNISLAM_IDL_NAMES} PARENT_SCOPE)
 set(IDL_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
 set(GEN_CPP ${CMAKE_CURRENT_BINARY_DIR}/gen/cpp/omnislam/msg)
 set(GEN_C ${CMAKE_CURRENT_BINARY_DIR}/gen/c)

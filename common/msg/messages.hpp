@@ -10,6 +10,7 @@
 #include "omnislam/msg/common.h"    // generated: idl/omnislam/common.idl
 #include "omnislam/msg/features.h"  // generated: idl/omnislam/features.idl
 #include "omnislam/msg/health.h"    // generated: idl/omnislam/health.idl
+#include "omnislam/msg/replay.h"    // generated: idl/omnislam/replay.idl
 #include "omnislam/msg/sensors.h"   // generated: idl/omnislam/sensors.idl
 #include "omnislam/msg/state.h"     // generated: idl/omnislam/state.idl
 
@@ -37,6 +38,7 @@ OMNISLAM_TOPIC_TYPE(RigPose)
 OMNISLAM_TOPIC_TYPE(Keyframe)
 OMNISLAM_TOPIC_TYPE(MapPoints)
 OMNISLAM_TOPIC_TYPE(Health)
+OMNISLAM_TOPIC_TYPE(FrameAck)
 #undef OMNISLAM_TOPIC_TYPE
 
 template <class T>
@@ -46,6 +48,6 @@ inline constexpr const char* type_name_v = TypeName<T>::value;
 /// iterate over the whole contract).
 using TopicTypes = std::tuple<Image, RigCalibration, PointCloud, FeatureSet, DepthSet,
                               BudgetQuota, SelectedFeatures, TrackingFeedback, RigPose,
-                              Keyframe, MapPoints, Health>;
+                              Keyframe, MapPoints, Health, FrameAck>;
 
 }  // namespace omnislam::msg

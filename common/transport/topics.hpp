@@ -14,6 +14,7 @@ inline constexpr const char* kRigPose = "omnislam/rig/pose";                ///<
 inline constexpr const char* kKeyframe = "omnislam/rig/keyframe";           ///< Keyframe, "state"
 inline constexpr const char* kMapPoints = "omnislam/map/points";            ///< MapPoints, "state"
 inline constexpr const char* kHealth = "omnislam/health";                   ///< Health, "health"
+inline constexpr const char* kFrameAck = "omnislam/replay/ack";             ///< FrameAck, "state"
 
 /// omnislam/cam/<i>/image: Image, "sensor"
 inline std::string camera_image(int camera_index) {

@@ -47,7 +47,7 @@ void run_pair(const std::string& pub_vendor, const std::string& sub_vendor, int 
   EXPECT_EQ(sub_rc, 0) << "subscriber (" << sub_vendor << ") output:\n" << sub.output();
   EXPECT_EQ(pub_rc, 0) << "publisher (" << pub_vendor << ") output:\n" << pub.output();
   // The summary names every type with 4/4.
-  EXPECT_NE(sub.output().find("OK: 12 types, 0 failed"), std::string::npos) << sub.output();
+  EXPECT_NE(sub.output().find("OK: 13 types, 0 failed"), std::string::npos) << sub.output();
 }
 
 TEST(Interop, FastDdsPublisherToCycloneSubscriberEveryType) {

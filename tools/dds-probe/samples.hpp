@@ -292,4 +292,14 @@ inline msg::Health make_sample<msg::Health>(std::uint64_t k, std::size_t n) {
   return m;
 }
 
+template <>
+inline msg::FrameAck make_sample<msg::FrameAck>(std::uint64_t k, std::size_t) {
+  msg::FrameAck m;
+  m.service("record" + std::to_string(k % 3));
+  m.exposure_ns(make_trace(k).exposure_ns());
+  m.frame_seq(k);
+  m.stamp_ns(9ll + static_cast<long long>(k));
+  return m;
+}
+
 }  // namespace omnislam::fixtures

@@ -1,0 +1,107 @@
+// Recorded sensor data as one time-ordered stream of events, whatever the
+// source: an EuRoC/ASL folder (what the simulator writes, and real EuRoC
+// datasets), a KITTI raw drive folder, or an MCAP file (ours or a ROS 2 bag).
+//
+//   auto ds = dataset::open_dataset("/data/run1");          // detects the format
+//   while (auto e = (*ds)->next()) {                         // Result<optional<Event>>
+//     if (!*e) break;
+//     std::visit(..., **e);                                  // Calibration | Image | Scan
+//   }
+//
+// The calibration comes first; images and scans follow in stamp order
+// (cameras by index, then the LiDAR, for equal stamps). Bad input — a
+// missing image, a truncated scan, an image whose size disagrees with the
+// calibration, stamps out of order or repeated — is a warning that names the
+// file (and the line or byte offset); whatever can be used is still
+// delivered. next() fails only when nothing more can be read.
+// No OpenCV here: images are delivered as the file's bytes (encoding "png",
+// "jpeg") or as raw pixels when the source holds raw pixels (MCAP).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "common/camera/rig.hpp"
+#include "common/core/result.hpp"
+#include "common/core/time.hpp"
+
+namespace omnislam::dataset {
+
+struct CalibrationEvent {
+  Rig rig;
+  std::string rig_name;
+  std::string source;  ///< file it came from
+};
+
+struct ImageEvent {
+  int camera_index = 0;
+  TimeNs stamp_ns = 0;       ///< exposure time [ns]
+  std::string encoding;      ///< "png", "jpeg" (file bytes) or "mono8", "rgb8", "bgr8", "mono16"
+  std::uint32_t width = 0;   ///< [px] (from the file header for png; 0 when unknown)
+  std::uint32_t height = 0;  ///< [px]
+  std::uint32_t step = 0;    ///< bytes per row for raw encodings, 0 for compressed
+  std::vector<std::uint8_t> data;
+  std::string source;        ///< file (or "file.mcap@offset") it came from
+};
+
+/// One LiDAR sweep, structure of arrays (as msg::PointCloud).
+struct ScanEvent {
+  TimeNs stamp_ns = 0;                    ///< start of the sweep [ns]
+  std::string sensor_name = "lidar0";
+  std::vector<float> xyz;                 ///< p_lidar [m], 3 per point
+  std::vector<float> intensity;           ///< one per point, or empty
+  std::vector<std::int32_t> time_offset_ns;  ///< point time - stamp_ns [ns], or empty
+  std::vector<std::uint16_t> ring;        ///< or empty
+  std::string source;
+  std::size_t num_points() const { return xyz.size() / 3; }
+};
+
+using Event = std::variant<CalibrationEvent, ImageEvent, ScanEvent>;
+/// Image/scan stamp; calibration: 0.
+TimeNs event_stamp(const Event& e);
+
+struct DatasetOptions {
+  /// Called for every warning (default: logged with omnislam::log()).
+  std::function<void(const std::string&)> on_warning;
+};
+
+class DatasetReader {
+ public:
+  virtual ~DatasetReader() = default;
+  /// The next event; std::nullopt at the end.
+  virtual Result<std::optional<Event>> next() = 0;
+  /// Back to the start (the calibration is delivered again).
+  virtual Status rewind() = 0;
+  /// "EuRoC folder /data/run1", ...
+  virtual std::string description() const = 0;
+  const std::vector<std::string>& warnings() const { return warnings_; }
+  /// Records a warning and passes it to DatasetOptions::on_warning.
+  void warn(const std::string& message);
+
+ protected:
+  explicit DatasetReader(DatasetOptions options) : options_(std::move(options)) {}
+  DatasetOptions options_;
+  std::vector<std::string> warnings_;
+};
+
+/// An EuRoC/ASL folder (<root>/mav0/cam<i>/data.csv ..., see docs/datasets.md).
+Result<std::unique_ptr<DatasetReader>> open_euroc(const std::string& root, DatasetOptions options = {});
+/// A KITTI raw drive folder (image_0<i>/, velodyne_points/, calib_*.txt in it or its parent).
+Result<std::unique_ptr<DatasetReader>> open_kitti(const std::string& root, DatasetOptions options = {});
+/// An MCAP file with omnislam topics (omgidl/cdr) or ROS 2 topics
+/// (ros2msg/cdr: sensor_msgs/msg/Image, CompressedImage, PointCloud2, CameraInfo).
+Result<std::unique_ptr<DatasetReader>> open_mcap(const std::string& path, DatasetOptions options = {});
+/// Chooses by content: a file → MCAP; a folder with mav0/ → EuRoC; a folder
+/// with image_00/ or velodyne_points/ → KITTI.
+Result<std::unique_ptr<DatasetReader>> open_dataset(const std::string& path, DatasetOptions options = {});
+
+/// Width and height from a PNG file's IHDR (nullopt when not a PNG).
+std::optional<std::pair<std::uint32_t, std::uint32_t>> png_size(std::span<const std::uint8_t> bytes);
+
+}  // namespace omnislam::dataset

@@ -1,0 +1,232 @@
+// EuRoC/ASL folders: the layout the simulator writes (rig.yaml, camchain.yaml,
+// mav0/cam<i>/{data.csv,data/,sensor.yaml}, mav0/lidar0/{data.csv,data/})
+// and real EuRoC datasets (no rig.yaml, no lidar0: calibration from
+// camchain.yaml or each camera's sensor.yaml).
+#include <yaml-cpp/yaml.h>
+
+#include <filesystem>
+#include <cstring>
+#include <sstream>
+
+#include "common/camera/rig_io.hpp"
+#include "common/dataset/euroc_writer.hpp"
+#include "common/dataset/files.hpp"
+#include "common/dataset/item_reader.hpp"
+
+namespace omnislam::dataset {
+namespace fs = std::filesystem;
+using detail::Item;
+
+namespace {
+
+std::vector<double> doubles(const YAML::Node& n, const std::string& file, const std::string& key) {
+  std::vector<double> v;
+  if (!n || !n.IsSequence()) return v;
+  for (const auto& x : n) v.push_back(x.as<double>());
+  return v;
+}
+
+// EuRoC sensor.yaml: T_BS (sensor in body = rig), resolution, camera_model
+// pinhole, intrinsics [fu fv cu cv], distortion_model radial-tangential |
+// equidistant, distortion_coefficients.
+Result<RigCamera> read_euroc_sensor_yaml(const std::string& path, const std::string& name) {
+  auto text = detail::read_text(path);
+  if (!text) return text.error();
+  // OpenCV-style "%YAML:1.0" first lines are not YAML 1.2 directives.
+  std::stringstream in(*text), out;
+  for (std::string line; std::getline(in, line);) {
+    if (!line.empty() && line[0] == '%') continue;
+    out << line << '\n';
+  }
+  try {
+    const YAML::Node y = YAML::Load(out.str());
+    const auto T = doubles(y["T_BS"]["data"], path, "T_BS.data");
+    if (T.size() != 16) return fail(path + ": T_BS.data: expected 16 values, got " + std::to_string(T.size()));
+    Eigen::Matrix4d M;
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c) M(r, c) = T[4 * r + c];
+    auto pose = make_pose(M, path + ": T_BS");
+    if (!pose) return pose.error();
+    const auto res = doubles(y["resolution"], path, "resolution");
+    if (res.size() != 2) return fail(path + ": resolution: expected [width, height]");
+    const std::string model = y["camera_model"] ? y["camera_model"].as<std::string>() : "pinhole";
+    if (model != "pinhole") return fail(path + ": camera_model '" + model + "': only pinhole is known");
+    auto params = doubles(y["intrinsics"], path, "intrinsics");
+    if (params.size() != 4) return fail(path + ": intrinsics: expected [fu, fv, cu, cv]");
+    const auto dist = doubles(y["distortion_coefficients"], path, "distortion_coefficients");
+    const std::string dm =
+        y["distortion_model"] ? y["distortion_model"].as<std::string>() : "radial-tangential";
+    std::string name_model;
+    if (dm == "radial-tangential" || dm == "radtan") {
+      if (dist.size() != 4 && dist.size() != 5) return fail(path + ": distortion_coefficients: expected 4 (k1 k2 p1 p2) or 5");
+      name_model = "pinhole-radtan";
+    } else if (dm == "equidistant") {
+      if (dist.size() != 4) return fail(path + ": distortion_coefficients: expected 4 (k1..k4)");
+      name_model = "kannala-brandt";
+    } else {
+      return fail(path + ": distortion_model '" + dm + "' is not radial-tangential or equidistant");
+    }
+    params.insert(params.end(), dist.begin(), dist.end());
+    auto m = make_camera_model(name_model, params);
+    if (!m) return m.error().context(path);
+    RigCamera rc;
+    rc.name = name;
+    rc.camera = Camera(*m, static_cast<int>(res[0]), static_cast<int>(res[1]));
+    rc.T_rig_cam = *pose;
+    return rc;
+  } catch (const YAML::Exception& e) {
+    return fail(path + ": " + e.what());
+  }
+}
+
+}  // namespace
+
+Result<std::unique_ptr<DatasetReader>> open_euroc(const std::string& root, DatasetOptions options) {
+  const fs::path mav0 = fs::path(root) / "mav0";
+  std::error_code ec;
+  if (!fs::is_directory(mav0, ec)) return fail(root + ": no mav0/ folder (not an EuRoC/ASL dataset)");
+  std::vector<std::string> warnings;
+  auto warn = [&](const std::string& w) { warnings.push_back(w); };
+
+  std::vector<int> cams;
+  for (int i = 0; fs::is_directory(mav0 / ("cam" + std::to_string(i)), ec); ++i) cams.push_back(i);
+  if (cams.empty()) return fail(mav0.string() + ": no cam0/ folder");
+
+  CalibrationEvent cal;
+  cal.rig_name = fs::path(root).filename().string();
+  const fs::path rig_yaml = fs::path(root) / "rig.yaml", camchain = fs::path(root) / "camchain.yaml";
+  if (fs::exists(rig_yaml, ec)) {
+    auto rig = read_rig_yaml(rig_yaml.string());
+    if (!rig) return rig.error();
+    cal.rig = std::move(*rig);
+    cal.source = rig_yaml.string();
+  } else if (fs::exists(camchain, ec)) {
+    auto rig = read_kalibr_camchain(camchain.string());
+    if (!rig) return rig.error();
+    cal.rig = std::move(*rig);
+    cal.source = camchain.string();
+  } else {
+    for (int i : cams) {
+      const fs::path s = mav0 / ("cam" + std::to_string(i)) / "sensor.yaml";
+      auto rc = read_euroc_sensor_yaml(s.string(), "cam" + std::to_string(i));
+      if (!rc) {
+        return fail(root + ": no rig.yaml or camchain.yaml, and " + rc.message());
+      }
+      cal.rig.cameras.push_back(std::move(*rc));
+    }
+    cal.source = (mav0 / "cam*/sensor.yaml").string();
+  }
+  if (cal.rig.cameras.size() != cams.size()) {
+    warn(cal.source + ": the calibration has " + std::to_string(cal.rig.cameras.size()) +
+         " cameras, " + mav0.string() + " has " + std::to_string(cams.size()) + " cam folders");
+  }
+
+  std::vector<Item> items;
+  auto list = [&](const fs::path& dir, int camera_index) {
+    const fs::path csv = dir / "data.csv";
+    auto lines = detail::read_csv(csv.string());
+    if (!lines) {
+      warn(csv.string() + ": missing or unreadable; no data from " + dir.filename().string());
+      return;
+    }
+    for (const auto& l : *lines) {
+      const std::string where = csv.string() + ":" + std::to_string(l.line);
+      std::int64_t stamp = 0;
+      if (l.fields.size() < 2 || !detail::parse_int64(l.fields[0], stamp)) {
+        warn(where + ": expected '<timestamp ns>,<file name>'; line skipped");
+        continue;
+      }
+      items.push_back({stamp, camera_index, (dir / "data" / l.fields[1]).string(), where});
+    }
+  };
+  for (int i : cams) list(mav0 / ("cam" + std::to_string(i)), i);
+  if (fs::is_directory(mav0 / "lidar0", ec)) {
+    list(mav0 / "lidar0", -1);
+    if (!cal.rig.lidar) {
+      warn(cal.source + ": the folder has mav0/lidar0 but the calibration has no LiDAR; "
+                        "scans are delivered in their own frame");
+    }
+  }
+  items = detail::sort_items(std::move(items), warn);
+  auto reader = std::make_unique<detail::ItemReader>(std::move(options), "EuRoC folder " + root,
+                                                     std::move(cal), std::move(items),
+                                                     detail::ScanLayout{5, 4});
+  for (const auto& w : warnings) reader->report(w);
+  return std::unique_ptr<DatasetReader>(std::move(reader));
+}
+
+// ---- writer ----
+
+Result<std::unique_ptr<EurocWriter>> EurocWriter::create(const std::string& root) {
+  std::error_code ec;
+  fs::create_directories(fs::path(root) / "mav0", ec);
+  if (ec) return fail(root + ": cannot create mav0/: " + ec.message());
+  return std::unique_ptr<EurocWriter>(new EurocWriter(root));
+}
+
+EurocWriter::~EurocWriter() { (void)close(); }
+
+Result<std::ofstream*> EurocWriter::csv_for(const std::string& sensor) {
+  auto it = csv_.find(sensor);
+  if (it != csv_.end()) return it->second.get();
+  const fs::path dir = fs::path(root_) / "mav0" / sensor;
+  std::error_code ec;
+  fs::create_directories(dir / "data", ec);
+  if (ec) return fail(dir.string() + ": cannot create: " + ec.message());
+  auto f = std::make_unique<std::ofstream>(dir / "data.csv");
+  if (!*f) return fail((dir / "data.csv").string() + ": cannot create");
+  *f << "#timestamp [ns],filename\n";
+  return (csv_[sensor] = std::move(f)).get();
+}
+
+Status EurocWriter::write(const Event& e) {
+  if (const auto* c = std::get_if<CalibrationEvent>(&e)) {
+    if (auto s = write_rig_yaml(c->rig, (fs::path(root_) / "rig.yaml").string()); !s) return s;
+    // Kalibr cannot express every model (equisolid) nor the LiDAR: optional.
+    (void)write_kalibr_camchain(c->rig, (fs::path(root_) / "camchain.yaml").string());
+    return {};
+  }
+  if (const auto* im = std::get_if<ImageEvent>(&e)) {
+    if (im->encoding != "png" && im->encoding != "jpeg") {
+      return fail("image of camera " + std::to_string(im->camera_index) + " at " +
+                  std::to_string(im->stamp_ns) + " is " + im->encoding +
+                  ": an EuRoC folder holds png or jpeg files (encode it first)");
+    }
+    const std::string sensor = "cam" + std::to_string(im->camera_index);
+    auto csv = csv_for(sensor);
+    if (!csv) return csv.error();
+    const std::string name = std::to_string(im->stamp_ns) + (im->encoding == "png" ? ".png" : ".jpg");
+    if (auto s = detail::write_bytes((fs::path(root_) / "mav0" / sensor / "data" / name).string(), im->data); !s)
+      return s;
+    **csv << im->stamp_ns << ',' << name << '\n';
+    return {};
+  }
+  const auto& sc = std::get<ScanEvent>(e);
+  auto csv = csv_for("lidar0");
+  if (!csv) return csv.error();
+  const std::size_t n = sc.num_points();
+  std::vector<std::uint8_t> bytes(n * 5 * sizeof(float));
+  for (std::size_t k = 0; k < n; ++k) {
+    const float rec[5] = {sc.xyz[3 * k], sc.xyz[3 * k + 1], sc.xyz[3 * k + 2],
+                          k < sc.intensity.size() ? sc.intensity[k] : 0.0f,
+                          k < sc.time_offset_ns.size() ? static_cast<float>(sc.time_offset_ns[k] * 1e-9) : 0.0f};
+    std::memcpy(bytes.data() + k * sizeof rec, rec, sizeof rec);
+  }
+  const std::string name = std::to_string(sc.stamp_ns) + ".bin";
+  if (auto s = detail::write_bytes((fs::path(root_) / "mav0" / "lidar0" / "data" / name).string(), bytes); !s)
+    return s;
+  **csv << sc.stamp_ns << ',' << name << '\n';
+  return {};
+}
+
+Status EurocWriter::close() {
+  Status result;
+  for (auto& [name, f] : csv_) {
+    f->flush();
+    if (!*f && result) result = fail(root_ + ": mav0/" + name + "/data.csv: write failed");
+  }
+  csv_.clear();
+  return result;
+}
+
+}  // namespace omnislam::dataset
