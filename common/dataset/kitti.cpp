@@ -164,8 +164,9 @@ Result<std::unique_ptr<DatasetReader>> open_kitti(const std::string& root, Datas
       items.push_back({t, camera_index, (dir / "data" / name).string(), where});
     }
   };
-  for (int i : cams) list(drive / ("image_0" + std::to_string(i)), "timestamps.txt", ".png",
-                          static_cast<int>(&i - &cams[0]));
+  for (std::size_t k = 0; k < cams.size(); ++k) {
+    list(drive / ("image_0" + std::to_string(cams[k])), "timestamps.txt", ".png", static_cast<int>(k));
+  }
   if (has_velo) {
     const bool start = fs::exists(drive / "velodyne_points" / "timestamps_start.txt", ec);
     if (!start) warnings.push_back((drive / "velodyne_points").string() +
