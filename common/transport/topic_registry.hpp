@@ -30,6 +30,7 @@ inline const std::vector<TopicInfo>& known_topics() {
       {"omnislam/rig/keyframe", "omnislam::msg::Keyframe", "state"},
       {"omnislam/map/points", "omnislam::msg::MapPoints", "state"},
       {"omnislam/health", "omnislam::msg::Health", "health"},
+      {"omnislam/replay/ack", "omnislam::msg::FrameAck", "state"},
   };
   return k;
 }

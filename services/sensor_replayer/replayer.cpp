@@ -1,0 +1,393 @@
+#include "services/sensor_replayer/replayer.hpp"
+
+#include <cstdio>
+#include <cstring>
+#include <thread>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "common/core/log.hpp"
+#include "common/dataset/convert.hpp"
+#include "common/msg/rig_calibration.hpp"
+#include "common/msg/trace.hpp"
+#include "common/transport/frame_ack.hpp"
+#include "common/transport/service.hpp"
+#include "common/transport/topics.hpp"
+
+namespace omnislam::replay {
+
+using namespace std::chrono_literals;
+
+Status ReplayerConfig::validate() const {
+  if (input.empty()) return fail("input: a dataset folder or MCAP file is required");
+  if (!(speed > 0)) return fail("speed: must be > 0, got " + std::to_string(speed));
+  if (ack_count < 1) return fail("ack_count: must be >= 1, got " + std::to_string(ack_count));
+  if (ack_source != "ack" && ack_source != "pose") {
+    return fail("ack_source: '" + ack_source + "' is not 'ack' or 'pose'");
+  }
+  if (!(ack_timeout_s > 0)) return fail("ack_timeout_s: must be > 0");
+  if (image_encoding != "raw" && image_encoding != "png") {
+    return fail("image_encoding: '" + image_encoding + "' is not 'raw' or 'png'");
+  }
+  if (start_s < 0) return fail("start_s: must be >= 0");
+  if (end_s < 0 || (end_s > 0 && end_s <= start_s)) return fail("end_s: must be 0 (to the end) or > start_s");
+  if (wait_timeout_s < 0) return fail("wait_timeout_s: must be >= 0");
+  return {};
+}
+
+Result<std::unique_ptr<Replayer>> Replayer::create(transport::Participant& participant,
+                                                   ReplayerConfig config,
+                                                   transport::HealthReporter* health) {
+  if (auto s = config.validate(); !s) return s.error();
+  if (config.sensor_qos.empty()) config.sensor_qos = config.lockstep ? "stream" : "sensor";
+  if (auto q = participant.qos().get(config.sensor_qos); !q) return q.error().context("sensor_qos");
+  if (config.wait_readers < 0) config.wait_readers = config.lockstep ? 1 : 0;
+  auto r = std::unique_ptr<Replayer>(new Replayer(participant, std::move(config), health));
+  auto in = dataset::open_dataset(r->config_.input);
+  if (!in) return in.error();
+  r->input_ = std::move(*in);
+  if (r->config_.lockstep) {
+    Replayer* self = r.get();
+    if (r->config_.ack_source == "ack") {
+      transport::Subscriber<msg::FrameAck>::Options o;
+      o.on_message = [self](msg::FrameAck&& a) { self->on_ack(a.service().to_string(), a.frame_seq()); };
+      auto s = transport::Subscriber<msg::FrameAck>::create(participant, r->config_.ack_topic,
+                                                            transport::frame_ack_qos(), o);
+      if (!s) return s.error();
+      r->ack_sub_ = std::move(*s);
+    } else {
+      transport::Subscriber<msg::RigPose>::Options o;
+      o.on_message = [self](msg::RigPose&& p) { self->on_ack("pose", p.trace().frame_seq()); };
+      auto s = transport::Subscriber<msg::RigPose>::create(participant, topics::kRigPose, "state", o);
+      if (!s) return s.error();
+      r->pose_sub_ = std::move(*s);
+    }
+  }
+  return r;
+}
+
+Replayer::Replayer(transport::Participant& p, ReplayerConfig c, transport::HealthReporter* h)
+    : participant_(p), config_(std::move(c)), health_(h) {}
+
+Replayer::~Replayer() {
+  ack_sub_.reset();
+  pose_sub_.reset();
+}
+
+void Replayer::set_paused(bool paused) {
+  paused_ = paused;
+  log().info("replay {}", paused ? "paused" : "resumed");
+}
+
+ReplayerStats Replayer::stats() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return stats_;
+}
+
+void Replayer::on_ack(const std::string& service, std::uint64_t frame) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = acked_.find(service);
+    if (it == acked_.end() || it->second < frame) acked_[service] = frame;
+  }
+  cv_.notify_all();
+}
+
+bool Replayer::wait_ack(std::uint64_t frame, TimeNs exposure_ns) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  const auto deadline = std::chrono::steady_clock::now() +
+                        std::chrono::milliseconds(static_cast<long>(config_.ack_timeout_s * 1000));
+  // A service that acknowledged a later frame is done with this one too.
+  auto count = [&] {
+    std::size_t n = 0;
+    for (const auto& [service, last] : acked_) n += last >= frame ? 1 : 0;
+    return n;
+  };
+  bool ok = false;
+  while (!transport::stop_requested()) {
+    if (count() >= static_cast<std::size_t>(config_.ack_count)) {
+      ok = true;
+      break;
+    }
+    if (cv_.wait_until(lock, std::min(deadline, std::chrono::steady_clock::now() + 50ms)) ==
+            std::cv_status::timeout &&
+        std::chrono::steady_clock::now() >= deadline)
+      break;
+  }
+  const std::size_t got = count();
+  if (!ok && !transport::stop_requested()) {
+    ++stats_.ack_timeouts;
+    lock.unlock();
+    const std::string m = "frame " + std::to_string(frame) + " (exposure " + std::to_string(exposure_ns) +
+                          " ns): " + std::to_string(got) + " of " + std::to_string(config_.ack_count) +
+                          " acknowledgements on " +
+                          (config_.ack_source == "ack" ? config_.ack_topic : std::string(topics::kRigPose)) +
+                          " within " + std::to_string(config_.ack_timeout_s) + " s; going on";
+    if (health_) {
+      health_->add("ack_timeouts");
+      health_->report_error(m);
+    } else {
+      log().warn("{}", m);
+    }
+  }
+  return ok;
+}
+
+Status Replayer::setup(const dataset::CalibrationEvent& cal) {
+  auto cp = transport::Publisher<msg::RigCalibration>::create(participant_, topics::kRigCalibration, "calibration");
+  if (!cp) return cp.error();
+  calibration_pub_ = std::move(*cp);
+  camera_names_.clear();
+  for (std::size_t i = 0; i < cal.rig.cameras.size(); ++i) {
+    camera_names_.push_back(cal.rig.cameras[i].name);
+    auto p = transport::Publisher<msg::Image>::create(participant_, topics::camera_image(static_cast<int>(i)),
+                                                      config_.sensor_qos);
+    if (!p) return p.error();
+    image_pubs_[static_cast<int>(i)] = std::move(*p);
+  }
+  if (cal.rig.lidar) {
+    auto p = transport::Publisher<msg::PointCloud>::create(participant_, topics::kLidarScan, config_.sensor_qos);
+    if (!p) return p.error();
+    scan_pub_ = std::move(*p);
+  }
+  const auto m = msg::to_msg(cal.rig, cal.rig_name, now_ns());
+  if (auto s = calibration_pub_->publish(m); !s) return s;
+  ++stats_.calibrations;
+  const auto timeout = std::chrono::milliseconds(static_cast<long>(config_.wait_timeout_s * 1000));
+  // Volatile readers may miss the first samples while discovery completes:
+  // wait for the readers (and in lockstep for the acknowledgers) first.
+  if (config_.lockstep) {
+    const int n = config_.ack_count;
+    const bool ok = ack_sub_ ? ack_sub_->wait_for_writers(n, timeout) : pose_sub_->wait_for_writers(n, timeout);
+    if (!ok) log().warn("lockstep: fewer than {} acknowledging writers matched within {} s", n, config_.wait_timeout_s);
+    if (!calibration_pub_->wait_for_readers(n, timeout)) {
+      log().warn("{}: fewer than {} readers within {} s", topics::kRigCalibration, n, config_.wait_timeout_s);
+    }
+    log().debug("waiting for the calibration to be acknowledged");
+    (void)calibration_pub_->wait_for_acks(timeout);
+    log().debug("calibration acknowledged");
+  }
+  if (config_.wait_readers > 0) {
+    for (auto& [i, p] : image_pubs_) {
+      if (!p->wait_for_readers(config_.wait_readers, timeout)) {
+        log().warn("{}: fewer than {} readers within {} s; publishing anyway", topics::camera_image(i),
+                   config_.wait_readers, config_.wait_timeout_s);
+      }
+    }
+    if (scan_pub_ && !scan_pub_->wait_for_readers(config_.wait_readers, timeout)) {
+      log().warn("{}: fewer than {} readers within {} s; publishing anyway", topics::kLidarScan,
+                 config_.wait_readers, config_.wait_timeout_s);
+    }
+  }
+  return {};
+}
+
+Status Replayer::publish_image(dataset::ImageEvent& im, std::uint64_t frame) {
+  auto bad = [&](const std::string& why) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++stats_.bad_images;
+    if (health_) {
+      health_->add("bad_images");
+      health_->report_error(im.source + ": " + why);
+    } else {
+      log().warn("{}: {}", im.source, why);
+    }
+    return Status{};
+  };
+  const bool compressed = im.encoding == "png" || im.encoding == "jpeg";
+  if (config_.image_encoding == "raw" && compressed) {
+    cv::Mat m = cv::imdecode(im.data, cv::IMREAD_UNCHANGED);
+    if (m.empty()) return bad("cannot decode the " + im.encoding + " image; skipped");
+    if (m.channels() == 3) cv::cvtColor(m, m, cv::COLOR_BGR2RGB);
+    if (m.channels() == 4) cv::cvtColor(m, m, cv::COLOR_BGRA2RGB);
+    if (m.depth() == CV_8U) {
+      im.encoding = m.channels() == 1 ? "mono8" : "rgb8";
+    } else if (m.depth() == CV_16U && m.channels() == 1) {
+      im.encoding = "mono16";
+    } else {
+      return bad("unsupported pixel format (OpenCV type " + std::to_string(m.type()) + "); skipped");
+    }
+    im.width = static_cast<std::uint32_t>(m.cols);
+    im.height = static_cast<std::uint32_t>(m.rows);
+    im.step = static_cast<std::uint32_t>(m.cols * m.elemSize());
+    im.data.resize(static_cast<std::size_t>(im.step) * im.height);
+    for (int r = 0; r < m.rows; ++r) std::memcpy(im.data.data() + r * im.step, m.ptr(r), im.step);
+  } else if (config_.image_encoding == "png" && !compressed) {
+    const int type = im.encoding == "mono8" ? CV_8UC1 : im.encoding == "mono16" ? CV_16UC1 : CV_8UC3;
+    cv::Mat m(static_cast<int>(im.height), static_cast<int>(im.width), type, im.data.data(), im.step);
+    cv::Mat bgr = m;
+    if (im.encoding == "rgb8") cv::cvtColor(m, bgr, cv::COLOR_RGB2BGR);
+    std::vector<std::uint8_t> png;
+    if (!cv::imencode(".png", bgr, png)) return bad("cannot encode as PNG; skipped");
+    im.data = std::move(png);
+    im.encoding = "png";
+    im.step = 0;
+  }
+  auto it = image_pubs_.find(im.camera_index);
+  if (it == image_pubs_.end()) return bad("camera " + std::to_string(im.camera_index) + " is not in the calibration; skipped");
+  const std::string name = im.camera_index < static_cast<int>(camera_names_.size()) ? camera_names_[im.camera_index] : "";
+  msg::Image m = dataset::to_msg(im, frame, image_seq_[im.camera_index]++, name);
+  msg::add_stage(m.trace(), "replayer");
+  if (auto s = it->second->publish(m); !s) return s;
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++stats_.images;
+  if (health_) health_->add("images_out");
+  return {};
+}
+
+Status Replayer::publish_scan(const dataset::ScanEvent& sc, std::uint64_t frame) {
+  if (!scan_pub_) {
+    auto p = transport::Publisher<msg::PointCloud>::create(participant_, topics::kLidarScan, config_.sensor_qos);
+    if (!p) return p.error();
+    scan_pub_ = std::move(*p);
+  }
+  msg::PointCloud m = dataset::to_msg(sc, frame, scan_seq_++);
+  msg::add_stage(m.trace(), "replayer");
+  if (auto s = scan_pub_->publish(m); !s) return s;
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++stats_.scans;
+  if (health_) health_->add("scans_out");
+  return {};
+}
+
+bool Replayer::pace(TimeNs stamp_ns) {
+  if (!clock_started_) {
+    clock_started_ = true;
+    wall_start_ = steady_now_ns();
+    data_start_ = stamp_ns;
+  }
+  while (!transport::stop_requested()) {
+    if (paused_) {
+      const TimeNs t = steady_now_ns();
+      std::this_thread::sleep_for(20ms);
+      wall_start_ += steady_now_ns() - t;  // the pause does not count
+      continue;
+    }
+    const TimeNs target = wall_start_ + static_cast<TimeNs>((stamp_ns - data_start_) / config_.speed);
+    const TimeNs now = steady_now_ns();
+    if (now >= target) return true;
+    std::this_thread::sleep_for(std::chrono::nanoseconds(std::min<TimeNs>(target - now, 20'000'000)));
+  }
+  return false;
+}
+
+void Replayer::progress(bool force) {
+  if (config_.progress_period_s <= 0) return;
+  const TimeNs now = steady_now_ns();
+  if (!force && now - last_progress_ < static_cast<TimeNs>(config_.progress_period_s * 1e9)) return;
+  last_progress_ = now;
+  const auto s = stats();
+  const double wall = ns_to_s(now - progress_start_);
+  std::fprintf(stderr, "replay: %llu frames, %llu images, %llu scans, data t=%.3f s, %.1f frames/s, ack timeouts %llu%s\n",
+               static_cast<unsigned long long>(s.frames), static_cast<unsigned long long>(s.images),
+               static_cast<unsigned long long>(s.scans), ns_to_s(current_stamp_ - data_start_),
+               wall > 0 ? static_cast<double>(s.frames) / wall : 0.0,
+               static_cast<unsigned long long>(s.ack_timeouts), paused_ ? " (paused)" : "");
+}
+
+Status Replayer::run() {
+  auto first = input_->next();
+  if (!first) return first.error();
+  if (!*first || !std::holds_alternative<dataset::CalibrationEvent>(**first)) {
+    return fail(config_.input + ": no calibration at the start of the data (" + input_->description() + ")");
+  }
+  if (auto s = setup(std::get<dataset::CalibrationEvent>(**first)); !s) return s;
+  if (health_) health_->set_state(msg::SERVICE_OK);
+  log().info("replaying {}{}", input_->description(), config_.lockstep ? " in lockstep" : "");
+  progress_start_ = last_progress_ = steady_now_ns();
+
+  std::optional<TimeNs> t0;      // first data stamp (window origin)
+  TimeNs last_stamp = 0, first_gap = 0;
+  TimeNs loop_offset = 0;        // added to every stamp after a loop
+  bool have_stamp = false;
+  TimeNs frame_stamp = 0;
+  std::uint64_t frame = 0;
+  bool frame_open = false;       // images of `frame` published, ack not yet awaited
+  std::optional<dataset::Event> pending;
+
+  auto close_frame = [&]() {
+    if (!frame_open) return;
+    frame_open = false;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      ++stats_.frames;
+    }
+    if (health_) health_->add("frames_out");
+    if (config_.lockstep) wait_ack(frame, frame_stamp);
+    progress(false);
+  };
+
+  while (!transport::stop_requested()) {
+    while (paused_ && !transport::stop_requested()) std::this_thread::sleep_for(20ms);
+    std::optional<dataset::Event> e;
+    if (pending) {
+      e = std::move(pending);
+      pending.reset();
+    } else {
+      auto n = input_->next();
+      if (!n) return n.error();
+      e = std::move(*n);
+    }
+    bool at_end = !e;
+    if (e && !std::holds_alternative<dataset::CalibrationEvent>(*e)) {
+      const TimeNs raw = dataset::event_stamp(*e);
+      if (!t0) t0 = raw;
+      if (raw < *t0 + s_to_ns(config_.start_s)) continue;
+      if (config_.end_s > 0 && raw > *t0 + s_to_ns(config_.end_s)) at_end = true;
+    }
+    if (at_end) {
+      close_frame();
+      if (!config_.loop || !t0) break;
+      // Again from the start: stamps shifted past the last one, frame_seq goes on.
+      if (auto s = input_->rewind(); !s) return s;
+      auto cal = input_->next();  // the calibration again
+      if (!cal) return cal.error();
+      loop_offset += (last_stamp - *t0) + std::max<TimeNs>(first_gap, 1);
+      ++stats_.loops;
+      log().info("replay: loop {} (stamps shifted by {} ns)", stats_.loops, loop_offset);
+      continue;
+    }
+    if (auto* c = std::get_if<dataset::CalibrationEvent>(&*e)) {  // a new calibration in the data
+      close_frame();
+      if (auto s = calibration_pub_->publish(msg::to_msg(c->rig, c->rig_name, now_ns())); !s) return s;
+      ++stats_.calibrations;
+      continue;
+    }
+    const TimeNs raw = dataset::event_stamp(*e);
+    const TimeNs stamp = raw + loop_offset;
+    if (!clock_started_ && data_start_ == 0) data_start_ = stamp;
+    if (have_stamp && first_gap == 0 && raw > last_stamp) first_gap = raw - last_stamp;
+    if (loop_offset == 0) last_stamp = std::max(last_stamp, raw);
+    have_stamp = true;
+    if (auto* im = std::get_if<dataset::ImageEvent>(&*e)) {
+      if (!frame_open || stamp != frame_stamp) {
+        close_frame();
+        if (stats_.frames > 0 || frame_stamp != 0) ++frame;
+        frame_stamp = stamp;
+        frame_open = true;
+        if (!config_.lockstep && !pace(stamp)) break;
+      }
+      current_stamp_ = stamp;
+      im->stamp_ns = stamp;
+      if (auto s = publish_image(*im, frame); !s) return s;
+    } else {
+      auto& sc = std::get<dataset::ScanEvent>(*e);
+      close_frame();  // a scan after the frame's images: the frame is complete
+      if (!config_.lockstep && !pace(stamp)) break;
+      current_stamp_ = stamp;
+      sc.stamp_ns = stamp;
+      if (auto s = publish_scan(sc, frame); !s) return s;
+      progress(false);
+    }
+  }
+  // Reliable readers get everything before we go.
+  log().debug("end of data; waiting for reliable readers to acknowledge");
+  for (auto& [i, p] : image_pubs_) (void)p->wait_for_acks(5s);
+  if (scan_pub_) (void)scan_pub_->wait_for_acks(5s);
+  progress(true);
+  return {};
+}
+
+}  // namespace omnislam::replay

@@ -1,0 +1,18 @@
+# Replay room: the sensor replayer in-process (dds) and replayer -> recorder
+# across processes and vendors (multiprocess).
+set(OMNISLAM_DEPLOY_DIR ${PROJECT_SOURCE_DIR}/deploy)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+
+add_executable(test_replay_record test_replay_record.cpp)
+target_include_directories(test_replay_record PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(test_replay_record PRIVATE
+  OMNISLAM_DEPLOY_DIR="${OMNISLAM_DEPLOY_DIR}"
+  OMNISLAM_REPLAYER="$<TARGET_FILE:omnislam-sensor-replayer>"
+  OMNISLAM_RECORDER="$<TARGET_FILE:omnislam-record>"
+  OMNISLAM_NODE="${NODE_EXECUTABLE}"
+  OMNISLAM_MCAP_VALIDATOR="${CMAKE_BINARY_DIR}/tests/mcap/validator/validate.js")
+target_link_libraries(test_replay_record PRIVATE omnislam::dataset nlohmann_json::nlohmann_json
+                      GTest::gtest_main ${OpenCV_LIBS})
+add_dependencies(test_replay_record omnislam-sensor-replayer omnislam-record)
+gtest_discover_tests(test_replay_record PROPERTIES LABELS multiprocess RUN_SERIAL TRUE TIMEOUT 240
+                     FIXTURES_REQUIRED mcap_npm)

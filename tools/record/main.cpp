@@ -1,0 +1,77 @@
+// omnislam-record: omnislam topics -> MCAP. Stops cleanly (summary written)
+// on SIGINT/SIGTERM; a killed recorder still leaves every complete chunk.
+#include <thread>
+
+#include <CLI/CLI.hpp>
+
+#include "common/core/log.hpp"
+#include "common/core/time.hpp"
+#include "common/transport/cli_options.hpp"
+#include "common/transport/service.hpp"
+#include "tools/record/recorder.hpp"
+
+using namespace omnislam;
+
+int main(int argc, char** argv) {
+  record::RecorderConfig c;
+  transport::TransportCli tcli;
+  std::string compression = "zstd", log_level = "info";
+  double chunk_mb = 4.0, chunk_s = 1.0, duration_s = 0;
+  CLI::App app{"omnislam-record: record omnislam topics to an MCAP file"};
+  app.add_option("output", c.output, "MCAP file to write")->required();
+  app.add_option("--topics", c.topics, "topics to record (default: every omnislam topic)");
+  app.add_option("--cameras", c.cameras, "camera indices 0..N-1 for per-camera topics when recording all")->capture_default_str();
+  app.add_option("--qos", c.qos, "QoS profile for the data topics instead of each topic's own (e.g. stream)");
+  app.add_flag("--ack", c.ack, "publish a FrameAck for every complete frame (lockstep replay -> record)");
+  app.add_option("--ack-service", c.ack_service, "service name in the FrameAck")->capture_default_str();
+  app.add_option("--ack-topic", c.ack_topic, "FrameAck topic")->capture_default_str();
+  app.add_option("--compression", compression, "chunk compression: zstd | lz4 | none")
+      ->check(CLI::IsMember({"zstd", "lz4", "none"}))->capture_default_str();
+  app.add_option("--chunk-size", chunk_mb, "MB of uncompressed data per chunk")->capture_default_str();
+  app.add_option("--chunk-duration", chunk_s, "seconds of log time per chunk (0 = no limit)")->capture_default_str();
+  app.add_option("--duration", duration_s, "stop after ... seconds (0 = until SIGINT/SIGTERM)")->capture_default_str();
+  app.add_option("--log-level", log_level, "trace | debug | info | warn | error")->capture_default_str();
+  transport::add_transport_options(app, tcli);
+  CLI11_PARSE(app, argc, argv);
+
+  init_logging("record", log_level);
+  transport::install_stop_handlers();
+  c.mcap.compression = *mcap::parse_compression(compression);
+  c.mcap.chunk_size = static_cast<std::uint64_t>(chunk_mb * 1024 * 1024);
+  c.mcap.chunk_duration_ns = s_to_ns(chunk_s);
+  auto cfg = transport::resolve_transport(tcli);
+  if (!cfg) {
+    log().error("{}", cfg.message());
+    return 2;
+  }
+  cfg->participant_name = "record";
+  auto participant = transport::create_participant(*cfg);
+  if (!participant) {
+    log().error("{}", participant.message());
+    return 2;
+  }
+  auto rec = record::Recorder::create(**participant, c);
+  if (!rec) {
+    log().error("{}", rec.message());
+    return 2;
+  }
+  log().info("recording {} topics to {}", (*rec)->topics().size(), c.output);
+  std::fprintf(stdout, "recording %zu topics\n", (*rec)->topics().size());
+  std::fflush(stdout);
+  const TimeNs start = steady_now_ns();
+  while (!transport::stop_requested()) {
+    if (duration_s > 0 && steady_now_ns() - start > s_to_ns(duration_s)) break;
+    transport::sleep_unless_stopped(std::chrono::milliseconds(100));
+  }
+  const Status s = (*rec)->close();
+  const auto st = (*rec)->stats();
+  for (const auto& [topic, n] : st.per_topic) std::fprintf(stdout, "  %-32s %llu\n", topic.c_str(), static_cast<unsigned long long>(n));
+  std::fprintf(stdout, "recorded %llu messages (%llu bytes), %llu acks, to %s\n",
+               static_cast<unsigned long long>(st.messages), static_cast<unsigned long long>(st.bytes),
+               static_cast<unsigned long long>(st.acks), c.output.c_str());
+  if (!s) {
+    log().error("{}", s.message());
+    return 1;
+  }
+  return st.write_errors ? 1 : 0;
+}
