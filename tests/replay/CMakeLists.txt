@@ -16,3 +16,9 @@ target_link_libraries(test_replay_record PRIVATE omnislam::dataset nlohmann_json
 add_dependencies(test_replay_record omnislam-sensor-replayer omnislam-record)
 gtest_discover_tests(test_replay_record PROPERTIES LABELS multiprocess RUN_SERIAL TRUE TIMEOUT 240
                      FIXTURES_REQUIRED mcap_npm)
+
+add_executable(test_replayer test_replayer.cpp)
+target_include_directories(test_replayer PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(test_replayer PRIVATE OMNISLAM_DEPLOY_DIR="${OMNISLAM_DEPLOY_DIR}")
+target_link_libraries(test_replayer PRIVATE omnislam::replayer GTest::gtest_main ${OpenCV_LIBS})
+gtest_discover_tests(test_replayer PROPERTIES LABELS dds RUN_SERIAL TRUE TIMEOUT 120)

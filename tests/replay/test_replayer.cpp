@@ -1,0 +1,228 @@
+// The replayer class in-process over DDS (loopback, domains 64..66): every
+// message stamped and numbered as documented, late calibration readers get
+// the calibration, lockstep waits for each frame's acknowledgement, the
+// start/end window, and config errors that name the key.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <thread>
+
+#include "common/transport/service.hpp"
+#include "common/transport/topics.hpp"
+#include "services/sensor_replayer/replayer.hpp"
+#include "tests/dataset/dataset_fixtures.hpp"
+
+using namespace omnislam;
+using namespace std::chrono_literals;
+
+namespace {
+
+std::unique_ptr<transport::Participant> participant(const std::string& dds, int domain) {
+  auto cfg = transport::TransportConfig::from_yaml_file(std::string(OMNISLAM_DEPLOY_DIR) +
+                                                        "/transport-loopback-" + dds + ".yaml");
+  EXPECT_TRUE(cfg.ok()) << cfg.message();
+  cfg->domain_id = domain;
+  auto p = transport::create_participant(*cfg);
+  EXPECT_TRUE(p.ok()) << p.message();
+  return std::move(*p);
+}
+
+std::filesystem::path folder(const std::string& name, omnislam::testing::FolderSpec spec) {
+  const auto root = std::filesystem::path(::testing::TempDir()) / ("omnislam_replayer_" + name);
+  omnislam::testing::write_euroc_folder(root, spec);
+  return root;
+}
+
+template <class T>
+std::unique_ptr<transport::Subscriber<T>> subscribe(transport::Participant& p, const std::string& topic,
+                                                    const std::string& qos) {
+  typename transport::Subscriber<T>::Options o;
+  o.queue_capacity = 1000;
+  auto s = transport::Subscriber<T>::create(p, topic, qos, o);
+  EXPECT_TRUE(s.ok()) << s.message();
+  return std::move(*s);
+}
+
+}  // namespace
+
+TEST(Replayer, RealTimeStampsFramesScansAndLateCalibrationReaders) {
+  omnislam::testing::FolderSpec spec;
+  spec.frames = 5;
+  const auto root = folder("rt", spec);
+  auto p = participant("fastdds", 64);
+  auto cam0 = subscribe<msg::Image>(*p, topics::camera_image(0), "stream");
+  auto cam1 = subscribe<msg::Image>(*p, topics::camera_image(1), "stream");
+  auto scans = subscribe<msg::PointCloud>(*p, topics::kLidarScan, "stream");
+  replay::ReplayerConfig c;
+  c.input = root.string();
+  c.speed = 20;
+  c.sensor_qos = "stream";
+  c.wait_readers = 1;
+  c.progress_period_s = 0;
+  auto r = replay::Replayer::create(*p, c);
+  ASSERT_TRUE(r.ok()) << r.message();
+  ASSERT_TRUE((*r)->run().ok());
+  const auto st = (*r)->stats();
+  EXPECT_EQ(st.frames, 5u);
+  EXPECT_EQ(st.images, 10u);
+  EXPECT_EQ(st.scans, 2u);
+  for (int k = 0; k < 5; ++k) {
+    for (auto* sub : {cam0.get(), cam1.get()}) {
+      auto im = sub->wait_take(5s);
+      ASSERT_TRUE(im.has_value()) << sub->topic() << " frame " << k;
+      EXPECT_EQ(im->trace().exposure_ns(), spec.t0 + k * spec.frame_dt);
+      EXPECT_EQ(im->trace().frame_seq(), static_cast<std::uint64_t>(k));
+      EXPECT_EQ(im->image_seq(), static_cast<std::uint64_t>(k));
+      EXPECT_EQ(im->encoding().to_string(), "mono8");
+      EXPECT_EQ(im->width(), 32u);
+      EXPECT_EQ(im->step(), 32u);
+      ASSERT_EQ(im->trace().stages().size(), 1u);
+      EXPECT_EQ(im->trace().stages()[0].stage().to_string(), "replayer");
+      const cv::Mat want = omnislam::testing::test_image(static_cast<int>(im->camera_index()), k, 32, 24, false);
+      EXPECT_EQ(im->data(), std::vector<std::uint8_t>(want.datastart, want.dataend));
+    }
+  }
+  for (int k = 0; k < 2; ++k) {
+    auto sc = scans->wait_take(5s);
+    ASSERT_TRUE(sc.has_value());
+    const TimeNs stamp = spec.t0 + k * 100'000'000 + 10'000'000;
+    EXPECT_EQ(sc->trace().exposure_ns(), stamp);
+    // The frame started last before the scan: frame 0 at t0, frame 2 at t0 + 100 ms.
+    EXPECT_EQ(sc->trace().frame_seq(), static_cast<std::uint64_t>(2 * k));
+    EXPECT_EQ(sc->num_points(), 50u);
+    const auto want = omnislam::testing::test_scan(k, 50);
+    EXPECT_EQ(sc->xyz()[3 * 7 + 1], want[7].y);
+    EXPECT_EQ(sc->time_offset_ns()[7], std::llround(static_cast<double>(want[7].time_s) * 1e9));
+  }
+  // A reader that joins after the replay still gets the calibration.
+  auto follower = transport::RigFollower::create(*p);
+  ASSERT_TRUE(follower.ok()) << follower.message();
+  auto snap = (*follower)->wait(10s);
+  ASSERT_TRUE(snap.ok()) << snap.message();
+  ASSERT_EQ((*snap)->rig.cameras.size(), 2u);
+  auto expected = read_rig_yaml((root / "rig.yaml").string());
+  ASSERT_TRUE(expected.ok());
+  EXPECT_EQ((*snap)->rig.cameras[1].camera.model().params_vector(),
+            expected->cameras[1].camera.model().params_vector());
+  EXPECT_TRUE((*snap)->rig.lidar.has_value());
+}
+
+TEST(Replayer, LockstepPublishesTheNextFrameOnlyAfterThePoseOfThePrevious) {
+  omnislam::testing::FolderSpec spec;
+  spec.frames = 6;
+  spec.scans = 0;
+  const auto root = folder("lockstep", spec);
+  auto p = participant("cyclone", 65);
+  // A stand-in pipeline: for every frame (camera 1 is last), a RigPose with its
+  // frame_seq; frame 2's pose comes late. It records when each was sent.
+  std::atomic<int> violations{0};
+  std::mutex m;
+  std::map<std::uint64_t, TimeNs> pose_sent;
+  auto pose_pub = transport::Publisher<msg::RigPose>::create(*p, topics::kRigPose, "state");
+  ASSERT_TRUE(pose_pub.ok());
+  transport::Subscriber<msg::Image>::Options o;
+  o.queue_capacity = 100;
+  std::vector<std::uint64_t> frames_seen;
+  o.on_message = [&](msg::Image&& im) {
+    std::lock_guard<std::mutex> lock(m);
+    const std::uint64_t f = im.trace().frame_seq();
+    frames_seen.push_back(f);
+    if (f > 0 && !pose_sent.count(f - 1)) ++violations;  // frame f before pose f-1
+  };
+  auto cam1 = transport::Subscriber<msg::Image>::create(*p, topics::camera_image(1), "stream", o);
+  ASSERT_TRUE(cam1.ok());
+  auto cam0 = subscribe<msg::Image>(*p, topics::camera_image(0), "stream");
+  auto calibration = transport::RigFollower::create(*p);
+  ASSERT_TRUE(calibration.ok());
+  std::atomic<bool> done{false};
+  std::thread pipeline([&] {
+    std::uint64_t next = 0;
+    while (!done) {
+      std::size_t n;
+      {
+        std::lock_guard<std::mutex> lock(m);
+        n = frames_seen.size();
+      }
+      if (n > next) {
+        if (next == 2) std::this_thread::sleep_for(300ms);
+        msg::RigPose pose;
+        pose.trace().frame_seq(next);
+        {
+          std::lock_guard<std::mutex> lock(m);
+          pose_sent[next] = steady_now_ns();
+        }
+        (void)(*pose_pub)->publish(pose);
+        ++next;
+      }
+      std::this_thread::sleep_for(2ms);
+    }
+  });
+  replay::ReplayerConfig c;
+  c.input = root.string();
+  c.lockstep = true;
+  c.ack_source = "pose";
+  c.ack_timeout_s = 20;
+  c.wait_timeout_s = 10;
+  c.progress_period_s = 0;
+  auto r = replay::Replayer::create(*p, c);
+  ASSERT_TRUE(r.ok()) << r.message();
+  ASSERT_TRUE((*r)->run().ok());
+  done = true;
+  pipeline.join();
+  EXPECT_EQ((*r)->stats().ack_timeouts, 0u);
+  EXPECT_EQ((*r)->stats().frames, 6u);
+  EXPECT_EQ(violations.load(), 0);
+  std::lock_guard<std::mutex> lock(m);
+  EXPECT_EQ(frames_seen, (std::vector<std::uint64_t>{0, 1, 2, 3, 4, 5}));
+}
+
+TEST(Replayer, StartAndEndWindowAndPngPassThrough) {
+  omnislam::testing::FolderSpec spec;
+  spec.frames = 10;
+  spec.scans = 0;
+  spec.cameras = 1;
+  const auto root = folder("window", spec);
+  auto p = participant("fastdds", 66);
+  auto cam0 = subscribe<msg::Image>(*p, topics::camera_image(0), "stream");
+  replay::ReplayerConfig c;
+  c.input = root.string();
+  c.speed = 50;
+  c.start_s = 0.1;   // from frame 2 (t0 + 100 ms)
+  c.end_s = 0.25;    // to frame 5 (t0 + 250 ms)
+  c.image_encoding = "png";
+  c.sensor_qos = "stream";
+  c.wait_readers = 1;
+  c.progress_period_s = 0;
+  auto r = replay::Replayer::create(*p, c);
+  ASSERT_TRUE(r.ok()) << r.message();
+  ASSERT_TRUE((*r)->run().ok());
+  for (int k = 2; k <= 5; ++k) {
+    auto im = cam0->wait_take(5s);
+    ASSERT_TRUE(im.has_value()) << k;
+    EXPECT_EQ(im->trace().exposure_ns(), spec.t0 + k * spec.frame_dt);
+    EXPECT_EQ(im->trace().frame_seq(), static_cast<std::uint64_t>(k - 2));
+    EXPECT_EQ(im->encoding().to_string(), "png");
+    EXPECT_EQ(im->step(), 0u);
+    const auto file = root / "mav0" / "cam0" / "data" / (std::to_string(spec.t0 + k * spec.frame_dt) + ".png");
+    EXPECT_EQ(im->data(), omnislam::testing::file_bytes(file));
+  }
+  EXPECT_FALSE(cam0->wait_take(300ms).has_value());
+}
+
+TEST(Replayer, BadConfigNamesTheKey) {
+  auto p = participant("fastdds", 66);
+  replay::ReplayerConfig c;
+  auto r = replay::Replayer::create(*p, c);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.message().find("input"), std::string::npos);
+  c.input = "/nonexistent";
+  c.speed = 0;
+  EXPECT_NE(replay::Replayer::create(*p, c).message().find("speed"), std::string::npos);
+  c.speed = 1;
+  c.ack_source = "tf";
+  EXPECT_NE(replay::Replayer::create(*p, c).message().find("ack_source"), std::string::npos);
+  c.ack_source = "ack";
+  auto missing = replay::Replayer::create(*p, c);
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.message().find("/nonexistent"), std::string::npos);
+}
