@@ -7,35 +7,39 @@
 
 namespace omnislam::mcap {
 
-Result<std::vector<std::uint8_t>> compress(Compression c, std::span<const std::uint8_t> in,
-                                           int level) {
-  if (c == Compression::None) return std::vector<std::uint8_t>(in.begin(), in.end());
+Status compress(Compression c, std::span<const std::uint8_t> in, int level,
+                std::vector<std::uint8_t>& out) {
+  if (c == Compression::None) {
+    out.assign(in.begin(), in.end());
+    return {};
+  }
   if (c == Compression::Zstd) {
-    std::vector<std::uint8_t> out(ZSTD_compressBound(in.size()));
+    out.resize(ZSTD_compressBound(in.size()));
     const std::size_t n = ZSTD_compress(out.data(), out.size(), in.data(), in.size(),
                                         level == 0 ? 1 : level);
     if (ZSTD_isError(n)) return fail(std::string("zstd compression failed: ") + ZSTD_getErrorName(n));
     out.resize(n);
-    return out;
+    return {};
   }
   LZ4F_preferences_t prefs{};
   prefs.compressionLevel = level;
   prefs.frameInfo.contentSize = in.size();
-  std::vector<std::uint8_t> out(LZ4F_compressFrameBound(in.size(), &prefs));
+  out.resize(LZ4F_compressFrameBound(in.size(), &prefs));
   const std::size_t n = LZ4F_compressFrame(out.data(), out.size(), in.data(), in.size(), &prefs);
   if (LZ4F_isError(n)) return fail(std::string("lz4 compression failed: ") + LZ4F_getErrorName(n));
   out.resize(n);
-  return out;
+  return {};
 }
 
-Result<std::vector<std::uint8_t>> decompress(Compression c, std::span<const std::uint8_t> in,
-                                             std::uint64_t uncompressed_size) {
+Status decompress(Compression c, std::span<const std::uint8_t> in, std::uint64_t uncompressed_size,
+                  std::vector<std::uint8_t>& out) {
   if (c == Compression::None) {
     if (in.size() != uncompressed_size) {
       return fail("uncompressed chunk holds " + std::to_string(in.size()) +
                   " bytes but says uncompressed_size " + std::to_string(uncompressed_size));
     }
-    return std::vector<std::uint8_t>(in.begin(), in.end());
+    out.assign(in.begin(), in.end());
+    return {};
   }
   // A corrupted size field must not make us allocate terabytes: no codec
   // expands more than ~ 1:65000 (zstd's theoretical maximum is below that).
@@ -43,7 +47,7 @@ Result<std::vector<std::uint8_t>> decompress(Compression c, std::span<const std:
     return fail("uncompressed_size " + std::to_string(uncompressed_size) +
                 " is impossible for " + std::to_string(in.size()) + " compressed bytes");
   }
-  std::vector<std::uint8_t> out(uncompressed_size);
+  out.resize(uncompressed_size);
   if (c == Compression::Zstd) {
     const std::size_t n = ZSTD_decompress(out.data(), out.size(), in.data(), in.size());
     if (ZSTD_isError(n)) return fail(std::string("zstd: ") + ZSTD_getErrorName(n));
@@ -51,7 +55,7 @@ Result<std::vector<std::uint8_t>> decompress(Compression c, std::span<const std:
       return fail("zstd: decompressed " + std::to_string(n) + " bytes, uncompressed_size says " +
                   std::to_string(uncompressed_size));
     }
-    return out;
+    return {};
   }
   LZ4F_dctx* ctx = nullptr;
   if (LZ4F_isError(LZ4F_createDecompressionContext(&ctx, LZ4F_VERSION))) {
@@ -81,7 +85,7 @@ Result<std::vector<std::uint8_t>> decompress(Compression c, std::span<const std:
     return fail("lz4: decompressed " + std::to_string(produced) + " bytes, uncompressed_size says " +
                 std::to_string(uncompressed_size));
   }
-  return out;
+  return {};
 }
 
 }  // namespace omnislam::mcap

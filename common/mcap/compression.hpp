@@ -10,11 +10,12 @@
 
 namespace omnislam::mcap {
 
-/// level 0 = the codec's default.
-Result<std::vector<std::uint8_t>> compress(Compression c, std::span<const std::uint8_t> in,
-                                           int level);
-/// Fails unless exactly `uncompressed_size` bytes come out.
-Result<std::vector<std::uint8_t>> decompress(Compression c, std::span<const std::uint8_t> in,
-                                             std::uint64_t uncompressed_size);
+/// Into `out` (resized; its capacity is reused across calls). level 0 = the
+/// codec's default. Not for Compression::None (nothing to do).
+Status compress(Compression c, std::span<const std::uint8_t> in, int level,
+                std::vector<std::uint8_t>& out);
+/// Into `out`; fails unless exactly `uncompressed_size` bytes come out.
+Status decompress(Compression c, std::span<const std::uint8_t> in, std::uint64_t uncompressed_size,
+                  std::vector<std::uint8_t>& out);
 
 }  // namespace omnislam::mcap

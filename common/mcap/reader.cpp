@@ -306,7 +306,7 @@ void Reader::step_indexed() {
     return;
   }
   const ChunkIndex& ci = chunk_indexes_[next_chunk_++];
-  std::vector<std::uint8_t> rec;
+  std::vector<std::uint8_t>& rec = record_buf_;
   if (!read_at(ci.chunk_start_offset, ci.chunk_length, rec)) {
     warn(path_ + ": chunk at offset " + std::to_string(ci.chunk_start_offset) +
          " cannot be read; skipped");
@@ -364,7 +364,7 @@ Status Reader::step_linear() {
     done_ = true;
     return {};
   }
-  std::vector<std::uint8_t> content;
+  std::vector<std::uint8_t>& content = record_buf_;
   if (auto s = read_at(at + kRecordHeader, len, content); !s) return s;
   pos_ = at + kRecordHeader + len;
   if (op != static_cast<std::uint8_t>(Opcode::DataEnd) && crc_valid_) {
@@ -477,11 +477,15 @@ void Reader::parse_chunk(std::span<const std::uint8_t> content, std::uint64_t of
     return;
   }
   if (first_pass_) ++compressions_[cname.empty() ? "none" : cname];
-  auto data = decompress(*c, records, usize);
-  if (!data) {
-    warn(where + ": " + data.message() + "; skipped");
-    return;
+  std::span<const std::uint8_t> data_span = records;
+  if (*c != Compression::None || records.size() != usize) {
+    if (auto s = decompress(*c, records, usize, chunk_buf_); !s) {
+      warn(where + ": " + s.message() + "; skipped");
+      return;
+    }
+    data_span = chunk_buf_;
   }
+  const auto* data = &data_span;
   if (options_.verify_crcs && crc != 0 && crc32(*data) != crc) {
     warn(where + ": CRC mismatch (chunk says " + hex(crc) + ", its " + std::to_string(usize) +
          " uncompressed bytes give " + hex(crc32(*data)) + "); skipped");

@@ -115,6 +115,7 @@ class Reader {
   std::uint32_t running_crc_ = 0;
   bool crc_valid_ = true;       // running_crc_ covers [0, pos_)
   std::deque<Message> pending_;
+  std::vector<std::uint8_t> record_buf_, chunk_buf_;  // reused across records
 };
 
 }  // namespace omnislam::mcap

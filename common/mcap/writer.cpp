@@ -141,8 +141,12 @@ Status Writer::write_message(std::uint16_t channel_id, std::uint32_t sequence,
 
 Status Writer::flush_chunk() {
   if (chunk_.empty()) return {};
-  auto compressed = compress(options_.compression, chunk_, options_.compression_level);
-  if (!compressed) return compressed.error().context(path_);
+  const bool raw = options_.compression == Compression::None;
+  if (!raw) {
+    if (auto s = compress(options_.compression, chunk_, options_.compression_level, compressed_); !s)
+      return s.error().context(path_);
+  }
+  const std::vector<std::uint8_t>* compressed = raw ? &chunk_ : &compressed_;
   const std::string_view cname = mcap_name(options_.compression);
   ChunkIndex ci;
   ci.message_start_time = chunk_has_messages_ ? chunk_start_ : 0;

@@ -94,6 +94,7 @@ class Writer {
   std::vector<IndexRecord> attachment_indexes_;
   // The open chunk: uncompressed records and, per channel, (log_time, offset).
   std::vector<std::uint8_t> chunk_;
+  std::vector<std::uint8_t> compressed_;  // reused: no fresh pages per chunk
   std::map<std::uint16_t, std::vector<std::pair<std::uint64_t, std::uint64_t>>> chunk_index_;
   std::uint64_t chunk_start_ = 0, chunk_end_ = 0;
   bool chunk_has_messages_ = false;
