@@ -1,3 +1,4 @@
 # bench/: benchmarks that print numbers and ratios (never run as tests).
 add_subdirectory(camera)
 add_subdirectory(sim)
+add_subdirectory(mcap)
