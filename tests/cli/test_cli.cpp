@@ -13,6 +13,7 @@
 #include "common/transport/topics.hpp"
 #include "common/transport/typed.hpp"
 #include "tests/transport/loopback.hpp"
+#include "tools/cli/describe.hpp"
 
 using namespace omnislam;
 using namespace std::chrono_literals;
@@ -158,6 +159,26 @@ TEST(Cli, PosePrintsOneLinePerPose) {
   std::size_t lines = 0;
   for (std::size_t at = 0; (at = o.text.find(" METRIC obs 321 inliers 300\n", at)) != std::string::npos; ++at) ++lines;
   EXPECT_EQ(lines, 3u) << o.text;
+}
+
+TEST(Describe, EveryContractTypeHasAReadableForm) {
+  // describe_cdr dispatches on the type name: every type of the contract
+  // must be printable (a new IDL type without a describe() fails here).
+  std::apply(
+      [](auto... tags) {
+        (([&] {
+           using T = decltype(tags);
+           auto bytes = msg::encode(T{});
+           ASSERT_TRUE(bytes.ok());
+           auto text = cli::describe_cdr(msg::type_name_v<T>, *bytes, "t", false);
+           EXPECT_TRUE(text.ok()) << msg::type_name_v<T> << ": " << text.message();
+         }()),
+         ...);
+      },
+      msg::TopicTypes{});
+  auto bad = cli::describe_cdr("omnislam::msg::RigPose", {0, 1, 0, 0, 7}, "omnislam/rig/pose", false);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.message().find("omnislam/rig/pose"), std::string::npos) << bad.message();
 }
 
 TEST(Registry, PatternsMatchCameraIndicesOnly) {

@@ -258,6 +258,11 @@ std::string describe(const msg::Health& m, bool) {
   return os.str();
 }
 
+std::string describe(const msg::FrameAck& m, bool) {
+  return fmt::format("service '{}' acknowledged frame {} (exposure_ns {}) at {}\n", m.service().to_string(),
+                     m.frame_seq(), m.exposure_ns(), m.stamp_ns());
+}
+
 Result<std::string> describe_cdr(const std::string& type_name, const std::vector<std::uint8_t>& cdr,
                                  const std::string& topic, bool full) {
   std::optional<Result<std::string>> out;

@@ -24,6 +24,7 @@ std::string describe(const msg::RigPose& m, bool full);
 std::string describe(const msg::Keyframe& m, bool full);
 std::string describe(const msg::MapPoints& m, bool full);
 std::string describe(const msg::Health& m, bool full);
+std::string describe(const msg::FrameAck& m, bool full);
 
 /// One line for a pose: stamp, position, rotation (quaternion xyzw), state, inliers.
 std::string pose_line(const msg::RigPose& m);
