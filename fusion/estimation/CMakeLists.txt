@@ -1,0 +1,19 @@
+# omnislam::estimation — the panoramic pose optimiser core: sphere
+# reprojection functors (Ceres, internal), pose-only optimisation, P3P +
+# RANSAC on bearings, triangulation, the in-process odometry front-end.
+# Public headers need only Eigen; Ceres stays in the .cpp files and in the
+# internal sphere_cost.hpp (used by the tests).
+find_package(Ceres 2.1 REQUIRED)
+add_library(omnislam_estimation STATIC
+  bearing_observation.cpp
+  pose_optimizer.cpp
+  p3p.cpp
+  ransac_pose.cpp
+  triangulation.cpp
+  panoramic_odometry.cpp
+)
+add_library(omnislam::estimation ALIAS omnislam_estimation)
+target_include_directories(omnislam_estimation PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(omnislam_estimation
+  PUBLIC Eigen3::Eigen omnislam::core omnislam::camera
+  PRIVATE Ceres::ceres omnislam::eval)

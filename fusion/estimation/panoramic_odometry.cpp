@@ -1,0 +1,370 @@
+#include "fusion/estimation/panoramic_odometry.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <unordered_set>
+
+#include <Eigen/Eigenvalues>
+
+namespace omnislam::estimation {
+
+const char* to_string(TrackingStatus status) {
+  switch (status) {
+    case TrackingStatus::initialising: return "initialising";
+    case TrackingStatus::tracking_metric: return "tracking_metric";
+    case TrackingStatus::tracking_up_to_scale: return "tracking_up_to_scale";
+    case TrackingStatus::lost: return "lost";
+    case TrackingStatus::relocalised: return "relocalised";
+  }
+  return "?";
+}
+
+Status OdometryOptions::validate() const {
+  if (Status s = pose.validate(); !s) return fail("odometry." + s.message());
+  if (Status s = ransac.validate(); !s) return fail("odometry." + s.message());
+  if (Status s = triangulation.validate(); !s) return fail("odometry." + s.message());
+  const std::string p = "odometry.";
+  auto pos = [](double v) { return std::isfinite(v) && v > 0.0; };
+  if (min_init_points < 3) return fail(p + "min_init_points: must be >= 3");
+  if (min_tracking_inliers < pose.min_inliers)
+    return fail(p + "min_tracking_inliers: must be >= pose_optimizer.min_inliers");
+  if (!(ransac_below_support >= 0.0 && ransac_below_support <= 1.0))
+    return fail(p + "ransac_below_support: must be in [0, 1]");
+  if (!pos(max_range_m)) return fail(p + "max_range_m: must be finite and > 0");
+  if (max_track_views < 2) return fail(p + "max_track_views: must be >= 2");
+  if (max_fused_ranges < 1) return fail(p + "max_fused_ranges: must be >= 1");
+  if (!pos(refine_gate_rad)) return fail(p + "refine_gate_rad: must be finite and > 0");
+  if (!pos(keyframe_max_interval_s)) return fail(p + "keyframe_max_interval_s: must be finite and > 0");
+  if (!pos(keyframe_min_parallax_rad)) return fail(p + "keyframe_min_parallax_rad: must be finite and > 0");
+  if (!(keyframe_inlier_ratio > 0.0 && keyframe_inlier_ratio <= 1.0))
+    return fail(p + "keyframe_inlier_ratio: must be in (0, 1]");
+  if (cull_min_checks < 1) return fail(p + "cull_min_checks: must be >= 1");
+  if (!(cull_max_outlier_ratio > 0.0 && cull_max_outlier_ratio <= 1.0))
+    return fail(p + "cull_max_outlier_ratio: must be in (0, 1]");
+  if (cull_unseen_frames < 1) return fail(p + "cull_unseen_frames: must be >= 1");
+  return ok_status();
+}
+
+Result<PanoramicOdometry> PanoramicOdometry::create(const RigExtrinsics& T_rig_cam, const OdometryOptions& options) {
+  if (Status s = options.validate(); !s) return s.error();
+  if (T_rig_cam.empty()) return fail("rig: has no cameras");
+  for (std::size_t i = 0; i < T_rig_cam.size(); ++i)
+    if (!T_rig_cam[i].matrix().allFinite())
+      return fail("rig: T_rig_cam of camera " + std::to_string(i) + " is not finite");
+  return PanoramicOdometry(T_rig_cam, options);
+}
+
+Result<PanoramicOdometry> PanoramicOdometry::create(const Rig& rig, const OdometryOptions& options) {
+  RigExtrinsics T;
+  for (const RigCamera& c : rig.cameras) T.push_back(c.T_rig_cam);
+  return create(T, options);
+}
+
+Eigen::Isometry3d PanoramicOdometry::predict(TimeNs stamp) const {
+  if (!pose_last_) return Eigen::Isometry3d::Identity();
+  if (!pose_prev_ || lost_) return pose_last_->second;
+  const double dt_prev = static_cast<double>(pose_last_->first - pose_prev_->first);
+  const double dt = static_cast<double>(stamp - pose_last_->first);
+  if (!(dt_prev > 0.0)) return pose_last_->second;
+  const Vector6d v = minus_right(pose_last_->second, pose_prev_->second) / dt_prev;
+  return plus_right(pose_last_->second, v * dt);
+}
+
+void PanoramicOdometry::add_lidar_point(const FrameFeature& f, const Eigen::Isometry3d& T_world_rig) {
+  OdometryMapPoint mp;
+  mp.feature_id = f.feature_id;
+  mp.camera_index = f.camera_index;
+  mp.p_world = T_world_rig * T_rig_cam_[f.camera_index] * Eigen::Vector3d(*f.range_m * f.bearing_cam);
+  mp.sigma_m = std::max(f.range_sigma_m, *f.range_m * options_.pose.bearing_sigma_rad);
+  mp.from_lidar = true;
+  mp.last_seen_frame = frame_index_;
+  map_[f.feature_id] = mp;
+}
+
+Result<OdometryOutput> PanoramicOdometry::process(const OdometryFrame& frame) {
+  if (last_stamp_ && frame.stamp <= *last_stamp_)
+    return fail("frame.stamp: " + std::to_string(frame.stamp) + " ns is not after the previous frame's " +
+                std::to_string(*last_stamp_) + " ns");
+  last_stamp_ = frame.stamp;
+  ++frame_index_;
+
+  OdometryOutput out;
+  out.stamp = frame.stamp;
+  out.cameras.resize(T_rig_cam_.size());
+  for (std::size_t c = 0; c < T_rig_cam_.size(); ++c) out.cameras[c].camera_index = static_cast<std::uint32_t>(c);
+
+  // Input check: drop (and count) what cannot be used.
+  std::vector<FrameFeature> features;
+  features.reserve(frame.features.size());
+  std::unordered_set<std::uint64_t> seen;
+  for (FrameFeature f : frame.features) {
+    const bool bad = f.camera_index >= T_rig_cam_.size() || !f.bearing_cam.allFinite() ||
+                     std::abs(f.bearing_cam.norm() - 1.0) > 1e-3 || !seen.insert(f.feature_id).second;
+    if (bad) {
+      ++out.rejected_features;
+      continue;
+    }
+    f.bearing_cam.normalize();
+    if (f.range_m && !(std::isfinite(*f.range_m) && *f.range_m > 0.0 && *f.range_m <= options_.max_range_m &&
+                       std::isfinite(f.range_sigma_m) && f.range_sigma_m > 0.0)) {
+      ++out.rejected_features;  // the bearing stays usable, the range does not
+      f.range_m.reset();
+    }
+    features.push_back(f);
+  }
+
+  // ---- Initialisation from LiDAR ranges (world = rig frame now).
+  if (!initialised_) {
+    std::size_t ranged = 0;
+    for (const FrameFeature& f : features) ranged += f.range_m.has_value();
+    if (ranged < static_cast<std::size_t>(options_.min_init_points)) {
+      out.status = TrackingStatus::initialising;
+      out.message = ranged == 0
+                        ? "no LiDAR range in this frame: cannot initialise metrically (the up-to-scale "
+                          "two-view initialisation is not available yet)"
+                        : "only " + std::to_string(ranged) + " features with a LiDAR range, min_init_points is " +
+                              std::to_string(options_.min_init_points);
+      return out;
+    }
+    for (const FrameFeature& f : features)
+      if (f.range_m) add_lidar_point(f, Eigen::Isometry3d::Identity());
+    initialised_ = true;
+    out.status = TrackingStatus::tracking_metric;
+    out.metric = true;
+    out.T_world_rig = Eigen::Isometry3d::Identity();
+    out.covariance = Matrix6d::Zero();  // the gauge: frame 0 defines the world
+    out.is_keyframe = true;
+    out.new_points_lidar = ranged;
+    out.num_map_points = map_.size();
+    out.map_version = ++map_version_;
+    pose_last_ = {frame.stamp, out.T_world_rig};
+    kf_stamp_ = frame.stamp;
+    kf_T_world_rig_ = out.T_world_rig;
+    kf_inliers_ = ranged;
+    // Unranged features start tracks for triangulation.
+    for (const FrameFeature& f : features)
+      if (!f.range_m) {
+        Track& t = tracks_[f.feature_id];
+        t.camera_index = f.camera_index;
+        t.last_seen_frame = frame_index_;
+        t.views.push_back({T_rig_cam_[f.camera_index], f.bearing_cam, std::nullopt, 0.0});
+      }
+    return out;
+  }
+
+  // ---- Prediction and association.
+  const Eigen::Isometry3d T_pred = predict(frame.stamp);
+  std::vector<BearingObservation> obs;
+  std::vector<std::size_t> obs_feature;  // index into features
+  for (std::size_t i = 0; i < features.size(); ++i) {
+    const auto it = map_.find(features[i].feature_id);
+    if (it == map_.end()) continue;
+    BearingObservation o;
+    o.camera_index = features[i].camera_index;
+    o.feature_id = features[i].feature_id;
+    o.bearing_cam = features[i].bearing_cam;
+    o.p_world = it->second.p_world;
+    obs.push_back(o);
+    obs_feature.push_back(i);
+  }
+  out.num_observations = obs.size();
+
+  bool tracked = false;
+  PoseEstimate est;
+  const bool was_lost = lost_;
+  if (obs.size() >= static_cast<std::size_t>(options_.min_tracking_inliers)) {
+    std::size_t support = 0;
+    for (const BearingObservation& o : obs)
+      support += angular_error_rad(o, T_rig_cam_, T_pred) <= options_.ransac.inlier_threshold_rad;
+    Eigen::Isometry3d T_init = T_pred;
+    bool init_ok = true;
+    if (lost_ || static_cast<double>(support) < options_.ransac_below_support * static_cast<double>(obs.size())) {
+      out.used_ransac = true;
+      RansacPoseOptions ro = options_.ransac;
+      ro.seed = options_.ransac.seed + static_cast<std::uint64_t>(frame_index_);
+      const auto rs = ransac_rig_pose(obs, T_rig_cam_, ro, T_pred);
+      if (rs) T_init = rs->T_world_rig;
+      else {
+        init_ok = false;
+        out.message = rs.message();
+      }
+    }
+    if (init_ok) {
+      auto r = optimize_pose(obs, T_rig_cam_, T_init, options_.pose);
+      if (r && r->num_inliers >= static_cast<std::size_t>(options_.min_tracking_inliers)) {
+        est = std::move(*r);
+        tracked = true;
+      } else {
+        out.message = r ? "only " + std::to_string(r->num_inliers) + " inliers (min_tracking_inliers " +
+                              std::to_string(options_.min_tracking_inliers) + ")"
+                        : r.message();
+      }
+    }
+  } else {
+    out.message = "only " + std::to_string(obs.size()) + " features associated with map points (min_tracking_inliers " +
+                  std::to_string(options_.min_tracking_inliers) + ")";
+  }
+
+  if (!tracked) {
+    lost_ = true;
+    out.status = TrackingStatus::lost;
+    out.metric = true;
+    out.T_world_rig = T_pred;
+    out.num_map_points = map_.size();
+    out.map_version = map_version_;
+    return out;  // the pose history keeps the last tracked pose
+  }
+  lost_ = false;
+  out.status = was_lost ? TrackingStatus::relocalised : TrackingStatus::tracking_metric;
+  out.metric = true;
+  out.message.clear();
+  out.T_world_rig = est.T_world_rig;
+  out.covariance = est.covariance;
+  out.num_inliers = est.num_inliers;
+
+  // ---- Feedback and map statistics.
+  std::vector<double> sq(T_rig_cam_.size(), 0.0);
+  for (std::size_t k = 0; k < obs.size(); ++k) {
+    OdometryMapPoint& mp = map_[obs[k].feature_id];
+    mp.last_seen_frame = frame_index_;
+    CameraResidualStats& cs = out.cameras[obs[k].camera_index];
+    if (est.inlier[k]) {
+      ++mp.inliers;
+      ++cs.inliers;
+      sq[obs[k].camera_index] += est.error_rad[k] * est.error_rad[k];
+      out.inlier_ids.push_back(obs[k].feature_id);
+    } else {
+      ++mp.outliers;
+      ++cs.outliers;
+      out.outlier_ids.push_back(obs[k].feature_id);
+    }
+  }
+  for (std::size_t c = 0; c < T_rig_cam_.size(); ++c)
+    if (out.cameras[c].inliers > 0) out.cameras[c].rms_residual_rad = std::sqrt(sq[c] / out.cameras[c].inliers);
+
+  // ---- Point refinement: a triangulated point's depth from its first
+  // views is poor (1 deg parallax: ~8 % of the distance); every new view
+  // within refine_gate_rad of the prediction is added and the point is
+  // re-triangulated from all its views. A view that spoils the fit is
+  // dropped again; a successful refit clears the outlier count.
+  for (std::size_t k = 0; k < obs.size(); ++k) {
+    OdometryMapPoint& mp = map_[obs[k].feature_id];
+    if (mp.from_lidar || est.error_rad[k] > options_.refine_gate_rad) continue;
+    if (static_cast<int>(mp.views.size()) >= options_.max_track_views) mp.views.erase(mp.views.begin() + 1);
+    mp.views.push_back({est.T_world_rig * T_rig_cam_[obs[k].camera_index], obs[k].bearing_cam, std::nullopt, 0.0});
+    const TriangulatedPoint tp = triangulate(mp.views, options_.triangulation);
+    if (!tp.ok()) {
+      mp.views.pop_back();
+      continue;
+    }
+    mp.p_world = tp.p_world;
+    mp.sigma_m = std::sqrt(std::max(0.0, tp.covariance.eigenvalues().real().maxCoeff()));
+    if (!est.inlier[k]) mp.outliers = 0;
+  }
+
+  // ---- Mapping. Features not in the map collect views (pose, bearing,
+  // range); from two views on they are triangulated, with their LiDAR ranges
+  // as priors (no parallax needed then). A view that disagrees (an outlier
+  // bearing) makes the attempt fail; the track then restarts from its
+  // newest view. LiDAR points already in the map fuse new inlier ranges.
+  const Eigen::Isometry3d& T_world_rig = est.T_world_rig;
+  if (options_.fuse_lidar_ranges) {
+    std::unordered_map<std::uint64_t, std::size_t> feature_of;
+    for (std::size_t i = 0; i < features.size(); ++i) feature_of[features[i].feature_id] = i;
+    for (std::size_t k = 0; k < obs.size(); ++k) {
+      if (!est.inlier[k]) continue;
+      const FrameFeature& f = features[feature_of[obs[k].feature_id]];
+      OdometryMapPoint& mp = map_[f.feature_id];
+      if (!f.range_m || !mp.from_lidar) continue;
+      const Eigen::Vector3d p_new =
+          T_world_rig * T_rig_cam_[f.camera_index] * Eigen::Vector3d(*f.range_m * f.bearing_cam);
+      mp.fused = std::min<std::uint32_t>(mp.fused + 1, static_cast<std::uint32_t>(options_.max_fused_ranges));
+      mp.p_world += (p_new - mp.p_world) / static_cast<double>(mp.fused);
+    }
+  }
+  for (const FrameFeature& f : features) {
+    if (map_.count(f.feature_id)) continue;
+    Track& t = tracks_[f.feature_id];
+    t.camera_index = f.camera_index;
+    t.last_seen_frame = frame_index_;
+    TriangulationView v{T_world_rig * T_rig_cam_[f.camera_index], f.bearing_cam, f.range_m, f.range_sigma_m};
+    if (static_cast<int>(t.views.size()) >= options_.max_track_views) t.views.erase(t.views.begin() + 1);
+    t.views.push_back(v);
+    if (t.views.size() < 2) continue;
+    bool ranged = false;
+    for (const TriangulationView& tv : t.views) ranged = ranged || tv.range_m.has_value();
+    if (ranged && !options_.lidar_points_every_frame) continue;
+    if (!ranged) {  // cheap parallax test before the full triangulation
+      const Eigen::Vector3d d0 = t.views.front().T_world_cam.linear() * t.views.front().bearing_cam;
+      const Eigen::Vector3d d1 = v.T_world_cam.linear() * v.bearing_cam;
+      if (angle_between(d0, d1) < options_.triangulation.min_parallax_rad) continue;
+    }
+    const TriangulatedPoint tp = triangulate(t.views, options_.triangulation);
+    if (!tp.ok()) {
+      if (tp.failure != TriangulationFailure::low_parallax) t.views.erase(t.views.begin(), t.views.end() - 1);
+      continue;
+    }
+    OdometryMapPoint mp;
+    mp.feature_id = f.feature_id;
+    mp.camera_index = f.camera_index;
+    mp.p_world = tp.p_world;
+    mp.sigma_m = std::sqrt(std::max(0.0, tp.covariance.eigenvalues().real().maxCoeff()));
+    mp.from_lidar = ranged;
+    mp.last_seen_frame = frame_index_;
+    if (!ranged) mp.views = std::move(t.views);
+    map_[f.feature_id] = mp;
+    tracks_.erase(f.feature_id);
+    ++(ranged ? out.new_points_lidar : out.new_points_triangulated);
+  }
+
+  // ---- Keyframe decision.
+  {
+    std::vector<double> parallax;
+    for (std::size_t k = 0; k < obs.size(); ++k) {
+      if (!est.inlier[k]) continue;
+      const Eigen::Vector3d c_now = (T_world_rig * T_rig_cam_[obs[k].camera_index]).translation();
+      const Eigen::Vector3d c_kf = (kf_T_world_rig_ * T_rig_cam_[obs[k].camera_index]).translation();
+      parallax.push_back(angle_between(obs[k].p_world - c_now, obs[k].p_world - c_kf));
+    }
+    double median = 0.0;
+    if (!parallax.empty()) {
+      std::nth_element(parallax.begin(), parallax.begin() + parallax.size() / 2, parallax.end());
+      median = parallax[parallax.size() / 2];
+    }
+    const double since_s = static_cast<double>(frame.stamp - kf_stamp_) * 1e-9;
+    out.is_keyframe = since_s >= options_.keyframe_max_interval_s || median >= options_.keyframe_min_parallax_rad ||
+                      static_cast<double>(est.num_inliers) <
+                          options_.keyframe_inlier_ratio * static_cast<double>(kf_inliers_);
+    if (out.is_keyframe) {
+      kf_stamp_ = frame.stamp;
+      kf_T_world_rig_ = T_world_rig;
+      kf_inliers_ = est.num_inliers;
+    }
+  }
+
+  // ---- Culling: points that keep failing, points and tracks not seen lately.
+  for (auto it = map_.begin(); it != map_.end();) {
+    const OdometryMapPoint& mp = it->second;
+    const std::uint32_t checks = mp.inliers + mp.outliers;
+    const bool bad = checks >= static_cast<std::uint32_t>(options_.cull_min_checks) &&
+                     static_cast<double>(mp.outliers) > options_.cull_max_outlier_ratio * static_cast<double>(checks);
+    const bool stale = frame_index_ - mp.last_seen_frame > options_.cull_unseen_frames;
+    if (bad || stale) {
+      it = map_.erase(it);
+      ++out.culled_points;
+    } else {
+      ++it;
+    }
+  }
+  for (auto it = tracks_.begin(); it != tracks_.end();)
+    it = frame_index_ - it->second.last_seen_frame > 2 ? tracks_.erase(it) : std::next(it);
+
+  if (out.new_points_lidar + out.new_points_triangulated + out.culled_points > 0) ++map_version_;
+  out.map_version = map_version_;
+  out.num_map_points = map_.size();
+  pose_prev_ = pose_last_;
+  pose_last_ = {frame.stamp, T_world_rig};
+  return out;
+}
+
+}  // namespace omnislam::estimation

@@ -1,0 +1,185 @@
+// PanoramicOdometry: the estimator's in-process tracking front-end.
+//
+// Fed one frame at a time with every camera's observations (feature id,
+// camera index, bearing_cam, optional LiDAR range), it keeps a local map of
+// points keyed by feature id and estimates T_world_rig per frame:
+//   frame 0: features with a range become metric map points (world = rig
+//            frame at frame 0);
+//   then:    constant-velocity prediction -> association by feature id ->
+//            P3P-RANSAC when the prediction is poor -> pose-only
+//            optimisation -> new points from LiDAR ranges and from
+//            triangulation (parallax check) -> keyframe decision -> culling.
+// Its output carries what RigPose and TrackingFeedback publish.
+//
+// Not (yet) here: the no-LiDAR two-view initialisation (see process()),
+// local bundle adjustment, re-finding lost points by descriptor.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "common/camera/rig.hpp"
+#include "common/core/result.hpp"
+#include "common/core/time.hpp"
+#include "fusion/estimation/pose_optimizer.hpp"
+#include "fusion/estimation/ransac_pose.hpp"
+#include "fusion/estimation/se3.hpp"
+#include "fusion/estimation/triangulation.hpp"
+
+namespace omnislam::estimation {
+
+/// One feature of one camera in one frame (cf. msg::Observation).
+struct FrameFeature {
+  std::uint64_t feature_id = 0;   ///< stable while tracked; the map point's key
+  std::uint32_t camera_index = 0;
+  Eigen::Vector3d bearing_cam = Eigen::Vector3d::UnitZ();  ///< unit
+  std::optional<double> range_m;  ///< LiDAR range along bearing_cam from the camera centre [m]
+  double range_sigma_m = 0.0;     ///< 1-sigma of range_m [m], > 0 when range_m is set
+};
+
+struct OdometryFrame {
+  TimeNs stamp = 0;  ///< exposure time [ns], strictly increasing
+  std::vector<FrameFeature> features;
+};
+
+/// Mirrors msg::TrackingState.
+enum class TrackingStatus { initialising, tracking_metric, tracking_up_to_scale, lost, relocalised };
+const char* to_string(TrackingStatus status);
+
+/// Mirrors msg::CameraResidual.
+struct CameraResidualStats {
+  std::uint32_t camera_index = 0;
+  std::uint32_t inliers = 0;
+  std::uint32_t outliers = 0;
+  double rms_residual_rad = 0.0;  ///< RMS angular error of the inliers [rad]
+};
+
+struct OdometryOutput {
+  TimeNs stamp = 0;
+  TrackingStatus status = TrackingStatus::initialising;
+  bool metric = false;        ///< map and pose in metres (LiDAR-initialised)
+  std::string message;        ///< why initialising / lost; empty when tracking
+  Eigen::Isometry3d T_world_rig = Eigen::Isometry3d::Identity();
+  /// RigPose.covariance convention (right perturbation, (rho, phi)).
+  /// Large (1e6 * I) while initialising or lost.
+  Matrix6d covariance = 1e6 * Matrix6d::Identity();
+  std::size_t num_observations = 0;  ///< associated with map points
+  std::size_t num_inliers = 0;
+  bool is_keyframe = false;
+  bool used_ransac = false;
+  std::vector<std::uint64_t> inlier_ids;   ///< feature ids (TrackingFeedback.inlier_ids)
+  std::vector<std::uint64_t> outlier_ids;  ///< feature ids (TrackingFeedback.outlier_ids)
+  std::vector<CameraResidualStats> cameras;  ///< one per rig camera
+  std::size_t num_map_points = 0;
+  std::size_t new_points_lidar = 0;
+  std::size_t new_points_triangulated = 0;
+  std::size_t culled_points = 0;
+  std::size_t rejected_features = 0;  ///< invalid input (unknown camera, NaN, bad range, duplicate id)
+  std::uint64_t map_version = 0;      ///< increments whenever the map changes
+};
+
+struct OdometryOptions {
+  PoseOptimizerOptions pose;
+  RansacPoseOptions ransac;
+  TriangulationOptions triangulation;
+  int min_init_points = 30;          ///< ranged features needed to initialise, >= 3
+  int min_tracking_inliers = 15;     ///< fewer -> lost, >= pose.min_inliers
+  /// Run RANSAC when fewer than this fraction of the associations agree with
+  /// the prediction (within ransac.inlier_threshold_rad). In [0, 1].
+  double ransac_below_support = 0.6;
+  /// New map points from LiDAR ranges on features that are not in the map
+  /// (after frame 0: from two agreeing views, range priors in the
+  /// triangulation); false: only frame 0's ranges and triangulation.
+  bool lidar_points_every_frame = true;
+  /// Average new inlier ranges into LiDAR map points (running mean).
+  bool fuse_lidar_ranges = true;
+  int max_fused_ranges = 20;  ///< the running mean's window (1/n gain floor), >= 1
+  double max_range_m = 200.0;        ///< ranges above are ignored [m], > 0
+  int max_track_views = 8;           ///< views kept per feature / triangulated point (first + newest), >= 2
+  /// A triangulated point takes a new view (and is re-triangulated) when the
+  /// observation is within this angle of its prediction [rad]. > 0.
+  double refine_gate_rad = 0.05;
+  double keyframe_max_interval_s = 1.0;  ///< keyframe at least this often [s], > 0
+  /// Keyframe when the median parallax of the inliers since the last
+  /// keyframe reaches this [rad]. > 0.
+  double keyframe_min_parallax_rad = 3.0 * M_PI / 180.0;
+  /// Keyframe when inliers drop below this fraction of the last keyframe's. In (0, 1].
+  double keyframe_inlier_ratio = 0.7;
+  int cull_min_checks = 4;           ///< culling looks at points checked this often, >= 1
+  double cull_max_outlier_ratio = 0.5;  ///< cull when outliers / checks exceed it, in (0, 1]
+  int cull_unseen_frames = 50;       ///< cull points not observed for this many frames, >= 1
+
+  Status validate() const;  ///< names the bad key ("odometry.<key>: ..."; nested pose_optimizer./ransac_pose./triangulation.)
+};
+
+/// A point of the local map (cf. msg::MapPoint).
+struct OdometryMapPoint {
+  std::uint64_t feature_id = 0;
+  std::uint32_t camera_index = 0;
+  Eigen::Vector3d p_world = Eigen::Vector3d::Zero();
+  double sigma_m = 0.0;      ///< 1-sigma position uncertainty [m] (largest axis)
+  bool from_lidar = false;
+  std::uint32_t inliers = 0;   ///< frames it was an inlier
+  std::uint32_t outliers = 0;  ///< frames it was an outlier
+  std::int64_t last_seen_frame = 0;
+  std::uint32_t fused = 1;     ///< ranges averaged into p_world (LiDAR points)
+  std::vector<TriangulationView> views;  ///< triangulated points: the views of the last fit
+};
+
+class PanoramicOdometry {
+ public:
+  /// Errors: invalid options, a rig without cameras.
+  static Result<PanoramicOdometry> create(const RigExtrinsics& T_rig_cam, const OdometryOptions& options = {});
+  static Result<PanoramicOdometry> create(const Rig& rig, const OdometryOptions& options = {});
+
+  /// One frame. Errors only for a frame that cannot be used at all
+  /// (stamp not after the previous frame's); bad features are dropped and
+  /// counted in rejected_features.
+  ///
+  /// Without ranges on frame 0 the map cannot be initialised metrically and
+  /// the status stays `initialising`. TODO([H] + tracker [E]): the no-LiDAR
+  /// two-view initialisation (relative pose on bearings with RANSAC, being
+  /// written in fusion/tracking/) then an up-to-scale map, status
+  /// tracking_up_to_scale. Not duplicated here.
+  Result<OdometryOutput> process(const OdometryFrame& frame);
+
+  const std::unordered_map<std::uint64_t, OdometryMapPoint>& map() const { return map_; }
+  bool initialised() const { return initialised_; }
+  const OdometryOptions& options() const { return options_; }
+
+ private:
+  struct Track {
+    std::vector<TriangulationView> views;
+    std::uint32_t camera_index = 0;
+    std::int64_t last_seen_frame = 0;
+  };
+
+  PanoramicOdometry(RigExtrinsics T_rig_cam, OdometryOptions options)
+      : T_rig_cam_(std::move(T_rig_cam)), options_(std::move(options)) {}
+
+  Eigen::Isometry3d predict(TimeNs stamp) const;
+  void add_lidar_point(const FrameFeature& f, const Eigen::Isometry3d& T_world_rig);
+
+  RigExtrinsics T_rig_cam_;
+  OdometryOptions options_;
+  std::unordered_map<std::uint64_t, OdometryMapPoint> map_;
+  std::unordered_map<std::uint64_t, Track> tracks_;
+  bool initialised_ = false;
+  bool lost_ = false;
+  std::int64_t frame_index_ = -1;
+  std::optional<TimeNs> last_stamp_;
+  // The last two tracked poses (for the constant-velocity prediction).
+  std::optional<std::pair<TimeNs, Eigen::Isometry3d>> pose_prev_, pose_last_;
+  // Last keyframe.
+  TimeNs kf_stamp_ = 0;
+  Eigen::Isometry3d kf_T_world_rig_ = Eigen::Isometry3d::Identity();
+  std::size_t kf_inliers_ = 0;
+  std::uint64_t map_version_ = 0;
+};
+
+}  // namespace omnislam::estimation

@@ -1,0 +1,14 @@
+# test_estimation: sphere functors (Jacobians vs numeric), pose-only solver,
+# P3P + RANSAC, triangulation and the odometry front-end on synthetic rigs.
+find_package(Ceres 2.1 REQUIRED)
+add_executable(test_estimation
+  test_sphere_cost.cpp
+  test_pose_optimizer.cpp
+  test_p3p_ransac.cpp
+  test_triangulation.cpp
+  test_odometry.cpp
+)
+target_include_directories(test_estimation PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(test_estimation PRIVATE omnislam::estimation omnislam::camera omnislam::eval
+  Ceres::ceres GTest::gtest_main)
+gtest_discover_tests(test_estimation PROPERTIES LABELS unit)

@@ -1,0 +1,281 @@
+// PanoramicOdometry on a synthetic smooth trajectory of a ladybug-like rig
+// with LiDAR ranges on a fraction of the features: metric ATE against the
+// ground truth (common/eval), no Sim(3) alignment needed.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <random>
+
+#include <Eigen/Eigenvalues>
+
+#include "common/eval/align.hpp"
+#include "common/eval/metrics.hpp"
+#include "fusion/estimation/panoramic_odometry.hpp"
+#include "synthetic.hpp"
+
+namespace omnislam::estimation {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+struct Sequence {
+  Rig rig;
+  std::vector<Eigen::Isometry3d> T_world_rig;  // ground truth, frame 0 = identity
+  std::vector<Eigen::Vector3d> points;         // ground truth, same world
+  std::vector<OdometryFrame> frames;
+  std::vector<std::vector<std::uint8_t>> is_outlier;  // per frame, per feature
+  double path_length_m = 0.0;
+};
+
+struct SequenceConfig {
+  int frames = 120;
+  double step_m = 0.25;          // per frame (10 Hz: 2.5 m/s)
+  double radius_m = 8.0;         // circular path
+  int num_points = 900;
+  double bearing_sigma_rad = 1e-3;
+  double outlier_fraction = 0.1;
+  double lidar_fraction = 0.3;   // of the points, deterministic by id
+  double range_sigma_m = 0.03;
+  double max_feature_distance_m = 15.0;
+  std::uint64_t seed = 1;
+  int jump_frame = -1;           // from this frame on, the rig is displaced by a sudden jump
+};
+
+Sequence make_sequence(const SequenceConfig& cfg) {
+  Sequence s;
+  s.rig = test::ladybug_rig();
+  std::mt19937_64 rng(cfg.seed);
+  // Ground truth in a scene frame, then re-expressed with frame 0 as world.
+  std::vector<Eigen::Isometry3d> T_scene_rig;
+  for (int k = 0; k < cfg.frames; ++k) {
+    const double a = k * cfg.step_m / cfg.radius_m;
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.translation() = Eigen::Vector3d(cfg.radius_m * std::cos(a), cfg.radius_m * std::sin(a), 0.1 * std::sin(0.3 * k));
+    const double yaw = a + M_PI / 2 + 0.1 * std::sin(0.17 * k);
+    T.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+                  Eigen::AngleAxisd(2.0 * kDeg * std::sin(0.21 * k), Eigen::Vector3d::UnitY()) *
+                  Eigen::AngleAxisd(2.0 * kDeg * std::cos(0.13 * k), Eigen::Vector3d::UnitX()))
+                     .toRotationMatrix();
+    if (cfg.jump_frame >= 0 && k >= cfg.jump_frame) {
+      Eigen::Isometry3d J = Eigen::Isometry3d::Identity();  // 15 deg turn, 0.6 m sideways
+      J.linear() = Eigen::AngleAxisd(15.0 * kDeg, Eigen::Vector3d(0.2, 0.1, 1.0).normalized()).toRotationMatrix();
+      J.translation() = Eigen::Vector3d(0.1, 0.6, 0.0);
+      T = T * J;
+    }
+    T_scene_rig.push_back(T);
+  }
+  const Eigen::Isometry3d T_world_scene = T_scene_rig[0].inverse();
+  for (const auto& T : T_scene_rig) s.T_world_rig.push_back(T_world_scene * T);
+  for (std::size_t k = 1; k < s.T_world_rig.size(); ++k)
+    s.path_length_m += (s.T_world_rig[k].translation() - s.T_world_rig[k - 1].translation()).norm();
+
+  std::uniform_real_distribution<double> ur(2.0, 2.0 * cfg.radius_m - 2.0), ua(0.0, 2.0 * M_PI), uz(-1.5, 4.0);
+  for (int i = 0; i < cfg.num_points; ++i) {
+    const double r = ur(rng), a = ua(rng);
+    s.points.push_back(T_world_scene * Eigen::Vector3d(r * std::cos(a), r * std::sin(a), uz(rng)));
+  }
+
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  std::normal_distribution<double> nr(0.0, cfg.range_sigma_m);
+  for (int k = 0; k < cfg.frames; ++k) {
+    OdometryFrame f;
+    f.stamp = 1'000'000'000LL + k * 100'000'000LL;
+    std::vector<std::uint8_t> outl;
+    for (std::size_t i = 0; i < s.points.size(); ++i) {
+      if ((s.points[i] - s.T_world_rig[k].translation()).norm() > cfg.max_feature_distance_m) continue;
+      for (std::size_t c = 0; c < s.rig.cameras.size(); ++c) {
+        Eigen::Vector3d b;
+        if (!test::visible(s.rig, c, s.T_world_rig[k], s.points[i], &b)) continue;
+        FrameFeature ff;
+        ff.feature_id = (static_cast<std::uint64_t>(c) << 56) | i;
+        ff.camera_index = static_cast<std::uint32_t>(c);
+        const bool outlier = u01(rng) < cfg.outlier_fraction;
+        if (outlier) {
+          ff.bearing_cam = test::add_bearing_noise(b, 5.0 * kDeg, rng);
+        } else {
+          ff.bearing_cam = test::add_bearing_noise(b, cfg.bearing_sigma_rad, rng);
+        }
+        if (static_cast<double>(i % 100) < 100.0 * cfg.lidar_fraction) {
+          const Eigen::Vector3d centre = (s.T_world_rig[k] * s.rig.cameras[c].T_rig_cam).translation();
+          ff.range_m = (s.points[i] - centre).norm() + nr(rng);
+          ff.range_sigma_m = cfg.range_sigma_m;
+        }
+        f.features.push_back(ff);
+        outl.push_back(outlier);
+      }
+    }
+    s.frames.push_back(std::move(f));
+    s.is_outlier.push_back(std::move(outl));
+  }
+  return s;
+}
+
+TEST(PanoramicOdometry, MetricTrajectoryWithLidarOnAFractionOfTheFeatures) {
+  const SequenceConfig cfg;
+  const Sequence s = make_sequence(cfg);
+  auto odo = PanoramicOdometry::create(s.rig);
+  ASSERT_TRUE(odo.ok()) << odo.message();
+  std::vector<Eigen::Isometry3d> est;
+  std::size_t keyframes = 0, triangulated = 0, ransac = 0, obs_total = 0, wrong_outlier_flags = 0, outlier_flags = 0;
+  for (std::size_t k = 0; k < s.frames.size(); ++k) {
+    auto r = odo->process(s.frames[k]);
+    ASSERT_TRUE(r.ok()) << r.message();
+    ASSERT_TRUE(r->status == TrackingStatus::tracking_metric) << "frame " << k << ": " << to_string(r->status)
+                                                              << " " << r->message;
+    EXPECT_TRUE(r->metric);
+    EXPECT_TRUE(r->covariance.allFinite());
+    if (k > 0) {
+      EXPECT_GT(r->covariance.eigenvalues().real().minCoeff(), 0.0);
+      // The feedback: per-camera counts add up.
+      std::size_t in = 0, outc = 0;
+      for (const auto& c : r->cameras) {
+        in += c.inliers;
+        outc += c.outliers;
+        if (c.inliers > 0) {
+          EXPECT_LT(c.rms_residual_rad, 3.0 * cfg.bearing_sigma_rad);
+        }
+      }
+      EXPECT_EQ(in, r->inlier_ids.size());
+      EXPECT_EQ(outc, r->outlier_ids.size());
+      EXPECT_EQ(in + outc, r->num_observations);
+    }
+    // Outlier ids are true outliers (bad bearings) or bad map points.
+    std::unordered_map<std::uint64_t, bool> truth;
+    for (std::size_t j = 0; j < s.frames[k].features.size(); ++j)
+      truth[s.frames[k].features[j].feature_id] = s.is_outlier[k][j];
+    for (auto id : r->outlier_ids) {
+      ++outlier_flags;
+      wrong_outlier_flags += !truth[id];
+    }
+    keyframes += r->is_keyframe;
+    triangulated += r->new_points_triangulated;
+    ransac += r->used_ransac;
+    obs_total += r->num_observations;
+    est.push_back(r->T_world_rig);
+  }
+
+  const auto ate = eval::compute_statistics(eval::ape_errors(s.T_world_rig, est, eval::PoseRelation::translation));
+  const auto are = eval::compute_statistics(eval::ape_errors(s.T_world_rig, est, eval::PoseRelation::rotation_deg));
+  ASSERT_TRUE(ate.ok() && are.ok());
+  std::vector<Eigen::Vector3d> p_ref, p_est;
+  for (std::size_t k = 0; k < est.size(); ++k) {
+    p_ref.push_back(s.T_world_rig[k].translation());
+    p_est.push_back(est[k].translation());
+  }
+  const auto sim3 = eval::umeyama(p_est, p_ref, true);
+  ASSERT_TRUE(sim3.ok());
+  // Triangulated map points against the truth.
+  std::vector<double> tri_err;
+  for (const auto& [id, mp] : odo->map())
+    if (!mp.from_lidar) tri_err.push_back((mp.p_world - s.points[id & ((1ULL << 56) - 1)]).norm());
+  std::sort(tri_err.begin(), tri_err.end());
+  const double tri_median = tri_err.empty() ? 1e9 : tri_err[tri_err.size() / 2];
+
+  std::printf("odometry: %zu frames, %.1f m path, %.0f obs/frame, %zu keyframes, %zu RANSAC frames, %zu triangulated\n",
+              est.size(), s.path_length_m, double(obs_total) / est.size(), keyframes, ransac, triangulated);
+  std::printf("  ATE (no alignment): RMSE %.4f m, max %.4f m; rotation RMSE %.4f deg; Sim(3) scale %.5f\n",
+              ate->rmse, ate->max, are->rmse, sim3->scale);
+  std::printf("  triangulated map points in the map: %zu, median error %.3f m; outlier flags %zu (%zu on good bearings)\n",
+              tri_err.size(), tri_median, outlier_flags, wrong_outlier_flags);
+
+  EXPECT_LT(ate->rmse, 0.05);   // 5 cm over a 30 m path, metric without alignment
+  EXPECT_LT(are->rmse, 0.2);    // degrees
+  EXPECT_NEAR(sim3->scale, 1.0, 0.005);
+  EXPECT_GT(keyframes, 2u);
+  EXPECT_LT(keyframes, est.size() / 2);
+  EXPECT_GT(triangulated, 50u);
+  EXPECT_LT(tri_median, 0.1);
+  // Outlier ids go to the budget manager: most must be bad bearings (the
+  // rest: points still converging or culled).
+  EXPECT_LT(wrong_outlier_flags, outlier_flags / 10 + 1);
+}
+
+TEST(PanoramicOdometry, WithoutLidarItSaysItCannotInitialiseMetrically) {
+  SequenceConfig cfg;
+  cfg.frames = 5;
+  cfg.lidar_fraction = 0.0;
+  const Sequence s = make_sequence(cfg);
+  auto odo = PanoramicOdometry::create(s.rig);
+  ASSERT_TRUE(odo.ok());
+  for (const auto& f : s.frames) {
+    auto r = odo->process(f);
+    ASSERT_TRUE(r.ok());
+    EXPECT_EQ(r->status, TrackingStatus::initialising);
+    EXPECT_FALSE(r->metric);
+    EXPECT_NE(r->message.find("cannot initialise metrically"), std::string::npos) << r->message;
+  }
+  EXPECT_FALSE(odo->initialised());
+}
+
+TEST(PanoramicOdometry, APoorPredictionTriggersRansacAndABlackoutRecovers) {
+  SequenceConfig cfg;
+  cfg.frames = 40;
+  cfg.jump_frame = 30;
+  Sequence s = make_sequence(cfg);
+  // Frames 20..24: a black-out (no features at all); frame 30 onwards the
+  // rig jumps (a 15 deg turn, 0.6 m), which the constant-velocity
+  // prediction cannot follow.
+  for (int k = 20; k < 25; ++k) s.frames[k].features.clear();
+  auto odo = PanoramicOdometry::create(s.rig);
+  ASSERT_TRUE(odo.ok());
+  bool saw_lost = false, saw_relocalised = false;
+  for (int k = 0; k < cfg.frames; ++k) {
+    auto r = odo->process(s.frames[k]);
+    ASSERT_TRUE(r.ok());
+    if (k >= 20 && k < 25) {
+      EXPECT_EQ(r->status, TrackingStatus::lost);
+      saw_lost = true;
+      continue;
+    }
+    if (k == 25) {
+      EXPECT_EQ(r->status, TrackingStatus::relocalised) << r->message;
+      EXPECT_TRUE(r->used_ransac);
+      saw_relocalised = true;
+    }
+    if (k == 30) {
+      EXPECT_TRUE(r->used_ransac) << "the jump must trigger RANSAC";
+    }
+    ASSERT_NE(r->status, TrackingStatus::lost) << "frame " << k << ": " << r->message;
+    EXPECT_LT(translation_error_m(r->T_world_rig, s.T_world_rig[k]), 0.05) << "frame " << k;
+    EXPECT_LT(rotation_error_rad(r->T_world_rig, s.T_world_rig[k]), 0.2 * kDeg) << "frame " << k;
+  }
+  EXPECT_TRUE(saw_lost && saw_relocalised);
+}
+
+TEST(PanoramicOdometry, BadInputIsCountedAndDuplicateStampsRejected) {
+  SequenceConfig cfg;
+  cfg.frames = 3;
+  Sequence s = make_sequence(cfg);
+  auto& f1 = s.frames[1].features;
+  ASSERT_GT(f1.size(), 10u);
+  f1[0].camera_index = 77;                 // unknown camera
+  f1[1].bearing_cam.x() = std::nan("");    // NaN bearing
+  f1[2].range_m = 5.0;                      // range with sigma 0
+  f1[2].range_sigma_m = 0.0;
+  f1.push_back(f1[5]);                      // duplicate feature id
+  auto odo = PanoramicOdometry::create(s.rig);
+  ASSERT_TRUE(odo.ok());
+  ASSERT_TRUE(odo->process(s.frames[0]).ok());
+  auto r = odo->process(s.frames[1]);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r->rejected_features, 4u);
+  EXPECT_EQ(r->status, TrackingStatus::tracking_metric);
+  auto dup = s.frames[2];
+  dup.stamp = s.frames[1].stamp;
+  auto e = odo->process(dup);
+  ASSERT_FALSE(e.ok());
+  EXPECT_NE(e.message().find("frame.stamp"), std::string::npos);
+  EXPECT_TRUE(odo->process(s.frames[2]).ok());
+
+  OdometryOptions bad;
+  bad.keyframe_inlier_ratio = 0.0;
+  EXPECT_NE(PanoramicOdometry::create(s.rig, bad).message().find("odometry.keyframe_inlier_ratio"), std::string::npos);
+  bad = {};
+  bad.pose.bearing_sigma_rad = -1.0;
+  EXPECT_NE(PanoramicOdometry::create(s.rig, bad).message().find("odometry.pose_optimizer.bearing_sigma_rad"),
+            std::string::npos);
+  EXPECT_FALSE(PanoramicOdometry::create(Rig{}).ok());
+}
+
+}  // namespace
+}  // namespace omnislam::estimation
