@@ -59,6 +59,8 @@ ceres::CostFunction* make_cost(const BearingObservation& o, const Eigen::Isometr
                                const PoseOptimizerOptions& opt) {
   const double sigma = opt.bearing_sigma_rad / std::sqrt(o.weight);
   if (opt.centre_model == CentreModel::multi_centre) {
+    if (opt.tangent_residual && opt.analytic_jacobian)
+      return MultiCentreTangentCost::Create(o.bearing_cam, T_rig_cam, o.p_world, sigma);
     if (opt.tangent_residual) return MultiCentreSphereCost<2>::Create(o.bearing_cam, T_rig_cam, o.p_world, sigma);
     return MultiCentreSphereCost<3>::Create(o.bearing_cam, T_rig_cam, o.p_world, sigma);
   }

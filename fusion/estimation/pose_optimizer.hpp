@@ -31,6 +31,9 @@ struct PoseOptimizerOptions {
   /// true: 2-vector tangent-plane residual; false: the seed's 3-vector chord
   /// r (b - u) (r = 1: only the scale of the cost depends on r).
   bool tangent_residual = true;
+  /// Multi-centre tangent residual with the analytic Jacobian (else Ceres
+  /// autodiff; same values, about twice the time). Other models: autodiff.
+  bool analytic_jacobian = true;
   /// 1-sigma bearing noise [rad] (isotropic, per tangent axis); residuals
   /// are divided by it, so the covariance is in m / rad. > 0.
   double bearing_sigma_rad = 1e-3;

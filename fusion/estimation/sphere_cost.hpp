@@ -23,6 +23,7 @@
 #pragma once
 
 #include <ceres/autodiff_cost_function.h>
+#include <ceres/sized_cost_function.h>
 #include <ceres/manifold.h>
 #include <ceres/product_manifold.h>
 
@@ -165,6 +166,73 @@ struct MultiCentreSphereCost {
   Eigen::Vector3d t_cam_rig;
   Eigen::Vector3d p_world;
   double inv_sigma;
+};
+
+/// The default pose-only residual (multi-centre, tangent) with an analytic
+/// Jacobian (the optimiser's hot path; autodiff costs about twice as much).
+/// With p = p_cam, u = p/|p|, c = 1 + b.u, s = sqrt(2/c)/sigma:
+///   r = s E^T u,
+///   dr/du = s E^T - (s / 2c) (E^T u) b^T,   du/dp = (I - u u^T)/|p|,
+///   dp/d(alpha, beta) = R_cam_rig [-2 [R_rig_world X]x, I]
+/// in Ceres' tangent (q' = Exp(2 alpha) q, t' = t + beta). Ceres wants the
+/// Jacobian w.r.t. the 7 ambient coordinates and multiplies it by the
+/// manifold's PlusJacobian P; P has orthonormal columns for a unit
+/// quaternion, so J_ambient = J_tangent P^T gives J_ambient P = J_tangent.
+class MultiCentreTangentCost final : public ceres::SizedCostFunction<2, 7> {
+ public:
+  MultiCentreTangentCost(const Eigen::Vector3d& bearing_cam, const Eigen::Isometry3d& T_rig_cam,
+                         const Eigen::Vector3d& p_world, double sigma_rad)
+      : b_cam_(bearing_cam.normalized()),
+        E_(tangent_basis(b_cam_)),
+        R_cam_rig_(T_rig_cam.linear().transpose()),
+        t_cam_rig_(-(T_rig_cam.linear().transpose() * T_rig_cam.translation())),
+        p_world_(p_world),
+        inv_sigma_(1.0 / sigma_rad) {}
+
+  static ceres::CostFunction* Create(const Eigen::Vector3d& bearing_cam, const Eigen::Isometry3d& T_rig_cam,
+                                     const Eigen::Vector3d& p_world, double sigma_rad) {
+    return new MultiCentreTangentCost(bearing_cam, T_rig_cam, p_world, sigma_rad);
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    const double* x = parameters[0];
+    const Eigen::Quaterniond q(x[3], x[0], x[1], x[2]);
+    const Eigen::Map<const Eigen::Vector3d> t(x + 4);
+    const Eigen::Vector3d RX = q * p_world_;
+    const Eigen::Vector3d p = R_cam_rig_ * (RX + t) + t_cam_rig_;
+    const double n = p.norm();
+    if (!(n > 0.0)) return false;
+    const Eigen::Vector3d u = p / n;
+    const double c = 1.0 + b_cam_.dot(u);
+    if (!(c > 1e-12)) return false;
+    const double s = inv_sigma_ * std::sqrt(2.0 / c);
+    const Eigen::Vector2d Etu = E_.transpose() * u;
+    Eigen::Map<Eigen::Vector2d> r_out(residuals);
+    r_out = s * Etu;
+    if (jacobians && jacobians[0]) {
+      const Eigen::Matrix<double, 2, 3> dr_du = s * E_.transpose() - (s / (2.0 * c)) * Etu * b_cam_.transpose();
+      const Eigen::Matrix<double, 2, 3> dr_dprig =
+          dr_du * ((Eigen::Matrix3d::Identity() - u * u.transpose()) / n) * R_cam_rig_;
+      const Eigen::Matrix<double, 2, 3> J_alpha = -2.0 * dr_dprig * skew(RX);
+      // P_q (4x3, rows x y z w): d(delta (x) q)/d delta = [q_w I - [q_v]x ; -q_v^T].
+      const Eigen::Vector3d qv(x[0], x[1], x[2]);
+      Eigen::Matrix<double, 4, 3> P_q;
+      P_q.topRows<3>() = x[3] * Eigen::Matrix3d::Identity() - skew(qv);
+      P_q.row(3) = -qv.transpose();
+      Eigen::Map<Eigen::Matrix<double, 2, 7, Eigen::RowMajor>> J(jacobians[0]);
+      J.leftCols<4>() = J_alpha * P_q.transpose();
+      J.rightCols<3>() = dr_dprig;
+    }
+    return true;
+  }
+
+ private:
+  Eigen::Vector3d b_cam_;
+  Eigen::Matrix<double, 3, 2> E_;
+  Eigen::Matrix3d R_cam_rig_;
+  Eigen::Vector3d t_cam_rig_;
+  Eigen::Vector3d p_world_;
+  double inv_sigma_;
 };
 
 /// Range prior on a point (bundle adjustment / LiDAR): (|p_cam| - range) / sigma,

@@ -186,6 +186,7 @@ TEST(PoseOptimizer, ChordResidualAndCauchyAlsoConverge) {
     for (LossType loss : {LossType::huber, LossType::cauchy}) {
       PoseOptimizerOptions opt;
       opt.tangent_residual = tangent;
+      opt.analytic_jacobian = false;  // the autodiff path (the default is analytic)
       opt.loss = loss;
       const auto est = optimize_pose(frame.observations, s.T_rig_cam, perturb(s.T_world_rig, 3 * kDeg, 0.3, rng), opt);
       ASSERT_TRUE(est.ok()) << est.message();

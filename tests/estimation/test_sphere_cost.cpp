@@ -36,9 +36,10 @@ Eigen::VectorXd reference_residual(bool multi, int kind, const Eigen::Isometry3d
   return 2.0 * std::sin(theta / 2.0) * dir / sigma;
 }
 
-ceres::CostFunction* make(bool multi, int kind, const Eigen::Vector3d& b, const Eigen::Isometry3d& T_rig_cam,
+ceres::CostFunction* make(bool multi, int kind, bool analytic, const Eigen::Vector3d& b, const Eigen::Isometry3d& T_rig_cam,
                           const Eigen::Vector3d& X, double sigma, double radius) {
   if (multi) {
+    if (kind == 2 && analytic) return MultiCentreTangentCost::Create(b, T_rig_cam, X, sigma);
     if (kind == 2) return MultiCentreSphereCost<2>::Create(b, T_rig_cam, X, sigma);
     return MultiCentreSphereCost<3>::Create(b, T_rig_cam, X, sigma);
   }
@@ -49,6 +50,7 @@ ceres::CostFunction* make(bool multi, int kind, const Eigen::Vector3d& b, const 
 struct Case {
   bool multi;
   int kind;
+  bool analytic = false;
 };
 
 class SphereCost : public ::testing::TestWithParam<Case> {};
@@ -65,7 +67,7 @@ TEST_P(SphereCost, ResidualMatchesIndependentFormula) {
     const Eigen::Vector3d truth = ((T_world_rig * T_rig_cam).inverse() * X).normalized();
     const Eigen::Vector3d b_cam = test::add_bearing_noise(truth, 0.3, rng);
     const double sigma = 2e-3, radius = 1.7;
-    std::unique_ptr<ceres::CostFunction> cost(make(k.multi, k.kind, b_cam, T_rig_cam, X, sigma, radius));
+    std::unique_ptr<ceres::CostFunction> cost(make(k.multi, k.kind, k.analytic, b_cam, T_rig_cam, X, sigma, radius));
     double block[7];
     pose_to_block(T_world_rig, block);
     const double* params[1] = {block};
@@ -87,7 +89,7 @@ TEST_P(SphereCost, JacobianMatchesNumericOnTheManifold) {
     const Eigen::Vector3d X = T_world_rig * Eigen::Vector3d(random_unit(rng) * 6.0);
     const Eigen::Vector3d truth = ((T_world_rig * T_rig_cam).inverse() * X).normalized();
     const Eigen::Vector3d b_cam = test::add_bearing_noise(truth, 0.05, rng);
-    std::unique_ptr<ceres::CostFunction> cost(make(k.multi, k.kind, b_cam, T_rig_cam, X, 1.0, 1.0));
+    std::unique_ptr<ceres::CostFunction> cost(make(k.multi, k.kind, k.analytic, b_cam, T_rig_cam, X, 1.0, 1.0));
     double block[7];
     pose_to_block(T_world_rig, block);
     const double* params[1] = {block};
@@ -120,10 +122,12 @@ TEST_P(SphereCost, JacobianMatchesNumericOnTheManifold) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Models, SphereCost,
-                         ::testing::Values(Case{true, 2}, Case{true, 3}, Case{false, 2}, Case{false, 3}),
+                         ::testing::Values(Case{true, 2}, Case{true, 3}, Case{false, 2}, Case{false, 3},
+                                           Case{true, 2, true}),
                          [](const auto& info) {
                            return std::string(info.param.multi ? "MultiCentre" : "SingleCentre") +
-                                  (info.param.kind == 2 ? "Tangent" : "Chord");
+                                  (info.param.kind == 2 ? "Tangent" : "Chord") +
+                                  (info.param.analytic ? "Analytic" : "");
                          });
 
 TEST(SphereCost, PointJacobianMatchesNumeric) {
