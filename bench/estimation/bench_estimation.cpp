@@ -6,6 +6,7 @@
 
 #include <random>
 
+#include "fusion/estimation/local_ba.hpp"
 #include "fusion/estimation/p3p.hpp"
 #include "fusion/estimation/pose_optimizer.hpp"
 #include "fusion/estimation/ransac_pose.hpp"
@@ -87,6 +88,50 @@ void BM_P3P(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(solve_p3p(f, X));
 }
 BENCHMARK(BM_P3P)->Unit(benchmark::kMicrosecond);
+
+// Local BA: 10 keyframes of the ladybug rig, 300 points (30 % with ranges),
+// started 1 deg / 10 cm (poses) and 10 cm (points) off.
+void BM_LocalBa(benchmark::State& state) {
+  std::mt19937_64 rng(3);
+  const Rig rig = test::ladybug_rig();
+  const RigExtrinsics T_rig_cam = test::extrinsics(rig);
+  std::vector<Eigen::Isometry3d> T_true;
+  for (int k = 0; k < 10; ++k) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.translation() = Eigen::Vector3d(0.5 * k, 0.0, 0.0);
+    T_true.push_back(T);
+  }
+  const auto pts = test::random_points(rng, 300, Eigen::Vector3d(2.5, 0, 0), 3.0, 15.0);
+  std::vector<BaObservation> obs;
+  for (int k = 0; k < 10; ++k)
+    for (std::size_t i = 0; i < pts.size(); ++i)
+      for (std::size_t c = 0; c < rig.cameras.size(); ++c) {
+        Eigen::Vector3d b;
+        if (!test::visible(rig, c, T_true[k], pts[i], &b)) continue;
+        BaObservation o{static_cast<std::size_t>(k), i, static_cast<std::uint32_t>(c),
+                        test::add_bearing_noise(b, 1e-3, rng), std::nullopt, 0.0};
+        if (i < 90) {
+          o.range_m = (pts[i] - (T_true[k] * T_rig_cam[c]).translation()).norm();
+          o.range_sigma_m = 0.03;
+        }
+        obs.push_back(o);
+      }
+  std::vector<BaKeyframe> kfs0;
+  for (int k = 0; k < 10; ++k) kfs0.push_back({k ? test::perturb(T_true[k], M_PI / 180.0, 0.1, rng) : T_true[k], k == 0});
+  std::vector<BaPoint> pts0;
+  for (const auto& p : pts) pts0.push_back({p + 0.1 * test::random_unit(rng), false});
+  int iterations = 0;
+  for (auto _ : state) {
+    auto kfs = kfs0;
+    auto p = pts0;
+    auto r = local_bundle_adjust(&kfs, &p, obs, T_rig_cam);
+    iterations = r ? r->iterations : -1;
+    benchmark::DoNotOptimize(kfs);
+  }
+  state.counters["obs"] = static_cast<double>(obs.size());
+  state.counters["ceres_iterations"] = iterations;
+}
+BENCHMARK(BM_LocalBa)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

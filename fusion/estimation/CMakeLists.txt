@@ -11,6 +11,7 @@ add_library(omnislam_estimation STATIC
   ransac_pose.cpp
   triangulation.cpp
   panoramic_odometry.cpp
+  local_ba.cpp
 )
 add_library(omnislam::estimation ALIAS omnislam_estimation)
 target_include_directories(omnislam_estimation PUBLIC ${PROJECT_SOURCE_DIR})

@@ -38,6 +38,9 @@ Status OdometryOptions::validate() const {
   if (!pos(keyframe_min_parallax_rad)) return fail(p + "keyframe_min_parallax_rad: must be finite and > 0");
   if (!(keyframe_inlier_ratio > 0.0 && keyframe_inlier_ratio <= 1.0))
     return fail(p + "keyframe_inlier_ratio: must be in (0, 1]");
+  if (local_ba_keyframes != 0 && local_ba_keyframes < 2)
+    return fail(p + "local_ba_keyframes: must be 0 (off) or >= 2");
+  if (Status s = local_ba.validate(); !s) return fail("odometry." + s.message());
   if (cull_min_checks < 1) return fail(p + "cull_min_checks: must be >= 1");
   if (!(cull_max_outlier_ratio > 0.0 && cull_max_outlier_ratio <= 1.0))
     return fail(p + "cull_max_outlier_ratio: must be in (0, 1]");
@@ -342,6 +345,23 @@ Result<OdometryOutput> PanoramicOdometry::process(const OdometryFrame& frame) {
     }
   }
 
+  // ---- Local bundle adjustment (optional, synchronous).
+  Eigen::Isometry3d T_world_rig_final = T_world_rig;
+  if (out.is_keyframe && options_.local_ba_keyframes >= 2) {
+    std::unordered_set<std::uint64_t> outlier_set(out.outlier_ids.begin(), out.outlier_ids.end());
+    KeyframeRecord rec;
+    rec.T_world_rig = T_world_rig;
+    for (const FrameFeature& f : features)
+      if (map_.count(f.feature_id) && !outlier_set.count(f.feature_id)) rec.features.push_back(f);
+    keyframes_.push_back(std::move(rec));
+    while (static_cast<int>(keyframes_.size()) > options_.local_ba_keyframes) keyframes_.pop_front();
+    if (keyframes_.size() >= 2) {
+      run_local_ba(&T_world_rig_final);
+      out.T_world_rig = T_world_rig_final;
+      ++map_version_;
+    }
+  }
+
   // ---- Culling: points that keep failing, points and tracks not seen lately.
   for (auto it = map_.begin(); it != map_.end();) {
     const OdometryMapPoint& mp = it->second;
@@ -363,8 +383,35 @@ Result<OdometryOutput> PanoramicOdometry::process(const OdometryFrame& frame) {
   out.map_version = map_version_;
   out.num_map_points = map_.size();
   pose_prev_ = pose_last_;
-  pose_last_ = {frame.stamp, T_world_rig};
+  pose_last_ = {frame.stamp, T_world_rig_final};
   return out;
+}
+
+void PanoramicOdometry::run_local_ba(Eigen::Isometry3d* T_world_rig_newest) {
+  std::vector<BaKeyframe> kfs;
+  std::vector<BaPoint> pts;
+  std::vector<std::uint64_t> point_ids;
+  std::unordered_map<std::uint64_t, std::size_t> point_index;
+  std::vector<BaObservation> obs;
+  for (std::size_t k = 0; k < keyframes_.size(); ++k) {
+    kfs.push_back({keyframes_[k].T_world_rig, k == 0});
+    for (const FrameFeature& f : keyframes_[k].features) {
+      const auto it = map_.find(f.feature_id);
+      if (it == map_.end()) continue;  // culled since
+      auto [pi, inserted] = point_index.try_emplace(f.feature_id, pts.size());
+      if (inserted) {
+        pts.push_back({it->second.p_world, false});
+        point_ids.push_back(f.feature_id);
+      }
+      obs.push_back({k, pi->second, f.camera_index, f.bearing_cam, f.range_m, f.range_sigma_m});
+    }
+  }
+  LocalBaOptions o = options_.local_ba;
+  const auto r = local_bundle_adjust(&kfs, &pts, obs, T_rig_cam_, o);
+  if (!r) return;  // keep the tracking result
+  for (std::size_t k = 0; k < keyframes_.size(); ++k) keyframes_[k].T_world_rig = kfs[k].T_world_rig;
+  for (std::size_t i = 0; i < pts.size(); ++i) map_[point_ids[i]].p_world = pts[i].p_world;
+  *T_world_rig_newest = kfs.back().T_world_rig;
 }
 
 }  // namespace omnislam::estimation

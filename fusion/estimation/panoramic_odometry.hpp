@@ -12,10 +12,12 @@
 // Its output carries what RigPose and TrackingFeedback publish.
 //
 // Not (yet) here: the no-LiDAR two-view initialisation (see process()),
-// local bundle adjustment, re-finding lost points by descriptor.
+// local bundle adjustment in its own thread (it is optional and synchronous,
+// off by default), re-finding lost points by descriptor.
 #pragma once
 
 #include <cstdint>
+#include <deque>
 #include <optional>
 #include <string>
 #include <unordered_map>
@@ -26,6 +28,7 @@
 #include "common/camera/rig.hpp"
 #include "common/core/result.hpp"
 #include "common/core/time.hpp"
+#include "fusion/estimation/local_ba.hpp"
 #include "fusion/estimation/pose_optimizer.hpp"
 #include "fusion/estimation/ransac_pose.hpp"
 #include "fusion/estimation/se3.hpp"
@@ -110,6 +113,11 @@ struct OdometryOptions {
   double keyframe_min_parallax_rad = 3.0 * M_PI / 180.0;
   /// Keyframe when inliers drop below this fraction of the last keyframe's. In (0, 1].
   double keyframe_inlier_ratio = 0.7;
+  /// Local bundle adjustment at every keyframe over the newest this many
+  /// keyframes (oldest fixed; LiDAR ranges as priors), synchronously in
+  /// process(). 0 = off (default until it runs in its own thread), else >= 2.
+  int local_ba_keyframes = 0;
+  LocalBaOptions local_ba;
   int cull_min_checks = 4;           ///< culling looks at points checked this often, >= 1
   double cull_max_outlier_ratio = 0.5;  ///< cull when outliers / checks exceed it, in (0, 1]
   int cull_unseen_frames = 50;       ///< cull points not observed for this many frames, >= 1
@@ -153,6 +161,12 @@ class PanoramicOdometry {
   const OdometryOptions& options() const { return options_; }
 
  private:
+  struct KeyframeRecord {
+    Eigen::Isometry3d T_world_rig;
+    std::vector<FrameFeature> features;  ///< in the map and not outliers at this keyframe
+  };
+  void run_local_ba(Eigen::Isometry3d* T_world_rig_newest);
+
   struct Track {
     std::vector<TriangulationView> views;
     std::uint32_t camera_index = 0;
@@ -180,6 +194,7 @@ class PanoramicOdometry {
   Eigen::Isometry3d kf_T_world_rig_ = Eigen::Isometry3d::Identity();
   std::size_t kf_inliers_ = 0;
   std::uint64_t map_version_ = 0;
+  std::deque<KeyframeRecord> keyframes_;  // local BA window
 };
 
 }  // namespace omnislam::estimation

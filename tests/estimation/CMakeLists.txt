@@ -7,6 +7,7 @@ add_executable(test_estimation
   test_p3p_ransac.cpp
   test_triangulation.cpp
   test_odometry.cpp
+  test_local_ba.cpp
 )
 target_include_directories(test_estimation PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(test_estimation PRIVATE omnislam::estimation omnislam::camera omnislam::eval

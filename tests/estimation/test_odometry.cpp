@@ -110,10 +110,10 @@ Sequence make_sequence(const SequenceConfig& cfg) {
   return s;
 }
 
-TEST(PanoramicOdometry, MetricTrajectoryWithLidarOnAFractionOfTheFeatures) {
+void run_metric_sequence(const OdometryOptions& options, const char* label) {
   const SequenceConfig cfg;
   const Sequence s = make_sequence(cfg);
-  auto odo = PanoramicOdometry::create(s.rig);
+  auto odo = PanoramicOdometry::create(s.rig, options);
   ASSERT_TRUE(odo.ok()) << odo.message();
   std::vector<Eigen::Isometry3d> est;
   std::size_t keyframes = 0, triangulated = 0, ransac = 0, obs_total = 0, wrong_outlier_flags = 0, outlier_flags = 0;
@@ -171,8 +171,8 @@ TEST(PanoramicOdometry, MetricTrajectoryWithLidarOnAFractionOfTheFeatures) {
   std::sort(tri_err.begin(), tri_err.end());
   const double tri_median = tri_err.empty() ? 1e9 : tri_err[tri_err.size() / 2];
 
-  std::printf("odometry: %zu frames, %.1f m path, %.0f obs/frame, %zu keyframes, %zu RANSAC frames, %zu triangulated\n",
-              est.size(), s.path_length_m, double(obs_total) / est.size(), keyframes, ransac, triangulated);
+  std::printf("odometry (%s): %zu frames, %.1f m path, %.0f obs/frame, %zu keyframes, %zu RANSAC frames, %zu triangulated\n",
+              label, est.size(), s.path_length_m, double(obs_total) / est.size(), keyframes, ransac, triangulated);
   std::printf("  ATE (no alignment): RMSE %.4f m, max %.4f m; rotation RMSE %.4f deg; Sim(3) scale %.5f\n",
               ate->rmse, ate->max, are->rmse, sim3->scale);
   std::printf("  triangulated map points in the map: %zu, median error %.3f m; outlier flags %zu (%zu on good bearings)\n",
@@ -188,6 +188,16 @@ TEST(PanoramicOdometry, MetricTrajectoryWithLidarOnAFractionOfTheFeatures) {
   // Outlier ids go to the budget manager: most must be bad bearings (the
   // rest: points still converging or culled).
   EXPECT_LT(wrong_outlier_flags, outlier_flags / 10 + 1);
+}
+
+TEST(PanoramicOdometry, MetricTrajectoryWithLidarOnAFractionOfTheFeatures) {
+  run_metric_sequence(OdometryOptions{}, "tracking only");
+}
+
+TEST(PanoramicOdometry, MetricTrajectoryWithLocalBundleAdjustment) {
+  OdometryOptions o;
+  o.local_ba_keyframes = 5;
+  run_metric_sequence(o, "local BA, 5 keyframes");
 }
 
 TEST(PanoramicOdometry, WithoutLidarItSaysItCannotInitialiseMetrically) {
