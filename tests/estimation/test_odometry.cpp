@@ -39,11 +39,12 @@ struct SequenceConfig {
   double max_feature_distance_m = 15.0;
   std::uint64_t seed = 1;
   int jump_frame = -1;           // from this frame on, the rig is displaced by a sudden jump
+  bool car_rig = false;          // the 2-camera car rig (3 m baseline) instead of the ladybug
 };
 
 Sequence make_sequence(const SequenceConfig& cfg) {
   Sequence s;
-  s.rig = test::ladybug_rig();
+  s.rig = cfg.car_rig ? test::car_rig() : test::ladybug_rig();
   std::mt19937_64 rng(cfg.seed);
   // Ground truth in a scene frame, then re-expressed with frame 0 as world.
   std::vector<Eigen::Isometry3d> T_scene_rig;
@@ -110,8 +111,7 @@ Sequence make_sequence(const SequenceConfig& cfg) {
   return s;
 }
 
-void run_metric_sequence(const OdometryOptions& options, const char* label) {
-  const SequenceConfig cfg;
+void run_metric_sequence(const OdometryOptions& options, const char* label, const SequenceConfig& cfg = {}) {
   const Sequence s = make_sequence(cfg);
   auto odo = PanoramicOdometry::create(s.rig, options);
   ASSERT_TRUE(odo.ok()) << odo.message();
@@ -192,6 +192,22 @@ void run_metric_sequence(const OdometryOptions& options, const char* label) {
 
 TEST(PanoramicOdometry, MetricTrajectoryWithLidarOnAFractionOfTheFeatures) {
   run_metric_sequence(OdometryOptions{}, "tracking only");
+}
+
+// About 600 observations per frame (the budget manager's default budget)
+// instead of ~2400: fewer points in the scene.
+TEST(PanoramicOdometry, MetricTrajectoryWithABudgetOfAbout600Observations) {
+  SequenceConfig cfg;
+  cfg.num_points = 230;
+  run_metric_sequence(OdometryOptions{}, "ladybug, ~600 obs/frame", cfg);
+}
+
+// Two fisheyes 3 m apart: the multi-centre model end to end.
+TEST(PanoramicOdometry, MetricTrajectoryOnTheCarRig) {
+  SequenceConfig cfg;
+  cfg.car_rig = true;
+  cfg.max_feature_distance_m = 25.0;
+  run_metric_sequence(OdometryOptions{}, "car rig", cfg);
 }
 
 TEST(PanoramicOdometry, MetricTrajectoryWithLocalBundleAdjustment) {
