@@ -211,9 +211,12 @@ TEST(PanoramicOdometry, MetricTrajectoryOnTheCarRig) {
 }
 
 TEST(PanoramicOdometry, MetricTrajectoryWithLocalBundleAdjustment) {
+  // The ~600 obs/frame scene keeps this unit test short (BA is synchronous).
+  SequenceConfig cfg;
+  cfg.num_points = 230;
   OdometryOptions o;
   o.local_ba_keyframes = 5;
-  run_metric_sequence(o, "local BA, 5 keyframes");
+  run_metric_sequence(o, "ladybug, ~600 obs/frame, local BA over 5 keyframes", cfg);
 }
 
 TEST(PanoramicOdometry, WithoutLidarItSaysItCannotInitialiseMetrically) {
