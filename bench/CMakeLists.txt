@@ -2,3 +2,4 @@
 add_subdirectory(camera)
 add_subdirectory(sim)
 add_subdirectory(mcap)
+add_subdirectory(estimation)

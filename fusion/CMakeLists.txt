@@ -1,2 +1,3 @@
 # fusion/: see README.md in this folder.
 add_subdirectory(sim)
+add_subdirectory(estimation)
