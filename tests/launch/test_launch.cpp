@@ -56,6 +56,7 @@ RunResult run_plan(const LaunchPlan& plan, std::function<void()> tick = {}) {
 
 TEST(LaunchFile, PerCameraServicesAreExpandedAndLidarOnlyServicesFollowTheRig) {
   const std::string yaml = R"(
+vars: {record: "true", dataset: /default/ignored}
 launch:
   transport_config: ${launch_dir}/t.yaml
 services:
@@ -79,7 +80,7 @@ services:
   ctx.num_cameras = 3;
   ctx.has_lidar = false;
   ctx.launch_dir = "/deploy";
-  ctx.vars = {{"dataset", "/data/seq1"}, {"record", "false"}};
+  ctx.vars = {{"dataset", "/data/seq1"}, {"record", "false"}};  // --set wins over vars:
   LaunchPlan p = plan_of(yaml, ctx);
   ASSERT_EQ(p.services.size(), 4u);
   EXPECT_EQ(p.transport_config, "/deploy/t.yaml");
@@ -91,7 +92,7 @@ services:
     EXPECT_EQ(p.services[1 + c].args, (std::vector<std::string>{"--camera", std::to_string(c), "--of", "3"}));
   }
   ctx.has_lidar = true;
-  ctx.vars["record"] = "true";
+  ctx.vars.erase("record");  // the default of vars: applies
   LaunchPlan q = plan_of(yaml, ctx);
   ASSERT_EQ(q.services.size(), 6u);
   EXPECT_EQ(q.services[4].name, "depth");

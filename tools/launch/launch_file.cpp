@@ -117,7 +117,8 @@ Result<std::string> substitute(const std::string& text, const LaunchContext& con
 }
 
 Result<LaunchPlan> parse_launch_yaml(const std::string& text, const std::string& source,
-                                     const LaunchContext& context) {
+                                     const LaunchContext& context_in) {
+  LaunchContext context = context_in;
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -125,7 +126,17 @@ Result<LaunchPlan> parse_launch_yaml(const std::string& text, const std::string&
     return fail(source + ": not valid YAML: " + e.what());
   }
   if (!root.IsMap()) return fail(source + ": expected a map with 'launch' and 'services'");
-  if (auto s = check_keys(root, {"launch", "services", "env"}, source); !s) return s.error();
+  if (auto s = check_keys(root, {"launch", "vars", "services", "env"}, source); !s) return s.error();
+  // Defaults of variables; --set (already in the context) wins.
+  if (const YAML::Node v = root["vars"]) {
+    if (!v.IsMap()) return fail(source + ": vars: expected a map name: default");
+    for (const auto& kv : v) {
+      const std::string k = kv.first.as<std::string>();
+      auto val = scalar<std::string>(kv.second, source + ": vars." + k);
+      if (!val) return val.error();
+      context.vars.emplace(k, *val);
+    }
+  }
 
   LaunchPlan plan;
   plan.source = source;

@@ -2,6 +2,8 @@
 // started, and what happens when one exits. deploy/launch/*.yaml are
 // examples; docs/launch.md documents every key.
 //
+//   vars:                               # defaults, overridden by --set name=value
+//     ack_after: depth
 //   launch:
 //     transport_config: deploy/transport-loopback-fastdds.yaml   # --config for every service
 //     stop_grace_s: 5
