@@ -1,0 +1,94 @@
+// Settings of LiDAR depth registration (YAML section `depth:`; every key is
+// documented here and in docs/depth-registration.md). Units: metres,
+// radians, nanoseconds, as the names say.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "common/core/result.hpp"
+
+namespace omnislam::depth {
+
+/// Which angular index to build over the bearings of one camera's points.
+enum class IndexKind {
+  kGrid,    ///< uniform grid on the stereographic plane of the camera (default, faster)
+  kKdTree,  ///< FLANN kd-tree on unit bearing vectors
+};
+
+struct DepthConfig {
+  // --- neighbourhood ---------------------------------------------------
+  /// angular_radius_rad: radius of the cone around a feature's bearing in
+  /// which LiDAR points are gathered [rad], when the beam spacing of the
+  /// scan is unknown (no ring field) or radius_per_beam_spacing is 0.
+  double angular_radius_rad = 0.02;
+  /// radius_per_beam_spacing: when the scan has rings, radius = this factor x
+  /// the median vertical beam spacing measured in the scan (>= 1 puts two
+  /// rings in every neighbourhood, which a plane needs), clamped to
+  /// [min_angular_radius_rad, max_angular_radius_rad]. 0 = always use
+  /// angular_radius_rad.
+  double radius_per_beam_spacing = 1.2;
+  double min_angular_radius_rad = 0.004;  ///< lower clamp of the adaptive radius [rad]
+  double max_angular_radius_rad = 0.05;   ///< upper clamp of the adaptive radius [rad]
+  /// index: "grid" (stereographic grid) or "kdtree" (FLANN on bearings).
+  IndexKind index = IndexKind::kGrid;
+  /// widen_factor: a neighbourhood that is too sparse (or all on one beam)
+  /// is gathered once more with radius x this factor (capped at
+  /// max_angular_radius_rad). 1 = no second try.
+  double widen_factor = 2.0;
+
+  // --- foreground / background split -----------------------------------
+  /// Neighbours are sorted by range; the foreground ends at the first gap
+  /// between consecutive ranges larger than max(split_gap_abs_m,
+  /// split_gap_rel x range) [m], [-].
+  double split_gap_abs_m = 0.3;
+  double split_gap_rel = 0.15;
+
+  // --- acceptance --------------------------------------------------------
+  /// min_support: fewest foreground points (plane inliers) for a depth.
+  int min_support = 5;
+  /// Plane fit RMS residual limit: max(max_plane_rms_m, max_plane_rms_rel x range) [m], [-].
+  double max_plane_rms_m = 0.03;
+  double max_plane_rms_rel = 0.002;
+  /// max_incidence_rad: largest angle between the ray and the plane normal;
+  /// beyond it the ray grazes the plane (GRAZING) [rad].
+  double max_incidence_rad = 1.40;  // 80 deg
+  /// Foreground range spread (max - min) limit: max(max_spread_m,
+  /// max_spread_rel x median range) [m], [-]. Beyond it: SPREAD.
+  double max_spread_m = 0.5;
+  double max_spread_rel = 0.3;
+  /// LiDAR points (and intersections) outside [min_range_m, max_range_m]
+  /// from the camera are not used (OUT_OF_RANGE) [m].
+  double min_range_m = 0.3;
+  double max_range_m = 120.0;
+  /// max_scan_age_ns: a scan whose sweep interval is farther than this from
+  /// the camera exposure is stale (STALE_SCAN) [ns].
+  std::int64_t max_scan_age_ns = 100'000'000;
+
+  // --- uncertainty (sigma_m) --------------------------------------------
+  /// Floor of the LiDAR range noise added to the fit's own estimate [m].
+  double range_noise_floor_m = 0.01;
+  /// 1-sigma angular error of a feature bearing (about 1 px / f) [rad].
+  double bearing_sigma_rad = 0.001;
+
+  // --- motion ------------------------------------------------------------
+  /// De-skew: the sweep is split into bins of this length; every point of a
+  /// bin moves with the bin's pose [ns]. 0 = one pose per point.
+  std::int64_t deskew_bin_ns = 500'000;
+  /// Poses are extrapolated at constant velocity at most this far beyond
+  /// the newest (or before the oldest) known pose [ns].
+  std::int64_t max_extrapolation_ns = 200'000'000;
+  /// Scans kept for time association.
+  int scan_buffer = 4;
+
+  /// Checks every field; the error names the key ("depth.min_support: ...").
+  Status validate() const;
+};
+
+/// Reads the `depth:` section of a YAML file (missing section = defaults;
+/// unknown keys are errors naming the file and the key).
+Result<DepthConfig> read_depth_config(const std::string& path);
+/// Same, from YAML text; `source` names it in errors.
+Result<DepthConfig> parse_depth_config(const std::string& text, const std::string& source);
+
+}  // namespace omnislam::depth

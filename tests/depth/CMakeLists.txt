@@ -1,0 +1,11 @@
+# test_depth: LiDAR depth registration (closed-form geometry, de-skew, index,
+# config, bad input, real-data leave-one-out on ../shared/data).
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs features2d)
+
+add_executable(test_depth
+  test_synthetic.cpp
+)
+target_include_directories(test_depth PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(test_depth PRIVATE omnislam::depth GTest::gtest_main ${OpenCV_LIBS})
+target_compile_definitions(test_depth PRIVATE OMNISLAM_SHARED_DATA_DIR="${OMNISLAM_SHARED_DATA_DIR}")
+gtest_discover_tests(test_depth PROPERTIES LABELS unit)
