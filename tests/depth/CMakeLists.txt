@@ -4,6 +4,7 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs features2d)
 
 add_executable(test_depth
   test_synthetic.cpp
+  test_core.cpp
 )
 target_include_directories(test_depth PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(test_depth PRIVATE omnislam::depth GTest::gtest_main ${OpenCV_LIBS})
