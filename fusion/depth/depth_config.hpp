@@ -52,7 +52,7 @@ struct DepthConfig {
   double max_plane_rms_rel = 0.002;
   /// max_incidence_rad: largest angle between the ray and the plane normal;
   /// beyond it the ray grazes the plane (GRAZING) [rad].
-  double max_incidence_rad = 1.40;  // 80 deg
+  double max_incidence_rad = 1.48;  // 85 deg
   /// Foreground range spread (max - min) limit: max(max_spread_m,
   /// max_spread_rel x median range) [m], [-]. Beyond it: SPREAD.
   double max_spread_m = 0.5;

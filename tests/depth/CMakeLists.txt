@@ -5,8 +5,9 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs features2d)
 add_executable(test_depth
   test_synthetic.cpp
   test_core.cpp
+  test_real_data.cpp
 )
 target_include_directories(test_depth PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(test_depth PRIVATE omnislam::depth GTest::gtest_main ${OpenCV_LIBS})
+target_link_libraries(test_depth PRIVATE omnislam::depth GTest::gtest_main nlohmann_json::nlohmann_json ${OpenCV_LIBS})
 target_compile_definitions(test_depth PRIVATE OMNISLAM_SHARED_DATA_DIR="${OMNISLAM_SHARED_DATA_DIR}")
 gtest_discover_tests(test_depth PROPERTIES LABELS unit)
