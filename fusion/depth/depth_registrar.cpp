@@ -17,6 +17,7 @@ namespace {
 constexpr double kMaxCone = 175.0 * M_PI / 180.0;
 constexpr TimeNs kNoMotionKey = std::numeric_limits<TimeNs>::min();
 
+/// Accumulates wall time (steady clock: cheap enough to wrap every feature).
 class Stopwatch {
  public:
   explicit Stopwatch(double* acc) : acc_(acc), t0_(std::chrono::steady_clock::now()) {}
@@ -312,20 +313,27 @@ std::shared_ptr<const DepthRegistrar::CameraView> DepthRegistrar::camera_view(co
     const float cos_cone = static_cast<float>(std::cos(g.cone_rad));
     const float r2_min = static_cast<float>(config_.min_range_m * config_.min_range_m);
     const float r2_max = static_cast<float>(config_.max_range_m * config_.max_range_m);
-    view->bearing.reserve(cloud->p_rig.size() / 2);
-    view->range.reserve(cloud->p_rig.size() / 2);
-    for (const Eigen::Vector3f& p_rig : cloud->p_rig) {
-      const Eigen::Vector3f p = g.R_cam_rig * p_rig + g.t_cam_rig;
+    const std::size_t n = cloud->p_rig.size();
+    view->bearing.resize(n);
+    view->range.resize(n);
+    std::size_t kept = 0;
+    const float cc = cos_cone * cos_cone;
+    const bool narrow = cos_cone >= 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Eigen::Vector3f p = g.R_cam_rig * cloud->p_rig[i] + g.t_cam_rig;
+      const float z = p.z();
+      // In the cone: z >= cos(cone) * r, without a square root.
+      if (narrow && z <= 0) continue;
       const float r2 = p.squaredNorm();
+      if (narrow ? z * z < cc * r2 : (z < 0 && z * z > cc * r2)) continue;
       if (r2 < r2_min || r2 > r2_max) continue;
-      // In the cone: z >= cos(cone) * r, without the square root for most points.
-      if (cos_cone >= 0 ? (p.z() < 0 || p.z() * p.z() < cos_cone * cos_cone * r2)
-                        : (p.z() < 0 && p.z() * p.z() > cos_cone * cos_cone * r2))
-        continue;
       const float r = std::sqrt(r2);
-      view->bearing.push_back(p / r);
-      view->range.push_back(r);
+      view->bearing[kept] = p / r;
+      view->range[kept] = r;
+      ++kept;
     }
+    view->bearing.resize(kept);
+    view->range.resize(kept);
   }
   {
     Stopwatch sw(&timing_.index_s);
@@ -391,10 +399,10 @@ FeatureDepth DepthRegistrar::estimate_once(const CameraView& view, const Eigen::
   seed_.assign(fg, 0);
   const std::size_t nearest = static_cast<std::size_t>(std::min_element(angle2_.begin(), angle2_.end()) - angle2_.begin());
   {
-    std::vector<float> sorted = angle2_;
+    angle2_sorted_.assign(angle2_.begin(), angle2_.end());
     const std::size_t m = std::min(fg, std::max<std::size_t>(c.min_support, fg / 4)) - 1;
-    std::nth_element(sorted.begin(), sorted.begin() + m, sorted.end());
-    for (std::size_t k = 0; k < fg; ++k) seed_[k] = angle2_[k] <= sorted[m];
+    std::nth_element(angle2_sorted_.begin(), angle2_sorted_.begin() + m, angle2_sorted_.end());
+    for (std::size_t k = 0; k < fg; ++k) seed_[k] = angle2_[k] <= angle2_sorted_[m];
   }
   PlaneFit fit;
   if (!fit_plane_robust(points_, seed_, &fit) || fit.inliers < c.min_support || fit.collinear) {

@@ -50,7 +50,7 @@ struct FrameDepth {
   std::vector<FeatureDepth> depths;  ///< one per input bearing, same order
 };
 
-/// Wall-clock split of the work, accumulated [s].
+/// Split of the work (steady-clock time), accumulated [s].
 struct DepthTiming {
   double deskew_s = 0;     ///< scan -> rig frame at the exposure (motion compensation)
   double transform_s = 0;  ///< rig -> camera, field-of-view selection, bearings

@@ -36,7 +36,8 @@ bool pca(const std::vector<Eigen::Vector3d>& p, const std::vector<double>& w, Pl
   return true;
 }
 
-double median_abs(std::vector<double> v) {
+/// Median of v (reorders v).
+double median_inplace(std::vector<double>& v) {
   if (v.empty()) return 0;
   const std::size_t m = v.size() / 2;
   std::nth_element(v.begin(), v.begin() + m, v.end());
@@ -49,7 +50,10 @@ bool fit_plane_robust(const std::vector<Eigen::Vector3d>& points, const std::vec
                       PlaneFit* fit) {
   const std::size_t n = points.size();
   if (n < 3) return false;
-  std::vector<double> w(n, 1.0), r(n);
+  // Scratch reused between calls (one per thread): no allocation per feature.
+  thread_local std::vector<double> w, r, kept;
+  w.assign(n, 1.0);
+  r.resize(n);
   int seeds = 0;
   if (seed.size() == n) {
     for (std::size_t i = 0; i < n; ++i) seeds += (w[i] = seed[i] ? 1.0 : 0.0) > 0;
@@ -68,11 +72,11 @@ bool fit_plane_robust(const std::vector<Eigen::Vector3d>& points, const std::vec
   // The scale comes from the points that carry weight (the seeds first), so
   // a second surface in the neighbourhood does not inflate it.
   auto robust_scale = [&] {
-    std::vector<double> kept;
-    kept.reserve(n);
+    kept.clear();
     for (std::size_t i = 0; i < n; ++i)
       if (w[i] >= 0.5) kept.push_back(r[i]);
-    return std::max(kScaleFloor, 1.4826 * median_abs(kept.empty() ? r : kept));
+    if (kept.empty()) kept.assign(r.begin(), r.begin() + n);
+    return std::max(kScaleFloor, 1.4826 * median_inplace(kept));
   };
   double scale = kScaleFloor;
   for (int it = 0; it < kIterations; ++it) {
