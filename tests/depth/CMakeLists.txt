@@ -11,3 +11,11 @@ target_include_directories(test_depth PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(test_depth PRIVATE omnislam::depth GTest::gtest_main nlohmann_json::nlohmann_json ${OpenCV_LIBS})
 target_compile_definitions(test_depth PRIVATE OMNISLAM_SHARED_DATA_DIR="${OMNISLAM_SHARED_DATA_DIR}")
 gtest_discover_tests(test_depth PROPERTIES LABELS unit)
+
+if(OMNISLAM_WITH_DDS)
+  # test_depth_node: the service logic in-process (messages, counters, warnings).
+  add_executable(test_depth_node test_node.cpp)
+  target_include_directories(test_depth_node PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(test_depth_node PRIVATE omnislam::depth_node GTest::gtest_main)
+  gtest_discover_tests(test_depth_node PROPERTIES LABELS unit)
+endif()

@@ -1,0 +1,79 @@
+// The depth registration service without the transport: message in, message
+// out, counters and warnings through a small sink. main.cpp wires it to DDS;
+// tests drive the same class in-process, so "in-process == over DDS" is a
+// comparison of this class's output with the service's.
+//
+// Early feature sets: a FeatureSet whose exposure is later than the end of
+// every kept sweep waits (at most wait_for_scan_ns, steady clock) for the
+// scan that covers it; when that time passes, it is answered with the
+// closest scan there is (or STALE_SCAN). All other sets are answered at once.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/camera/rig.hpp"
+#include "common/core/result.hpp"
+#include "common/msg/messages.hpp"
+#include "fusion/depth/depth_registrar.hpp"
+
+namespace omnislam::depth {
+
+/// Where the node reports (Health in the service, a recorder in tests).
+struct NodeSink {
+  std::function<void(const std::string& counter, std::uint64_t n)> count = [](const std::string&, std::uint64_t) {};
+  std::function<void(const std::string& message)> warn = [](const std::string&) {};
+};
+
+/// msg::PointCloud -> LidarScan (after msg::validate; fails naming the topic).
+Result<LidarScan> scan_from_msg(const msg::PointCloud& m, const std::string& what);
+/// FeatureSet bearings as given (invalid ones are judged by the registrar).
+std::vector<Eigen::Vector3f> bearings_from_msg(const msg::FeatureSet& m);
+/// The DepthSet for `in` (same trace plus a stage `stage`, camera, order).
+msg::DepthSet depth_set_to_msg(const msg::FeatureSet& in, const FrameDepth& d, const std::string& stage,
+                               TimeNs stage_stamp_ns);
+msg::DepthStatus to_msg(DepthStatus s);
+
+class DepthNode {
+ public:
+  struct Options {
+    DepthConfig depth;
+    std::int64_t wait_for_scan_ns = 120'000'000;
+    bool use_poses = true;          ///< feed RigPose messages to the pose history
+    std::string stage = "depth";    ///< Trace stage name
+  };
+
+  DepthNode(Options options, NodeSink sink);
+
+  /// A new calibration (the registrar is rebuilt; kept scans and poses are dropped).
+  Status set_rig(const Rig& rig);
+  bool ready() const { return registrar_ != nullptr; }
+  int num_cameras() const { return registrar_ ? registrar_->num_cameras() : 0; }
+
+  void on_scan(const msg::PointCloud& m);
+  void on_pose(const msg::RigPose& m);
+  /// Returns the DepthSets that are now due (this one, or earlier waiting ones).
+  std::vector<msg::DepthSet> on_features(const msg::FeatureSet& m, TimeNs steady_now_ns);
+  /// Answers waiting sets whose wait has run out, or that a scan now covers.
+  std::vector<msg::DepthSet> poll(TimeNs steady_now_ns);
+  std::size_t waiting() const { return pending_.size(); }
+
+ private:
+  struct Pending {
+    msg::FeatureSet set;
+    TimeNs arrived_ns;
+  };
+  msg::DepthSet answer(const msg::FeatureSet& m);
+
+  Options options_;
+  NodeSink sink_;
+  std::unique_ptr<DepthRegistrar> registrar_;
+  std::deque<Pending> pending_;
+};
+
+}  // namespace omnislam::depth

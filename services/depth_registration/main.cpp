@@ -1,0 +1,191 @@
+// omnislam-depth-registration: LiDAR depth for every camera's features.
+//   in:  omnislam/rig/calibration (RigCalibration), omnislam/lidar/scan (PointCloud, "sensor"),
+//        omnislam/cam/<i>/features (FeatureSet, "state"), omnislam/rig/pose (RigPose, "state", optional)
+//   out: omnislam/cam/<i>/depth (DepthSet, "state"), omnislam/health (Health)
+// Settings: the `depth:` section of --config (docs/depth-registration.md).
+#include <condition_variable>
+#include <deque>
+#include <mutex>
+#include <variant>
+
+#include <CLI/CLI.hpp>
+
+#include "common/core/log.hpp"
+#include "common/transport/cli_options.hpp"
+#include "common/transport/health.hpp"
+#include "common/transport/service.hpp"
+#include "common/transport/topics.hpp"
+#include "common/transport/typed.hpp"
+#include "services/depth_registration/depth_node.hpp"
+
+using namespace omnislam;
+using namespace std::chrono_literals;
+
+namespace {
+
+using Event = std::variant<msg::PointCloud, msg::FeatureSet, msg::RigPose>;
+
+/// Messages from every subscription, in arrival order, for the one worker thread.
+class Inbox {
+ public:
+  void push(Event&& e) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (queue_.size() >= 256) queue_.pop_front();  // newest wins, never block DDS
+      queue_.push_back(std::move(e));
+    }
+    cv_.notify_one();
+  }
+  std::optional<Event> pop(std::chrono::milliseconds timeout) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    cv_.wait_for(lock, timeout, [this] { return !queue_.empty(); });
+    if (queue_.empty()) return std::nullopt;
+    Event e = std::move(queue_.front());
+    queue_.pop_front();
+    return e;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::deque<Event> queue_;
+};
+
+template <class T>
+std::unique_ptr<transport::Subscriber<T>> subscribe(transport::Participant& p, const std::string& topic,
+                                                    const std::string& qos, Inbox& inbox) {
+  typename transport::Subscriber<T>::Options o;
+  o.on_message = [&inbox](T&& m) { inbox.push(Event(std::move(m))); };
+  auto s = transport::Subscriber<T>::create(p, topic, qos, std::move(o));
+  if (!s) {
+    log().error("{}", s.error().message);
+    return nullptr;
+  }
+  return std::move(*s);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"omnislam-depth-registration: LiDAR depth (with sigma and reason codes) for visual features"};
+  transport::TransportCli tcli;
+  transport::add_transport_options(app, tcli);
+  double wait_for_scan_ms = 120;
+  double calibration_timeout_s = 0;
+  bool no_poses = false;
+  std::string log_level = "info";
+  app.add_option("--wait-for-scan-ms", wait_for_scan_ms,
+                 "how long a feature set newer than every scan waits for the scan covering it [ms]")
+      ->capture_default_str();
+  app.add_option("--calibration-timeout-s", calibration_timeout_s, "give up waiting for the calibration (0 = never) [s]");
+  app.add_flag("--no-poses", no_poses, "ignore omnislam/rig/pose (no motion compensation)");
+  app.add_option("--log-level", log_level, "trace|debug|info|warn|error")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  init_logging("depth_registration", log_level);
+  transport::install_stop_handlers();
+
+  depth::DepthNode::Options options;
+  if (!tcli.config_file.empty()) {
+    auto c = depth::read_depth_config(tcli.config_file);
+    if (!c) {
+      log().error("{}", c.error().message);
+      return 2;
+    }
+    options.depth = *c;
+  }
+  options.wait_for_scan_ns = static_cast<std::int64_t>(wait_for_scan_ms * 1e6);
+  options.use_poses = !no_poses;
+  auto cfg = transport::resolve_transport(tcli);
+  if (!cfg) {
+    log().error("{}", cfg.error().message);
+    return 2;
+  }
+  cfg->participant_name = "depth_registration";
+  auto participant = transport::create_participant(*cfg);
+  if (!participant) {
+    log().error("{}", participant.error().message);
+    return 1;
+  }
+  auto health = transport::HealthReporter::create(**participant, "depth_registration");
+  if (!health) {
+    log().error("{}", health.error().message);
+    return 1;
+  }
+  transport::HealthReporter& h = **health;
+  depth::NodeSink sink;
+  sink.count = [&h](const std::string& c, std::uint64_t n) { h.add(c, n); };
+  sink.warn = [&h](const std::string& m) { h.report_error(m); };
+  depth::DepthNode node(options, sink);
+
+  auto rigs = transport::RigFollower::create(**participant, &h);
+  if (!rigs) {
+    log().error("{}", rigs.error().message);
+    return 1;
+  }
+  const auto timeout = calibration_timeout_s > 0 ? std::chrono::milliseconds(static_cast<int64_t>(calibration_timeout_s * 1e3))
+                                                 : std::chrono::milliseconds(std::chrono::hours(24 * 365));
+  log().info("waiting for {}", topics::kRigCalibration);
+  auto first = (*rigs)->wait(timeout);
+  if (!first) {
+    if (transport::stop_requested()) return 0;
+    log().error("{}", first.error().message);
+    return 1;
+  }
+
+  Inbox inbox;
+  std::vector<std::unique_ptr<transport::Publisher<msg::DepthSet>>> outputs;
+  std::vector<std::unique_ptr<transport::Subscriber<msg::FeatureSet>>> feature_subs;
+  std::uint64_t version = 0;
+  auto apply_rig = [&](const transport::RigSnapshot& snap) {
+    version = snap.version;
+    if (auto s = node.set_rig(snap.rig); !s) {
+      h.report_error(s.message());
+      h.set_state(msg::SERVICE_ERROR);
+      return;
+    }
+    const int n = node.num_cameras();
+    for (int i = static_cast<int>(outputs.size()); i < n; ++i) {
+      auto pub = transport::Publisher<msg::DepthSet>::create(**participant, topics::camera_depth(i), "state");
+      if (!pub) {
+        h.report_error(pub.error().message);
+        outputs.push_back(nullptr);
+      } else {
+        outputs.push_back(std::move(*pub));
+      }
+      feature_subs.push_back(subscribe<msg::FeatureSet>(**participant, topics::camera_features(i), "state", inbox));
+    }
+    h.set_state(msg::SERVICE_OK);
+    log().info("calibration v{} '{}': {} cameras", snap.version, snap.msg.rig_name().to_string(), n);
+  };
+  apply_rig(**first);
+  auto scan_sub = subscribe<msg::PointCloud>(**participant, topics::kLidarScan, "sensor", inbox);
+  auto pose_sub = subscribe<msg::RigPose>(**participant, topics::kRigPose, "state", inbox);
+  if (!scan_sub || !pose_sub) return 1;
+
+  auto publish = [&](std::vector<msg::DepthSet>&& sets) {
+    for (auto& d : sets) {
+      const std::size_t i = d.camera_index();
+      if (i >= outputs.size() || !outputs[i]) continue;
+      if (auto s = outputs[i]->publish(d); !s) h.report_error(s.message());
+    }
+  };
+  while (!transport::stop_requested()) {
+    if (auto snap = (*rigs)->latest(); snap && snap->version != version) apply_rig(*snap);
+    auto e = inbox.pop(5ms);
+    const TimeNs now = steady_now_ns();
+    if (e) {
+      if (auto* scan = std::get_if<msg::PointCloud>(&*e)) {
+        node.on_scan(*scan);
+      } else if (auto* pose = std::get_if<msg::RigPose>(&*e)) {
+        node.on_pose(*pose);
+      } else if (auto* fs = std::get_if<msg::FeatureSet>(&*e)) {
+        publish(node.on_features(*fs, now));
+        continue;
+      }
+    }
+    publish(node.poll(now));
+  }
+  h.set_state(msg::SERVICE_STOPPING);
+  log().info("stopping");
+  return 0;
+}

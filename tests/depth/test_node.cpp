@@ -1,0 +1,125 @@
+// DepthNode (the service's logic without DDS): messages in, DepthSets out,
+// counters and warnings for bad input; the status enum matches the IDL.
+#include <gtest/gtest.h>
+
+#include "common/msg/validate.hpp"
+#include "tests/depth/service_fixture.hpp"
+
+namespace omnislam::depth {
+namespace {
+
+using testing::kFrameStamp;
+
+static_assert(static_cast<int>(msg::DEPTH_OK) == static_cast<int>(DepthStatus::kOk));
+static_assert(static_cast<int>(msg::DEPTH_NO_RETURN) == static_cast<int>(DepthStatus::kNoReturn));
+static_assert(static_cast<int>(msg::DEPTH_TOO_SPARSE) == static_cast<int>(DepthStatus::kTooSparse));
+static_assert(static_cast<int>(msg::DEPTH_POOR_FIT) == static_cast<int>(DepthStatus::kPoorFit));
+static_assert(static_cast<int>(msg::DEPTH_GRAZING) == static_cast<int>(DepthStatus::kGrazing));
+static_assert(static_cast<int>(msg::DEPTH_SPREAD) == static_cast<int>(DepthStatus::kSpread));
+static_assert(static_cast<int>(msg::DEPTH_OUT_OF_RANGE) == static_cast<int>(DepthStatus::kOutOfRange));
+static_assert(static_cast<int>(msg::DEPTH_STALE_SCAN) == static_cast<int>(DepthStatus::kStaleScan));
+static_assert(static_cast<int>(msg::DEPTH_INVALID_INPUT) == static_cast<int>(DepthStatus::kInvalidInput));
+
+class Node : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    frame_ = testing::make_frame();
+    auto rig = msg::from_msg(frame_.calibration, "calibration");
+    ASSERT_TRUE(rig.ok()) << rig.message();
+    node_ = std::make_unique<DepthNode>(DepthNode::Options{}, rec_.sink());
+    ASSERT_TRUE(node_->set_rig(*rig).ok());
+  }
+  testing::Frame frame_;
+  testing::RecordingSink rec_;
+  std::unique_ptr<DepthNode> node_;
+};
+
+TEST_F(Node, OneDepthSetPerFeatureSetSameOrderAndTrace) {
+  node_->on_scan(frame_.scan);
+  for (const auto& fs : frame_.feature_sets) {
+    auto out = node_->on_features(fs, 0);
+    ASSERT_EQ(out.size(), 1u);
+    const msg::DepthSet& d = out[0];
+    EXPECT_TRUE(msg::validate(d, "depth").ok()) << msg::validate(d, "depth").message();
+    EXPECT_EQ(d.camera_index(), fs.camera_index());
+    EXPECT_EQ(d.trace().exposure_ns(), fs.trace().exposure_ns());
+    EXPECT_EQ(d.trace().frame_seq(), fs.trace().frame_seq());
+    ASSERT_EQ(d.trace().stages().size(), fs.trace().stages().size() + 1);
+    EXPECT_EQ(d.trace().stages().back().stage().to_string(), "depth");
+    EXPECT_EQ(d.scan_stamp_ns(), kFrameStamp);
+    ASSERT_EQ(d.depths().size(), fs.features().size());
+    int ok = 0;
+    for (std::size_t i = 0; i < d.depths().size(); ++i) {
+      EXPECT_EQ(d.depths()[i].feature_id(), fs.features()[i].id());
+      ok += d.depths()[i].status() == msg::DEPTH_OK;
+    }
+    EXPECT_GT(ok, 0.3 * d.depths().size()) << "camera " << fs.camera_index();
+  }
+  EXPECT_EQ(rec_.counters["depth_sets_out"], 2u);
+  EXPECT_TRUE(rec_.warnings.empty());
+}
+
+TEST_F(Node, BadInputIsWarnedNotInvented) {
+  // NaN / inf / zero points: counted, warned, the rest used.
+  msg::PointCloud dirty = frame_.scan;
+  for (float v : {NAN, INFINITY, 0.0f}) {
+    dirty.xyz().insert(dirty.xyz().end(), {v, v, v});
+    dirty.ring().push_back(0);
+    dirty.time_offset_ns().push_back(0);
+  }
+  dirty.num_points(dirty.num_points() + 3);
+  node_->on_scan(dirty);
+  EXPECT_EQ(rec_.counters["bad_points"], 3u);
+  ASSERT_EQ(rec_.warnings.size(), 1u);
+  EXPECT_NE(rec_.warnings[0].find("3 of"), std::string::npos) << rec_.warnings[0];
+  // A malformed scan (xyz vs num_points) and an empty one: warned, not used.
+  msg::PointCloud broken = frame_.scan;
+  broken.num_points(broken.num_points() + 1);
+  node_->on_scan(broken);
+  msg::PointCloud empty;
+  empty.trace().exposure_ns(kFrameStamp + 100'000'000);
+  node_->on_scan(empty);
+  EXPECT_EQ(rec_.counters["bad_scans"], 2u);
+  EXPECT_NE(rec_.warnings[1].find("omnislam/lidar/scan"), std::string::npos) << rec_.warnings[1];
+  EXPECT_NE(rec_.warnings[2].find("no valid point"), std::string::npos) << rec_.warnings[2];
+  // A feature set for a camera the rig does not have: warned, no DepthSet.
+  msg::FeatureSet unknown = frame_.feature_sets[0];
+  unknown.camera_index(9);
+  EXPECT_TRUE(node_->on_features(unknown, 0).empty());
+  EXPECT_EQ(rec_.counters["unknown_camera"], 1u);
+  EXPECT_NE(rec_.warnings.back().find("camera_index 9"), std::string::npos) << rec_.warnings.back();
+  // A feature with a NaN bearing: warned, INVALID_INPUT for it, depth for the rest.
+  msg::FeatureSet bad = frame_.feature_sets[0];
+  bad.features()[0].bearing_cam({NAN, 0, 1});
+  auto out = node_->on_features(bad, 0);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].depths()[0].status(), msg::DEPTH_INVALID_INPUT);
+  EXPECT_EQ(out[0].depths()[0].range_m(), 0.0f);
+  EXPECT_EQ(rec_.counters["bad_feature_sets"], 1u);
+  // A feature set 1 s after the scan: STALE_SCAN everywhere, warned.
+  msg::FeatureSet late = frame_.feature_sets[1];
+  late.trace().exposure_ns(kFrameStamp + 1'000'000'000);
+  auto stale = node_->on_features(late, 0);
+  EXPECT_TRUE(stale.empty());  // waits for a scan covering it first
+  stale = node_->poll(DepthNode::Options{}.wait_for_scan_ns + 1);
+  ASSERT_EQ(stale.size(), 1u);
+  for (const auto& d : stale[0].depths()) EXPECT_EQ(d.status(), msg::DEPTH_STALE_SCAN);
+  EXPECT_EQ(rec_.counters["stale_scans"], 1u);
+}
+
+TEST_F(Node, EarlyFeatureSetWaitsForItsScan) {
+  auto out = node_->on_features(frame_.feature_sets[0], 1000);
+  EXPECT_TRUE(out.empty());
+  EXPECT_EQ(node_->waiting(), 1u);
+  EXPECT_TRUE(node_->poll(2000).empty());
+  node_->on_scan(frame_.scan);
+  out = node_->poll(3000);
+  ASSERT_EQ(out.size(), 1u);
+  int ok = 0;
+  for (const auto& d : out[0].depths()) ok += d.status() == msg::DEPTH_OK;
+  EXPECT_GT(ok, 0);
+  EXPECT_EQ(node_->waiting(), 0u);
+}
+
+}  // namespace
+}  // namespace omnislam::depth
