@@ -19,3 +19,15 @@ if(OMNISLAM_WITH_DDS)
   target_link_libraries(test_depth_node PRIVATE omnislam::depth_node GTest::gtest_main)
   gtest_discover_tests(test_depth_node PROPERTIES LABELS unit)
 endif()
+
+if(OMNISLAM_WITH_DDS)
+  # test_depth_service: omnislam-depth-registration over DDS == DepthNode in-process (domains 100-101).
+  add_executable(test_depth_service test_service.cpp)
+  target_include_directories(test_depth_service PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_definitions(test_depth_service PRIVATE
+    OMNISLAM_DEPLOY_DIR="${PROJECT_SOURCE_DIR}/deploy"
+    OMNISLAM_DEPTH_SERVICE="$<TARGET_FILE:omnislam-depth-registration>")
+  target_link_libraries(test_depth_service PRIVATE omnislam::depth_node omnislam::transport GTest::gtest_main)
+  add_dependencies(test_depth_service omnislam-depth-registration)
+  gtest_discover_tests(test_depth_service PROPERTIES LABELS multiprocess RUN_SERIAL TRUE TIMEOUT 180)
+endif()
