@@ -31,3 +31,15 @@ if(OMNISLAM_WITH_DDS)
   add_dependencies(test_depth_service omnislam-depth-registration)
   gtest_discover_tests(test_depth_service PROPERTIES LABELS multiprocess RUN_SERIAL TRUE TIMEOUT 180)
 endif()
+
+# test_depth_sim: ground truth from the simulator (ladybug5 x 0.25, 3 frames);
+# test_depth_sim_long: the same at full resolution, 10 frames (label long).
+add_executable(test_depth_sim test_sim.cpp)
+target_include_directories(test_depth_sim PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(test_depth_sim PRIVATE omnislam::depth omnislam::sim GTest::gtest_main ${OpenCV_LIBS})
+gtest_discover_tests(test_depth_sim PROPERTIES LABELS unit TIMEOUT 300)
+add_executable(test_depth_sim_long test_sim.cpp)
+target_include_directories(test_depth_sim_long PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(test_depth_sim_long PRIVATE OMNISLAM_DEPTH_SIM_FULL=1)
+target_link_libraries(test_depth_sim_long PRIVATE omnislam::depth omnislam::sim GTest::gtest_main ${OpenCV_LIBS})
+gtest_discover_tests(test_depth_sim_long TEST_PREFIX long. PROPERTIES LABELS long TIMEOUT 1800)
