@@ -1,11 +1,12 @@
 // ms per LiDAR scan of ~100 k points + 5 cameras x 600 features, one thread,
 // with the split of the work, for the grid and the kd-tree index. Times are
 // CPU time of the thread (the build machine is shared; wall time is noisy).
-//   build/bench/depth/bench_depth [scans]
+//   build/bench/depth/bench_depth [scans] [grid|kdtree|both]
 #include <cstdio>
 #include <ctime>
 #include <cstdlib>
 #include <random>
+#include <string>
 
 #include "common/camera/camera_model.hpp"
 #include "fusion/depth/depth_registrar.hpp"
@@ -23,6 +24,7 @@ static double cpu_s() {
 
 int main(int argc, char** argv) {
   const int scans = argc > 1 ? std::atoi(argv[1]) : 20;
+  const std::string which = argc > 2 ? argv[2] : "both";
   constexpr TimeNs kStamp = 1'700'000'000'000'000'000;
   // A room with pillars; a 64-beam LiDAR with 1563 firings per turn: ~100 k returns.
   testing::Scene scene = testing::box_room(15, 10, -2, 6);
@@ -49,8 +51,10 @@ int main(int argc, char** argv) {
       if (rig.cameras[c].camera.unproject(Eigen::Vector2d(u(rng), v(rng)), &b)) features[c].push_back(b.cast<float>());
     }
   std::printf("scan: %zu points, 5 cameras x 600 features, %d scans per index kind\n", sweeps[0].p_lidar.size(), scans);
+  std::printf("ms/scan: CPU time of the thread; add: add_scan CPU ms; split: share of the stage wall time [%%]\n");
   std::printf("%-7s %8s %8s %8s %8s %8s %8s %8s %7s\n", "index", "ms/scan", "add", "deskew", "transf", "index", "query", "fit", "ok %");
   for (IndexKind kind : {IndexKind::kGrid, IndexKind::kKdTree}) {
+    if (which != "both" && which != (kind == IndexKind::kGrid ? "grid" : "kdtree")) continue;
     DepthConfig config;
     config.index = kind;
     auto reg = DepthRegistrar::create(config, rig);
@@ -78,8 +82,10 @@ int main(int argc, char** argv) {
     }
     const DepthTiming& t = (*reg)->timing();
     const double k = 1e3 / scans;
-    std::printf("%-7s %8.2f %8.2f %8.2f %8.2f %8.2f %8.2f %8.2f %7.1f\n", kind == IndexKind::kGrid ? "grid" : "kdtree",
-                total * k, add * k, t.deskew_s * k, t.transform_s * k, t.index_s * k, t.query_s * k, t.fit_s * k,
+    const double split = t.deskew_s + t.transform_s + t.index_s + t.query_s + t.fit_s;
+    const double pc = 100.0 / split;
+    std::printf("%-7s %8.2f %8.2f %8.1f %8.1f %8.1f %8.1f %8.1f %7.1f\n", kind == IndexKind::kGrid ? "grid" : "kdtree",
+                total * k, add * k, t.deskew_s * pc, t.transform_s * pc, t.index_s * pc, t.query_s * pc, t.fit_s * pc,
                 100.0 * ok / n);
   }
   return 0;

@@ -179,19 +179,25 @@ Result<DepthRegistrar::ScanReport> DepthRegistrar::add_scan(LidarScan in) {
     return fail(fmt::format("{}: {} ring values for {} points", what, in.ring.size(), n));
   auto stored = std::make_shared<StoredScan>();
   LidarScan& s = stored->scan;
-  s.stamp_ns = in.stamp_ns;
-  s.seq = in.seq;
-  s.p_lidar.reserve(n);
-  const bool has_t = !in.time_offset_ns.empty(), has_ring = !in.ring.empty();
+  s = std::move(in);
+  const bool has_t = !s.time_offset_ns.empty(), has_ring = !s.ring.empty();
+  // Compact in place (no copy when every point is good).
+  std::size_t kept = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    if (!valid_point(in.p_lidar[i])) {
+    if (!valid_point(s.p_lidar[i])) {
       ++rep.bad_points;
       continue;
     }
-    s.p_lidar.push_back(in.p_lidar[i]);
-    if (has_t) s.time_offset_ns.push_back(in.time_offset_ns[i]);
-    if (has_ring) s.ring.push_back(in.ring[i]);
+    if (kept != i) {
+      s.p_lidar[kept] = s.p_lidar[i];
+      if (has_t) s.time_offset_ns[kept] = s.time_offset_ns[i];
+      if (has_ring) s.ring[kept] = s.ring[i];
+    }
+    ++kept;
   }
+  s.p_lidar.resize(kept);
+  if (has_t) s.time_offset_ns.resize(kept);
+  if (has_ring) s.ring.resize(kept);
   if (s.p_lidar.empty())
     return fail(fmt::format("{}: no valid point ({} points, {} NaN/inf/zero)", what, n, rep.bad_points));
   stored->t_begin = stored->t_end = s.stamp_ns;
@@ -314,9 +320,10 @@ std::shared_ptr<const DepthRegistrar::CameraView> DepthRegistrar::camera_view(co
     const float r2_min = static_cast<float>(config_.min_range_m * config_.min_range_m);
     const float r2_max = static_cast<float>(config_.max_range_m * config_.max_range_m);
     const std::size_t n = cloud->p_rig.size();
-    view->bearing.resize(n);
-    view->range.resize(n);
-    std::size_t kept = 0;
+    // No resize(n): zero-filling 100 k entries per camera costs more than growing.
+    const std::size_t guess = n / 4 + 16;
+    view->bearing.reserve(guess);
+    view->range.reserve(guess);
     const float cc = cos_cone * cos_cone;
     const bool narrow = cos_cone >= 0;
     for (std::size_t i = 0; i < n; ++i) {
@@ -328,12 +335,9 @@ std::shared_ptr<const DepthRegistrar::CameraView> DepthRegistrar::camera_view(co
       if (narrow ? z * z < cc * r2 : (z < 0 && z * z > cc * r2)) continue;
       if (r2 < r2_min || r2 > r2_max) continue;
       const float r = std::sqrt(r2);
-      view->bearing[kept] = p / r;
-      view->range[kept] = r;
-      ++kept;
+      view->bearing.push_back(p / r);
+      view->range.push_back(r);
     }
-    view->bearing.resize(kept);
-    view->range.resize(kept);
   }
   {
     Stopwatch sw(&timing_.index_s);

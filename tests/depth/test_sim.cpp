@@ -76,7 +76,6 @@ Stats run() {
     const sim::LidarScan scan = sim::simulate_scan(*world, preset->lidar, *traj, rig.lidar->T_rig_lidar, t_scan, 100 + f);
     EXPECT_TRUE((*reg)->add_scan(to_scan(scan, f)).ok());
     for (std::size_t c = 0; c < rig.cameras.size(); ++c) {
-      const Camera& cam = rig.cameras[c].camera;
       const Eigen::Isometry3d T_world_cam = traj->T_world_rig(t_exposure) * rig.cameras[c].T_rig_cam;
       sim::RenderOptions ro;
       ro.threads = 1;
@@ -192,7 +191,9 @@ TEST(DepthSim, Ladybug5With32BeamLidarMatchesGroundTruth) {
   ASSERT_GT(st.sky, 100u);
   EXPECT_EQ(st.sky_with_depth, 0u);
   EXPECT_EQ(st.sky_no_return, st.sky);
-  if (st.edges >= 10) EXPECT_GE(st.edges_foreground, 0.8 * st.edges);
+  if (st.edges >= 10) {
+    EXPECT_GE(st.edges_foreground, 0.8 * st.edges);
+  }
 }
 
 }  // namespace
