@@ -158,9 +158,10 @@ DeskewResult deskew_run(bool with_poses, TimeNs exposure_offset) {
   const LidarScan scan = testing::simulate_scan(
       scene, l, [&](TimeNs t) { return twist_pose(t) * T_rig_lidar; }, kStamp);
   EXPECT_TRUE((*reg)->add_scan(scan).ok());
-  if (with_poses)
+  if (with_poses) {
     for (TimeNs t = kStamp - 50'000'000; t <= kStamp + 250'000'000; t += 10'000'000)
       EXPECT_TRUE((*reg)->add_pose(t, twist_pose(t)).ok());
+  }
   const TimeNs exposure = kStamp + exposure_offset;
   const auto grid = testing::feature_grid(cam, 16);
   auto res = (*reg)->register_features(0, exposure, grid.bearing_cam);

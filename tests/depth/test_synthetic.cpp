@@ -126,7 +126,9 @@ TEST(DepthSynthetic, PlaneAtKnownDistancePinhole) {
       ++inside_band;
       ok_inside += d.status == DepthStatus::kOk;
     }
-    if (el > l.el_max + 0.06) EXPECT_EQ(d.status, DepthStatus::kNoReturn) << "feature " << i;
+    if (el > l.el_max + 0.06) {
+      EXPECT_EQ(d.status, DepthStatus::kNoReturn) << "feature " << i;
+    }
   }
   ASSERT_GT(inside_band, 100);
   EXPECT_GE(ok_inside, 0.95 * inside_band) << describe(*res);
@@ -221,7 +223,9 @@ TEST(DepthSynthetic, PoleInFrontOfWallTakesTheForeground) {
     }
     // Never the wall's depth for a feature on the pole (near its silhouette
     // the ray grazes the round surface: GRAZING is right there).
-    if (pole && d.status == DepthStatus::kOk) EXPECT_NEAR(d.range_m, *ref[i], 0.03 * *ref[i]);
+    if (pole && d.status == DepthStatus::kOk) {
+      EXPECT_NEAR(d.range_m, *ref[i], 0.03 * *ref[i]);
+    }
   }
   ASSERT_GT(on_pole, 10);
   EXPECT_GE(ok_on_pole, 0.9 * on_pole) << describe(*res);
