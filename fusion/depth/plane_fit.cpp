@@ -11,25 +11,27 @@ namespace {
 constexpr double kScaleFloor = 0.002;  // [m]
 constexpr int kIterations = 3;
 
-/// Weighted PCA; false when the total weight is ~0.
+/// Weighted PCA (one pass over the points, moments about the first point so
+/// that ranges of tens of metres lose no precision); false when the total
+/// weight is ~0.
 bool pca(const std::vector<Eigen::Vector3d>& p, const std::vector<double>& w, PlaneFit* f) {
+  const Eigen::Vector3d o = p[0];
   double sw = 0;
-  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  Eigen::Vector3d s1 = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d s2 = Eigen::Matrix3d::Zero();
   for (std::size_t i = 0; i < p.size(); ++i) {
+    if (w[i] == 0) continue;
+    const Eigen::Vector3d d = p[i] - o;
     sw += w[i];
-    c += w[i] * p[i];
+    s1 += w[i] * d;
+    s2.noalias() += (w[i] * d) * d.transpose();
   }
   if (!(sw > 1e-12)) return false;
-  c /= sw;
-  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    const Eigen::Vector3d d = p[i] - c;
-    C.noalias() += w[i] * d * d.transpose();
-  }
-  C /= sw;
+  const Eigen::Vector3d m = s1 / sw;
+  const Eigen::Matrix3d C = s2 / sw - m * m.transpose();
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
   es.computeDirect(C);
-  f->centroid = c;
+  f->centroid = o + m;
   f->axes = es.eigenvectors();
   f->variance = es.eigenvalues().cwiseMax(0.0);
   f->normal = f->axes.col(0).normalized();
@@ -84,7 +86,10 @@ bool fit_plane_robust(const std::vector<Eigen::Vector3d>& points, const std::vec
     scale = robust_scale();
     const double c = 2.385 * scale;  // Cauchy constant (95 % efficiency)
     for (std::size_t i = 0; i < n; ++i) w[i] = 1.0 / (1.0 + (r[i] / c) * (r[i] / c));
+    const Eigen::Vector3d n0 = f.normal, c0 = f.centroid;
     if (!pca(points, w, &f)) return false;
+    // Converged (the plane moved < 0.2 mm along its normal and < 1 mrad): stop early.
+    if (std::abs(f.normal.dot(n0)) > 1.0 - 5e-7 && std::abs(f.normal.dot(f.centroid - c0)) < 2e-4) break;
   }
   residuals();
   scale = robust_scale();
