@@ -28,13 +28,19 @@ using Event = std::variant<msg::PointCloud, msg::FeatureSet, msg::RigPose>;
 /// Messages from every subscription, in arrival order, for the one worker thread.
 class Inbox {
  public:
-  void push(Event&& e) {
+  /// False when the oldest message had to be dropped (newest wins, DDS never blocks).
+  bool push(Event&& e) {
+    bool dropped = false;
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      if (queue_.size() >= 256) queue_.pop_front();  // newest wins, never block DDS
+      if (queue_.size() >= 256) {
+        queue_.pop_front();
+        dropped = true;
+      }
       queue_.push_back(std::move(e));
     }
     cv_.notify_one();
+    return !dropped;
   }
   std::optional<Event> pop(std::chrono::milliseconds timeout) {
     std::unique_lock<std::mutex> lock(mutex_);
@@ -53,9 +59,12 @@ class Inbox {
 
 template <class T>
 std::unique_ptr<transport::Subscriber<T>> subscribe(transport::Participant& p, const std::string& topic,
-                                                    const std::string& qos, Inbox& inbox) {
+                                                    const std::string& qos, Inbox& inbox,
+                                                    transport::HealthReporter& health) {
   typename transport::Subscriber<T>::Options o;
-  o.on_message = [&inbox](T&& m) { inbox.push(Event(std::move(m))); };
+  o.on_message = [&inbox, &health](T&& m) {
+    if (!inbox.push(Event(std::move(m)))) health.add("inbox_dropped");
+  };
   auto s = transport::Subscriber<T>::create(p, topic, qos, std::move(o));
   if (!s) {
     log().error("{}", s.error().message);
@@ -152,14 +161,14 @@ int main(int argc, char** argv) {
       } else {
         outputs.push_back(std::move(*pub));
       }
-      feature_subs.push_back(subscribe<msg::FeatureSet>(**participant, topics::camera_features(i), "state", inbox));
+      feature_subs.push_back(subscribe<msg::FeatureSet>(**participant, topics::camera_features(i), "state", inbox, h));
     }
     h.set_state(msg::SERVICE_OK);
     log().info("calibration v{} '{}': {} cameras", snap.version, snap.msg.rig_name().to_string(), n);
   };
   apply_rig(**first);
-  auto scan_sub = subscribe<msg::PointCloud>(**participant, topics::kLidarScan, "sensor", inbox);
-  auto pose_sub = subscribe<msg::RigPose>(**participant, topics::kRigPose, "state", inbox);
+  auto scan_sub = subscribe<msg::PointCloud>(**participant, topics::kLidarScan, "sensor", inbox, h);
+  auto pose_sub = subscribe<msg::RigPose>(**participant, topics::kRigPose, "state", inbox, h);
   if (!scan_sub || !pose_sub) return 1;
 
   auto publish = [&](std::vector<msg::DepthSet>&& sets) {
