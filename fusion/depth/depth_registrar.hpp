@@ -68,7 +68,7 @@ class DepthRegistrar {
   /// True when a kept scan's sweep ends at or after `exposure_ns` (the scan
   /// covering the exposure is there; a later one will not be closer).
   bool has_scan_covering(TimeNs exposure_ns) const;
-  /// Stamp of the newest kept scan, or nullopt-like 0 when none.
+  /// Scans kept for time association.
   std::size_t num_scans() const { return scans_.size(); }
 
   const DepthConfig& config() const { return config_; }
