@@ -2,4 +2,5 @@
 add_subdirectory(camera)
 add_subdirectory(sim)
 add_subdirectory(mcap)
+add_subdirectory(depth)
 add_subdirectory(estimation)

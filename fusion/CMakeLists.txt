@@ -1,3 +1,4 @@
 # fusion/: see README.md in this folder.
 add_subdirectory(sim)
+add_subdirectory(depth)
 add_subdirectory(estimation)

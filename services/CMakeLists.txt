@@ -1,4 +1,5 @@
 # services/: see README.md in this folder.
 if(OMNISLAM_WITH_DDS)
   add_subdirectory(sensor_replayer)
+  add_subdirectory(depth_registration)
 endif()
