@@ -10,6 +10,8 @@ namespace omnislam::record {
 
 Status RecorderConfig::validate() const {
   if (output.empty()) return fail("output: an .mcap file is required");
+  if (ack_after != "image" && ack_after != "features" && ack_after != "depth")
+    return fail("ack_after: must be image, features or depth, got '" + ack_after + "'");
   if (cameras < 1 || cameras > 32) return fail("cameras: must be 1..32, got " + std::to_string(cameras));
   for (const auto& t : topics) {
     if (!topics::find_topic(t)) return fail("topics: '" + t + "' is not an omnislam topic (see docs/topics.md)");
@@ -81,17 +83,22 @@ void Recorder::on_sample(const std::string& topic, const std::string& type, tran
   if (type == msg::type_name_v<msg::RigCalibration>) {
     if (auto cal = msg::decode<msg::RigCalibration>(s.cdr, topic)) num_cameras_ = cal->cameras().size();
   }
-  if (ack_pub_ && type == msg::type_name_v<msg::Image>) on_image_written(s.cdr, topic);
+  if (!ack_pub_) return;
+  auto item = [&](const auto& m) { on_frame_item(m.trace().frame_seq(), m.trace().exposure_ns(), m.camera_index()); };
+  if (config_.ack_after == "image" && type == msg::type_name_v<msg::Image>) {
+    if (auto m = msg::decode<msg::Image>(s.cdr, topic)) item(*m);
+  } else if (config_.ack_after == "features" && type == msg::type_name_v<msg::FeatureSet>) {
+    if (auto m = msg::decode<msg::FeatureSet>(s.cdr, topic)) item(*m);
+  } else if (config_.ack_after == "depth" && type == msg::type_name_v<msg::DepthSet>) {
+    if (auto m = msg::decode<msg::DepthSet>(s.cdr, topic)) item(*m);
+  }
 }
 
-void Recorder::on_image_written(const std::vector<std::uint8_t>& cdr, const std::string& topic) {
-  auto im = msg::decode<msg::Image>(cdr, topic);
-  if (!im) return;
-  const std::uint64_t f = im->trace().frame_seq();
-  frames_[f].insert(im->camera_index());
-  frame_stamp_[f] = im->trace().exposure_ns();
+void Recorder::on_frame_item(std::uint64_t f, std::int64_t exposure_ns, std::uint32_t camera) {
+  frames_[f].insert(camera);
+  frame_stamp_[f] = exposure_ns;
   // A frame is complete when every camera of the rig was written, or when a
-  // later frame begins (its missing images will not come: images of one
+  // later frame begins (its missing items will not come: the items of one
   // camera arrive in order).
   std::vector<std::uint64_t> done;
   for (const auto& [frame, cams] : frames_) {

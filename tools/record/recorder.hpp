@@ -26,6 +26,10 @@ struct RecorderConfig {
   bool ack = false;                 ///< publish FrameAck for every complete frame
   std::string ack_service = "record";
   std::string ack_topic = "omnislam/replay/ack";
+  /// What completes a frame for the FrameAck: "image" (an Image of every
+  /// camera), "features" (a FeatureSet of every camera) or "depth" (a
+  /// DepthSet of every camera), so a lockstep replay waits for that stage.
+  std::string ack_after = "image";
   mcap::WriterOptions mcap;
   Status validate() const;
 };
@@ -48,7 +52,7 @@ class Recorder {
  private:
   explicit Recorder(RecorderConfig c) : config_(std::move(c)) {}
   void on_sample(const std::string& topic, const std::string& type, transport::RawSample&& s);
-  void on_image_written(const std::vector<std::uint8_t>& cdr, const std::string& topic);
+  void on_frame_item(std::uint64_t frame, std::int64_t exposure_ns, std::uint32_t camera);
 
   RecorderConfig config_;
   std::vector<std::string> topic_names_;
