@@ -12,6 +12,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "common/camera/rig_io.hpp"
+#include "common/core/time.hpp"
 
 namespace omnislam::testing {
 

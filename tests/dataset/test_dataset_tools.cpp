@@ -1,0 +1,94 @@
+// The command-line tools end to end (no DDS): omnislam-convert folder ->
+// MCAP -> folder, omnislam-mcap-info on a complete, a truncated and a
+// foreign file.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <regex>
+
+#include "common/core/subprocess.hpp"
+#include "tests/dataset/dataset_fixtures.hpp"
+
+using namespace omnislam;
+using namespace std::chrono_literals;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Ran {
+  int rc;
+  std::string out;
+};
+Ran run(const std::vector<std::string>& argv, const std::string& log) {
+  Child c(argv, {}, log);
+  EXPECT_TRUE(c.started()) << argv[0];
+  Ran r;
+  r.rc = c.wait(60s);
+  r.out = c.output();
+  return r;
+}
+
+}  // namespace
+
+TEST(Tools, ConvertRoundTripAndMcapInfoOnCompleteAndTruncatedFiles) {
+  const fs::path dir = fs::path(::testing::TempDir()) / "omnislam_tools";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  omnislam::testing::FolderSpec spec;
+  spec.colour = true;
+  spec.frames = 6;
+  omnislam::testing::write_euroc_folder(dir / "src", spec);
+  const std::string mcap = (dir / "run.mcap").string();
+  auto to_mcap = run({OMNISLAM_CONVERT, (dir / "src").string(), mcap, "--compression", "lz4", "--chunk-size", "0.005"},
+                     (dir / "convert1.log").string());
+  ASSERT_EQ(to_mcap.rc, 0) << to_mcap.out;
+  EXPECT_NE(to_mcap.out.find("12 images"), std::string::npos) << to_mcap.out;
+  auto back = run({OMNISLAM_CONVERT, mcap, (dir / "back").string()}, (dir / "convert2.log").string());
+  ASSERT_EQ(back.rc, 0) << back.out;
+  for (const auto& e : fs::recursive_directory_iterator(dir / "src" / "mav0")) {
+    if (!e.is_regular_file()) continue;
+    const fs::path rel = fs::relative(e.path(), dir / "src");
+    EXPECT_EQ(omnislam::testing::file_bytes(e.path()), omnislam::testing::file_bytes(dir / "back" / rel)) << rel;
+  }
+
+  auto info = run({OMNISLAM_MCAP_INFO, mcap}, (dir / "info1.log").string());
+  ASSERT_EQ(info.rc, 0) << info.out;
+  EXPECT_NE(info.out.find("summary:     yes"), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("messages:    15"), std::string::npos) << info.out;  // 1 + 12 + 2
+  EXPECT_TRUE(std::regex_search(info.out, std::regex("omnislam/cam/1/image +omnislam::msg::Image \\(omgidl\\) +6 ")))
+      << info.out;
+  EXPECT_TRUE(std::regex_search(info.out, std::regex("chunks: +[0-9]+  lz4: [0-9]+"))) << info.out;
+  // 6 images 50 ms apart: 5 intervals in 0.25 s = 20 Hz (the span runs to the last scan,
+  // so the rate is computed over the file's duration: 5 / 0.25).
+  auto verify = run({OMNISLAM_MCAP_INFO, mcap, "--verify"}, (dir / "info2.log").string());
+  ASSERT_EQ(verify.rc, 0) << verify.out;
+  EXPECT_EQ(verify.out.find("warning"), std::string::npos) << verify.out;
+  EXPECT_NE(verify.out.find("messages:    15"), std::string::npos) << verify.out;
+
+  // Cut inside the data section (at 80 % of the Footer's summary_start): no
+  // summary, the complete chunks counted, a warning naming the file.
+  auto bytes = omnislam::testing::file_bytes(mcap);
+  std::uint64_t summary_start = 0;
+  for (int i = 0; i < 8; ++i) summary_start |= std::uint64_t(bytes[bytes.size() - 28 + i]) << (8 * i);
+  ASSERT_GT(summary_start, 0u);
+  ASSERT_LT(summary_start, bytes.size());
+  const std::string cut = (dir / "cut.mcap").string();
+  std::ofstream(cut, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), summary_start * 4 / 5);
+  auto trunc = run({OMNISLAM_MCAP_INFO, cut}, (dir / "info3.log").string());
+  ASSERT_EQ(trunc.rc, 0) << trunc.out;
+  EXPECT_NE(trunc.out.find("summary:     none (records scanned)"), std::string::npos) << trunc.out;
+  EXPECT_NE(trunc.out.find("warning: " + cut + ": no usable summary"), std::string::npos) << trunc.out;
+  EXPECT_NE(trunc.out.find("truncated at offset"), std::string::npos) << trunc.out;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(trunc.out, m, std::regex("messages: +([0-9]+)"))) << trunc.out;
+  EXPECT_GT(std::stoi(m[1]), 0);
+  EXPECT_LT(std::stoi(m[1]), 15);
+
+  // Not an MCAP file; not a dataset.
+  auto foreign = run({OMNISLAM_MCAP_INFO, (dir / "src" / "rig.yaml").string()}, (dir / "info4.log").string());
+  EXPECT_EQ(foreign.rc, 2);
+  EXPECT_NE(foreign.out.find("not an MCAP file"), std::string::npos) << foreign.out;
+  auto bad = run({OMNISLAM_CONVERT, (dir / "nothing").string(), (dir / "x.mcap").string()}, (dir / "convert3.log").string());
+  EXPECT_EQ(bad.rc, 2);
+  EXPECT_NE(bad.out.find((dir / "nothing").string() + ": does not exist"), std::string::npos) << bad.out;
+}
