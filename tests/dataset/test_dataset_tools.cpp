@@ -38,6 +38,11 @@ TEST(Tools, ConvertRoundTripAndMcapInfoOnCompleteAndTruncatedFiles) {
   spec.colour = true;
   spec.frames = 6;
   omnislam::testing::write_euroc_folder(dir / "src", spec);
+  // EuRoC ground truth travels as an MCAP attachment.
+  fs::create_directories(dir / "src" / "mav0" / "state_groundtruth_estimate0");
+  std::ofstream(dir / "src" / "mav0" / "state_groundtruth_estimate0" / "data.csv")
+      << "#timestamp, p_RS_R_x [m], p_RS_R_y [m], p_RS_R_z [m], q_RS_w [], q_RS_x [], q_RS_y [], q_RS_z []\n"
+      << spec.t0 << ",1,2,3,1,0,0,0\n";
   const std::string mcap = (dir / "run.mcap").string();
   auto to_mcap = run({OMNISLAM_CONVERT, (dir / "src").string(), mcap, "--compression", "lz4", "--chunk-size", "0.005"},
                      (dir / "convert1.log").string());
@@ -45,15 +50,19 @@ TEST(Tools, ConvertRoundTripAndMcapInfoOnCompleteAndTruncatedFiles) {
   EXPECT_NE(to_mcap.out.find("12 images"), std::string::npos) << to_mcap.out;
   auto back = run({OMNISLAM_CONVERT, mcap, (dir / "back").string()}, (dir / "convert2.log").string());
   ASSERT_EQ(back.rc, 0) << back.out;
+  std::size_t files = 0;
   for (const auto& e : fs::recursive_directory_iterator(dir / "src" / "mav0")) {
     if (!e.is_regular_file()) continue;
     const fs::path rel = fs::relative(e.path(), dir / "src");
     EXPECT_EQ(omnislam::testing::file_bytes(e.path()), omnislam::testing::file_bytes(dir / "back" / rel)) << rel;
+    ++files;
   }
+  EXPECT_EQ(files, 12u + 2 + 2 + 1 + 1);  // images, scans, csvs, ground truth
 
   auto info = run({OMNISLAM_MCAP_INFO, mcap}, (dir / "info1.log").string());
   ASSERT_EQ(info.rc, 0) << info.out;
   EXPECT_NE(info.out.find("summary:     yes"), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("attachments: 1"), std::string::npos) << info.out;
   EXPECT_NE(info.out.find("messages:    15"), std::string::npos) << info.out;  // 1 + 12 + 2
   EXPECT_TRUE(std::regex_search(info.out, std::regex("omnislam/cam/1/image +omnislam::msg::Image \\(omgidl\\) +6 ")))
       << info.out;

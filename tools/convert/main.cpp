@@ -3,6 +3,7 @@
 // -> MCAP -> folder gives the same image and scan files.
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 
 #include <CLI/CLI.hpp>
 #include <opencv2/core.hpp>
@@ -11,6 +12,7 @@
 
 #include "common/core/log.hpp"
 #include "common/dataset/convert.hpp"
+#include "common/mcap/reader.hpp"
 
 using namespace omnislam;
 
@@ -29,6 +31,41 @@ Result<std::vector<std::uint8_t>> encode_png(const dataset::ImageEvent& im) {
   std::vector<std::uint8_t> png;
   if (!cv::imencode(".png", out, png)) return fail("PNG encoding failed");
   return png;
+}
+
+// Files of an EuRoC folder that are not sensor data travel as MCAP attachments
+// under their relative path, so folder -> MCAP -> folder keeps them.
+const char* const kFolderFiles[] = {"mav0/state_groundtruth_estimate0/data.csv"};
+
+Status attach_folder_files(const std::filesystem::path& root, mcap::Writer& w) {
+  for (const char* rel : kFolderFiles) {
+    const auto p = root / rel;
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(p, ec)) continue;
+    std::ifstream in(p, std::ios::binary);
+    mcap::Attachment a;
+    a.name = rel;
+    a.media_type = "text/csv";
+    a.data.assign(std::istreambuf_iterator<char>(in), {});
+    if (auto s = w.write_attachment(a); !s) return s;
+  }
+  return {};
+}
+
+Status restore_folder_files(const std::string& mcap_path, const std::filesystem::path& root) {
+  mcap::ReaderOptions o;
+  o.on_warning = [](const std::string&) {};  // the dataset reader already reported them
+  auto r = mcap::Reader::open(mcap_path, o);
+  if (!r) return r.error();
+  for (const auto& a : (*r)->attachments()) {
+    for (const char* rel : kFolderFiles) {
+      if (a.name != rel) continue;
+      std::filesystem::create_directories((root / rel).parent_path());
+      std::ofstream(root / rel, std::ios::binary)
+          .write(reinterpret_cast<const char*>(a.data.data()), static_cast<std::streamsize>(a.data.size()));
+    }
+  }
+  return {};
 }
 
 }  // namespace
@@ -62,6 +99,9 @@ int main(int argc, char** argv) {
       return 2;
     }
     st = dataset::dataset_to_mcap(**in, **w);
+    if (st && std::filesystem::is_directory(input)) {
+      if (auto s = attach_folder_files(input, (*w)->raw()); !s) st = s.error();
+    }
     if (auto s = (*w)->close(); st && !s) st = s.error();
   } else {
     auto w = dataset::EurocWriter::create(output);
@@ -70,6 +110,9 @@ int main(int argc, char** argv) {
       return 2;
     }
     st = dataset::dataset_to_folder(**in, **w, encode_png);
+    if (st && std::filesystem::is_regular_file(input)) {
+      if (auto s = restore_folder_files(input, output); !s) st = s.error();
+    }
   }
   if (!st) {
     std::fprintf(stderr, "error: %s\n", st.message().c_str());
