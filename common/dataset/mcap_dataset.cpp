@@ -6,6 +6,7 @@
 #include <cstring>
 #include <map>
 #include <set>
+#include <tuple>
 
 #include "common/dataset/dataset.hpp"
 #include "common/mcap/reader.hpp"
@@ -223,6 +224,11 @@ class McapDataset : public DatasetReader {
   Status rewind() override {
     reader_->rewind();
     calibration_sent_ = false;
+    window_.clear();
+    pending_calibration_.reset();
+    eof_ = false;
+    emitted_any_ = false;
+    last_emitted_ = 0;
     return {};
   }
 
@@ -231,12 +237,46 @@ class McapDataset : public DatasetReader {
       calibration_sent_ = true;
       if (calibration_) return std::optional<Event>(*calibration_);
     }
-    while (true) {
+    // Files hold messages in arrival order; a small reorder window gives
+    // stamp order across sensors (calibration changes are not reordered).
+    while (!eof_ && window_.size() < kReorderWindow) {
       auto m = reader_->next();
       if (!m) return m.error();
-      if (!*m) return std::optional<Event>();
-      if (auto e = convert(**m)) return std::optional<Event>(std::move(*e));
+      if (!*m) {
+        eof_ = true;
+        break;
+      }
+      if (auto e = convert(**m)) {
+        if (std::holds_alternative<CalibrationEvent>(*e)) {
+          if (window_.empty()) return std::optional<Event>(std::move(*e));
+          pending_calibration_ = std::move(*e);
+          break;
+        }
+        const TimeNs t = event_stamp(*e);
+        const int rank = std::holds_alternative<ImageEvent>(*e) ? std::get<ImageEvent>(*e).camera_index : 1 << 30;
+        window_.emplace(std::make_tuple(t, rank, order_++), std::move(*e));
+      }
     }
+    if (window_.empty()) {
+      if (pending_calibration_) {
+        Event c = std::move(*pending_calibration_);
+        pending_calibration_.reset();
+        return std::optional<Event>(std::move(c));
+      }
+      return std::optional<Event>();
+    }
+    auto first = window_.begin();
+    Event e = std::move(first->second);
+    window_.erase(first);
+    const TimeNs t = event_stamp(e);
+    if (emitted_any_ && t < last_emitted_) {
+      warn(reader_->path() + ": a message stamped " + std::to_string(t) + " comes more than " +
+           std::to_string(kReorderWindow) + " messages after one stamped " + std::to_string(last_emitted_) +
+           " (not in time order); delivered late");
+    }
+    emitted_any_ = true;
+    last_emitted_ = std::max(last_emitted_, t);
+    return std::optional<Event>(std::move(e));
   }
 
  private:
@@ -439,6 +479,13 @@ class McapDataset : public DatasetReader {
   std::vector<std::uint8_t> calibration_bytes_;
   bool calibration_sent_ = false;
   std::map<std::string, int> camera_of_topic_;
+  static constexpr std::size_t kReorderWindow = 16;
+  std::map<std::tuple<TimeNs, int, std::uint64_t>, Event> window_;
+  std::optional<Event> pending_calibration_;
+  std::uint64_t order_ = 0;
+  bool eof_ = false;
+  bool emitted_any_ = false;
+  TimeNs last_emitted_ = 0;
 };
 
 }  // namespace

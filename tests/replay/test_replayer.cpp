@@ -1,7 +1,7 @@
-// The replayer class in-process over DDS (loopback, domains 64..66): every
+// The replayer class in-process over DDS (loopback, domains 64..67): every
 // message stamped and numbered as documented, late calibration readers get
 // the calibration, lockstep waits for each frame's acknowledgement, the
-// start/end window, and config errors that name the key.
+// start/end window, a ROS 2 bag, and config errors that name the key.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -10,7 +10,9 @@
 #include "common/transport/service.hpp"
 #include "common/transport/topics.hpp"
 #include "services/sensor_replayer/replayer.hpp"
-#include "tests/dataset/dataset_fixtures.hpp"
+#include "tests/dataset/ros2_bag_fixture.hpp"
+
+#include <opencv2/imgproc.hpp>
 
 using namespace omnislam;
 using namespace std::chrono_literals;
@@ -207,6 +209,48 @@ TEST(Replayer, StartAndEndWindowAndPngPassThrough) {
     EXPECT_EQ(im->data(), omnislam::testing::file_bytes(file));
   }
   EXPECT_FALSE(cam0->wait_take(300ms).has_value());
+}
+
+TEST(Replayer, Ros2BagReplaysIntoOurMessagesWithItsStampsAndPixels) {
+  const auto bag = omnislam::testing::write_ros2_bag("omnislam_replayer_ros2.mcap");
+  auto p = participant("cyclone", 67);
+  auto cam0 = subscribe<msg::Image>(*p, topics::camera_image(0), "stream");
+  auto cam1 = subscribe<msg::Image>(*p, topics::camera_image(1), "stream");
+  auto scans = subscribe<msg::PointCloud>(*p, topics::kLidarScan, "stream");
+  replay::ReplayerConfig c;
+  c.input = bag.path;
+  c.speed = 10;
+  c.sensor_qos = "stream";
+  c.wait_readers = 1;
+  c.progress_period_s = 0;
+  auto r = replay::Replayer::create(*p, c);
+  ASSERT_TRUE(r.ok()) << r.message();
+  ASSERT_TRUE((*r)->run().ok());
+  const TimeNs t0 = 1'700'000'000'000'000'000;
+  for (int k = 0; k < 2; ++k) {
+    auto im = cam0->wait_take(5s);
+    ASSERT_TRUE(im.has_value()) << k;
+    EXPECT_EQ(im->trace().exposure_ns(), t0 + 100'000'000ll * k + 5);
+    EXPECT_EQ(im->trace().frame_seq(), static_cast<std::uint64_t>(k));
+    EXPECT_EQ(im->camera_name().to_string(), "/cam0/image_raw");
+    EXPECT_EQ(im->encoding().to_string(), "mono8");
+    const cv::Mat& want = k ? bag.mono1 : bag.mono0;
+    EXPECT_EQ(im->data(), std::vector<std::uint8_t>(want.datastart, want.dataend));
+  }
+  auto im1 = cam1->wait_take(5s);
+  ASSERT_TRUE(im1.has_value());
+  EXPECT_EQ(im1->trace().exposure_ns(), t0 + 5);
+  EXPECT_EQ(im1->trace().frame_seq(), 0u);  // same stamp as cam0's first image: one frame
+  EXPECT_EQ(im1->encoding().to_string(), "rgb8");  // the PNG decoded
+  cv::Mat rgb;
+  cv::cvtColor(bag.colour, rgb, cv::COLOR_BGR2RGB);
+  EXPECT_EQ(im1->data(), std::vector<std::uint8_t>(rgb.datastart, rgb.dataend));
+  auto sc = scans->wait_take(5s);
+  ASSERT_TRUE(sc.has_value());
+  EXPECT_EQ(sc->trace().exposure_ns(), t0 + 7);
+  EXPECT_EQ(sc->trace().frame_seq(), 0u);
+  EXPECT_EQ(sc->xyz(), (std::vector<float>{1, 2, 3, 4, 5, 6, 7, 8, 9}));
+  EXPECT_EQ(sc->ring(), (std::vector<std::uint16_t>{5, 6, 7}));
 }
 
 TEST(Replayer, BadConfigNamesTheKey) {
