@@ -11,6 +11,8 @@
 
 #include "common/core/subprocess.hpp"
 #include "common/dataset/convert.hpp"
+#include "common/mcap/reader.hpp"
+#include "common/msg/cdr.hpp"
 #include "tests/dataset/dataset_fixtures.hpp"
 #include "tests/mcap/validator_run.hpp"
 
@@ -148,4 +150,46 @@ TEST(ReplayRecord, LockstepRawCycloneReplayerToFastDdsRecorderKeepsEveryPixel) {
     const fs::path rel = fs::relative(e.path(), r.source);
     EXPECT_EQ(omnislam::testing::file_bytes(e.path()), omnislam::testing::file_bytes(r.restored / rel)) << rel;
   }
+}
+
+TEST(ReplayRecord, KilledRecorderLeavesEveryCompleteChunkReadable) {
+  const fs::path dir = fs::path(::testing::TempDir()) / "omnislam_replay_killed";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  auto spec = spec_for_test();
+  omnislam::testing::write_euroc_folder(dir / "source", spec);
+  const std::string out = (dir / "killed.mcap").string();
+  Child recorder({kRecorder, out, "--ack", "--qos", "stream", "--cameras", "3", "--chunk-duration", "0.02",
+                  "--config", kDeploy + "/transport-loopback-fastdds.yaml", "--domain", "68"},
+                 {}, (dir / "recorder.log").string());
+  Child replayer({kReplayer, (dir / "source").string(), "--lockstep", "--image-encoding", "png", "--progress", "0",
+                  "--config", kDeploy + "/transport-loopback-cyclone.yaml", "--domain", "68"},
+                 {}, (dir / "replayer.log").string());
+  ASSERT_EQ(replayer.wait(120s), 0) << replayer.output();
+  EXPECT_EQ(recorder.wait(0ms), -1);  // overstays: SIGKILL, no summary written
+  std::vector<std::string> warnings;
+  mcap::ReaderOptions o;
+  o.on_warning = [&](const std::string& w) { warnings.push_back(w); };
+  auto r = mcap::Reader::open(out, o);
+  ASSERT_TRUE(r.ok()) << r.message();
+  EXPECT_FALSE((*r)->has_summary());
+  std::map<std::uint32_t, std::uint64_t> next_seq;  // per camera: images form a prefix
+  std::size_t messages = 0, images = 0;
+  while (true) {
+    auto m = (*r)->next();
+    ASSERT_TRUE(m.ok()) << m.message();
+    if (!*m) break;
+    ++messages;
+    const auto& ch = (*r)->channels().at((*m)->channel_id);
+    if (ch.topic.find("/image") == std::string::npos) continue;
+    auto im = msg::decode<msg::Image>((*m)->data, ch.topic);
+    ASSERT_TRUE(im.ok()) << im.message();
+    EXPECT_EQ(im->image_seq(), next_seq[im->camera_index()]++) << ch.topic;
+    ++images;
+  }
+  EXPECT_GE(messages, 1u);
+  EXPECT_LE(images, 24u);
+  bool warned = false;
+  for (const auto& w : warnings) warned |= w.find(out + ": no usable summary") != std::string::npos;
+  EXPECT_TRUE(warned) << ::testing::PrintToString(warnings);
 }
