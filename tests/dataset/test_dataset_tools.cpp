@@ -58,11 +58,14 @@ TEST(Tools, ConvertRoundTripAndMcapInfoOnCompleteAndTruncatedFiles) {
     ++files;
   }
   EXPECT_EQ(files, 12u + 2 + 2 + 1 + 1);  // images, scans, csvs, ground truth
+  for (const char* f : {"rig.yaml", "camchain.yaml"}) {
+    EXPECT_EQ(omnislam::testing::file_bytes(dir / "src" / f), omnislam::testing::file_bytes(dir / "back" / f)) << f;
+  }
 
   auto info = run({OMNISLAM_MCAP_INFO, mcap}, (dir / "info1.log").string());
   ASSERT_EQ(info.rc, 0) << info.out;
   EXPECT_NE(info.out.find("summary:     yes"), std::string::npos) << info.out;
-  EXPECT_NE(info.out.find("attachments: 1"), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("attachments: 3"), std::string::npos) << info.out;  // rig.yaml, camchain.yaml, ground truth
   EXPECT_NE(info.out.find("messages:    15"), std::string::npos) << info.out;  // 1 + 12 + 2
   EXPECT_TRUE(std::regex_search(info.out, std::regex("omnislam/cam/1/image +omnislam::msg::Image \\(omgidl\\) +6 ")))
       << info.out;

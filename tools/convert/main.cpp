@@ -33,39 +33,56 @@ Result<std::vector<std::uint8_t>> encode_png(const dataset::ImageEvent& im) {
   return png;
 }
 
-// Files of an EuRoC folder that are not sensor data travel as MCAP attachments
-// under their relative path, so folder -> MCAP -> folder keeps them.
-const char* const kFolderFiles[] = {"mav0/state_groundtruth_estimate0/data.csv"};
-
-Status attach_folder_files(const std::filesystem::path& root, mcap::Writer& w) {
-  for (const char* rel : kFolderFiles) {
-    const auto p = root / rel;
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(p, ec)) continue;
-    std::ifstream in(p, std::ios::binary);
-    mcap::Attachment a;
-    a.name = rel;
-    a.media_type = "text/csv";
-    a.data.assign(std::istreambuf_iterator<char>(in), {});
-    if (auto s = w.write_attachment(a); !s) return s;
-  }
-  return {};
+// Files of a folder that are not sensor data (ground truth, sensor.yaml,
+// rig files, the simulator's notes) travel as MCAP attachments named by their
+// path relative to the folder, so folder -> MCAP -> folder gives them back.
+bool is_sensor_data(const std::filesystem::path& rel) {
+  const auto parts = std::vector<std::filesystem::path>(rel.begin(), rel.end());
+  if (parts.size() < 3 || parts[0] != "mav0") return false;
+  const std::string sensor = parts[1].string();
+  if (sensor.rfind("cam", 0) != 0 && sensor != "lidar0") return false;
+  return (parts.size() == 3 && parts[2] == "data.csv") || (parts.size() == 4 && parts[2] == "data");
 }
 
-Status restore_folder_files(const std::string& mcap_path, const std::filesystem::path& root) {
+Result<std::size_t> attach_folder_files(const std::filesystem::path& root, mcap::Writer& w) {
+  std::size_t n = 0;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(root)) {
+    if (!e.is_regular_file()) continue;
+    const auto rel = std::filesystem::relative(e.path(), root);
+    if (is_sensor_data(rel)) continue;
+    std::ifstream in(e.path(), std::ios::binary);
+    mcap::Attachment a;
+    a.name = rel.generic_string();
+    const auto ext = rel.extension().string();
+    a.media_type = ext == ".csv" ? "text/csv" : ext == ".yaml" ? "application/yaml" : "application/octet-stream";
+    a.data.assign(std::istreambuf_iterator<char>(in), {});
+    if (auto s = w.write_attachment(a); !s) return s.error();
+    ++n;
+  }
+  return n;
+}
+
+Result<std::size_t> restore_folder_files(const std::string& mcap_path, const std::filesystem::path& root) {
   mcap::ReaderOptions o;
   o.on_warning = [](const std::string&) {};  // the dataset reader already reported them
   auto r = mcap::Reader::open(mcap_path, o);
   if (!r) return r.error();
+  std::size_t n = 0;
   for (const auto& a : (*r)->attachments()) {
-    for (const char* rel : kFolderFiles) {
-      if (a.name != rel) continue;
-      std::filesystem::create_directories((root / rel).parent_path());
-      std::ofstream(root / rel, std::ios::binary)
-          .write(reinterpret_cast<const char*>(a.data.data()), static_cast<std::streamsize>(a.data.size()));
+    const std::filesystem::path rel(a.name);
+    bool safe = !a.name.empty() && rel.is_relative();
+    for (const auto& part : rel) safe = safe && part != "..";
+    if (!safe) {
+      std::fprintf(stderr, "warning: %s: attachment '%s' is not a relative path inside the folder; not written\n",
+                   mcap_path.c_str(), a.name.c_str());
+      continue;
     }
+    std::filesystem::create_directories((root / rel).parent_path());
+    std::ofstream(root / rel, std::ios::binary)
+        .write(reinterpret_cast<const char*>(a.data.data()), static_cast<std::streamsize>(a.data.size()));
+    ++n;
   }
-  return {};
+  return n;
 }
 
 }  // namespace
@@ -100,7 +117,9 @@ int main(int argc, char** argv) {
     }
     st = dataset::dataset_to_mcap(**in, **w);
     if (st && std::filesystem::is_directory(input)) {
-      if (auto s = attach_folder_files(input, (*w)->raw()); !s) st = s.error();
+      auto n = attach_folder_files(input, (*w)->raw());
+      if (!n) st = n.error();
+      else std::printf("%zu other file(s) of the folder attached\n", *n);
     }
     if (auto s = (*w)->close(); st && !s) st = s.error();
   } else {
@@ -111,7 +130,9 @@ int main(int argc, char** argv) {
     }
     st = dataset::dataset_to_folder(**in, **w, encode_png);
     if (st && std::filesystem::is_regular_file(input)) {
-      if (auto s = restore_folder_files(input, output); !s) st = s.error();
+      auto n = restore_folder_files(input, output);  // after the calibration files: the originals win
+      if (!n) st = n.error();
+      else std::printf("%zu attached file(s) written back\n", *n);
     }
   }
   if (!st) {
