@@ -253,6 +253,55 @@ TEST(Replayer, Ros2BagReplaysIntoOurMessagesWithItsStampsAndPixels) {
   EXPECT_EQ(sc->ring(), (std::vector<std::uint16_t>{5, 6, 7}));
 }
 
+TEST(Replayer, PauseHoldsTheStreamAndLoopGoesOnWithLaterStampsAndFrames) {
+  omnislam::testing::FolderSpec spec;
+  spec.frames = 2;
+  spec.cameras = 1;
+  spec.scans = 0;
+  const auto root = folder("loop", spec);
+  auto p = participant("cyclone", 67);
+  std::mutex m;
+  std::vector<std::pair<TimeNs, std::uint64_t>> got;  // (exposure, frame_seq)
+  transport::Subscriber<msg::Image>::Options o;
+  o.on_message = [&](msg::Image&& im) {
+    std::lock_guard<std::mutex> lock(m);
+    got.emplace_back(im.trace().exposure_ns(), im.trace().frame_seq());
+    if (got.size() >= 6) transport::request_stop();
+  };
+  auto cam0 = transport::Subscriber<msg::Image>::create(*p, topics::camera_image(0), "stream", o);
+  ASSERT_TRUE(cam0.ok());
+  replay::ReplayerConfig c;
+  c.input = root.string();
+  c.speed = 5;
+  c.loop = true;
+  c.sensor_qos = "stream";
+  c.wait_readers = 1;
+  c.progress_period_s = 0;
+  auto r = replay::Replayer::create(*p, c);
+  ASSERT_TRUE(r.ok()) << r.message();
+  transport::clear_stop_request();
+  (*r)->set_paused(true);
+  std::thread run([&] { EXPECT_TRUE((*r)->run().ok()); });
+  std::this_thread::sleep_for(500ms);
+  {
+    std::lock_guard<std::mutex> lock(m);
+    EXPECT_TRUE(got.empty()) << "published while paused";
+  }
+  (*r)->set_paused(false);
+  run.join();  // the subscriber requests the stop after 6 images (3 passes)
+  transport::clear_stop_request();
+  std::lock_guard<std::mutex> lock(m);
+  ASSERT_GE(got.size(), 6u);
+  for (std::size_t i = 0; i < 6; ++i) {
+    EXPECT_EQ(got[i].second, i);  // frame_seq goes on across loops
+    if (i > 0) EXPECT_GT(got[i].first, got[i - 1].first) << i;  // stamps keep increasing
+  }
+  // Each pass is shifted by the data span plus the first frame interval.
+  EXPECT_EQ(got[2].first, spec.t0 + 2 * spec.frame_dt);
+  EXPECT_EQ(got[3].first - got[2].first, spec.frame_dt);
+  EXPECT_GE((*r)->stats().loops, 2u);
+}
+
 TEST(Replayer, BadConfigNamesTheKey) {
   auto p = participant("fastdds", 66);
   replay::ReplayerConfig c;
