@@ -3,6 +3,7 @@
 // write the frame's PNGs. Prints a Markdown table (docs/simulator.md).
 //   bench_sim [--threads N] [--frames K] [--presets a,b] [--scales 1,0.25]
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -17,6 +18,11 @@
 #include "fusion/sim/sequence.hpp"
 
 namespace {
+double cpu_seconds() {
+  timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -43,8 +49,8 @@ int main(int argc, char** argv) {
     }
   }
   const std::string tmp = (std::filesystem::temp_directory_path() / "bench_sim.png").string();
-  std::printf("| preset | scale | cameras | pixels/frame | rays setup (s) | render ms/frame | Mpixel/s | LiDAR ms/sweep (points) | PNG ms/frame |\n");
-  std::printf("| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
+  std::printf("| preset | scale | cameras | pixels/frame | rays setup (s) | render ms/frame | Mpixel/s | Mpixel per CPU-s | LiDAR ms/sweep (points) | PNG ms/frame |\n");
+  std::printf("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
   for (const auto& name : presets) {
     for (double scale : scales) {
       auto rig = sim::make_preset(name, scale);
@@ -66,12 +72,14 @@ int main(int argc, char** argv) {
       const double setup = seconds_since(t0);
       std::int64_t pixels = 0;
       for (const auto& c : o.rig.rig.cameras) pixels += std::int64_t(c.camera.width()) * c.camera.height();
-      double render_s = 0.0, png_s = 0.0, lidar_s = 0.0;
+      double render_s = 0.0, render_cpu = 0.0, png_s = 0.0, lidar_s = 0.0;
       std::size_t points = 0;
       for (int k = 0; k < frames; ++k) {
         t0 = std::chrono::steady_clock::now();
+        const double c0 = cpu_seconds();
         const sim::Frame f = seq->frame(10 + k * 7);
         render_s += seconds_since(t0);
+        render_cpu += cpu_seconds() - c0;
         t0 = std::chrono::steady_clock::now();
         for (const auto& img : f.images) (void)sim::write_png(img, tmp);
         png_s += seconds_since(t0);
@@ -79,9 +87,10 @@ int main(int argc, char** argv) {
         points += seq->scan(10 + k * 7).size();
         lidar_s += seconds_since(t0);
       }
-      std::printf("| %s | %g | %zu | %lld | %.2f | %.1f | %.2f | %.1f (%zu) | %.1f |\n", name.c_str(),
+      std::printf("| %s | %g | %zu | %lld | %.2f | %.1f | %.2f | %.2f | %.1f (%zu) | %.1f |\n", name.c_str(),
                   scale, o.rig.rig.cameras.size(), static_cast<long long>(pixels), setup,
                   1e3 * render_s / frames, pixels * frames / render_s * 1e-6,
+                  pixels * frames / render_cpu * 1e-6,
                   1e3 * lidar_s / frames, points / frames, 1e3 * png_s / frames);
       std::fflush(stdout);
     }

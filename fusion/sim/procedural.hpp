@@ -56,6 +56,11 @@ inline std::uint64_t lattice(std::uint64_t seed, std::int64_t ix, std::int64_t i
   return mix64(seed ^ (static_cast<std::uint64_t>(ix) * 0x8cb92ba72f3d8dd7ULL) ^
                (static_cast<std::uint64_t>(iy) * 0xd6e8feb86659fd93ULL));
 }
+// floor() without a libm call (x86-64 baseline has no SSE4.1 round).
+inline std::int64_t fast_floor(double x) {
+  const auto i = static_cast<std::int64_t>(x);
+  return x < static_cast<double>(i) ? i - 1 : i;
+}
 inline double fade(double t) { return t * t * t * (t * (t * 6.0 - 15.0) + 10.0); }
 inline double clamp01(double x) { return x < 0.0 ? 0.0 : (x > 1.0 ? 1.0 : x); }
 }  // namespace detail
@@ -73,11 +78,13 @@ inline std::uint32_t lattice32(std::uint32_t seed, std::int64_t ix, std::int64_t
 }
 
 /// 2D value noise in [-1, 1] with quintic interpolation (C2), lattice step 1.
+inline double value_noise32(std::uint32_t s32, double x, double y);
 inline double value_noise(std::uint64_t seed, double x, double y) {
-  const double fx = std::floor(x), fy = std::floor(y);
-  const auto ix = static_cast<std::int64_t>(fx), iy = static_cast<std::int64_t>(fy);
-  const double tx = detail::fade(x - fx), ty = detail::fade(y - fy);
-  const auto s32 = static_cast<std::uint32_t>(seed ^ (seed >> 32));
+  return value_noise32(static_cast<std::uint32_t>(seed ^ (seed >> 32)), x, y);
+}
+inline double value_noise32(std::uint32_t s32, double x, double y) {
+  const std::int64_t ix = detail::fast_floor(x), iy = detail::fast_floor(y);
+  const double tx = detail::fade(x - static_cast<double>(ix)), ty = detail::fade(y - static_cast<double>(iy));
   constexpr double k = 1.0 / 4294967296.0;
   const double v00 = lattice32(s32, ix, iy) * k;
   const double v10 = lattice32(s32, ix + 1, iy) * k;
@@ -100,6 +107,7 @@ inline double band_weight(double wavelength, double fp) {
 inline double fbm(std::uint64_t seed, double u, double v, double wavelength0, int octaves,
                   double fp) {
   double sum = 0.0, norm = 0.0, wl = wavelength0, amp = 1.0;
+  const auto s32 = static_cast<std::uint32_t>(seed ^ (seed >> 32));
   for (int o = 0; o < octaves; ++o) {
     const double w = band_weight(wl, fp);
     norm += amp;
@@ -111,7 +119,7 @@ inline double fbm(std::uint64_t seed, double u, double v, double wavelength0, in
     // Rotate each octave a little so lattice axes do not line up.
     const double c = 0.8 * (o & 1 ? 1.0 : -1.0), s = 0.6;
     const double ru = (c * u - s * v) / wl, rv = (s * u + c * v) / wl;
-    sum += w * amp * value_noise(hash_keys(seed, static_cast<std::uint64_t>(o)), ru, rv);
+    sum += w * amp * value_noise32(s32 + 0x9e3779b9U * static_cast<std::uint32_t>(o + 1), ru, rv);
     wl *= 0.5;
     amp *= 0.8;  // 2^-0.32
   }
@@ -126,7 +134,8 @@ inline double fbm(std::uint64_t seed, double u, double v, double wavelength0, in
 inline double marks(std::uint64_t seed, double u, double v, double cell, double density,
                     double fp) {
   const double gu = u / cell, gv = v / cell;
-  const double cu = std::floor(gu), cv = std::floor(gv);
+  const double cu = static_cast<double>(detail::fast_floor(gu)),
+               cv = static_cast<double>(detail::fast_floor(gv));
   const std::uint64_t h = detail::lattice(seed, static_cast<std::int64_t>(cu),
                                           static_cast<std::int64_t>(cv));
   if (to_unit(h) >= density) return 0.0;

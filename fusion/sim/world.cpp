@@ -130,13 +130,13 @@ Result<World> World::generate(const WorldOptions& options) {
   };
 
   // Buildings: façades parallel to the road, set back 2-20 m.
-  const int n_buildings = static_cast<int>(options.building_density * length / 6.0);
+  const int n_buildings = static_cast<int>(options.building_density * length / 8.0);
   for (int k = 0; k < n_buildings * 6 && static_cast<int>(boxes.size()) < n_buildings; ++k) {
     const Eigen::Vector3d half(rng.uniform(5.0, 18.0), rng.uniform(4.0, 8.0),
                                rng.uniform(3.0, 12.0));
     Eigen::Vector2d c;
     double yaw;
-    beside_road(clear + half.y() + rng.uniform(1.5, 12.0), 4.0, &c, &yaw);
+    beside_road(clear + half.y() + rng.uniform(3.0, 25.0), 4.0, &c, &yaw);
     yaw += rng.uniform(-0.08, 0.08);
     const double radius = std::hypot(half.x(), half.y());
     if (!clear_of_road(road, c, half.head<2>(), yaw, clear + 1.0)) continue;

@@ -79,7 +79,7 @@ TEST_P(PresetGeometry, RangeMapPointsLieOnSurfacesAndProjectBack) {
       max_reproj = std::max(max_reproj, (uv - Eigen::Vector2d(u, v)).norm());
     }
     EXPECT_LT(max_reproj, 0.01) << "camera " << c;
-    EXPECT_GT(surface, 100) << "camera " << c << " sees too little of the world";
+    EXPECT_GT(surface, 40) << "camera " << c << " sees too little of the world";  // the up camera sees mostly sky
     RecordProperty("cam" + std::to_string(c), fmt::format("surface {} sky {} invalid {}", surface, sky, invalid));
   }
 }

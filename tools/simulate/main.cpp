@@ -49,6 +49,7 @@ struct Arguments {
   bool force = false;
   std::string contact_sheet;
   long long contact_frame = 0;
+  int contact_width = 1200;
 };
 
 }  // namespace
@@ -109,6 +110,9 @@ int main(int argc, char** argv) {
   app.add_option("--contact-sheet", a.contact_sheet,
                  "also write one PNG with every camera of frame --contact-frame side by side");
   app.add_option("--contact-frame", a.contact_frame, "frame index for --contact-sheet")
+      ->capture_default_str();
+  app.add_option("--contact-width", a.contact_width, "width of the contact sheet, px")
+      ->check(CLI::Range(64, 8192))
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
@@ -205,7 +209,8 @@ int main(int argc, char** argv) {
     }
     const auto frame = seq->frame(a.contact_frame);
     const int per_row = frame.images.size() == 6 ? 3 : 2;
-    if (auto s = sim::write_contact_sheet(frame.images, a.contact_sheet, 1200 / per_row, per_row); !s) {
+    if (auto s = sim::write_contact_sheet(frame.images, a.contact_sheet,
+                                         a.contact_width / per_row, per_row); !s) {
       return error("--contact-sheet: " + s.message());
     }
   }
