@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "fusion/sim/procedural.hpp"
+#include "fusion/sim/render.hpp"
 
 namespace omnislam::sim {
 
@@ -70,21 +71,27 @@ Eigen::Vector3d lidar_direction(const LidarModel& model, const std::vector<doubl
 
 LidarScan simulate_scan(const World& world, const LidarModel& model, const Trajectory& trajectory,
                         const Eigen::Isometry3d& T_rig_lidar, TimeNs t_start_ns,
-                        std::uint64_t seed) {
+                        std::uint64_t seed, int threads) {
   LidarScan scan;
   scan.stamp_ns = t_start_ns;
   const std::vector<double> el = model.elevations();
   const double period_s = 1.0 / model.rate_hz;
   const std::uint64_t key =
       hash_keys(seed, 0x6c69646172ULL, static_cast<std::uint64_t>(t_start_ns));
-  const std::size_t reserve = static_cast<std::size_t>(model.beams) * model.azimuth_steps;
-  scan.p_lidar.reserve(reserve);
-  scan.intensity.reserve(reserve);
-  scan.time_s.reserve(reserve);
-  scan.ring.reserve(reserve);
-  for (int col = 0; col < model.azimuth_steps; ++col) {
+  // Columns are independent: simulate them in parallel into per-column
+  // buffers, then append in column order (same bytes for any thread count).
+  struct Column {
+    std::vector<Eigen::Vector3f> p;
+    std::vector<float> intensity;
+    std::vector<std::uint16_t> ring;
+    float time_s = 0.0f;
+  };
+  std::vector<Column> columns(model.azimuth_steps);
+  parallel_rows(model.azimuth_steps, threads, [&](int col) {
+    Column& out = columns[col];
     const double t_rel = model.instantaneous ? 0.0 : period_s * col / model.azimuth_steps;
     const TimeNs t = t_start_ns + static_cast<TimeNs>(std::llround(t_rel * 1e9));
+    out.time_s = static_cast<float>(static_cast<double>(t - t_start_ns) * 1e-9);
     const Eigen::Isometry3d T_world_lidar = trajectory.T_world_rig(t) * T_rig_lidar;
     const Eigen::Vector3d origin = T_world_lidar.translation();
     for (int ring = 0; ring < model.beams; ++ring) {
@@ -98,11 +105,22 @@ LidarScan simulate_scan(const World& world, const LidarModel& model, const Traje
       const double r = hit.range + model.range_noise_m * to_normal(mix64(h));
       if (r < model.min_range_m || r > model.max_range_m) continue;
       const double cos_inc = std::fabs(hit.normal_world.dot(dir_world));
-      scan.p_lidar.push_back((r * dir_lidar).cast<float>());
-      scan.intensity.push_back(static_cast<float>(255.0 * hit.albedo * (0.3 + 0.7 * cos_inc)));
-      scan.time_s.push_back(static_cast<float>(static_cast<double>(t - t_start_ns) * 1e-9));
-      scan.ring.push_back(static_cast<std::uint16_t>(ring));
+      out.p.push_back((r * dir_lidar).cast<float>());
+      out.intensity.push_back(static_cast<float>(255.0 * hit.albedo * (0.3 + 0.7 * cos_inc)));
+      out.ring.push_back(static_cast<std::uint16_t>(ring));
     }
+  });
+  std::size_t n = 0;
+  for (const Column& c : columns) n += c.p.size();
+  scan.p_lidar.reserve(n);
+  scan.intensity.reserve(n);
+  scan.time_s.reserve(n);
+  scan.ring.reserve(n);
+  for (const Column& c : columns) {
+    scan.p_lidar.insert(scan.p_lidar.end(), c.p.begin(), c.p.end());
+    scan.intensity.insert(scan.intensity.end(), c.intensity.begin(), c.intensity.end());
+    scan.time_s.insert(scan.time_s.end(), c.p.size(), c.time_s);
+    scan.ring.insert(scan.ring.end(), c.ring.begin(), c.ring.end());
   }
   return scan;
 }

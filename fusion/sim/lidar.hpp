@@ -62,9 +62,11 @@ struct LidarScan {
 Eigen::Vector3d lidar_direction(const LidarModel& model, const std::vector<double>& elevations,
                                 int ring, int col);
 
-/// One sweep starting at t_start_ns. Deterministic in (seed, t_start_ns).
+/// One sweep starting at t_start_ns, points in firing order (column by
+/// column, beams ascending). Deterministic in (seed, t_start_ns) for any
+/// `threads` (0 = all hardware threads).
 LidarScan simulate_scan(const World& world, const LidarModel& model, const Trajectory& trajectory,
                         const Eigen::Isometry3d& T_rig_lidar, TimeNs t_start_ns,
-                        std::uint64_t seed);
+                        std::uint64_t seed, int threads = 0);
 
 }  // namespace omnislam::sim

@@ -110,7 +110,7 @@ Frame Sequence::frame(std::int64_t k, bool with_range) const {
 
 LidarScan Sequence::scan(std::int64_t k) const {
   return simulate_scan(world_, options_.rig.lidar, trajectory_, options_.rig.rig.lidar->T_rig_lidar,
-                       scan_stamp_ns(k), options_.seed);
+                       scan_stamp_ns(k), options_.seed, options_.render.threads);
 }
 
 }  // namespace omnislam::sim
