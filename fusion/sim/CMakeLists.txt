@@ -17,3 +17,6 @@ target_include_directories(omnislam_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(omnislam_sim
   PUBLIC omnislam::camera omnislam::core Eigen3::Eigen Threads::Threads
   PRIVATE fmt::fmt opencv_core opencv_imgproc opencv_imgcodecs)
+# The per-pixel hot loop (ray cast + procedural texture) profits from -O3;
+# no errno from sqrt/log lets them inline.
+target_compile_options(omnislam_sim PRIVATE -O3 -fno-math-errno)

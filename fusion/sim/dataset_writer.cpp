@@ -162,6 +162,7 @@ std::string simulation_yaml(const Sequence& seq, const DatasetWriteOptions& w) {
                      m.instantaneous ? "true" : "false");
   }
   s += fmt::format("depth_maps: {}\n", w.depth_maps ? "true" : "false");
+  s += fmt::format("lidar_exact: {}\n", w.lidar_exact ? "true" : "false");
   return s;
 }
 
@@ -201,6 +202,20 @@ class CsvAppender {
   fs::path path_;
   std::ofstream out_;
 };
+
+Status write_scan(const LidarScan& scan, const fs::path& path) {
+  std::vector<float> rec;
+  rec.reserve(scan.size() * 5);
+  for (std::size_t i = 0; i < scan.size(); ++i) {
+    rec.insert(rec.end(), {scan.p_lidar[i].x(), scan.p_lidar[i].y(), scan.p_lidar[i].z(),
+                           scan.intensity[i], scan.time_s[i]});
+  }
+  std::ofstream bin(path, std::ios::binary);
+  bin.write(reinterpret_cast<const char*>(rec.data()),
+            static_cast<std::streamsize>(rec.size() * sizeof(float)));
+  if (!bin) return fail(fmt::format("{}: write failed", path.string()));
+  return ok_status();
+}
 
 }  // namespace
 
@@ -339,6 +354,9 @@ Status write_dataset(const Sequence& seq, const std::string& out_dir,
   const fs::path lidar_dir = mav0 / "lidar0";
   if (rig.lidar) {
     if (auto s = make_dir(lidar_dir / "data"); !s) return s;
+    if (w.lidar_exact) {
+      if (auto s = make_dir(lidar_dir / "exact"); !s) return s;
+    }
     if (auto s = write_text(lidar_dir / "sensor.yaml", lidar_sensor_yaml(*rig.lidar, o.rig.lidar)); !s) {
       return s;
     }
@@ -375,17 +393,10 @@ Status write_dataset(const Sequence& seq, const std::string& out_dir,
     if (k < seq.scan_count()) {
       const LidarScan scan = seq.scan(k);
       const std::string name = fmt::format("{}.bin", scan.stamp_ns);
-      std::vector<float> rec;
-      rec.reserve(scan.size() * 5);
-      for (std::size_t i = 0; i < scan.size(); ++i) {
-        rec.insert(rec.end(), {scan.p_lidar[i].x(), scan.p_lidar[i].y(), scan.p_lidar[i].z(),
-                               scan.intensity[i], scan.time_s[i]});
+      if (auto s = write_scan(scan, lidar_dir / "data" / name); !s) return s;
+      if (w.lidar_exact) {
+        if (auto s = write_scan(seq.exact_scan(k), lidar_dir / "exact" / name); !s) return s;
       }
-      const fs::path path = lidar_dir / "data" / name;
-      std::ofstream bin(path, std::ios::binary);
-      bin.write(reinterpret_cast<const char*>(rec.data()),
-                static_cast<std::streamsize>(rec.size() * sizeof(float)));
-      if (!bin) return fail(fmt::format("{}: write failed", path.string()));
       if (auto s = lidar_csv.line(fmt::format("{},{}\n", scan.stamp_ns, name)); !s) return s;
       ++done;
     }

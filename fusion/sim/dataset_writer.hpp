@@ -22,6 +22,7 @@ inline constexpr int kDatasetVersion = 1;
 
 struct DatasetWriteOptions {
   bool depth_maps = false;      ///< also write mav0/cam<i>/depth/<ns>.png (16-bit, range in mm)
+  bool lidar_exact = false;     ///< also write mav0/lidar0/exact/<ns>.bin (noise-free ranges)
   double gt_rate_hz = 100.0;    ///< rate of the rig ground truth files
   /// Extra lines for simulation.yaml (e.g. the command line and preset/scale), "key: value".
   std::vector<std::pair<std::string, std::string>> provenance;

@@ -108,6 +108,13 @@ Frame Sequence::frame(std::int64_t k, bool with_range) const {
   return f;
 }
 
+LidarScan Sequence::exact_scan(std::int64_t k) const {
+  LidarModel m = options_.rig.lidar;
+  m.range_noise_m = 0.0;
+  return simulate_scan(world_, m, trajectory_, options_.rig.rig.lidar->T_rig_lidar, scan_stamp_ns(k),
+                       options_.seed, options_.render.threads);
+}
+
 LidarScan Sequence::scan(std::int64_t k) const {
   return simulate_scan(world_, options_.rig.lidar, trajectory_, options_.rig.rig.lidar->T_rig_lidar,
                        scan_stamp_ns(k), options_.seed, options_.render.threads);

@@ -74,6 +74,10 @@ class Sequence {
   std::int64_t scan_count() const { return scan_count_; }
   TimeNs scan_stamp_ns(std::int64_t k) const;
   LidarScan scan(std::int64_t k) const;
+  /// The same sweep without range noise: the same points (same dropouts, same
+  /// order) at their exact ranges — ground truth for scan(k). (A point whose
+  /// noisy range fell outside [min, max range] may be present here only.)
+  LidarScan exact_scan(std::int64_t k) const;
 
  private:
   SequenceOptions options_;

@@ -6,7 +6,7 @@ file(REMOVE_RECURSE "${WORK}")
 file(MAKE_DIRECTORY "${WORK}")
 
 execute_process(COMMAND "${SIMULATE}" --preset stereo_pinhole --scale 0.1 --duration 0.3
-                        --seed 3 --lidar-beams 8 --lidar-columns 128 --threads 2 --depth-maps
+                        --seed 3 --lidar-beams 8 --lidar-columns 128 --threads 2 --depth-maps --lidar-exact
                         --out "${WORK}/ok"
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)
@@ -16,7 +16,8 @@ foreach(f rig.yaml camchain.yaml simulation.yaml groundtruth_tum.txt groundtruth
           groundtruth_cam1.csv mav0/cam0/data.csv mav0/cam1/sensor.yaml mav0/lidar0/data.csv
           mav0/lidar0/sensor.yaml mav0/state_groundtruth_estimate0/data.csv
           mav0/cam0/data/1700000000200000000.png mav0/cam0/depth/1700000000200000000.png
-          mav0/lidar0/data/1700000000200000000.bin)
+          mav0/lidar0/data/1700000000200000000.bin
+          mav0/lidar0/exact/1700000000200000000.bin)
   if(NOT EXISTS "${WORK}/ok/${f}")
     message(FATAL_ERROR "omnislam-simulate did not write ${f}")
   endif()

@@ -65,6 +65,7 @@ TEST_F(DatasetFolder, RoundTripsThroughIndependentReaders) {
   ASSERT_TRUE(seq) << seq.message();
   DatasetWriteOptions w;
   w.depth_maps = true;
+  w.lidar_exact = true;
   std::int64_t last_done = 0;
   w.progress = [&](std::int64_t done, std::int64_t total) {
     EXPECT_GT(done, last_done);
@@ -176,6 +177,23 @@ TEST_F(DatasetFolder, RoundTripsThroughIndependentReaders) {
       EXPECT_EQ(rec[5 * j + 2], scan.p_lidar[j].z());
       EXPECT_EQ(rec[5 * j + 3], scan.intensity[j]);
       EXPECT_EQ(rec[5 * j + 4], scan.time_s[j]);
+    }
+    // The exact twin: same rays, no noise, on the surfaces at the point's time.
+    const fs::path exact = lidar / "exact" / (std::to_string(stamp) + ".bin");
+    std::vector<float> ex(fs::file_size(exact) / 4);
+    std::ifstream(exact, std::ios::binary).read(reinterpret_cast<char*>(ex.data()), ex.size() * 4);
+    ASSERT_EQ(ex.size(), rec.size());  // no noisy range crossed the range limits here
+    for (std::size_t j = 0; j < scan.size(); ++j) {
+      const Eigen::Vector3d pn(rec[5 * j], rec[5 * j + 1], rec[5 * j + 2]);
+      const Eigen::Vector3d pe(ex[5 * j], ex[5 * j + 1], ex[5 * j + 2]);
+      ASSERT_LT((pn.normalized() - pe.normalized()).norm(), 1e-6);
+      ASSERT_LT(std::fabs(pn.norm() - pe.norm()), 6 * o.rig.lidar.range_noise_m);
+      ASSERT_EQ(rec[5 * j + 4], ex[5 * j + 4]);
+      const Eigen::Isometry3d T_world_lidar =
+          traj.T_world_rig(stamp + s_to_ns(ex[5 * j + 4])) * o.rig.rig.lidar->T_rig_lidar;
+      Hit hit;
+      ASSERT_TRUE(seq->world().raycast(T_world_lidar.translation(), T_world_lidar.linear() * pe.normalized(), &hit, 200));
+      ASSERT_NEAR(hit.range, pe.norm(), 1e-4);
     }
   }
   const YAML::Node ls = load_euroc_yaml(lidar / "sensor.yaml");

@@ -43,6 +43,7 @@ struct Arguments {
   double noise = 2.0;
   bool vignetting = false;
   bool depth_maps = false;
+  bool lidar_exact = false;
   int threads = 0;
   long long start_ns = omnislam::sim::kDefaultStartNs;
   double height_m = 1.8;
@@ -104,6 +105,8 @@ int main(int argc, char** argv) {
   app.add_flag("--vignetting", a.vignetting, "darken images towards the edge of the field of view");
   app.add_flag("--depth-maps", a.depth_maps,
                "also write mav0/cam<i>/depth/<ns>.png (16-bit range along the ray, mm)");
+  app.add_flag("--lidar-exact", a.lidar_exact,
+               "also write mav0/lidar0/exact/<ns>.bin: the same points without range noise");
   app.add_option("--threads", a.threads, "render threads (0 = all cores)")->capture_default_str();
   app.add_option("--start-ns", a.start_ns, "stamp of the first frame, ns since the epoch")
       ->capture_default_str();
@@ -220,6 +223,7 @@ int main(int argc, char** argv) {
   for (int i = 0; i < argc; ++i) cmdline += (i ? " " : "") + std::string(argv[i]);
   sim::DatasetWriteOptions wo;
   wo.depth_maps = a.depth_maps;
+  wo.lidar_exact = a.lidar_exact;
   wo.stop = &g_stop;
   wo.provenance = {{"command", cmdline},
                    {"preset", a.rig_path.empty() ? a.preset : "none"},
