@@ -1,5 +1,6 @@
 #include "fusion/sim/sequence.hpp"
 
+#include <cassert>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -86,6 +87,7 @@ TimeNs Sequence::scan_stamp_ns(std::int64_t k) const {
 }
 
 Frame Sequence::frame(std::int64_t k, bool with_range) const {
+  assert(k >= 0 && k < frame_count_);
   Frame f;
   f.index = k;
   f.stamp_ns = frame_stamp_ns(k);
@@ -109,6 +111,7 @@ Frame Sequence::frame(std::int64_t k, bool with_range) const {
 }
 
 LidarScan Sequence::exact_scan(std::int64_t k) const {
+  assert(k >= 0 && k < scan_count_ && options_.rig.rig.lidar);
   LidarModel m = options_.rig.lidar;
   m.range_noise_m = 0.0;
   return simulate_scan(world_, m, trajectory_, options_.rig.rig.lidar->T_rig_lidar, scan_stamp_ns(k),
@@ -116,6 +119,7 @@ LidarScan Sequence::exact_scan(std::int64_t k) const {
 }
 
 LidarScan Sequence::scan(std::int64_t k) const {
+  assert(k >= 0 && k < scan_count_ && options_.rig.rig.lidar);
   return simulate_scan(world_, options_.rig.lidar, trajectory_, options_.rig.rig.lidar->T_rig_lidar,
                        scan_stamp_ns(k), options_.seed, options_.render.threads);
 }
