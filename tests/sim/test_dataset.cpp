@@ -3,9 +3,12 @@
 // Kalibr readers (common/camera), yaml-cpp (sensor.yaml, simulation.yaml),
 // OpenCV imread (PNG sizes and pixels) and raw float32 reads (LiDAR .bin).
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>

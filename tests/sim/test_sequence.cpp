@@ -2,8 +2,11 @@
 // and any frame order; another seed -> different), presets (sizes, scale,
 // models), rig YAML round trip, and invalid options named in the error.
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 
@@ -131,7 +134,7 @@ TEST(Presets, SizesModelsAndScale) {
 }
 
 TEST(Presets, RigYamlRoundTripRendersTheSame) {
-  const auto dir = std::filesystem::temp_directory_path() / "omnislam_test_sim_rig";
+  const auto dir = std::filesystem::temp_directory_path() / ("omnislam_test_sim_rig_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   auto preset = make_preset("stereo_pinhole", 0.2);
   ASSERT_TRUE(preset);
@@ -155,7 +158,7 @@ TEST(Errors, InvalidPresetRigAndOptionsAreNamed) {
   EXPECT_NE(make_preset("ladybug5", -1.0).message().find("scale"), std::string::npos);
   EXPECT_NE(load_rig("/nonexistent/rig.yaml").message().find("/nonexistent/rig.yaml"), std::string::npos);
 
-  const auto dir = std::filesystem::temp_directory_path() / "omnislam_test_sim_badrig";
+  const auto dir = std::filesystem::temp_directory_path() / ("omnislam_test_sim_badrig_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const std::string bad = (dir / "bad.yaml").string();
   std::ofstream(bad) << "omnislam_rig_version: 1\ncameras:\n  - name: a\n    model: equisolid\n"

@@ -40,7 +40,9 @@ TEST_P(Kinds, VelocityMatchesFiniteDifferencesAndHeadingFollowsIt) {
   // The mean speed is what was asked for; the length is the path's.
   EXPECT_NEAR(path / t->duration_s(), 7.0, 0.01);
   EXPECT_NEAR(path, t->length_m(), 0.01 * t->length_m());
-  if (GetParam() != "straight") EXPECT_NEAR(t->length_m(), 300.0, 15.0);
+  if (GetParam() != "straight") {
+    EXPECT_NEAR(t->length_m(), 300.0, 15.0);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(All, Kinds, ::testing::Values("loop", "straight", "figure-eight"));
