@@ -6,8 +6,9 @@
 // Lambert sun), the sky at infinity as a smooth bright gradient. Pixels
 // outside the camera's valid area are 0. Optional vignetting (brightness
 // 1 - strength (theta / theta_max)^2 with theta the ray's angle from the
-// axis) and Gaussian noise (sigma in grey levels, seeded per
-// (seed, camera, frame, pixel), so output is the same for any thread count).
+// axis) and noise (sigma in grey levels; near-Gaussian: a sum of four
+// uniforms, bounded to +-3.5 sigma; seeded per (seed, camera, frame, pixel),
+// so output is the same for any thread count).
 //
 //   sim::CameraRays rays(rig.cameras[0].camera);       // once per camera
 //   sim::FloatImage range;
@@ -29,7 +30,7 @@
 namespace omnislam::sim {
 
 struct RenderOptions {
-  double noise_sigma = 0.0;           ///< grey levels (0..255 scale), Gaussian; 0 = none
+  double noise_sigma = 0.0;           ///< grey levels (0..255 scale), near-Gaussian; 0 = none
   bool vignetting = false;
   double vignetting_strength = 0.35;  ///< brightness loss at the largest ray angle, [0, 1)
   double exposure = 1.0;              ///< brightness gain, (0, 4]
