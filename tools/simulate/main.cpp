@@ -43,12 +43,14 @@ struct Arguments {
   double noise = 2.0;
   bool vignetting = false;
   bool depth_maps = false;
+  bool lidar_exact = false;
   int threads = 0;
   long long start_ns = omnislam::sim::kDefaultStartNs;
   double height_m = 1.8;
   bool force = false;
   std::string contact_sheet;
   long long contact_frame = 0;
+  int contact_width = 1200;
 };
 
 }  // namespace
@@ -103,12 +105,17 @@ int main(int argc, char** argv) {
   app.add_flag("--vignetting", a.vignetting, "darken images towards the edge of the field of view");
   app.add_flag("--depth-maps", a.depth_maps,
                "also write mav0/cam<i>/depth/<ns>.png (16-bit range along the ray, mm)");
+  app.add_flag("--lidar-exact", a.lidar_exact,
+               "also write mav0/lidar0/exact/<ns>.bin: the same points without range noise");
   app.add_option("--threads", a.threads, "render threads (0 = all cores)")->capture_default_str();
   app.add_option("--start-ns", a.start_ns, "stamp of the first frame, ns since the epoch")
       ->capture_default_str();
   app.add_option("--contact-sheet", a.contact_sheet,
                  "also write one PNG with every camera of frame --contact-frame side by side");
   app.add_option("--contact-frame", a.contact_frame, "frame index for --contact-sheet")
+      ->capture_default_str();
+  app.add_option("--contact-width", a.contact_width, "width of the contact sheet, px")
+      ->check(CLI::Range(64, 8192))
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
@@ -205,7 +212,8 @@ int main(int argc, char** argv) {
     }
     const auto frame = seq->frame(a.contact_frame);
     const int per_row = frame.images.size() == 6 ? 3 : 2;
-    if (auto s = sim::write_contact_sheet(frame.images, a.contact_sheet, 1200 / per_row, per_row); !s) {
+    if (auto s = sim::write_contact_sheet(frame.images, a.contact_sheet,
+                                         a.contact_width / per_row, per_row); !s) {
       return error("--contact-sheet: " + s.message());
     }
   }
@@ -215,6 +223,7 @@ int main(int argc, char** argv) {
   for (int i = 0; i < argc; ++i) cmdline += (i ? " " : "") + std::string(argv[i]);
   sim::DatasetWriteOptions wo;
   wo.depth_maps = a.depth_maps;
+  wo.lidar_exact = a.lidar_exact;
   wo.stop = &g_stop;
   wo.provenance = {{"command", cmdline},
                    {"preset", a.rig_path.empty() ? a.preset : "none"},
