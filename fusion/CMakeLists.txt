@@ -1,1 +1,2 @@
 # fusion/: see README.md in this folder.
+add_subdirectory(tracking)

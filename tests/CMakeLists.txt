@@ -5,6 +5,7 @@
 add_subdirectory(core)
 add_subdirectory(camera)
 add_subdirectory(eval)
+add_subdirectory(tracking)
 if(OMNISLAM_WITH_DDS)
   add_subdirectory(transport)
 endif()

@@ -1,0 +1,16 @@
+# omnislam::tracking — the per-camera feature tracker (FAST + pyramidal KLT +
+# ORB, bearing RANSAC, quota selection). No DDS. OpenCV appears only in
+# tracker.hpp (cv::Mat images); features.hpp, select.hpp, bearing_ransac.hpp
+# and tracker_config.hpp are OpenCV-free.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs video features2d)
+
+add_library(omnislam_tracking STATIC
+  tracker_config.cpp
+  bearing_ransac.cpp
+  select.cpp
+  tracker.cpp)
+add_library(omnislam::tracking ALIAS omnislam_tracking)
+target_include_directories(omnislam_tracking PUBLIC ${PROJECT_SOURCE_DIR} ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(omnislam_tracking
+  PUBLIC omnislam::camera omnislam::core Eigen3::Eigen ${OpenCV_LIBS}
+  PRIVATE yaml-cpp fmt::fmt)

@@ -1,0 +1,347 @@
+#include "fusion/tracking/tracker.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+
+#include <fmt/format.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
+
+#include "fusion/tracking/bearing_ransac.hpp"
+#include "fusion/tracking/select.hpp"
+
+namespace omnislam::tracking {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+bool usable(const cv::Mat& mask, float u, float v) {
+  const int x = static_cast<int>(std::lround(u)), y = static_cast<int>(std::lround(v));
+  if (x < 0 || y < 0 || x >= mask.cols || y >= mask.rows) return false;
+  return mask.at<std::uint8_t>(y, x) != 0;
+}
+
+bool bearing_of(const Camera& camera, float u, float v, Eigen::Vector3f* b) {
+  Eigen::Vector3d bd;
+  if (!camera.unproject_fast(Eigen::Vector2d(u, v), &bd)) return false;
+  *b = bd.cast<float>();
+  return true;
+}
+
+// Level images of a pyramid built with derivatives: [img0, deriv0, img1, ...].
+const cv::Mat& level_image(const std::vector<cv::Mat>& pyr) { return pyr[0]; }
+
+}  // namespace
+
+Result<cv::Mat> make_valid_mask(const Camera& camera, const TrackerConfig& config,
+                                const cv::Mat& user_mask) {
+  const int w = camera.width(), h = camera.height();
+  if (!user_mask.empty()) {
+    if (user_mask.type() != CV_8UC1)
+      return fail("mask image: expected 8-bit single channel (non-zero = usable)");
+    if (user_mask.cols != w || user_mask.rows != h)
+      return fail(fmt::format("mask image: size {}x{} differs from the camera's {}x{}",
+                              user_mask.cols, user_mask.rows, w, h));
+  }
+  cv::Mat mask(h, w, CV_8UC1, cv::Scalar(0));
+  const int b = config.border_margin_px;
+  const ValidArea& area = camera.valid_area();
+  const double r_in = area.circle_radius - config.circle_margin_px;
+  for (int y = b; y < h - b; ++y) {
+    auto* row = mask.ptr<std::uint8_t>(y);
+    for (int x = b; x < w - b; ++x) {
+      if (!user_mask.empty() && user_mask.at<std::uint8_t>(y, x) == 0) continue;
+      if (area.has_circle()) {
+        const double du = x - area.circle_cx, dv = y - area.circle_cy;
+        if (r_in <= 0 || du * du + dv * dv > r_in * r_in) continue;
+      }
+      Eigen::Vector3d bearing;
+      if (!camera.unproject_fast(Eigen::Vector2d(x, y), &bearing)) continue;
+      row[x] = 255;
+    }
+  }
+  return mask;
+}
+
+Result<Tracker> Tracker::create(Camera camera, int camera_index, TrackerConfig config,
+                                cv::Mat user_mask) {
+  if (auto s = config.validate(); !s) return s.error();
+  if (auto s = camera.validate(); !s) return s.error().context("tracker camera");
+  if (camera_index < 0 || camera_index > 255)
+    return fail(fmt::format("tracker: camera index must be in [0, 255], got {}", camera_index));
+  if (user_mask.empty() && !config.mask_file.empty()) {
+    user_mask = cv::imread(config.mask_file, cv::IMREAD_GRAYSCALE);
+    if (user_mask.empty())
+      return fail(fmt::format("tracker.mask_file: cannot read '{}' as an image", config.mask_file));
+  }
+  Tracker t;
+  camera.prepare_fast_unprojection();
+  t.camera_ = std::move(camera);
+  t.camera_index_ = camera_index;
+  t.config_ = std::move(config);
+  auto mask = make_valid_mask(t.camera_, t.config_, user_mask);
+  if (!mask) return mask.error().context(t.config_.mask_file.empty() ? "tracker" : t.config_.mask_file);
+  t.mask_ = std::move(*mask);
+  const int c = t.config_.cell_size_px;
+  t.grid_cols_ = (t.camera_.width() + c - 1) / c;
+  t.grid_rows_ = (t.camera_.height() + c - 1) / c;
+  t.cell_usable_.assign(static_cast<std::size_t>(t.grid_cols_) * t.grid_rows_, 0);
+  for (int gy = 0; gy < t.grid_rows_; ++gy)
+    for (int gx = 0; gx < t.grid_cols_; ++gx) {
+      const cv::Rect r = cv::Rect(gx * c, gy * c, c, c) & cv::Rect(0, 0, t.mask_.cols, t.mask_.rows);
+      t.cell_usable_[gy * t.grid_cols_ + gx] = cv::countNonZero(t.mask_(r)) > 0;
+    }
+  if (t.config_.orb_enabled) {
+    t.orb_ = cv::ORB::create(500, 1.2f, 1, t.config_.orb_patch_size, 0, 2, cv::ORB::HARRIS_SCORE,
+                             t.config_.orb_patch_size, t.config_.fast_threshold);
+  }
+  return t;
+}
+
+Status Tracker::check_image(const cv::Mat& gray) const {
+  if (gray.empty()) return fail("image is empty");
+  if (gray.type() != CV_8UC1)
+    return fail(fmt::format("image must be 8-bit grey (CV_8UC1), got OpenCV type {}", gray.type()));
+  if (gray.cols != camera_.width() || gray.rows != camera_.height())
+    return fail(fmt::format("image is {}x{}, the calibration says {}x{}", gray.cols, gray.rows,
+                            camera_.width(), camera_.height()));
+  // Sample every 4th pixel of the valid area.
+  std::size_t n = 0, dark = 0, bright = 0;
+  for (int y = 0; y < gray.rows; y += 4) {
+    const auto* g = gray.ptr<std::uint8_t>(y);
+    const auto* m = mask_.ptr<std::uint8_t>(y);
+    for (int x = 0; x < gray.cols; x += 4) {
+      if (!m[x]) continue;
+      ++n;
+      dark += g[x] <= kBlackLevel;
+      bright += g[x] >= kSaturatedLevel;
+    }
+  }
+  if (n == 0) return ok_status();
+  if (dark > kBadPixelFraction * n)
+    return fail(fmt::format("image is black ({:.1f}% of the valid pixels <= {})", 100.0 * dark / n,
+                            kBlackLevel));
+  if (bright > kBadPixelFraction * n)
+    return fail(fmt::format("image is saturated ({:.1f}% of the valid pixels >= {})",
+                            100.0 * bright / n, kSaturatedLevel));
+  return ok_status();
+}
+
+void Tracker::reset() {
+  prev_pyramid_.clear();
+  live_.clear();
+}
+
+void Tracker::track(const std::vector<cv::Mat>& pyr, TrackerFrame* out, std::vector<Feature>* kept) {
+  auto& counts = out->counts;
+  counts.tracked_in = static_cast<int>(live_.size());
+  if (live_.empty() || prev_pyramid_.empty()) return;
+  auto t0 = Clock::now();
+  const cv::Size win(config_.klt_window_px, config_.klt_window_px);
+  const cv::TermCriteria crit(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
+                              config_.klt_iterations, config_.klt_epsilon_px);
+  std::vector<cv::Point2f> prev_pts, cur_pts, back_pts;
+  prev_pts.reserve(live_.size());
+  for (const auto& f : live_) prev_pts.emplace_back(f.u, f.v);
+  std::vector<std::uint8_t> status, back_status;
+  std::vector<float> err;
+  cv::calcOpticalFlowPyrLK(prev_pyramid_, pyr, prev_pts, cur_pts, status, err, win,
+                           config_.pyramid_levels, crit, 0, 1e-4);
+  const bool fb = config_.fb_threshold_px > 0;
+  if (fb) {
+    cv::calcOpticalFlowPyrLK(pyr, prev_pyramid_, cur_pts, back_pts, back_status, err, win,
+                             config_.pyramid_levels, crit, 0, 1e-4);
+  }
+  out->timings.klt_ms = ms_since(t0);
+
+  t0 = Clock::now();
+  std::vector<Feature> moved;
+  std::vector<Eigen::Vector3d> b_prev, b_cur;
+  moved.reserve(live_.size());
+  const double fb2 = config_.fb_threshold_px * config_.fb_threshold_px;
+  for (std::size_t k = 0; k < live_.size(); ++k) {
+    if (!status[k] || !usable(mask_, cur_pts[k].x, cur_pts[k].y)) {
+      ++counts.lost_klt;
+      continue;
+    }
+    if (fb) {
+      const double dx = back_pts[k].x - prev_pts[k].x, dy = back_pts[k].y - prev_pts[k].y;
+      if (!back_status[k] || dx * dx + dy * dy > fb2) {
+        ++counts.lost_fb;
+        continue;
+      }
+    }
+    Feature f = live_[k];
+    f.u = cur_pts[k].x;
+    f.v = cur_pts[k].y;
+    if (!bearing_of(camera_, f.u, f.v, &f.bearing_cam)) {
+      ++counts.lost_klt;
+      continue;
+    }
+    b_prev.push_back(live_[k].bearing_cam.cast<double>());
+    b_cur.push_back(f.bearing_cam.cast<double>());
+    ++f.age;
+    ++f.descriptor_age;
+    moved.push_back(f);
+  }
+  BearingRansacOptions ro;
+  ro.threshold_rad = config_.ransac_threshold_rad;
+  ro.max_iterations = config_.ransac_max_iterations;
+  ro.confidence = config_.ransac_confidence;
+  ro.min_points = config_.ransac_min_points;
+  ro.seed = config_.ransac_seed;
+  const BearingRansacResult rr = ransac_essential(b_prev, b_cur, ro);
+  out->timings.ransac_ms = ms_since(t0);
+
+  // Older tracks first: of two that converged on one spot the younger goes,
+  // and over-full cells lose their youngest.
+  std::vector<int> order;
+  for (std::size_t k = 0; k < moved.size(); ++k) {
+    if (rr.inlier[k]) order.push_back(static_cast<int>(k));
+    else ++counts.lost_ransac;
+  }
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    return moved[a].age != moved[b].age ? moved[a].age > moved[b].age : moved[a].id < moved[b].id;
+  });
+  std::vector<int> per_cell(cell_usable_.size(), 0);
+  const int r = static_cast<int>(std::ceil(config_.min_distance_px));
+  for (int k : order) {
+    const Feature& f = moved[k];
+    const int x = static_cast<int>(std::lround(f.u)), y = static_cast<int>(std::lround(f.v));
+    const int cell = std::min(y / config_.cell_size_px, grid_rows_ - 1) * grid_cols_ +
+                     std::min(x / config_.cell_size_px, grid_cols_ - 1);
+    if (occupancy_.at<std::uint8_t>(y, x) || per_cell[cell] >= config_.max_per_cell) {
+      ++counts.lost_crowded;
+      continue;
+    }
+    ++per_cell[cell];
+    if (r > 0) cv::circle(occupancy_, cv::Point(x, y), r, cv::Scalar(255), cv::FILLED);
+    kept->push_back(f);
+  }
+  std::sort(kept->begin(), kept->end(), [](const Feature& a, const Feature& b) { return a.id < b.id; });
+  counts.tracked = static_cast<int>(kept->size());
+}
+
+void Tracker::detect(const cv::Mat& image, std::vector<Feature>* live, TrackerFrame* out,
+                     std::vector<int>* new_indices) {
+  const int c = config_.cell_size_px;
+  std::vector<int> per_cell(cell_usable_.size(), 0);
+  for (const auto& f : *live) {
+    const int x = static_cast<int>(std::lround(f.u)), y = static_cast<int>(std::lround(f.v));
+    ++per_cell[std::min(y / c, grid_rows_ - 1) * grid_cols_ + std::min(x / c, grid_cols_ - 1)];
+  }
+  const cv::Rect full(0, 0, image.cols, image.rows);
+  const int r = static_cast<int>(std::ceil(config_.min_distance_px));
+  std::vector<cv::KeyPoint> kps;
+  for (int gy = 0; gy < grid_rows_; ++gy) {
+    for (int gx = 0; gx < grid_cols_; ++gx) {
+      const int cell = gy * grid_cols_ + gx;
+      if (!cell_usable_[cell] || per_cell[cell] >= config_.max_per_cell) continue;
+      const cv::Rect cell_rect = cv::Rect(gx * c, gy * c, c, c) & full;
+      // FAST ignores 3 px at the ROI border: widen the ROI by that much.
+      const cv::Rect roi = cv::Rect(cell_rect.x - 3, cell_rect.y - 3, cell_rect.width + 6,
+                                    cell_rect.height + 6) & full;
+      kps.clear();
+      cv::FAST(image(roi), kps, config_.fast_threshold, config_.fast_nonmax);
+      std::stable_sort(kps.begin(), kps.end(), [](const cv::KeyPoint& a, const cv::KeyPoint& b) {
+        if (a.response != b.response) return a.response > b.response;
+        if (a.pt.y != b.pt.y) return a.pt.y < b.pt.y;
+        return a.pt.x < b.pt.x;
+      });
+      for (const auto& kp : kps) {
+        if (per_cell[cell] >= config_.max_per_cell) break;
+        const int x = static_cast<int>(kp.pt.x) + roi.x, y = static_cast<int>(kp.pt.y) + roi.y;
+        if (!cell_rect.contains(cv::Point(x, y))) continue;
+        if (!mask_.at<std::uint8_t>(y, x) || occupancy_.at<std::uint8_t>(y, x)) continue;
+        Feature f;
+        f.u = static_cast<float>(x);
+        f.v = static_cast<float>(y);
+        if (!bearing_of(camera_, f.u, f.v, &f.bearing_cam)) continue;
+        f.id = make_feature_id(camera_index_, next_id_++);
+        f.score = kp.response;
+        ++per_cell[cell];
+        if (r > 0) cv::circle(occupancy_, cv::Point(x, y), r, cv::Scalar(255), cv::FILLED);
+        new_indices->push_back(static_cast<int>(live->size()));
+        live->push_back(f);
+        ++out->counts.detected;
+      }
+    }
+  }
+}
+
+void Tracker::describe(const cv::Mat& image, std::vector<Feature>* live, const std::vector<int>& which) {
+  if (!orb_ || which.empty()) return;
+  std::vector<cv::KeyPoint> kps;
+  kps.reserve(which.size());
+  for (int k : which) {
+    cv::KeyPoint kp(cv::Point2f((*live)[k].u, (*live)[k].v), static_cast<float>(config_.orb_patch_size));
+    kp.octave = 0;
+    kp.class_id = k;
+    kps.push_back(kp);
+  }
+  cv::Mat desc;
+  orb_->compute(image, kps, desc);  // may drop keypoints too close to the border
+  for (std::size_t i = 0; i < kps.size(); ++i) {
+    Feature& f = (*live)[kps[i].class_id];
+    std::copy_n(desc.ptr<std::uint8_t>(static_cast<int>(i)), 32, f.descriptor.begin());
+    f.has_descriptor = true;
+    f.descriptor_age = 0;
+  }
+}
+
+Result<TrackerFrame> Tracker::process(const cv::Mat& gray, TimeNs stamp_ns,
+                                      std::optional<std::uint32_t> quota) {
+  if (auto s = check_image(gray); !s) return s.error().context(fmt::format("camera {}", camera_index_));
+  const auto t_start = Clock::now();
+  TrackerFrame out;
+  out.stamp_ns = stamp_ns;
+  out.camera_index = camera_index_;
+  out.width = gray.cols;
+  out.height = gray.rows;
+  out.quota = quota ? *quota : static_cast<std::uint32_t>(config_.default_quota);
+
+  auto t0 = Clock::now();
+  std::vector<cv::Mat> pyr;
+  const cv::Size win(config_.klt_window_px, config_.klt_window_px);
+  cv::buildOpticalFlowPyramid(gray, pyr, win, config_.pyramid_levels, true, cv::BORDER_REFLECT_101,
+                              cv::BORDER_CONSTANT, false);
+  out.timings.pyramid_ms = ms_since(t0);
+
+  if (occupancy_.size() != gray.size()) occupancy_.create(gray.size(), CV_8UC1);
+  occupancy_.setTo(0);
+  std::vector<Feature> live;
+  track(pyr, &out, &live);
+
+  t0 = Clock::now();
+  std::vector<int> fresh;
+  detect(level_image(pyr), &live, &out, &fresh);
+  out.timings.detect_ms = ms_since(t0);
+
+  t0 = Clock::now();
+  if (config_.orb_refresh_frames > 0) {
+    for (std::size_t k = 0; k < live.size(); ++k)
+      if (live[k].age > 0 && static_cast<int>(live[k].descriptor_age) >= config_.orb_refresh_frames)
+        fresh.push_back(static_cast<int>(k));
+  }
+  describe(level_image(pyr), &live, fresh);
+  out.timings.orb_ms = ms_since(t0);
+
+  t0 = Clock::now();
+  out.num_candidates = static_cast<std::uint32_t>(live.size());
+  for (int k : select_spread(live, gray.cols, gray.rows, config_.cell_size_px, out.quota))
+    out.features.push_back(live[k]);
+  out.timings.select_ms = ms_since(t0);
+
+  live_ = std::move(live);
+  prev_pyramid_ = std::move(pyr);
+  out.timings.total_ms = ms_since(t_start);
+  return out;
+}
+
+}  // namespace omnislam::tracking

@@ -1,0 +1,86 @@
+// The per-camera feature tracker: FAST corners bucketed on a grid, tracked
+// with pyramidal Lucas-Kanade (forward-backward check), outliers rejected by
+// RANSAC on bearing vectors, ORB descriptors for new features, and a quota
+// chosen by score and spread. One instance per camera, one thread; the same
+// images give the same features and ids (the RANSAC sampler is seeded).
+//
+// This header uses cv::Mat (images); include it only where images are handled
+// (the tracker service, tests, benchmarks). The results are plain types
+// (features.hpp).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <opencv2/features2d.hpp>
+
+#include "common/camera/camera.hpp"
+#include "common/core/result.hpp"
+#include "fusion/tracking/features.hpp"
+#include "fusion/tracking/tracker_config.hpp"
+
+namespace omnislam::tracking {
+
+/// Pixels where features may live: inside the image minus
+/// config.border_margin_px, inside the camera's valid circle minus
+/// config.circle_margin_px, within the camera's maximum angle (the pixel
+/// unprojects), and non-zero in `user_mask` when given. CV_8UC1, 255 = usable.
+Result<cv::Mat> make_valid_mask(const Camera& camera, const TrackerConfig& config,
+                                const cv::Mat& user_mask = cv::Mat());
+
+class Tracker {
+ public:
+  /// Validates the camera, the config and the mask (config.mask_file is read
+  /// when `user_mask` is empty). Builds the camera's unprojection table.
+  static Result<Tracker> create(Camera camera, int camera_index, TrackerConfig config,
+                                cv::Mat user_mask = cv::Mat());
+
+  /// Tracks the live features into `gray` (CV_8UC1, the camera's size),
+  /// rejects outliers, tops up empty cells, and returns at most `quota`
+  /// features (config.default_quota when not given). A bad image (see
+  /// check_image) returns an error and leaves the state as it was, so the
+  /// next good image is tracked from the last good one.
+  Result<TrackerFrame> process(const cv::Mat& gray, TimeNs stamp_ns,
+                               std::optional<std::uint32_t> quota = std::nullopt);
+
+  /// Type and size against the calibration; "black" / "saturated" when more
+  /// than kBadPixelFraction of the valid pixels are <= kBlackLevel or >=
+  /// kSaturatedLevel.
+  Status check_image(const cv::Mat& gray) const;
+  static constexpr int kBlackLevel = 8;
+  static constexpr int kSaturatedLevel = 247;
+  static constexpr double kBadPixelFraction = 0.98;
+
+  /// Forgets every track (the next image starts afresh; ids keep counting).
+  void reset();
+
+  const Camera& camera() const { return camera_; }
+  int camera_index() const { return camera_index_; }
+  const TrackerConfig& config() const { return config_; }
+  const cv::Mat& valid_mask() const { return mask_; }
+  /// Every live feature after the last frame (before the quota), by id.
+  const std::vector<Feature>& live_features() const { return live_; }
+
+ private:
+  Tracker() = default;
+  void track(const std::vector<cv::Mat>& pyr, TrackerFrame* out, std::vector<Feature>* kept);
+  void detect(const cv::Mat& image, std::vector<Feature>* live, TrackerFrame* out,
+              std::vector<int>* new_indices);
+  void describe(const cv::Mat& image, std::vector<Feature>* live, const std::vector<int>& which);
+
+  Camera camera_;
+  int camera_index_ = 0;
+  TrackerConfig config_;
+  cv::Mat mask_;
+  int grid_cols_ = 0, grid_rows_ = 0;
+  std::vector<std::uint8_t> cell_usable_;  ///< grid cell has any usable pixel
+  cv::Ptr<cv::ORB> orb_;
+  std::vector<cv::Mat> prev_pyramid_;
+  std::vector<Feature> live_;
+  std::uint64_t next_id_ = 0;
+  cv::Mat occupancy_;  ///< scratch: 255 where a feature already sits (min_distance_px)
+};
+
+}  // namespace omnislam::tracking

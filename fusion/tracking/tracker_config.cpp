@@ -1,0 +1,141 @@
+#include "fusion/tracking/tracker_config.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+namespace omnislam::tracking {
+namespace {
+
+Error bad(const std::string& key, const std::string& what) {
+  return fail(fmt::format("tracker.{}: {}", key, what));
+}
+
+// One setter per key: reads the YAML scalar into the field or says why not.
+using Setter = std::function<Status(TrackerConfig&, const YAML::Node&)>;
+
+template <class T, class Field>
+Setter field(Field TrackerConfig::*member) {
+  return [member](TrackerConfig& c, const YAML::Node& n) -> Status {
+    try {
+      c.*member = static_cast<Field>(n.as<T>());
+    } catch (const YAML::Exception&) {
+      return fail("expected a value of the field's type");
+    }
+    return ok_status();
+  };
+}
+
+const std::map<std::string, Setter>& setters() {
+  static const std::map<std::string, Setter> s = {
+      {"cell_size_px", field<int>(&TrackerConfig::cell_size_px)},
+      {"max_per_cell", field<int>(&TrackerConfig::max_per_cell)},
+      {"fast_threshold", field<int>(&TrackerConfig::fast_threshold)},
+      {"fast_nonmax", field<bool>(&TrackerConfig::fast_nonmax)},
+      {"min_distance_px", field<double>(&TrackerConfig::min_distance_px)},
+      {"border_margin_px", field<int>(&TrackerConfig::border_margin_px)},
+      {"circle_margin_px", field<double>(&TrackerConfig::circle_margin_px)},
+      {"mask_file", field<std::string>(&TrackerConfig::mask_file)},
+      {"pyramid_levels", field<int>(&TrackerConfig::pyramid_levels)},
+      {"klt_window_px", field<int>(&TrackerConfig::klt_window_px)},
+      {"klt_iterations", field<int>(&TrackerConfig::klt_iterations)},
+      {"klt_epsilon_px", field<double>(&TrackerConfig::klt_epsilon_px)},
+      {"fb_threshold_px", field<double>(&TrackerConfig::fb_threshold_px)},
+      {"ransac_threshold_rad", field<double>(&TrackerConfig::ransac_threshold_rad)},
+      {"ransac_max_iterations", field<int>(&TrackerConfig::ransac_max_iterations)},
+      {"ransac_confidence", field<double>(&TrackerConfig::ransac_confidence)},
+      {"ransac_min_points", field<int>(&TrackerConfig::ransac_min_points)},
+      {"ransac_seed", field<std::uint32_t>(&TrackerConfig::ransac_seed)},
+      {"orb_enabled", field<bool>(&TrackerConfig::orb_enabled)},
+      {"orb_patch_size", field<int>(&TrackerConfig::orb_patch_size)},
+      {"orb_refresh_frames", field<int>(&TrackerConfig::orb_refresh_frames)},
+      {"default_quota", field<int>(&TrackerConfig::default_quota)},
+  };
+  return s;
+}
+
+}  // namespace
+
+Status TrackerConfig::validate() const {
+  if (cell_size_px < 8) return bad("cell_size_px", fmt::format("must be >= 8 px, got {}", cell_size_px));
+  if (max_per_cell < 1) return bad("max_per_cell", fmt::format("must be >= 1, got {}", max_per_cell));
+  if (fast_threshold < 1 || fast_threshold > 254)
+    return bad("fast_threshold", fmt::format("must be in [1, 254], got {}", fast_threshold));
+  if (!(min_distance_px >= 0.0 && std::isfinite(min_distance_px)))
+    return bad("min_distance_px", fmt::format("must be >= 0 px, got {}", min_distance_px));
+  const int min_border = std::max(3, orb_enabled ? orb_patch_size : 0);
+  if (border_margin_px < min_border)
+    return bad("border_margin_px",
+               fmt::format("must be >= {} px (FAST circle 3 px, ORB patch orb_patch_size), got {}",
+                           min_border, border_margin_px));
+  if (!(circle_margin_px >= 0.0 && std::isfinite(circle_margin_px)))
+    return bad("circle_margin_px", fmt::format("must be >= 0 px, got {}", circle_margin_px));
+  if (pyramid_levels < 0 || pyramid_levels > 8)
+    return bad("pyramid_levels", fmt::format("must be in [0, 8], got {}", pyramid_levels));
+  if (klt_window_px < 5 || klt_window_px > 101 || klt_window_px % 2 == 0)
+    return bad("klt_window_px", fmt::format("must be odd and in [5, 101] px, got {}", klt_window_px));
+  if (klt_iterations < 1 || klt_iterations > 1000)
+    return bad("klt_iterations", fmt::format("must be in [1, 1000], got {}", klt_iterations));
+  if (!(klt_epsilon_px > 0.0 && std::isfinite(klt_epsilon_px)))
+    return bad("klt_epsilon_px", fmt::format("must be > 0 px, got {}", klt_epsilon_px));
+  if (!std::isfinite(fb_threshold_px))
+    return bad("fb_threshold_px", "must be finite (<= 0 disables the check)");
+  if (!(ransac_threshold_rad > 0.0 && ransac_threshold_rad < 0.5))
+    return bad("ransac_threshold_rad",
+               fmt::format("must be in (0, 0.5) rad, got {}", ransac_threshold_rad));
+  if (ransac_max_iterations < 1 || ransac_max_iterations > 100000)
+    return bad("ransac_max_iterations",
+               fmt::format("must be in [1, 100000], got {}", ransac_max_iterations));
+  if (!(ransac_confidence > 0.0 && ransac_confidence < 1.0))
+    return bad("ransac_confidence", fmt::format("must be in (0, 1), got {}", ransac_confidence));
+  if (ransac_min_points < 8)
+    return bad("ransac_min_points",
+               fmt::format("must be >= 8 (the 8-point sample), got {}", ransac_min_points));
+  if (orb_patch_size < 7 || orb_patch_size > 63)
+    return bad("orb_patch_size", fmt::format("must be in [7, 63] px, got {}", orb_patch_size));
+  if (orb_refresh_frames < 0)
+    return bad("orb_refresh_frames", fmt::format("must be >= 0 (0 = never), got {}", orb_refresh_frames));
+  if (default_quota < 0) return bad("default_quota", fmt::format("must be >= 0, got {}", default_quota));
+  return ok_status();
+}
+
+Result<TrackerConfig> TrackerConfig::from_yaml(const std::string& text, const std::string& source) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    return fail(fmt::format("{}: not valid YAML: {}", source, e.what()));
+  }
+  TrackerConfig config;
+  const YAML::Node t = root.IsMap() ? root["tracker"] : YAML::Node();
+  if (t) {
+    if (!t.IsMap()) return fail(fmt::format("{}: tracker: expected a map of settings", source));
+    for (const auto& kv : t) {
+      const std::string key = kv.first.as<std::string>();
+      const auto it = setters().find(key);
+      if (it == setters().end()) return fail(fmt::format("{}: tracker.{}: unknown key", source, key));
+      if (!kv.second.IsScalar())
+        return fail(fmt::format("{}: tracker.{}: expected a single value", source, key));
+      if (auto s = it->second(config, kv.second); !s)
+        return fail(fmt::format("{}: tracker.{}: {} (got '{}')", source, key, s.message(),
+                                kv.second.as<std::string>()));
+    }
+  }
+  if (auto s = config.validate(); !s) return s.error().context(source);
+  return config;
+}
+
+Result<TrackerConfig> TrackerConfig::from_yaml_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return fail(fmt::format("{}: cannot open the tracker config file", path));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return from_yaml(ss.str(), path);
+}
+
+}  // namespace omnislam::tracking

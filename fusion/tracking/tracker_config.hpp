@@ -1,0 +1,91 @@
+// Settings of the per-camera feature tracker (fusion/tracking/tracker.hpp).
+// Every field is documented here once (docs/tracker.md lists them with their
+// defaults); validate() names the bad key. Loadable from the `tracker:`
+// section of a YAML file with the field names as keys (e.g. `tracker:
+// {klt_window_px: 21}`); keys that are missing keep their defaults, unknown
+// keys are errors.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "common/core/result.hpp"
+
+namespace omnislam::tracking {
+
+struct TrackerConfig {
+  // --- detection (FAST on pyramid level 0, bucketed on a grid) ---
+  /// Side of a square grid cell [px]. Detection tops up cells with fewer than
+  /// max_per_cell live features; the quota spreads its picks over the same cells.
+  int cell_size_px = 80;
+  /// Most live features per grid cell.
+  int max_per_cell = 4;
+  /// FAST intensity threshold [grey levels, 0..255].
+  int fast_threshold = 20;
+  /// FAST non-maximum suppression (3x3 on the FAST score).
+  bool fast_nonmax = true;
+  /// Smallest distance between two live features [px]; new corners closer to
+  /// an existing feature are discarded, and of two tracks that converge the
+  /// younger one is dropped.
+  double min_distance_px = 12.0;
+  /// Pixels within this distance of the image border are not used [px]
+  /// (covers the FAST circle, the KLT window and the ORB patch).
+  int border_margin_px = 32;
+  /// Pixels within this distance inside the edge of the camera's valid circle
+  /// are not used [px] (the dark border of a fisheye is not a corner).
+  double circle_margin_px = 8.0;
+  /// Optional mask image file (8-bit, same size as the camera; non-zero =
+  /// usable), e.g. to hide the rig's own body. "" = none.
+  std::string mask_file;
+
+  // --- tracking (pyramidal Lucas-Kanade) ---
+  /// Pyramid levels above the full image (0 = full image only). Built once per
+  /// frame and shared by KLT of this and the next frame.
+  int pyramid_levels = 3;
+  /// KLT window side [px] (odd).
+  int klt_window_px = 21;
+  /// KLT iterations per level.
+  int klt_iterations = 30;
+  /// KLT stops iterating when the update is below this [px].
+  double klt_epsilon_px = 0.01;
+  /// Forward-backward check: a track is dropped when tracking it back into
+  /// the previous image lands farther than this from where it started [px].
+  /// <= 0 disables the check.
+  double fb_threshold_px = 0.5;
+
+  // --- outlier rejection (RANSAC on bearing vectors) ---
+  /// Largest angle between a bearing and its epipolar plane for an inlier [rad].
+  double ransac_threshold_rad = 0.003;
+  /// Most RANSAC iterations per frame (fewer when the confidence is reached).
+  int ransac_max_iterations = 200;
+  /// Probability that at least one sample was outlier-free, 0..1 (exclusive).
+  double ransac_confidence = 0.999;
+  /// Fewer tracked features than this: no RANSAC (all kept).
+  int ransac_min_points = 15;
+  /// Seed of the RANSAC sampler (the tracker is deterministic for a given seed).
+  std::uint32_t ransac_seed = 42;
+
+  // --- descriptors (ORB, 32 bytes) ---
+  /// Compute ORB descriptors of new features (and of refreshed ones).
+  bool orb_enabled = true;
+  /// ORB patch size [px] (also its border: see border_margin_px).
+  int orb_patch_size = 31;
+  /// Recompute the descriptor of a tracked feature every this many frames of
+  /// its age (0 = only at detection).
+  int orb_refresh_frames = 0;
+
+  // --- publishing ---
+  /// Most features published per frame when no budget manager sent a quota.
+  int default_quota = 400;
+
+  /// Checks every field; the error names the key ("tracker.klt_window_px: ...").
+  Status validate() const;
+
+  /// Reads the `tracker:` section of a YAML file (a missing section = defaults)
+  /// and validates it. Errors name the file and the key.
+  static Result<TrackerConfig> from_yaml_file(const std::string& path);
+  /// Same from YAML text; `source` names it in errors.
+  static Result<TrackerConfig> from_yaml(const std::string& text, const std::string& source);
+};
+
+}  // namespace omnislam::tracking

@@ -1,0 +1,271 @@
+// The tracker on real images (Theta S fisheye: RobInLabUJI/ricoh_camera,
+// Apache-2.0; nuScenes v1.0-mini frame: CC BY-NC-SA 4.0, tests only) and on
+// exact synthetic motion (a real image turned by a known rotation through
+// the camera model: every feature's true new pixel is known).
+#include <Eigen/Geometry>
+
+#include "tests/tracking/tracking_test_util.hpp"
+
+namespace omnislam::tracking {
+namespace {
+
+using test::read_gray;
+
+Tracker make(const Camera& cam, TrackerConfig cfg = {}) {
+  auto t = Tracker::create(cam, 3, cfg);
+  EXPECT_TRUE(t) << t.message();
+  return std::move(*t);
+}
+
+TEST(Tracker, FeatureIdsCarryTheCameraIndex) {
+  const Camera cam = test::theta_front();
+  Tracker t = make(cam);
+  auto f = t.process(read_gray("theta_s/front/front0000.png"), 1);
+  ASSERT_TRUE(f) << f.message();
+  ASSERT_FALSE(f->features.empty());
+  for (const auto& x : f->features) {
+    EXPECT_EQ(x.id >> 56, 3u);
+    EXPECT_EQ(camera_of_feature(x.id), 3);
+  }
+}
+
+TEST(Tracker, ThetaSFisheyeBorderIsMasked) {
+  const Camera cam = test::theta_front(300);
+  TrackerConfig cfg;
+  cfg.default_quota = 100000;
+  Tracker t = make(cam, cfg);
+  const cv::Mat img = read_gray("theta_s/front/front0000.png");
+  auto f = t.process(img, 1);
+  ASSERT_TRUE(f) << f.message();
+  EXPECT_GT(f->features.size(), 100u);
+  const auto& a = cam.valid_area();
+  double border_sum = 0;
+  int border_n = 0;
+  for (int y = 0; y < img.rows; ++y)
+    for (int x = 0; x < img.cols; ++x)
+      if (std::hypot(x - a.circle_cx, y - a.circle_cy) > 330) border_sum += img.at<std::uint8_t>(y, x), ++border_n;
+  const double border_mean = border_sum / border_n;
+  EXPECT_LT(border_mean, 1.0);
+  for (const auto& x : f->features) {
+    const double r = std::hypot(x.u - a.circle_cx, x.v - a.circle_cy);
+    EXPECT_LE(r, a.circle_radius - cfg.circle_margin_px + 1e-3) << x.u << "," << x.v;
+    // Independent of the calibration: the feature does not sit in the black
+    // border of the lens (measured: mean grey 0.26 beyond 330 px from the
+    // centre, 2.2 at 320..330 px; the darkest scene corners are ~9).
+    const cv::Rect box(static_cast<int>(x.u) - 4, static_cast<int>(x.v) - 4, 9, 9);
+    EXPECT_GT(cv::mean(img(box))[0], border_mean + 4.0) << x.u << "," << x.v;
+    // And its bearing is the camera's unprojection of its pixel.
+    Eigen::Vector3d b;
+    ASSERT_TRUE(cam.unproject({x.u, x.v}, &b));
+    EXPECT_LT((b.cast<float>() - x.bearing_cam).norm(), 1e-4);
+  }
+  // Some features are far out, beyond 80 deg from the axis (> 160 deg lens).
+  int wide = 0;
+  for (const auto& x : f->features) wide += std::acos(x.bearing_cam.z()) > 80 * M_PI / 180;
+  EXPECT_GT(wide, 5);
+}
+
+TEST(Tracker, ThetaSTracksBetweenTwoFrames) {
+  const Camera cam = test::theta_front();
+  TrackerConfig cfg;
+  cfg.default_quota = 100000;
+  Tracker t = make(cam, cfg);
+  auto f0 = t.process(read_gray("theta_s/front/front0000.png"), 1);
+  ASSERT_TRUE(f0) << f0.message();
+  auto f1 = t.process(read_gray("theta_s/front/front0003.png"), 2);
+  ASSERT_TRUE(f1) << f1.message();
+  const auto& c = f1->counts;
+  // The room is static, only the board and the person move: most tracks survive.
+  EXPECT_GT(c.tracked_in, 100);
+  EXPECT_GT(c.tracked, c.tracked_in / 2) << "klt " << c.lost_klt << " fb " << c.lost_fb << " ransac "
+                                         << c.lost_ransac << " crowded " << c.lost_crowded;
+  int kept = 0;
+  for (const auto& x : f1->features) kept += x.age == 1;
+  EXPECT_EQ(kept, c.tracked);
+  // Static scene: a surviving track barely moves (median displacement < 2 px).
+  std::map<std::uint64_t, Feature> before;
+  for (const auto& x : f0->features) before[x.id] = x;
+  std::vector<double> d;
+  for (const auto& x : f1->features)
+    if (x.age == 1) d.push_back(std::hypot(x.u - before[x.id].u, x.v - before[x.id].v));
+  ASSERT_FALSE(d.empty());
+  std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+  EXPECT_LT(d[d.size() / 2], 2.0);
+}
+
+TEST(Tracker, NuscenesImagesGiveSaneCountsAndTrackThemselves) {
+  for (const char* name : {"CAM_FRONT", "CAM_FRONT_LEFT", "CAM_FRONT_RIGHT", "CAM_BACK",
+                           "CAM_BACK_LEFT", "CAM_BACK_RIGHT"}) {
+    const auto nc = test::nuscenes(name);
+    TrackerConfig cfg;
+    cfg.default_quota = 100000;
+    Tracker t = make(nc.camera, cfg);
+    const cv::Mat img = read_gray(nc.image);
+    auto f0 = t.process(img, 1);
+    ASSERT_TRUE(f0) << f0.message();
+    // 1600x900 on 80 px cells (20x12 = 240 cells, 4 each): a street scene fills most.
+    EXPECT_GT(f0->features.size(), 300u) << name;
+    EXPECT_LE(f0->features.size(), 240u * 4) << name;
+    for (const auto& x : f0->features) {
+      EXPECT_GE(x.u, cfg.border_margin_px);
+      EXPECT_LE(x.u, img.cols - 1 - cfg.border_margin_px);
+      EXPECT_TRUE(x.has_descriptor);
+    }
+    // The same image again: every track stays where it was.
+    auto f1 = t.process(img, 2);
+    ASSERT_TRUE(f1) << f1.message();
+    EXPECT_EQ(f1->counts.tracked, f1->counts.tracked_in) << name;
+    std::map<std::uint64_t, Feature> before;
+    for (const auto& x : f0->features) before[x.id] = x;
+    for (const auto& x : f1->features) {
+      if (x.age == 0) continue;
+      EXPECT_NEAR(x.u, before[x.id].u, 0.02);
+      EXPECT_NEAR(x.v, before[x.id].v, 0.02);
+      // ORB of the same patch: computed at detection, carried along.
+      EXPECT_EQ(x.descriptor, before[x.id].descriptor);
+    }
+  }
+}
+
+// KLT against the exact motion: the image turned by a known rotation through
+// the camera model; a feature at u0 must land at pi(R pi^-1(u0)).
+// Bilinear resampling of the turned view and the non-affine warp inside a
+// KLT window near a fisheye's edge cost accuracy: `min_within` of the tracks
+// within 0.5 px of the exact pixel, all within 1 px.
+void check_rotation(const Camera& cam, const cv::Mat& img, const Eigen::Matrix3d& R, double min_tracked,
+                    double min_within) {
+  TrackerConfig cfg;
+  cfg.default_quota = 100000;
+  auto tr = Tracker::create(cam, 0, cfg);
+  ASSERT_TRUE(tr) << tr.message();
+  // Both frames through the same resampling (remap by the identity first), so
+  // they have the same blur.
+  const cv::Mat frame0 = test::rotate_view(img, cam, Eigen::Matrix3d::Identity());
+  const cv::Mat frame1 = test::rotate_view(img, cam, R);
+  auto f0 = tr->process(frame0, 1);
+  ASSERT_TRUE(f0) << f0.message();
+  auto f1 = tr->process(frame1, 2);
+  ASSERT_TRUE(f1) << f1.message();
+  std::map<std::uint64_t, Feature> before;
+  for (const auto& x : f0->features) before[x.id] = x;
+  int n = 0, within = 0;
+  double worst = 0;
+  for (const auto& x : f1->features) {
+    if (x.age != 1) continue;
+    Eigen::Vector2d expected;
+    ASSERT_TRUE(test::rotated_pixel(cam, R, before[x.id].u, before[x.id].v, &expected));
+    const double e = std::hypot(x.u - expected.x(), x.v - expected.y());
+    ++n;
+    within += e <= 0.5;
+    worst = std::max(worst, e);
+  }
+  const auto& c = f1->counts;
+  EXPECT_GT(n, min_tracked * c.tracked_in) << "klt " << c.lost_klt << " fb " << c.lost_fb << " ransac "
+                                           << c.lost_ransac;
+  EXPECT_GE(within, min_within * n) << "worst " << worst << " px";
+  EXPECT_LE(worst, 1.0);
+  // A pure rotation is one epipolar geometry: RANSAC keeps (almost) everything.
+  EXPECT_LE(c.lost_ransac, 0.02 * c.tracked_in);
+}
+
+TEST(Tracker, KltFollowsAnExactRotationOfANuscenesImage) {
+  const auto nc = test::nuscenes("CAM_FRONT");
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(0.01, Eigen::Vector3d(0.2, 1.0, 0.1).normalized()).toRotationMatrix();
+  check_rotation(nc.camera, read_gray(nc.image), R, 0.8, 0.98);
+}
+
+TEST(Tracker, KltFollowsAnExactRotationOfAThetaSFisheyeImage) {
+  // 2 deg about the optical axis and 1 deg sideways: near the edge of the
+  // > 180 deg lens the pixel motion differs strongly from the centre's.
+  const Eigen::Matrix3d R = (Eigen::AngleAxisd(0.035, Eigen::Vector3d::UnitZ()) *
+                             Eigen::AngleAxisd(0.017, Eigen::Vector3d::UnitY()))
+                                .toRotationMatrix();
+  check_rotation(test::theta_front(), read_gray("theta_s/front/front0000.png"), R, 0.7, 0.95);
+}
+
+TEST(Tracker, QuotaCapsThePublishedFeaturesAndSpreadsThem) {
+  const auto nc = test::nuscenes("CAM_FRONT");
+  TrackerConfig cfg;
+  cfg.default_quota = 50;
+  Tracker t = make(nc.camera, cfg);
+  auto f = t.process(read_gray(nc.image), 1);
+  ASSERT_TRUE(f) << f.message();
+  EXPECT_EQ(f->features.size(), 50u);
+  EXPECT_EQ(f->quota, 50u);
+  EXPECT_GT(f->num_candidates, 300u);
+  // An explicit quota wins over the default; live features are all kept.
+  auto g = t.process(read_gray(nc.image), 2, 7u);
+  ASSERT_TRUE(g);
+  EXPECT_EQ(g->features.size(), 7u);
+  EXPECT_EQ(t.live_features().size(), g->num_candidates);
+  // Spread: the 50 cover more than a quarter of the image's width and height.
+  float umin = 1e9, umax = -1, vmin = 1e9, vmax = -1;
+  for (const auto& x : f->features) {
+    umin = std::min(umin, x.u), umax = std::max(umax, x.u);
+    vmin = std::min(vmin, x.v), vmax = std::max(vmax, x.v);
+  }
+  EXPECT_GT(umax - umin, 0.5 * 1600);
+  EXPECT_GT(vmax - vmin, 0.25 * 900);
+}
+
+TEST(Tracker, SameImagesGiveTheSameFeatures) {
+  const Camera cam = test::theta_front();
+  Tracker a = make(cam), b = make(cam);
+  for (const char* f : {"front0000.png", "front0003.png", "front0006.png"}) {
+    const cv::Mat img = read_gray(std::string("theta_s/front/") + f);
+    auto ra = a.process(img, 1), rb = b.process(img, 1);
+    ASSERT_TRUE(ra && rb);
+    ASSERT_EQ(ra->features.size(), rb->features.size());
+    for (std::size_t k = 0; k < ra->features.size(); ++k) {
+      EXPECT_EQ(ra->features[k].id, rb->features[k].id);
+      EXPECT_EQ(ra->features[k].u, rb->features[k].u);
+      EXPECT_EQ(ra->features[k].v, rb->features[k].v);
+    }
+  }
+}
+
+TEST(Tracker, BadImagesAreRejectedAndTrackingGoesOn) {
+  const Camera cam = test::theta_front();
+  Tracker t = make(cam);
+  const cv::Mat good = read_gray("theta_s/front/front0000.png");
+  ASSERT_TRUE(t.process(good, 1));
+  const std::pair<const char*, cv::Mat> bad[] = {
+      {"empty", cv::Mat()},
+      {"black", cv::Mat(640, 640, CV_8UC1, cv::Scalar(2))},
+      {"saturated", cv::Mat(640, 640, CV_8UC1, cv::Scalar(255))},
+      {"is 320x640", cv::Mat(640, 320, CV_8UC1, cv::Scalar(100))},
+      {"8-bit grey", cv::Mat(640, 640, CV_8UC3, cv::Scalar(100, 100, 100))},
+  };
+  for (const auto& [what, img] : bad) {
+    auto r = t.process(img, 2);
+    ASSERT_FALSE(r) << what;
+    EXPECT_NE(r.message().find(what), std::string::npos) << r.message();
+    EXPECT_NE(r.message().find("camera 3"), std::string::npos) << r.message();
+  }
+  // The tracks of the last good image are still there.
+  auto r = t.process(read_gray("theta_s/front/front0003.png"), 3);
+  ASSERT_TRUE(r) << r.message();
+  EXPECT_GT(r->counts.tracked, 50);
+}
+
+TEST(Tracker, UserMaskHidesTheRigBody) {
+  const auto nc = test::nuscenes("CAM_FRONT");
+  cv::Mat body(nc.camera.height(), nc.camera.width(), CV_8UC1, cv::Scalar(255));
+  body(cv::Rect(0, 600, 1600, 300)).setTo(0);  // the bonnet
+  TrackerConfig cfg;
+  cfg.default_quota = 100000;
+  auto t = Tracker::create(nc.camera, 0, cfg, body);
+  ASSERT_TRUE(t) << t.message();
+  auto f = t->process(read_gray(nc.image), 1);
+  ASSERT_TRUE(f);
+  ASSERT_GT(f->features.size(), 100u);
+  for (const auto& x : f->features) EXPECT_LT(x.v, 600);
+  // A mask of the wrong size is an error that says so.
+  auto bad = Tracker::create(nc.camera, 0, cfg, cv::Mat(10, 10, CV_8UC1, cv::Scalar(255)));
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.message().find("size"), std::string::npos) << bad.message();
+}
+
+}  // namespace
+}  // namespace omnislam::tracking
