@@ -1,0 +1,13 @@
+# omnislam-tracker: the per-camera tracker service (thin shell around
+# omnislam::tracking). The decode/convert helpers are a library so the tests
+# drive exactly what the service does.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+
+add_library(omnislam_tracker_shell STATIC image_decode.cpp feature_msg.cpp)
+add_library(omnislam::tracker_shell ALIAS omnislam_tracker_shell)
+target_include_directories(omnislam_tracker_shell PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(omnislam_tracker_shell PUBLIC omnislam::tracking omnislam::msg ${OpenCV_LIBS}
+                      PRIVATE fmt::fmt)
+
+add_executable(omnislam-tracker main.cpp)
+target_link_libraries(omnislam-tracker PRIVATE omnislam::tracker_shell omnislam::transport CLI11::CLI11)
