@@ -97,6 +97,7 @@ Result<Tracker> Tracker::create(Camera camera, int camera_index, TrackerConfig c
       const cv::Rect r = cv::Rect(gx * c, gy * c, c, c) & cv::Rect(0, 0, t.mask_.cols, t.mask_.rows);
       t.cell_usable_[gy * t.grid_cols_ + gx] = cv::countNonZero(t.mask_(r)) > 0;
     }
+  t.reset();
   if (t.config_.orb_enabled) {
     t.orb_ = cv::ORB::create(500, 1.2f, 1, t.config_.orb_patch_size, 0, 2, cv::ORB::HARRIS_SCORE,
                              t.config_.orb_patch_size, t.config_.fast_threshold);
@@ -136,6 +137,8 @@ Status Tracker::check_image(const cv::Mat& gray) const {
 void Tracker::reset() {
   prev_pyramid_.clear();
   live_.clear();
+  cell_count_after_scan_.assign(cell_usable_.size(), -1);
+  cell_scan_age_.assign(cell_usable_.size(), 0);
 }
 
 void Tracker::track(const std::vector<cv::Mat>& pyr, TrackerFrame* out, std::vector<Feature>* kept) {
@@ -242,7 +245,15 @@ void Tracker::detect(const cv::Mat& image, std::vector<Feature>* live, TrackerFr
   for (int gy = 0; gy < grid_rows_; ++gy) {
     for (int gx = 0; gx < grid_cols_; ++gx) {
       const int cell = gy * grid_cols_ + gx;
-      if (!cell_usable_[cell] || per_cell[cell] >= config_.max_per_cell) continue;
+      if (!cell_usable_[cell]) continue;
+      if (per_cell[cell] >= config_.max_per_cell) {
+        cell_count_after_scan_[cell] = per_cell[cell];  // a loss from here triggers a search
+        continue;
+      }
+      const bool scan = cell_count_after_scan_[cell] < 0 || per_cell[cell] < cell_count_after_scan_[cell] ||
+                        ++cell_scan_age_[cell] >= config_.rescan_frames;
+      if (!scan) continue;
+      cell_scan_age_[cell] = 0;
       const cv::Rect cell_rect = cv::Rect(gx * c, gy * c, c, c) & full;
       // FAST ignores 3 px at the ROI border: widen the ROI by that much.
       const cv::Rect roi = cv::Rect(cell_rect.x - 3, cell_rect.y - 3, cell_rect.width + 6,
@@ -271,28 +282,48 @@ void Tracker::detect(const cv::Mat& image, std::vector<Feature>* live, TrackerFr
         live->push_back(f);
         ++out->counts.detected;
       }
+      cell_count_after_scan_[cell] = per_cell[cell];
     }
   }
 }
 
 void Tracker::describe(const cv::Mat& image, std::vector<Feature>* live, const std::vector<int>& which) {
   if (!orb_ || which.empty()) return;
-  std::vector<cv::KeyPoint> kps;
-  kps.reserve(which.size());
-  for (int k : which) {
-    cv::KeyPoint kp(cv::Point2f((*live)[k].u, (*live)[k].v), static_cast<float>(config_.orb_patch_size));
+  auto store = [live](const std::vector<cv::KeyPoint>& kps, const cv::Mat& desc) {
+    for (std::size_t i = 0; i < kps.size(); ++i) {  // ORB may drop keypoints too close to the border
+      Feature& f = (*live)[kps[i].class_id];
+      std::copy_n(desc.ptr<std::uint8_t>(static_cast<int>(i)), 32, f.descriptor.begin());
+      f.has_descriptor = true;
+      f.descriptor_age = 0;
+    }
+  };
+  auto keypoint = [&](int k, cv::Point2f offset) {
+    cv::KeyPoint kp(cv::Point2f((*live)[k].u, (*live)[k].v) - offset, static_cast<float>(config_.orb_patch_size));
     kp.octave = 0;
     kp.class_id = k;
-    kps.push_back(kp);
-  }
+    return kp;
+  };
+  std::vector<cv::KeyPoint> kps;
   cv::Mat desc;
-  orb_->compute(image, kps, desc);  // may drop keypoints too close to the border
-  for (std::size_t i = 0; i < kps.size(); ++i) {
-    Feature& f = (*live)[kps[i].class_id];
-    std::copy_n(desc.ptr<std::uint8_t>(static_cast<int>(i)), 32, f.descriptor.begin());
-    f.has_descriptor = true;
-    f.descriptor_age = 0;
+  // ORB blurs its whole input: for a few keypoints, describe each in a crop
+  // that holds its patch, the blur support and ORB's own border (the same
+  // descriptor as from the whole image: tests/tracking).
+  const int half = config_.orb_patch_size + 8;
+  const double crop_area = (2.0 * half + 1) * (2.0 * half + 1);
+  if (which.size() * crop_area < 0.25 * image.total()) {
+    const cv::Rect full(0, 0, image.cols, image.rows);
+    for (int k : which) {
+      const int x = static_cast<int>(std::lround((*live)[k].u)), y = static_cast<int>(std::lround((*live)[k].v));
+      const cv::Rect crop = cv::Rect(x - half, y - half, 2 * half + 1, 2 * half + 1) & full;
+      kps.assign(1, keypoint(k, cv::Point2f(static_cast<float>(crop.x), static_cast<float>(crop.y))));
+      orb_->compute(image(crop), kps, desc);
+      store(kps, desc);
+    }
+    return;
   }
+  for (int k : which) kps.push_back(keypoint(k, cv::Point2f(0, 0)));
+  orb_->compute(image, kps, desc);
+  store(kps, desc);
 }
 
 Result<TrackerFrame> Tracker::process(const cv::Mat& gray, TimeNs stamp_ns,

@@ -76,6 +76,8 @@ class Tracker {
   cv::Mat mask_;
   int grid_cols_ = 0, grid_rows_ = 0;
   std::vector<std::uint8_t> cell_usable_;  ///< grid cell has any usable pixel
+  std::vector<int> cell_count_after_scan_;  ///< features in the cell after its last FAST search (-1 = never)
+  std::vector<int> cell_scan_age_;          ///< frames since that search
   cv::Ptr<cv::ORB> orb_;
   std::vector<cv::Mat> prev_pyramid_;
   std::vector<Feature> live_;

@@ -37,6 +37,7 @@ const std::map<std::string, Setter>& setters() {
       {"max_per_cell", field<int>(&TrackerConfig::max_per_cell)},
       {"fast_threshold", field<int>(&TrackerConfig::fast_threshold)},
       {"fast_nonmax", field<bool>(&TrackerConfig::fast_nonmax)},
+      {"rescan_frames", field<int>(&TrackerConfig::rescan_frames)},
       {"min_distance_px", field<double>(&TrackerConfig::min_distance_px)},
       {"border_margin_px", field<int>(&TrackerConfig::border_margin_px)},
       {"circle_margin_px", field<double>(&TrackerConfig::circle_margin_px)},
@@ -66,6 +67,7 @@ Status TrackerConfig::validate() const {
   if (max_per_cell < 1) return bad("max_per_cell", fmt::format("must be >= 1, got {}", max_per_cell));
   if (fast_threshold < 1 || fast_threshold > 254)
     return bad("fast_threshold", fmt::format("must be in [1, 254], got {}", fast_threshold));
+  if (rescan_frames < 1) return bad("rescan_frames", fmt::format("must be >= 1, got {}", rescan_frames));
   if (!(min_distance_px >= 0.0 && std::isfinite(min_distance_px)))
     return bad("min_distance_px", fmt::format("must be >= 0 px, got {}", min_distance_px));
   const int min_border = std::max(3, orb_enabled ? orb_patch_size : 0);

@@ -24,6 +24,10 @@ struct TrackerConfig {
   int fast_threshold = 20;
   /// FAST non-maximum suppression (3x3 on the FAST score).
   bool fast_nonmax = true;
+  /// A cell that is not full is searched again when it lost a feature since
+  /// its last search, or when that search is this many frames old (1 = every
+  /// frame). Saves FAST on texture-poor cells that keep coming up empty.
+  int rescan_frames = 5;
   /// Smallest distance between two live features [px]; new corners closer to
   /// an existing feature are discarded, and of two tracks that converge the
   /// younger one is dropped.
@@ -45,9 +49,9 @@ struct TrackerConfig {
   /// KLT window side [px] (odd).
   int klt_window_px = 21;
   /// KLT iterations per level.
-  int klt_iterations = 30;
+  int klt_iterations = 10;
   /// KLT stops iterating when the update is below this [px].
-  double klt_epsilon_px = 0.01;
+  double klt_epsilon_px = 0.03;
   /// Forward-backward check: a track is dropped when tracking it back into
   /// the previous image lands farther than this from where it started [px].
   /// <= 0 disables the check.

@@ -269,3 +269,48 @@ TEST(Tracker, UserMaskHidesTheRigBody) {
 
 }  // namespace
 }  // namespace omnislam::tracking
+
+namespace omnislam::tracking {
+namespace {
+
+// Descriptors against OpenCV's ORB on the whole image, for features described
+// in the first frame (many: whole-image path) and in a later one (few: crops).
+TEST(Tracker, OrbDescriptorsEqualOpenCvOrbOnTheWholeImage) {
+  const auto nc = test::nuscenes("CAM_FRONT");
+  TrackerConfig cfg;
+  cfg.default_quota = 100000;
+  auto t = Tracker::create(nc.camera, 0, cfg);
+  ASSERT_TRUE(t) << t.message();
+  const cv::Mat img = read_gray(nc.image);
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.02, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const cv::Mat frames[2] = {img, test::rotate_view(img, nc.camera, R)};
+  auto orb = cv::ORB::create(500, 1.2f, 1, cfg.orb_patch_size, 0, 2, cv::ORB::HARRIS_SCORE,
+                             cfg.orb_patch_size, cfg.fast_threshold);
+  for (int k = 0; k < 2; ++k) {
+    auto f = t->process(frames[k], k);
+    ASSERT_TRUE(f) << f.message();
+    std::vector<cv::KeyPoint> kps;
+    std::vector<const Feature*> fresh;
+    for (const auto& x : f->features) {
+      if (x.age != 0) continue;
+      fresh.push_back(&x);
+      kps.emplace_back(cv::Point2f(x.u, x.v), static_cast<float>(cfg.orb_patch_size));
+      kps.back().class_id = static_cast<int>(fresh.size()) - 1;
+    }
+    ASSERT_GT(fresh.size(), k == 0 ? 300u : 3u) << "frame " << k;
+    // Frame 1 must take the crop path: fewer than a quarter of the image in 79x79 crops.
+    if (k == 1) ASSERT_LT(fresh.size() * 79.0 * 79.0, 0.25 * img.total());
+    cv::Mat desc;
+    orb->compute(frames[k], kps, desc);
+    ASSERT_EQ(kps.size(), fresh.size());  // none so close to the border that ORB drops it
+    for (std::size_t i = 0; i < kps.size(); ++i) {
+      const Feature& x = *fresh[kps[i].class_id];
+      ASSERT_TRUE(x.has_descriptor);
+      EXPECT_TRUE(std::equal(x.descriptor.begin(), x.descriptor.end(), desc.ptr<std::uint8_t>(static_cast<int>(i))))
+          << "frame " << k << " feature at " << x.u << "," << x.v;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace omnislam::tracking

@@ -1,0 +1,5 @@
+# bench_tracking: per-stage tracker cost per frame at 1616x1232 and 640x640, one core.
+add_executable(bench_tracking bench_tracking.cpp)
+target_include_directories(bench_tracking PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(bench_tracking PRIVATE OMNISLAM_SHARED_DATA_DIR="${OMNISLAM_SHARED_DATA_DIR}")
+target_link_libraries(bench_tracking PRIVATE omnislam::tracking nlohmann_json::nlohmann_json)
