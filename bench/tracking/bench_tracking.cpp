@@ -2,10 +2,11 @@
 // RANSAC, detection, ORB, quota selection) on one core (cv::setNumThreads(1)),
 // at 1616x1232 (a nuScenes image scaled up, turned a little every frame by a
 // pinhole homography) and 640x640 (the 33 real Theta S front frames, played
-// forwards and backwards). Prints a markdown table: median and 90th percentile
-// [ms] over the frames after the first (which only detects); counts are means.
+// forwards and backwards). Prints a markdown table [ms]: per stage the median
+// over the frames after the first (which only detects), the smallest over
+// --repeats runs (the machine is shared); counts are means.
 //
-//   build/bench/tracking/bench_tracking [--frames N] [--data DIR]
+//   build/bench/tracking/bench_tracking [--frames N] [--repeats R] [--data DIR]
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
@@ -29,7 +30,8 @@ namespace {
 
 struct Row {
   std::string name;
-  std::vector<StageTimings> t;
+  StageTimings t;  ///< per stage: the smallest of the per-repeat medians
+  double total_p90 = 0;
   double features = 0, tracked = 0, detected = 0;
 };
 
@@ -45,58 +47,67 @@ double p90(std::vector<double> v) {
   return v[std::min(v.size() - 1, static_cast<std::size_t>(0.9 * v.size()))];
 }
 
+constexpr double StageTimings::*kStages[] = {&StageTimings::pyramid_ms, &StageTimings::klt_ms,
+                                            &StageTimings::ransac_ms,  &StageTimings::detect_ms,
+                                            &StageTimings::orb_ms,     &StageTimings::select_ms,
+                                            &StageTimings::total_ms};
+
 Row run(const std::string& name, const Camera& cam, const std::vector<cv::Mat>& frames, int n,
-        TrackerConfig cfg) {
-  auto tr = Tracker::create(cam, 0, cfg);
-  if (!tr) {
-    std::fprintf(stderr, "%s\n", tr.message().c_str());
-    std::exit(1);
-  }
+        TrackerConfig cfg, int repeats) {
   Row row{name, {}};
-  for (int k = 0; k < n; ++k) {
-    auto f = tr->process(frames[k % frames.size()], k);
-    if (!f) {
-      std::fprintf(stderr, "%s\n", f.message().c_str());
+  for (auto m : kStages) row.t.*m = 1e300;
+  row.total_p90 = 1e300;
+  for (int rep = 0; rep < repeats; ++rep) {
+    auto tr = Tracker::create(cam, 0, cfg);
+    if (!tr) {
+      std::fprintf(stderr, "%s\n", tr.message().c_str());
       std::exit(1);
     }
-    if (k == 0) continue;
-    row.t.push_back(f->timings);
-    row.features += f->num_candidates;
-    row.tracked += f->counts.tracked;
-    row.detected += f->counts.detected;
+    std::vector<StageTimings> t;
+    double features = 0, tracked = 0, detected = 0;
+    for (int k = 0; k < n; ++k) {
+      auto f = tr->process(frames[k % frames.size()], k);
+      if (!f) {
+        std::fprintf(stderr, "%s\n", f.message().c_str());
+        std::exit(1);
+      }
+      if (k == 0) continue;
+      t.push_back(f->timings);
+      features += f->num_candidates;
+      tracked += f->counts.tracked;
+      detected += f->counts.detected;
+    }
+    for (auto m : kStages) {
+      std::vector<double> v;
+      for (const auto& x : t) v.push_back(x.*m);
+      row.t.*m = std::min(row.t.*m, median(v));
+      if (m == &StageTimings::total_ms) row.total_p90 = std::min(row.total_p90, p90(v));
+    }
+    row.features = features / t.size();
+    row.tracked = tracked / t.size();
+    row.detected = detected / t.size();
   }
-  const double m = static_cast<double>(row.t.size());
-  row.features /= m;
-  row.tracked /= m;
-  row.detected /= m;
   return row;
 }
 
 void print(const std::vector<Row>& rows) {
-  std::printf("| case | live | tracked | new | pyramid | KLT | RANSAC | detect | ORB | select | total (p90) |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| case | live | tracked | new | pyramid | KLT | RANSAC | detect | ORB | select | total | total p90 |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const auto& r : rows) {
-    auto col = [&](double StageTimings::*m) {
-      std::vector<double> v;
-      for (const auto& t : r.t) v.push_back(t.*m);
-      return v;
-    };
-    std::printf("| %s | %.0f | %.0f | %.0f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f (%.2f) |\n",
-                r.name.c_str(), r.features, r.tracked, r.detected, median(col(&StageTimings::pyramid_ms)),
-                median(col(&StageTimings::klt_ms)), median(col(&StageTimings::ransac_ms)),
-                median(col(&StageTimings::detect_ms)), median(col(&StageTimings::orb_ms)),
-                median(col(&StageTimings::select_ms)), median(col(&StageTimings::total_ms)),
-                p90(col(&StageTimings::total_ms)));
+    std::printf("| %s | %.0f | %.0f | %.0f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f |\n",
+                r.name.c_str(), r.features, r.tracked, r.detected, r.t.pyramid_ms, r.t.klt_ms,
+                r.t.ransac_ms, r.t.detect_ms, r.t.orb_ms, r.t.select_ms, r.t.total_ms, r.total_p90);
   }
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  int n = 60;
+  int n = 60, repeats = 3;
   std::string data = OMNISLAM_SHARED_DATA_DIR;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--frames")) n = std::atoi(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--repeats")) repeats = std::atoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--data")) data = argv[i + 1];
   }
   cv::setNumThreads(1);
@@ -129,22 +140,22 @@ int main(int argc, char** argv) {
       frames.push_back(f);
     }
     TrackerConfig cfg;
-    rows.push_back(run("1616x1232 default (80 px cells x4, 3 levels, win 21, 10 it.)", cam, frames, n, cfg));
+    rows.push_back(run("1616x1232 default (80 px cells x4, 3 levels, win 15, 10 it.)", cam, frames, n, cfg, repeats));
     cfg.orb_enabled = false;
-    rows.push_back(run("1616x1232 without ORB", cam, frames, n, cfg));
+    rows.push_back(run("1616x1232 without ORB", cam, frames, n, cfg, repeats));
     cfg.orb_enabled = true;
     cfg.fb_threshold_px = 0;
-    rows.push_back(run("1616x1232 without forward-backward", cam, frames, n, cfg));
+    rows.push_back(run("1616x1232 without forward-backward", cam, frames, n, cfg, repeats));
     cfg = TrackerConfig{};
-    cfg.klt_window_px = 15;
-    rows.push_back(run("1616x1232 win 15", cam, frames, n, cfg));
+    cfg.klt_window_px = 21;
+    rows.push_back(run("1616x1232 win 21", cam, frames, n, cfg, repeats));
     cfg = TrackerConfig{};
     cfg.klt_iterations = 30;
     cfg.klt_epsilon_px = 0.01;
-    rows.push_back(run("1616x1232 30 iterations, eps 0.01 px", cam, frames, n, cfg));
+    rows.push_back(run("1616x1232 30 iterations, eps 0.01 px", cam, frames, n, cfg, repeats));
     cfg = TrackerConfig{};
     cfg.pyramid_levels = 2;
-    rows.push_back(run("1616x1232 2 levels", cam, frames, n, cfg));
+    rows.push_back(run("1616x1232 2 levels", cam, frames, n, cfg, repeats));
   }
   // 640x640 Theta S front lens (Mei), real frames 0, 3, ..., 96 and back.
   {
@@ -166,13 +177,13 @@ int main(int argc, char** argv) {
       frames.push_back(cv::imread(data + name, cv::IMREAD_GRAYSCALE));
     }
     for (int k = static_cast<int>(frames.size()) - 2; k > 0; --k) frames.push_back(frames[k]);
-    rows.push_back(run("640x640 Theta S fisheye (default)", cam, frames, n, TrackerConfig{}));
+    rows.push_back(run("640x640 Theta S fisheye (default)", cam, frames, n, TrackerConfig{}, repeats));
     TrackerConfig cfg;
     cfg.klt_iterations = 30;
     cfg.klt_epsilon_px = 0.01;
-    rows.push_back(run("640x640 30 iterations, eps 0.01 px", cam, frames, n, cfg));
+    rows.push_back(run("640x640 30 iterations, eps 0.01 px", cam, frames, n, cfg, repeats));
   }
-  std::printf("tracker per-frame cost [ms], one core, median over %d frames after the first (p90 of the total)\n\n", n - 1);
+  std::printf("tracker per-frame cost [ms], one core: per stage the smallest of %d medians over %d frames after the first\n\n", repeats, n - 1);
   print(rows);
   return 0;
 }

@@ -106,6 +106,12 @@ Status TrackerConfig::validate() const {
   return ok_status();
 }
 
+std::vector<std::string> TrackerConfig::keys() {
+  std::vector<std::string> k;
+  for (const auto& [name, setter] : setters()) k.push_back(name);
+  return k;
+}
+
 Result<TrackerConfig> TrackerConfig::from_yaml(const std::string& text, const std::string& source) {
   YAML::Node root;
   try {

@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "common/core/result.hpp"
 
@@ -47,7 +48,7 @@ struct TrackerConfig {
   /// frame and shared by KLT of this and the next frame.
   int pyramid_levels = 3;
   /// KLT window side [px] (odd).
-  int klt_window_px = 21;
+  int klt_window_px = 15;
   /// KLT iterations per level.
   int klt_iterations = 10;
   /// KLT stops iterating when the update is below this [px].
@@ -88,6 +89,8 @@ struct TrackerConfig {
   /// Reads the `tracker:` section of a YAML file (a missing section = defaults)
   /// and validates it. Errors name the file and the key.
   static Result<TrackerConfig> from_yaml_file(const std::string& path);
+  /// Every YAML key, sorted (docs/tracker.md is checked against it).
+  static std::vector<std::string> keys();
   /// Same from YAML text; `source` names it in errors.
   static Result<TrackerConfig> from_yaml(const std::string& text, const std::string& source);
 };

@@ -1,5 +1,7 @@
 // TrackerConfig validation/YAML and the quota selection.
 #include <algorithm>
+#include <fstream>
+#include <sstream>
 #include <map>
 #include <random>
 
@@ -60,6 +62,17 @@ TEST(TrackerConfig, ReadsTheTrackerSectionOfYaml) {
   ASSERT_FALSE(invalid);
   EXPECT_NE(invalid.message().find("t.yaml: tracker.klt_window_px"), std::string::npos) << invalid.message();
   EXPECT_FALSE(TrackerConfig::from_yaml_file("/nonexistent/t.yaml"));
+}
+
+TEST(TrackerConfig, DocsListEveryKey) {
+  std::ifstream in(std::string(OMNISLAM_DOCS_DIR) + "/tracker.md");
+  ASSERT_TRUE(in.good());
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string doc = ss.str();
+  ASSERT_GT(TrackerConfig::keys().size(), 20u);
+  for (const auto& k : TrackerConfig::keys())
+    EXPECT_NE(doc.find("| `" + k + "` |"), std::string::npos) << "docs/tracker.md lacks a row for " << k;
 }
 
 Feature feat(std::uint64_t id, float u, float v, float score) {
