@@ -2,7 +2,9 @@
 // RANSAC, detection, ORB, quota selection) on one core (cv::setNumThreads(1)),
 // at 1616x1232 (a nuScenes image scaled up, turned a little every frame by a
 // pinhole homography) and 640x640 (the 33 real Theta S front frames, played
-// forwards and backwards). Prints a markdown table [ms]: per stage the median
+// forwards and backwards). Times are the thread's CPU time (preemption by the
+// other processes on a shared machine is not counted; cache and memory
+// contention still are). Prints a markdown table [ms]: per stage the median
 // over the frames after the first (which only detects), the smallest over
 // --repeats runs (the machine is shared); counts are means.
 //
@@ -63,6 +65,7 @@ Row run(const std::string& name, const Camera& cam, const std::vector<cv::Mat>& 
       std::fprintf(stderr, "%s\n", tr.message().c_str());
       std::exit(1);
     }
+    tr->set_timing_clock(TimingClock::ThreadCpu);
     std::vector<StageTimings> t;
     double features = 0, tracked = 0, detected = 0;
     for (int k = 0; k < n; ++k) {
@@ -156,6 +159,10 @@ int main(int argc, char** argv) {
     cfg = TrackerConfig{};
     cfg.pyramid_levels = 2;
     rows.push_back(run("1616x1232 2 levels", cam, frames, n, cfg, repeats));
+    cfg = TrackerConfig{};
+    cfg.fast_threshold = 7;
+    cfg.cell_size_px = 50;
+    rows.push_back(run("1616x1232 dense: FAST 7, 50 px cells (x4)", cam, frames, n, cfg, repeats));
   }
   // 640x640 Theta S front lens (Mei), real frames 0, 3, ..., 96 and back.
   {
@@ -183,7 +190,7 @@ int main(int argc, char** argv) {
     cfg.klt_epsilon_px = 0.01;
     rows.push_back(run("640x640 30 iterations, eps 0.01 px", cam, frames, n, cfg, repeats));
   }
-  std::printf("tracker per-frame cost [ms], one core: per stage the smallest of %d medians over %d frames after the first\n\n", repeats, n - 1);
+  std::printf("tracker per-frame CPU time [ms], one core: per stage the smallest of %d medians over %d frames after the first\n\n", repeats, n - 1);
   print(rows);
   return 0;
 }

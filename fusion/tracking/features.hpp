@@ -34,7 +34,12 @@ struct Feature {
   std::uint32_t descriptor_age = 0;  ///< frames since the descriptor was computed
 };
 
-/// Wall-clock cost of one frame per stage [ms] (one thread).
+/// What StageTimings measure: wall-clock time (default), or the CPU time of
+/// the calling thread (benchmarks on a shared machine, with OpenCV on one
+/// thread: preemption by other processes is not counted).
+enum class TimingClock { Wall, ThreadCpu };
+
+/// Cost of one frame per stage [ms] (see TimingClock).
 struct StageTimings {
   double pyramid_ms = 0;  ///< grey pyramid (+ Scharr derivatives for KLT)
   double klt_ms = 0;      ///< forward and backward pyramidal Lucas-Kanade

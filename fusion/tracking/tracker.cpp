@@ -1,7 +1,7 @@
 #include "fusion/tracking/tracker.hpp"
 
 #include <algorithm>
-#include <chrono>
+#include <ctime>
 #include <cmath>
 #include <numeric>
 
@@ -16,9 +16,10 @@
 namespace omnislam::tracking {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+double now_ms(TimingClock clock) {
+  timespec ts{};
+  clock_gettime(clock == TimingClock::ThreadCpu ? CLOCK_THREAD_CPUTIME_ID : CLOCK_MONOTONIC, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
 
 bool usable(const cv::Mat& mask, float u, float v) {
@@ -136,6 +137,7 @@ Status Tracker::check_image(const cv::Mat& gray) const {
 
 void Tracker::reset() {
   prev_pyramid_.clear();
+  pyramid_.clear();
   live_.clear();
   cell_count_after_scan_.assign(cell_usable_.size(), -1);
   cell_scan_age_.assign(cell_usable_.size(), 0);
@@ -145,7 +147,7 @@ void Tracker::track(const std::vector<cv::Mat>& pyr, TrackerFrame* out, std::vec
   auto& counts = out->counts;
   counts.tracked_in = static_cast<int>(live_.size());
   if (live_.empty() || prev_pyramid_.empty()) return;
-  auto t0 = Clock::now();
+  double t0 = now_ms(clock_);
   const cv::Size win(config_.klt_window_px, config_.klt_window_px);
   const cv::TermCriteria crit(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
                               config_.klt_iterations, config_.klt_epsilon_px);
@@ -161,9 +163,9 @@ void Tracker::track(const std::vector<cv::Mat>& pyr, TrackerFrame* out, std::vec
     cv::calcOpticalFlowPyrLK(pyr, prev_pyramid_, cur_pts, back_pts, back_status, err, win,
                              config_.pyramid_levels, crit, 0, 1e-4);
   }
-  out->timings.klt_ms = ms_since(t0);
+  out->timings.klt_ms = now_ms(clock_) - t0;
 
-  t0 = Clock::now();
+  t0 = now_ms(clock_);
   std::vector<Feature> moved;
   std::vector<Eigen::Vector3d> b_prev, b_cur;
   moved.reserve(live_.size());
@@ -200,7 +202,7 @@ void Tracker::track(const std::vector<cv::Mat>& pyr, TrackerFrame* out, std::vec
   ro.min_points = config_.ransac_min_points;
   ro.seed = config_.ransac_seed;
   const BearingRansacResult rr = ransac_essential(b_prev, b_cur, ro);
-  out->timings.ransac_ms = ms_since(t0);
+  out->timings.ransac_ms = now_ms(clock_) - t0;
 
   // Older tracks first: of two that converged on one spot the younger goes,
   // and over-full cells lose their youngest.
@@ -329,7 +331,7 @@ void Tracker::describe(const cv::Mat& image, std::vector<Feature>* live, const s
 Result<TrackerFrame> Tracker::process(const cv::Mat& gray, TimeNs stamp_ns,
                                       std::optional<std::uint32_t> quota) {
   if (auto s = check_image(gray); !s) return s.error().context(fmt::format("camera {}", camera_index_));
-  const auto t_start = Clock::now();
+  const double t_start = now_ms(clock_);
   TrackerFrame out;
   out.stamp_ns = stamp_ns;
   out.camera_index = camera_index_;
@@ -337,41 +339,42 @@ Result<TrackerFrame> Tracker::process(const cv::Mat& gray, TimeNs stamp_ns,
   out.height = gray.rows;
   out.quota = quota ? *quota : static_cast<std::uint32_t>(config_.default_quota);
 
-  auto t0 = Clock::now();
-  std::vector<cv::Mat> pyr;
+  double t0 = now_ms(clock_);
+  // Reuses the buffers of two frames ago (no fresh pages every frame).
+  std::vector<cv::Mat>& pyr = pyramid_;
   const cv::Size win(config_.klt_window_px, config_.klt_window_px);
   cv::buildOpticalFlowPyramid(gray, pyr, win, config_.pyramid_levels, true, cv::BORDER_REFLECT_101,
                               cv::BORDER_CONSTANT, false);
-  out.timings.pyramid_ms = ms_since(t0);
+  out.timings.pyramid_ms = now_ms(clock_) - t0;
 
   if (occupancy_.size() != gray.size()) occupancy_.create(gray.size(), CV_8UC1);
   occupancy_.setTo(0);
   std::vector<Feature> live;
   track(pyr, &out, &live);
 
-  t0 = Clock::now();
+  t0 = now_ms(clock_);
   std::vector<int> fresh;
   detect(level_image(pyr), &live, &out, &fresh);
-  out.timings.detect_ms = ms_since(t0);
+  out.timings.detect_ms = now_ms(clock_) - t0;
 
-  t0 = Clock::now();
+  t0 = now_ms(clock_);
   if (config_.orb_refresh_frames > 0) {
     for (std::size_t k = 0; k < live.size(); ++k)
       if (live[k].age > 0 && static_cast<int>(live[k].descriptor_age) >= config_.orb_refresh_frames)
         fresh.push_back(static_cast<int>(k));
   }
   describe(level_image(pyr), &live, fresh);
-  out.timings.orb_ms = ms_since(t0);
+  out.timings.orb_ms = now_ms(clock_) - t0;
 
-  t0 = Clock::now();
+  t0 = now_ms(clock_);
   out.num_candidates = static_cast<std::uint32_t>(live.size());
   for (int k : select_spread(live, gray.cols, gray.rows, config_.cell_size_px, out.quota))
     out.features.push_back(live[k]);
-  out.timings.select_ms = ms_since(t0);
+  out.timings.select_ms = now_ms(clock_) - t0;
 
   live_ = std::move(live);
-  prev_pyramid_ = std::move(pyr);
-  out.timings.total_ms = ms_since(t_start);
+  std::swap(prev_pyramid_, pyramid_);
+  out.timings.total_ms = now_ms(clock_) - t_start;
   return out;
 }
 

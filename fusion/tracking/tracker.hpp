@@ -53,6 +53,8 @@ class Tracker {
   static constexpr int kSaturatedLevel = 247;
   static constexpr double kBadPixelFraction = 0.98;
 
+  void set_timing_clock(TimingClock clock) { clock_ = clock; }
+
   /// Forgets every track (the next image starts afresh; ids keep counting).
   void reset();
 
@@ -80,8 +82,10 @@ class Tracker {
   std::vector<int> cell_scan_age_;          ///< frames since that search
   cv::Ptr<cv::ORB> orb_;
   std::vector<cv::Mat> prev_pyramid_;
+  std::vector<cv::Mat> pyramid_;  ///< this frame's; swapped with prev_pyramid_ so buffers are reused
   std::vector<Feature> live_;
   std::uint64_t next_id_ = 0;
+  TimingClock clock_ = TimingClock::Wall;
   cv::Mat occupancy_;  ///< scratch: 255 where a feature already sits (min_distance_px)
 };
 

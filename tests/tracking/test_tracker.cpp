@@ -132,8 +132,9 @@ TEST(Tracker, NuscenesImagesGiveSaneCountsAndTrackThemselves) {
 // Bilinear resampling of the turned view and the non-affine warp inside a
 // KLT window near a fisheye's edge cost accuracy: `min_within` of the tracks
 // within 0.5 px of the exact pixel, all within 1 px.
+// `edge_tracks` of the tracks lie beyond `edge_deg` from the optical axis.
 void check_rotation(const Camera& cam, const cv::Mat& img, const Eigen::Matrix3d& R, double min_tracked,
-                    double min_within) {
+                    double min_within, double edge_deg = 0, int edge_tracks = 0) {
   TrackerConfig cfg;
   cfg.default_quota = 100000;
   auto tr = Tracker::create(cam, 0, cfg);
@@ -148,8 +149,8 @@ void check_rotation(const Camera& cam, const cv::Mat& img, const Eigen::Matrix3d
   ASSERT_TRUE(f1) << f1.message();
   std::map<std::uint64_t, Feature> before;
   for (const auto& x : f0->features) before[x.id] = x;
-  int n = 0, within = 0;
-  double worst = 0;
+  int n = 0, within = 0, edge = 0, edge_within = 0;
+  double worst = 0, widest = 0;
   for (const auto& x : f1->features) {
     if (x.age != 1) continue;
     Eigen::Vector2d expected;
@@ -158,6 +159,16 @@ void check_rotation(const Camera& cam, const cv::Mat& img, const Eigen::Matrix3d
     ++n;
     within += e <= 0.5;
     worst = std::max(worst, e);
+    const double angle_deg = std::acos(std::clamp(double(x.bearing_cam.z()), -1.0, 1.0)) * 180 / M_PI;
+    widest = std::max(widest, angle_deg);
+    if (angle_deg > edge_deg) {
+      ++edge;
+      edge_within += e <= 0.5;
+    }
+  }
+  if (edge_tracks > 0) {
+    EXPECT_GE(edge, edge_tracks) << "tracks beyond " << edge_deg << " deg; widest " << widest << " deg";
+    EXPECT_GE(edge_within, 0.8 * edge) << "edge tracks within 0.5 px";  // measured 7 of 8
   }
   const auto& c = f1->counts;
   EXPECT_GT(n, min_tracked * c.tracked_in) << "klt " << c.lost_klt << " fb " << c.lost_fb << " ransac "
@@ -181,7 +192,8 @@ TEST(Tracker, KltFollowsAnExactRotationOfAThetaSFisheyeImage) {
   const Eigen::Matrix3d R = (Eigen::AngleAxisd(0.035, Eigen::Vector3d::UnitZ()) *
                              Eigen::AngleAxisd(0.017, Eigen::Vector3d::UnitY()))
                                 .toRotationMatrix();
-  check_rotation(test::theta_front(), read_gray("theta_s/front/front0000.png"), R, 0.7, 0.95);
+  // Tracks survive at the edge of the lens: beyond 90 deg from the axis.
+  check_rotation(test::theta_front(), read_gray("theta_s/front/front0000.png"), R, 0.7, 0.95, 90.0, 5);
 }
 
 TEST(Tracker, QuotaCapsThePublishedFeaturesAndSpreadsThem) {
