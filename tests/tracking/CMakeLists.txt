@@ -1,18 +1,26 @@
 # test_tracking: bearing RANSAC (closed forms, injected outliers), config,
 # quota selection, the tracker on real images (Theta S, nuScenes) and on
-# exact synthetic rotations, bad images.
+# exact synthetic rotations, bad images, simulated sequences against GT.
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 
 add_executable(test_tracking
   test_bearing_ransac.cpp
   test_config_select.cpp
-  test_tracker.cpp)
+  test_tracker.cpp
+  test_sim_sequences.cpp)
 target_include_directories(test_tracking PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(test_tracking PRIVATE OMNISLAM_SHARED_DATA_DIR="${OMNISLAM_SHARED_DATA_DIR}"
                            OMNISLAM_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
-target_link_libraries(test_tracking PRIVATE omnislam::tracking nlohmann_json::nlohmann_json
+target_link_libraries(test_tracking PRIVATE omnislam::tracking omnislam::sim nlohmann_json::nlohmann_json
                       GTest::gtest_main ${OpenCV_LIBS})
 gtest_discover_tests(test_tracking PROPERTIES LABELS unit)
+
+# The simulator sequences at full size (excluded from CI).
+add_executable(test_tracking_long test_sim_sequences.cpp)
+target_include_directories(test_tracking_long PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(test_tracking_long PRIVATE OMNISLAM_LONG=1)
+target_link_libraries(test_tracking_long PRIVATE omnislam::tracking omnislam::sim GTest::gtest_main ${OpenCV_LIBS})
+gtest_discover_tests(test_tracking_long TEST_PREFIX long. PROPERTIES LABELS long TIMEOUT 1800)
 
 if(OMNISLAM_WITH_DDS)
   # test_tracker_shell: image decoding and FeatureSet conversion of the service.
