@@ -2,3 +2,4 @@
 add_subdirectory(sim)
 add_subdirectory(depth)
 add_subdirectory(estimation)
+add_subdirectory(tracking)

@@ -2,4 +2,5 @@
 if(OMNISLAM_WITH_DDS)
   add_subdirectory(sensor_replayer)
   add_subdirectory(depth_registration)
+  add_subdirectory(tracker)
 endif()
