@@ -8,6 +8,9 @@
 #include <sstream>
 #include <thread>
 
+#include "common/camera/default_cameras.hpp"
+#include "common/camera/pinhole_radtan.hpp"
+#include "common/camera/rig_io.hpp"
 #include "common/core/subprocess.hpp"
 #include "common/transport/service.hpp"
 #include "tools/launch/health_watch.hpp"
@@ -232,6 +235,37 @@ TEST(LaunchTool, SigtermToTheLauncherStopsItsServicesCleanly) {
   EXPECT_NE(out.find("sleeper_0 was killed by signal 15"), std::string::npos) << out;
   EXPECT_NE(out.find("sleeper_1 was killed by signal 15"), std::string::npos) << out;
   EXPECT_TRUE(fs::exists(dir / "logs" / "sleeper_0.log"));
+  fs::remove_all(dir);
+}
+
+TEST(LaunchTool, TheRigOfTheDatasetDecidesCamerasAndLidarServices) {
+  const fs::path dir = temp_dir("rig");
+  fs::create_directories(dir / "seq");
+  Rig rig;  // two cameras and a LiDAR, written by common/camera/rig_io
+  for (int i = 0; i < 2; ++i) {
+    RigCamera c;
+    c.name = "cam" + std::to_string(i);
+    c.camera = make_default_camera<PinholeRadtan<double>>();
+    rig.cameras.push_back(c);
+  }
+  rig.lidar = RigLidar{"lidar0", Eigen::Isometry3d::Identity()};
+  ASSERT_TRUE(write_rig_yaml(rig, (dir / "seq" / "rig.yaml").string()).ok());
+  std::ofstream(dir / "l.yaml") << "services:\n  - name: t_{camera}\n    exec: /bin/true\n    per_camera: true\n"
+                                   "  - {name: depth, exec: /bin/true, when: lidar}\n";
+  auto run = [&](std::vector<std::string> extra) {
+    std::vector<std::string> argv = {OMNISLAM_LAUNCH_EXE, (dir / "l.yaml").string(), "--dataset",
+                                     (dir / "seq").string(), "--dry-run"};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    Child c(argv, {}, (dir / "out.txt").string());
+    EXPECT_EQ(c.wait(20s), 0) << c.output();
+    return c.output();
+  };
+  const std::string with_rig = run({});
+  EXPECT_NE(with_rig.find("t_1: /bin/true"), std::string::npos) << with_rig;
+  EXPECT_EQ(with_rig.find("t_2:"), std::string::npos) << with_rig;
+  EXPECT_NE(with_rig.find("depth: /bin/true"), std::string::npos) << with_rig;  // the rig has a LiDAR
+  EXPECT_EQ(run({"--no-lidar"}).find("depth:"), std::string::npos);
+  EXPECT_NE(run({"--cameras", "3"}).find("t_2:"), std::string::npos);
   fs::remove_all(dir);
 }
 

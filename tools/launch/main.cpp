@@ -24,7 +24,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> sets;
   std::string rig_path, dataset;
   int cameras = -1;
-  std::optional<bool> lidar;
+  bool lidar = false, no_lidar = false;
   std::vector<std::string> bin_dirs;
   std::string log_dir;
   double status_every_s = 5.0;
@@ -37,7 +37,8 @@ int main(int argc, char** argv) {
   app.add_option("--dataset", dataset,
                  "dataset folder: sets ${dataset}, and its rig.yaml is used when --rig is not given");
   app.add_option("--cameras", cameras, "number of cameras (overrides the rig)")->check(CLI::Range(0, 32));
-  app.add_flag("--lidar,!--no-lidar", lidar, "the rig has a LiDAR (overrides the rig)");
+  auto* lidar_flag = app.add_flag("--lidar", lidar, "the rig has a LiDAR (overrides the rig)");
+  app.add_flag("--no-lidar", no_lidar, "the rig has no LiDAR (overrides the rig)")->excludes(lidar_flag);
   app.add_option("--bin-dir", bin_dirs, "folder searched for service executables before PATH (repeatable)");
   app.add_option("--log-dir", log_dir, "also write each service's output to <dir>/<service>.log");
   app.add_option("--status-every", status_every_s, "print the Health table every S seconds (0 = never)")
@@ -73,7 +74,8 @@ int main(int argc, char** argv) {
     ctx.vars.emplace("rig", rig_path);
   }
   if (cameras >= 0) ctx.num_cameras = cameras;
-  if (lidar) ctx.has_lidar = *lidar;
+  if (lidar) ctx.has_lidar = true;
+  if (no_lidar) ctx.has_lidar = false;
 
   auto plan = launch::read_launch_file(launch_path, ctx);
   if (!plan) {
