@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   CLI::App app{"omnislam-record: record omnislam topics to an MCAP file"};
   app.add_option("output", c.output, "MCAP file to write")->required();
   app.add_option("--topics", c.topics, "topics to record (default: every omnislam topic)");
+  app.add_option("--exclude", c.exclude, "topics or patterns not to record, e.g. 'omnislam/cam/<i>/image'");
   app.add_option("--cameras", c.cameras, "camera indices 0..N-1 for per-camera topics when recording all")->capture_default_str();
   app.add_option("--qos", c.qos, "QoS profile for the data topics instead of each topic's own (e.g. stream)");
   app.add_flag("--ack", c.ack, "publish a FrameAck for every complete frame (lockstep replay -> record)");

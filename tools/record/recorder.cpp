@@ -16,6 +16,12 @@ Status RecorderConfig::validate() const {
   for (const auto& t : topics) {
     if (!topics::find_topic(t)) return fail("topics: '" + t + "' is not an omnislam topic (see docs/topics.md)");
   }
+  for (const auto& e : exclude) {
+    bool known = false;
+    for (const auto& t : topics::known_topics()) known = known || t.pattern == e || topics::topic_matches(e, t.pattern) ||
+                                                     topics::topic_matches(t.pattern, e);
+    if (!known) return fail("exclude: '" + e + "' matches no omnislam topic (patterns like omnislam/cam/<i>/image)");
+  }
   return mcap.validate();
 }
 
@@ -38,6 +44,12 @@ Result<std::unique_ptr<Recorder>> Recorder::create(transport::Participant& parti
       }
     }
   }
+  std::erase_if(names, [&](const std::string& n) {
+    for (const auto& e : r->config_.exclude)
+      if (topics::topic_matches(e, n)) return true;
+    return false;
+  });
+  if (names.empty()) return fail("no topic left to record after --exclude");
   if (r->config_.ack) {
     auto p = transport::Publisher<msg::FrameAck>::create(participant, r->config_.ack_topic,
                                                          transport::frame_ack_qos());

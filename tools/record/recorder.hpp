@@ -21,6 +21,9 @@ namespace omnislam::record {
 struct RecorderConfig {
   std::string output;               ///< .mcap file
   std::vector<std::string> topics;  ///< empty = every topic of the registry (topic_registry.hpp)
+  /// Topics or registry patterns not to record ("omnislam/cam/<i>/image": no images, e.g. on a
+  /// host that must not pull pixels across the vehicle network).
+  std::vector<std::string> exclude;
   int cameras = 8;                  ///< camera indices 0..cameras-1 for "<i>" topics when recording all
   std::string qos;                  ///< "" = each topic's registry profile; else this profile for data topics
   bool ack = false;                 ///< publish FrameAck for every complete frame
