@@ -1,0 +1,10 @@
+# Tools room: evaluation tools run as processes on hand-made inputs with known answers.
+find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
+add_executable(test_evaluate_depth test_evaluate_depth.cpp)
+target_include_directories(test_evaluate_depth PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(test_evaluate_depth PRIVATE
+  OMNISLAM_EVALUATE_DEPTH="$<TARGET_FILE:omnislam-evaluate-depth>")
+target_link_libraries(test_evaluate_depth PRIVATE omnislam::dataset opencv_core opencv_imgcodecs
+  nlohmann_json::nlohmann_json GTest::gtest_main)
+add_dependencies(test_evaluate_depth omnislam-evaluate-depth)
+gtest_discover_tests(test_evaluate_depth PROPERTIES LABELS multiprocess TIMEOUT 60)
