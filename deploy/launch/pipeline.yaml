@@ -31,7 +31,9 @@ services:
     restart: {mode: on-failure, max_restarts: 3, backoff_initial_s: 0.5}
   - name: replayer
     exec: omnislam-sensor-replayer
-    args: ["${dataset}", --lockstep, --ack-timeout, "20", --wait-timeout, "60"]
+    # every image and scan topic has two readers here (its consumer + the
+    # recorder): wait for both, or a volatile reader may miss frame 0
+    args: ["${dataset}", --lockstep, --wait-readers, "2", --ack-timeout, "20", --wait-timeout, "60"]
     ends_launch: true
     restart: never
     start_delay_s: 1
