@@ -374,7 +374,13 @@ Status Replayer::run() {
       if (auto s = publish_image(*im, frame); !s) return s;
     } else {
       auto& sc = std::get<dataset::ScanEvent>(*e);
-      close_frame();  // a scan after the frame's images: the frame is complete
+      // In lockstep a scan belongs to the open frame (its stamp is at or after
+      // the frame's images and before the next frame's): it must go out before
+      // the frame waits for its acknowledgement, or a depth stage would see
+      // every frame without the scan that covers it (measured: frame 0 got no
+      // depth and every frame waited 100 ms for its scan). Otherwise a scan
+      // after the frame's images completes the frame.
+      if (!config_.lockstep) close_frame();
       if (!config_.lockstep && !pace(stamp)) break;
       current_stamp_ = stamp;
       sc.stamp_ns = stamp;

@@ -178,6 +178,73 @@ TEST(Replayer, LockstepPublishesTheNextFrameOnlyAfterThePoseOfThePrevious) {
   EXPECT_EQ(frames_seen, (std::vector<std::uint64_t>{0, 1, 2, 3, 4, 5}));
 }
 
+TEST(Replayer, LockstepPublishesAFramesScansBeforeWaitingForItsAcknowledgement) {
+  // A stand-in depth stage: it acknowledges frame k only when it has the
+  // images of frame k and every scan stamped inside frame k's window (as a
+  // depth registration needs the scan that covers the exposure). Scans come
+  // after the images of their frame in the data (stamps t0 + 10 ms, + 110 ms).
+  omnislam::testing::FolderSpec spec;
+  spec.frames = 4;
+  spec.scans = 2;
+  const auto root = folder("lockstep_scans", spec);
+  auto p = participant("fastdds", 66);
+  std::mutex m;
+  std::map<std::uint64_t, int> images_of, scans_of;  // frame -> count received
+  auto frame_of_stamp = [&](TimeNs t) { return static_cast<std::uint64_t>((t - spec.t0) / spec.frame_dt); };
+  std::map<std::uint64_t, int> scans_expected;
+  for (int k = 0; k < spec.scans; ++k) ++scans_expected[frame_of_stamp(spec.t0 + k * 100'000'000 + 10'000'000)];
+  transport::Subscriber<msg::Image>::Options io;
+  io.on_message = [&](msg::Image&& im) {
+    std::lock_guard<std::mutex> lock(m);
+    ++images_of[im.trace().frame_seq()];
+  };
+  transport::Subscriber<msg::PointCloud>::Options so;
+  so.on_message = [&](msg::PointCloud&& sc) {
+    std::lock_guard<std::mutex> lock(m);
+    ++scans_of[sc.trace().frame_seq()];
+  };
+  auto cam0 = transport::Subscriber<msg::Image>::create(*p, topics::camera_image(0), "stream", io);
+  auto cam1 = transport::Subscriber<msg::Image>::create(*p, topics::camera_image(1), "stream", io);
+  auto scans = transport::Subscriber<msg::PointCloud>::create(*p, topics::kLidarScan, "stream", so);
+  auto pose_pub = transport::Publisher<msg::RigPose>::create(*p, topics::kRigPose, "state");
+  auto calibration = transport::RigFollower::create(*p);  // the stage's calibration reader
+  ASSERT_TRUE(cam0.ok() && cam1.ok() && scans.ok() && pose_pub.ok() && calibration.ok());
+  std::atomic<bool> done{false};
+  std::thread stage([&] {
+    std::uint64_t next = 0;
+    while (!done) {
+      bool ready;
+      {
+        std::lock_guard<std::mutex> lock(m);
+        ready = images_of[next] == spec.cameras && scans_of[next] == scans_expected[next];
+      }
+      if (ready) {
+        msg::RigPose pose;
+        pose.trace().frame_seq(next++);
+        (void)(*pose_pub)->publish(pose);
+      }
+      std::this_thread::sleep_for(2ms);
+    }
+  });
+  replay::ReplayerConfig c;
+  c.input = root.string();
+  c.lockstep = true;
+  c.ack_source = "pose";
+  c.ack_timeout_s = 3;  // a frame whose scan is held back would wait this long
+  c.wait_timeout_s = 10;
+  c.progress_period_s = 0;
+  auto r = replay::Replayer::create(*p, c);
+  ASSERT_TRUE(r.ok()) << r.message();
+  ASSERT_TRUE((*r)->run().ok());
+  done = true;
+  stage.join();
+  EXPECT_EQ((*r)->stats().ack_timeouts, 0u);
+  EXPECT_EQ((*r)->stats().frames, 4u);
+  EXPECT_EQ((*r)->stats().scans, 2u);
+  std::lock_guard<std::mutex> lock(m);
+  for (const auto& [frame, n] : scans_expected) EXPECT_EQ(scans_of[frame], n) << "frame " << frame;
+}
+
 TEST(Replayer, StartAndEndWindowAndPngPassThrough) {
   omnislam::testing::FolderSpec spec;
   spec.frames = 10;
