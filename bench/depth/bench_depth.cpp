@@ -2,6 +2,7 @@
 // with the split of the work, for the grid and the kd-tree index. Times are
 // CPU time of the thread (the build machine is shared; wall time is noisy).
 //   build/bench/depth/bench_depth [scans] [grid|kdtree|both]
+#include <cstdint>
 #include <cstdio>
 #include <ctime>
 #include <cstdlib>
@@ -52,7 +53,7 @@ int main(int argc, char** argv) {
     }
   std::printf("scan: %zu points, 5 cameras x 600 features, %d scans per index kind\n", sweeps[0].p_lidar.size(), scans);
   std::printf("ms/scan: CPU time of the thread; add: add_scan CPU ms; split: share of the stage wall time [%%]\n");
-  std::printf("%-7s %8s %8s %8s %8s %8s %8s %8s %7s\n", "index", "ms/scan", "add", "deskew", "transf", "index", "query", "fit", "ok %");
+  std::printf("%-7s %8s %8s %8s %8s %8s %8s %8s %7s\n", "index", "ms/scan", "add", "deskew", "transf", "index", "query", "fit", "ok %");  // + result hash
   for (IndexKind kind : {IndexKind::kGrid, IndexKind::kKdTree}) {
     if (which != "both" && which != (kind == IndexKind::kGrid ? "grid" : "kdtree")) continue;
     DepthConfig config;
@@ -64,6 +65,11 @@ int main(int argc, char** argv) {
     }
     double total = 0, add = 0;
     std::size_t ok = 0, n = 0;
+    // FNV-1a over every result's bits: an optimisation must leave it unchanged.
+    std::uint64_t hash = 1469598103934665603ull;
+    auto mix = [&](const void* p, std::size_t len) {
+      for (std::size_t i = 0; i < len; ++i) hash = (hash ^ static_cast<const unsigned char*>(p)[i]) * 1099511628211ull;
+    };
     for (int s = 0; s < scans; ++s) {
       LidarScan scan = sweeps[s % sweeps.size()];
       scan.seq = 100 + s;
@@ -73,7 +79,13 @@ int main(int argc, char** argv) {
       const double t1 = cpu_s();
       for (int c = 0; c < 5; ++c) {
         auto res = (*reg)->register_features(c, kStamp + s * 100'000'000LL + 50'000'000, features[c]);
-        for (const auto& d : res->depths) ok += d.status == DepthStatus::kOk;
+        for (const auto& d : res->depths) {
+          ok += d.status == DepthStatus::kOk;
+          mix(&d.range_m, sizeof d.range_m);
+          mix(&d.sigma_m, sizeof d.sigma_m);
+          mix(&d.status, sizeof d.status);
+          mix(&d.support, sizeof d.support);
+        }
         n += res->depths.size();
       }
       const double t2 = cpu_s();
@@ -84,9 +96,9 @@ int main(int argc, char** argv) {
     const double k = 1e3 / scans;
     const double split = t.deskew_s + t.transform_s + t.index_s + t.query_s + t.fit_s;
     const double pc = 100.0 / split;
-    std::printf("%-7s %8.2f %8.2f %8.1f %8.1f %8.1f %8.1f %8.1f %7.1f\n", kind == IndexKind::kGrid ? "grid" : "kdtree",
+    std::printf("%-7s %8.2f %8.2f %8.1f %8.1f %8.1f %8.1f %8.1f %7.1f  %016llx\n", kind == IndexKind::kGrid ? "grid" : "kdtree",
                 total * k, add * k, t.deskew_s * pc, t.transform_s * pc, t.index_s * pc, t.query_s * pc, t.fit_s * pc,
-                100.0 * ok / n);
+                100.0 * ok / n, static_cast<unsigned long long>(hash));
   }
   return 0;
 }

@@ -18,7 +18,15 @@ inline float chord2_limit(double radius_rad) {
 
 class StereoGridIndex final : public AngularIndex {
  public:
-  StereoGridIndex(const std::vector<Eigen::Vector3f>& bearings, double cell_rad, double max_angle_rad) {
+  /// `reuse`: an index no longer needed; its buffers are taken (no fresh
+  /// allocation and page faults per build).
+  StereoGridIndex(const std::vector<Eigen::Vector3f>& bearings, double cell_rad, double max_angle_rad,
+                  StereoGridIndex* reuse) {
+    if (reuse) {
+      cell_start_ = std::move(reuse->cell_start_);
+      ids_ = std::move(reuse->ids_);
+      sorted_ = std::move(reuse->sorted_);
+    }
     const double max_angle = std::clamp(max_angle_rad, 1e-3, kMaxGridAngle);
     cos_max_ = static_cast<float>(std::cos(max_angle));
     s_max_ = std::tan(0.5 * max_angle);
@@ -27,23 +35,28 @@ class StereoGridIndex final : public AngularIndex {
     n_ = std::max(1, static_cast<int>(std::ceil(2.0 * s_max_ / h_)));
     inv_h_ = 1.0 / h_;
     const std::size_t num_cells = static_cast<std::size_t>(n_) * n_;
-    std::vector<std::uint32_t> cell_of(bearings.size(), UINT32_MAX);
+    // Counting sort by cell, in place: count into cell_start_[c], prefix
+    // sums turn the counts into the cells' ends, then the points, taken
+    // backwards, move each end down to the cell's start (points keep their
+    // order within a cell; no second cell-sized array).
+    thread_local std::vector<std::uint32_t> cell_of;  // scratch, reused between builds
+    cell_of.assign(bearings.size(), UINT32_MAX);
     cell_start_.assign(num_cells + 1, 0);
     for (std::size_t i = 0; i < bearings.size(); ++i) {
       const Eigen::Vector3f& b = bearings[i];
       if (!(b.z() >= cos_max_)) continue;
       const int c = cell(b);
       cell_of[i] = static_cast<std::uint32_t>(c);
-      ++cell_start_[c + 1];
+      ++cell_start_[c];
     }
-    for (std::size_t c = 0; c < num_cells; ++c) cell_start_[c + 1] += cell_start_[c];
-    const std::uint32_t total = cell_start_[num_cells];
+    for (std::size_t c = 1; c < num_cells; ++c) cell_start_[c] += cell_start_[c - 1];
+    const std::uint32_t total = cell_start_[num_cells - 1];
+    cell_start_[num_cells] = total;
     ids_.resize(total);
     sorted_.resize(total);
-    std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
-    for (std::size_t i = 0; i < bearings.size(); ++i) {
+    for (std::size_t i = bearings.size(); i-- > 0;) {
       if (cell_of[i] == UINT32_MAX) continue;
-      const std::uint32_t k = fill[cell_of[i]]++;
+      const std::uint32_t k = --cell_start_[cell_of[i]];
       ids_[k] = static_cast<std::uint32_t>(i);
       sorted_[k] = bearings[i];
     }
@@ -132,8 +145,10 @@ class KdTreeIndex final : public AngularIndex {
 }  // namespace
 
 std::unique_ptr<AngularIndex> make_grid_index(const std::vector<Eigen::Vector3f>& bearings,
-                                              double cell_rad, double max_angle_rad) {
-  return std::make_unique<StereoGridIndex>(bearings, cell_rad, max_angle_rad);
+                                              double cell_rad, double max_angle_rad,
+                                              std::unique_ptr<AngularIndex> reuse) {
+  return std::make_unique<StereoGridIndex>(bearings, cell_rad, max_angle_rad,
+                                           dynamic_cast<StereoGridIndex*>(reuse.get()));
 }
 
 std::unique_ptr<AngularIndex> make_kdtree_index(const std::vector<Eigen::Vector3f>& bearings) {

@@ -31,9 +31,11 @@ class AngularIndex {
 /// Grid over bearings whose angle from +z is at most `max_angle_rad` (others
 /// are not indexed; clamped to 175 deg). `cell_rad` is the cell size in
 /// radians near the optical axis (about half the query radius is a good
-/// choice); the grid has at most 512 x 512 cells.
+/// choice); the grid has at most 512 x 512 cells. `reuse` (optional): an
+/// index no longer needed; a grid's buffers are reused (same answers).
 std::unique_ptr<AngularIndex> make_grid_index(const std::vector<Eigen::Vector3f>& bearings,
-                                              double cell_rad, double max_angle_rad);
+                                              double cell_rad, double max_angle_rad,
+                                              std::unique_ptr<AngularIndex> reuse = nullptr);
 /// FLANN kd-tree (single index, exact radius search) over all bearings.
 std::unique_ptr<AngularIndex> make_kdtree_index(const std::vector<Eigen::Vector3f>& bearings);
 

@@ -16,6 +16,8 @@ namespace {
 
 constexpr double kMaxCone = 175.0 * M_PI / 180.0;
 constexpr TimeNs kNoMotionKey = std::numeric_limits<TimeNs>::min();
+constexpr std::size_t kMaxClouds = 4;          ///< rig clouds kept (scan x exposure)
+constexpr std::size_t kMaxViewsPerCamera = 2;  ///< camera views kept: 2 per camera + 2
 
 /// Accumulates wall time (steady clock: cheap enough to wrap every feature).
 class Stopwatch {
@@ -27,6 +29,17 @@ class Stopwatch {
   double* acc_;
   std::chrono::steady_clock::time_point t0_;
 };
+
+/// Row i of R p + t, written out so that it inlines (Eigen's fixed-size
+/// product did not, here); same operations in the same order as Eigen's
+/// (R * p + t)(i), so the results are bit-identical.
+inline float affine_row(const Eigen::Matrix3f& R, const Eigen::Vector3f& t, const Eigen::Vector3f& p, int i) {
+  return R(i, 0) * p.x() + R(i, 1) * p.y() + R(i, 2) * p.z() + t(i);
+}
+
+inline Eigen::Vector3f affine(const Eigen::Matrix3f& R, const Eigen::Vector3f& t, const Eigen::Vector3f& p) {
+  return {affine_row(R, t, p, 0), affine_row(R, t, p, 1), affine_row(R, t, p, 2)};
+}
 
 bool valid_point(const Eigen::Vector3f& p) {
   return p.allFinite() && p.squaredNorm() > 1e-12f;
@@ -257,7 +270,15 @@ std::shared_ptr<const DepthRegistrar::RigCloud> DepthRegistrar::rig_cloud(const 
     if (c->scan_seq == scan.seq && c->stamp_ns == scan.stamp_ns && c->key == key && c->pose_version == version)
       return c;
   Stopwatch sw(&timing_.deskew_s);
+  // Evict first, so that the oldest cloud's buffer is reused when no one
+  // else holds it (views copy what they need).
+  std::vector<Eigen::Vector3f> buffer;
+  while (clouds_.size() >= kMaxClouds) {
+    if (clouds_.front().use_count() == 1) buffer = std::move(clouds_.front()->p_rig);
+    clouds_.pop_front();
+  }
   auto cloud = std::make_shared<RigCloud>();
+  cloud->p_rig = std::move(buffer);
   cloud->scan_seq = scan.seq;
   cloud->stamp_ns = scan.stamp_ns;
   cloud->key = key;
@@ -275,7 +296,7 @@ std::shared_ptr<const DepthRegistrar::RigCloud> DepthRegistrar::rig_cloud(const 
     const Eigen::Isometry3f T = transform_of(scan.stamp_ns);
     const Eigen::Matrix3f R = T.linear();
     const Eigen::Vector3f t = T.translation();
-    for (std::size_t i = 0; i < n; ++i) cloud->p_rig[i] = R * scan.p_lidar[i] + t;
+    for (std::size_t i = 0; i < n; ++i) cloud->p_rig[i] = affine(R, t, scan.p_lidar[i]);
   } else if (config_.deskew_bin_ns == 0) {
     for (std::size_t i = 0; i < n; ++i)
       cloud->p_rig[i] = transform_of(scan.stamp_ns + scan.time_offset_ns[i]) * scan.p_lidar[i];
@@ -292,11 +313,10 @@ std::shared_ptr<const DepthRegistrar::RigCloud> DepthRegistrar::rig_cloud(const 
     }
     for (std::size_t i = 0; i < n; ++i) {
       const std::size_t b = static_cast<std::size_t>((scan.time_offset_ns[i] - t0) / bin);
-      cloud->p_rig[i] = R[b] * scan.p_lidar[i] + t[b];
+      cloud->p_rig[i] = affine(R[b], t[b], scan.p_lidar[i]);
     }
   }
   clouds_.push_back(cloud);
-  while (clouds_.size() > 4) clouds_.pop_front();
   return cloud;
 }
 
@@ -307,7 +327,23 @@ std::shared_ptr<const DepthRegistrar::CameraView> DepthRegistrar::camera_view(co
     if (v->camera == camera && v->scan_seq == cloud->scan_seq && v->stamp_ns == cloud->stamp_ns &&
         v->key == cloud->key && v->pose_version == cloud->pose_version)
       return v;
+  // Evict first and reuse the oldest view's buffers (see rig_cloud()).
+  std::vector<Eigen::Vector3f> bearing;
+  std::vector<float> range;
+  std::unique_ptr<AngularIndex> old_index;
+  while (views_.size() >= kMaxViewsPerCamera * cameras_.size() + 2) {
+    if (views_.front().use_count() == 1) {
+      bearing = std::move(views_.front()->bearing);
+      range = std::move(views_.front()->range);
+      old_index = std::move(views_.front()->index);
+    }
+    views_.pop_front();
+  }
   auto view = std::make_shared<CameraView>();
+  view->bearing = std::move(bearing);
+  view->range = std::move(range);
+  view->bearing.clear();
+  view->range.clear();
   view->scan_seq = cloud->scan_seq;
   view->stamp_ns = cloud->stamp_ns;
   view->key = cloud->key;
@@ -326,11 +362,16 @@ std::shared_ptr<const DepthRegistrar::CameraView> DepthRegistrar::camera_view(co
     view->range.reserve(guess);
     const float cc = cos_cone * cos_cone;
     const bool narrow = cos_cone >= 0;
+    const Eigen::Matrix3f R = g.R_cam_rig;
+    const Eigen::Vector3f t = g.t_cam_rig;
+    const Eigen::Vector3f* const p_rig = cloud->p_rig.data();
     for (std::size_t i = 0; i < n; ++i) {
-      const Eigen::Vector3f p = g.R_cam_rig * cloud->p_rig[i] + g.t_cam_rig;
-      const float z = p.z();
-      // In the cone: z >= cos(cone) * r, without a square root.
+      // The camera z first (one dot product): a narrow cone drops the half
+      // of the points behind the camera before the rest of the transform.
+      const float z = affine_row(R, t, p_rig[i], 2);
       if (narrow && z <= 0) continue;
+      const Eigen::Vector3f p(affine_row(R, t, p_rig[i], 0), affine_row(R, t, p_rig[i], 1), z);
+      // In the cone: z >= cos(cone) * r, without a square root.
       const float r2 = p.squaredNorm();
       if (narrow ? z * z < cc * r2 : (z < 0 && z * z > cc * r2)) continue;
       if (r2 < r2_min || r2 > r2_max) continue;
@@ -341,11 +382,11 @@ std::shared_ptr<const DepthRegistrar::CameraView> DepthRegistrar::camera_view(co
   }
   {
     Stopwatch sw(&timing_.index_s);
-    view->index = config_.index == IndexKind::kGrid ? make_grid_index(view->bearing, st.radius_rad, g.cone_rad)
-                                                    : make_kdtree_index(view->bearing);
+    view->index = config_.index == IndexKind::kGrid
+                      ? make_grid_index(view->bearing, st.radius_rad, g.cone_rad, std::move(old_index))
+                      : make_kdtree_index(view->bearing);
   }
   views_.push_back(view);
-  while (views_.size() > 2 * cameras_.size() + 2) views_.pop_front();
   return view;
 }
 

@@ -100,8 +100,11 @@ class DepthRegistrar {
   PoseHistory poses_;
   std::uint64_t pose_version_ = 0;
   std::deque<std::shared_ptr<StoredScan>> scans_;
-  std::deque<std::shared_ptr<const RigCloud>> clouds_;
-  std::deque<std::shared_ptr<const CameraView>> views_;
+  // Caches (non-const so that an evicted entry's buffers can be reused by
+  // the next one: fresh 100 k-point buffers cost more in page faults than
+  // the transforms that fill them).
+  std::deque<std::shared_ptr<RigCloud>> clouds_;
+  std::deque<std::shared_ptr<CameraView>> views_;
   DepthTiming timing_;
   // scratch (no allocation per feature)
   std::vector<std::uint32_t> neighbours_;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include <Eigen/Eigenvalues>
 
@@ -122,7 +123,7 @@ bool fit_plane_robust(const std::vector<Eigen::Vector3d>& points, const std::vec
   }
   f.collinear = std::sqrt(f.variance(1)) < PlaneFit::kLineRatio * std::sqrt(f.variance(2)) || side_pos < 2 ||
                 side_neg < 2;
-  *fit = f;
+  *fit = std::move(f);
   return true;
 }
 
