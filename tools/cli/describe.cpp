@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "common/msg/cdr.hpp"
+#include "common/msg/enum_names.hpp"
 
 namespace omnislam::cli {
 
@@ -34,44 +35,7 @@ void list(std::ostringstream& os, const Seq& seq, bool full, std::size_t preview
   if (n < seq.size()) os << "  ... " << (seq.size() - n) << " more (--full to print all)\n";
 }
 
-const char* depth_name(msg::DepthStatus s) {
-  switch (s) {
-    case msg::DEPTH_OK: return "OK";
-    case msg::DEPTH_NO_RETURN: return "NO_RETURN";
-    case msg::DEPTH_TOO_SPARSE: return "TOO_SPARSE";
-    case msg::DEPTH_POOR_FIT: return "POOR_FIT";
-    case msg::DEPTH_GRAZING: return "GRAZING";
-    case msg::DEPTH_SPREAD: return "SPREAD";
-    case msg::DEPTH_OUT_OF_RANGE: return "OUT_OF_RANGE";
-    case msg::DEPTH_STALE_SCAN: return "STALE_SCAN";
-    case msg::DEPTH_INVALID_INPUT: return "INVALID_INPUT";
-  }
-  return "?";
-}
-
 }  // namespace
-
-const char* state_name(msg::ServiceState s) {
-  switch (s) {
-    case msg::SERVICE_STARTING: return "STARTING";
-    case msg::SERVICE_OK: return "OK";
-    case msg::SERVICE_DEGRADED: return "DEGRADED";
-    case msg::SERVICE_ERROR: return "ERROR";
-    case msg::SERVICE_STOPPING: return "STOPPING";
-  }
-  return "?";
-}
-
-const char* tracking_name(msg::TrackingState s) {
-  switch (s) {
-    case msg::TRACKING_INITIALISING: return "INITIALISING";
-    case msg::TRACKING_METRIC: return "METRIC";
-    case msg::TRACKING_UP_TO_SCALE: return "UP_TO_SCALE";
-    case msg::TRACKING_LOST: return "LOST";
-    case msg::TRACKING_RELOCALISED: return "RELOCALISED";
-  }
-  return "?";
-}
 
 std::string describe(const msg::Image& m, bool) {
   std::ostringstream os;
@@ -150,14 +114,14 @@ std::string describe(const msg::DepthSet& m, bool full) {
   std::ostringstream os;
   os << trace_text(m.trace());
   std::map<std::string, int> by_status;
-  for (const auto& d : m.depths()) ++by_status[depth_name(d.status())];
+  for (const auto& d : m.depths()) ++by_status[msg::name(d.status())];
   std::string hist;
   for (const auto& [k, v] : by_status) hist += fmt::format(" {}={}", k, v);
   os << fmt::format("camera {}  scan_stamp_ns {}  depths {}:{}\n", m.camera_index(), m.scan_stamp_ns(),
                     m.depths().size(), hist);
   list(os, m.depths(), full, 5, [](const msg::FeatureDepth& d) {
     return fmt::format("id {:#x} {} range {:.3f} m sigma {:.3f} m support {}", d.feature_id(),
-                       depth_name(d.status()), d.range_m(), d.sigma_m(), d.support());
+                       msg::name(d.status()), d.range_m(), d.sigma_m(), d.support());
   });
   return os.str();
 }
@@ -187,7 +151,7 @@ std::string describe(const msg::SelectedFeatures& m, bool full) {
                     m.observations().size(), with_depth, cams);
   list(os, m.observations(), full, 5, [](const msg::Observation& o) {
     return fmt::format("cam {} id {:#x} uv ({:.1f}, {:.1f}) range {:.2f} m ({})", o.camera_index(), o.feature_id(),
-                       o.u(), o.v(), o.range_m(), depth_name(o.depth_status()));
+                       o.u(), o.v(), o.range_m(), msg::name(o.depth_status()));
   });
   return os.str();
 }
@@ -204,7 +168,7 @@ std::string describe(const msg::TrackingFeedback& m, bool) {
 
 std::string pose_line(const msg::RigPose& m) {
   return fmt::format("{} #{} {} {} obs {} inliers {}{}", m.trace().exposure_ns(), m.trace().frame_seq(),
-                     transform_text(m.T_world_rig()), tracking_name(m.state()), m.num_observations(),
+                     transform_text(m.T_world_rig()), msg::name(m.state()), m.num_observations(),
                      m.num_inliers(), m.is_keyframe() ? " keyframe" : "");
 }
 
@@ -212,7 +176,7 @@ std::string describe(const msg::RigPose& m, bool) {
   std::ostringstream os;
   os << trace_text(m.trace());
   os << "T_world_rig " << transform_text(m.T_world_rig()) << "\n";
-  os << fmt::format("state {}  observations {}  inliers {}  keyframe {}  map_version {}\n", tracking_name(m.state()),
+  os << fmt::format("state {}  observations {}  inliers {}  keyframe {}  map_version {}\n", msg::name(m.state()),
                     m.num_observations(), m.num_inliers(), m.is_keyframe() ? "yes" : "no", m.map_version());
   const auto& c = m.covariance();
   os << fmt::format("sigma rho [{:.4f}, {:.4f}, {:.4f}] m  phi [{:.4f}, {:.4f}, {:.4f}] deg\n",
@@ -251,7 +215,7 @@ std::string describe(const msg::MapPoints& m, bool full) {
 std::string describe(const msg::Health& m, bool) {
   std::ostringstream os;
   os << fmt::format("service '{}' on {} pid {}  state {}  stamp_ns {}\n", m.service().to_string(),
-                    m.host().to_string(), m.pid(), state_name(m.state()), m.stamp_ns());
+                    m.host().to_string(), m.pid(), msg::name(m.state()), m.stamp_ns());
   for (const auto& c : m.counters()) os << "  " << c.name().to_string() << " = " << c.value() << "\n";
   if (!m.last_error().to_string().empty())
     os << "  last error (" << m.last_error_ns() << "): " << m.last_error().to_string() << "\n";

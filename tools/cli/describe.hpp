@@ -28,8 +28,6 @@ std::string describe(const msg::FrameAck& m, bool full);
 
 /// One line for a pose: stamp, position, rotation (quaternion xyzw), state, inliers.
 std::string pose_line(const msg::RigPose& m);
-const char* state_name(msg::ServiceState s);
-const char* tracking_name(msg::TrackingState s);
 
 /// Decodes `cdr` as the contract type named `type_name` and describes it;
 /// an error names the topic and the problem (unknown type, malformed bytes).

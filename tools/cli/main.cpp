@@ -25,6 +25,7 @@
 #include "common/transport/topic_registry.hpp"
 #include "common/transport/topics.hpp"
 #include "common/transport/typed.hpp"
+#include "common/msg/enum_names.hpp"
 #include "tools/cli/describe.hpp"
 
 using namespace omnislam;
@@ -61,6 +62,17 @@ Result<topics::TopicInfo> resolve_topic(transport::Participant& p, const std::st
               std::to_string(wait.count()) + " ms");
 }
 
+/// A raw reader of `topic` with the type and QoS resolve_topic() finds.
+Result<std::unique_ptr<transport::RawReader>> open_reader(transport::Participant& p, const std::string& topic,
+                                                          std::string* type_name, transport::RawCallback on_sample) {
+  auto info = resolve_topic(p, topic, 5000ms);
+  if (!info) return info.error();
+  auto qos = p.qos().get(info->qos_profile);
+  if (!qos) return qos.error();
+  if (type_name) *type_name = info->type_name;
+  return p.create_reader(topic, info->type_name, *qos, std::move(on_sample));
+}
+
 struct RawQueue {
   std::mutex mutex;
   std::condition_variable cv;
@@ -84,18 +96,9 @@ int topic_list(transport::Participant& p, double wait_s) {
 }
 
 int topic_echo(transport::Participant& p, const std::string& topic, int count, double timeout_s, bool full) {
-  auto info = resolve_topic(p, topic, 5000ms);
-  if (!info) {
-    std::cerr << "omnislam: " << info.message() << "\n";
-    return 1;
-  }
-  auto qos = p.qos().get(info->qos_profile);
-  if (!qos) {
-    std::cerr << "omnislam: " << qos.message() << "\n";
-    return 1;
-  }
   RawQueue q;
-  auto reader = p.create_reader(topic, info->type_name, *qos, [&q](transport::RawSample&& s) {
+  std::string type_name;
+  auto reader = open_reader(p, topic, &type_name, [&q](transport::RawSample&& s) {
     std::lock_guard<std::mutex> lock(q.mutex);
     if (q.samples.size() > 64) q.samples.pop_front();  // a slow terminal must not grow memory
     q.samples.push_back(std::move(s));
@@ -115,7 +118,7 @@ int topic_echo(transport::Participant& p, const std::string& topic, int count, d
     auto s = std::move(q.samples.front());
     q.samples.pop_front();
     lock.unlock();
-    auto text = cli::describe_cdr(info->type_name, s.cdr, topic, full);
+    auto text = cli::describe_cdr(type_name, s.cdr, topic, full);
     std::cout << "--- " << topic << " (" << s.cdr.size() << " bytes)\n"
               << (text ? *text : "malformed: " + text.message() + "\n");
     std::cout.flush();
@@ -131,20 +134,10 @@ int topic_echo(transport::Participant& p, const std::string& topic, int count, d
 
 
 int topic_hz(transport::Participant& p, const std::string& topic, double window_s, int reports) {
-  auto info = resolve_topic(p, topic, 5000ms);
-  if (!info) {
-    std::cerr << "omnislam: " << info.message() << "\n";
-    return 1;
-  }
-  auto qos = p.qos().get(info->qos_profile);
-  if (!qos) {
-    std::cerr << "omnislam: " << qos.message() << "\n";
-    return 1;
-  }
   std::mutex mutex;
   std::vector<std::int64_t> arrivals;
   std::uint64_t bytes = 0;
-  auto reader = p.create_reader(topic, info->type_name, *qos, [&](transport::RawSample&& s) {
+  auto reader = open_reader(p, topic, nullptr, [&](transport::RawSample&& s) {
     std::lock_guard<std::mutex> lock(mutex);
     arrivals.push_back(steady_now_ns());
     bytes += s.cdr.size();
@@ -209,7 +202,7 @@ void print_status(HealthTable& table) {
     std::string counters;
     for (const auto& c : h.counters()) counters += fmt::format("{}={} ", c.name().to_string(), c.value());
     std::cout << fmt::format("{:<24} {:<16} {:>8} {:<9} {:>5.1f}s  {}\n", h.service().to_string(),
-                             h.host().to_string(), h.pid(), cli::state_name(h.state()), (now - row.second) * 1e-9,
+                             h.host().to_string(), h.pid(), msg::name(h.state()), (now - row.second) * 1e-9,
                              counters);
     if (!h.last_error().to_string().empty()) std::cout << fmt::format("{:<63}last error: {}\n", "", h.last_error().to_string());
   }

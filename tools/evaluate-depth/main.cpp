@@ -25,6 +25,7 @@
 #include "common/core/log.hpp"
 #include "common/mcap/reader.hpp"
 #include "common/msg/cdr.hpp"
+#include "common/msg/enum_names.hpp"
 #include "common/msg/messages.hpp"
 
 using namespace omnislam;
@@ -43,13 +44,6 @@ double quantile(std::vector<double> v, double q) {
   const auto k = static_cast<std::size_t>(std::clamp(q, 0.0, 1.0) * (v.size() - 1));
   std::nth_element(v.begin(), v.begin() + k, v.end());
   return v[k];
-}
-
-const char* status_name(msg::DepthStatus s) {
-  static const char* names[] = {"OK", "NO_RETURN", "TOO_SPARSE", "POOR_FIT", "GRAZING",
-                                "SPREAD", "OUT_OF_RANGE", "STALE_SCAN", "INVALID_INPUT"};
-  const auto i = static_cast<std::size_t>(s);
-  return i < sizeof(names) / sizeof(names[0]) ? names[i] : "?";
 }
 
 /// Ground-truth range [m] at a sub-pixel position, or NaN (no truth / depth edge).
@@ -131,7 +125,7 @@ int main(int argc, char** argv) {
       const auto& fd = d.depths()[i];
       const auto& f = it->second.features()[i];
       ++total;
-      ++by_status[status_name(fd.status())];
+      ++by_status[msg::name(fd.status())];
       if (fd.status() != msg::DEPTH_OK || mm.empty() || mm.type() != CV_16UC1) continue;
       const double gt = gt_range(mm, f.u(), f.v());
       if (!std::isfinite(gt)) {

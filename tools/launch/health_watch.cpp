@@ -3,22 +3,10 @@
 #include <sstream>
 
 #include "common/core/time.hpp"
+#include "common/msg/enum_names.hpp"
 #include "common/transport/topics.hpp"
 
 namespace omnislam::launch {
-
-namespace {
-const char* state_name(msg::ServiceState s) {
-  switch (s) {
-    case msg::SERVICE_STARTING: return "STARTING";
-    case msg::SERVICE_OK: return "OK";
-    case msg::SERVICE_DEGRADED: return "DEGRADED";
-    case msg::SERVICE_ERROR: return "ERROR";
-    case msg::SERVICE_STOPPING: return "STOPPING";
-  }
-  return "?";
-}
-}  // namespace
 
 Result<std::unique_ptr<HealthWatch>> HealthWatch::create(transport::Participant& participant) {
   auto self = std::unique_ptr<HealthWatch>(new HealthWatch());
@@ -59,7 +47,7 @@ std::string HealthWatch::table(const std::vector<ServiceStatus>& services) const
       continue;
     }
     const msg::Health& h = it->second.health;
-    os << "  health: " << state_name(h.state());
+    os << "  health: " << msg::name(h.state());
     int shown = 0;
     for (const auto& c : h.counters()) {
       if (shown++ == 6) {
