@@ -16,6 +16,7 @@
 // off by default), re-finding lost points by descriptor.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <deque>
 #include <optional>
@@ -43,6 +44,8 @@ struct FrameFeature {
   Eigen::Vector3d bearing_cam = Eigen::Vector3d::UnitZ();  ///< unit
   std::optional<double> range_m;  ///< LiDAR range along bearing_cam from the camera centre [m]
   double range_sigma_m = 0.0;     ///< 1-sigma of range_m [m], > 0 when range_m is set
+  bool has_descriptor = false;    ///< descriptor is valid (ORB, computed this frame or earlier)
+  std::array<std::uint8_t, 32> descriptor{};  ///< ORB (rBRIEF, 256 bits)
 };
 
 struct OdometryFrame {

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "common/camera/rig.hpp"
+#include "common/core/node_sink.hpp"
 #include "common/core/result.hpp"
 #include "common/msg/messages.hpp"
 #include "fusion/depth/depth_registrar.hpp"
@@ -25,10 +26,7 @@
 namespace omnislam::depth {
 
 /// Where the node reports (Health in the service, a recorder in tests).
-struct NodeSink {
-  std::function<void(const std::string& counter, std::uint64_t n)> count = [](const std::string&, std::uint64_t) {};
-  std::function<void(const std::string& message)> warn = [](const std::string&) {};
-};
+using NodeSink = omnislam::NodeSink;
 
 /// msg::PointCloud -> LidarScan (after msg::validate; fails naming the topic).
 Result<LidarScan> scan_from_msg(const msg::PointCloud& m, const std::string& what);
