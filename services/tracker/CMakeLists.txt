@@ -3,7 +3,7 @@
 # drive exactly what the service does.
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 
-add_library(omnislam_tracker_shell STATIC image_decode.cpp feature_msg.cpp)
+add_library(omnislam_tracker_shell STATIC image_decode.cpp feature_msg.cpp tracker_node.cpp)
 add_library(omnislam::tracker_shell ALIAS omnislam_tracker_shell)
 target_include_directories(omnislam_tracker_shell PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(omnislam_tracker_shell PUBLIC omnislam::tracking omnislam::msg ${OpenCV_LIBS}

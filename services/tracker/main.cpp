@@ -5,7 +5,7 @@
 // "tracker<i>" added), obeying the latest quota for camera i from
 // omnislam/budget/quota (else tracker.default_quota). A bad image gets a
 // Health warning and an empty FeatureSet; the service goes on.
-#include <atomic>
+#include <mutex>
 #include <optional>
 
 #include <CLI/CLI.hpp>
@@ -17,9 +17,8 @@
 #include "common/transport/health.hpp"
 #include "common/transport/service.hpp"
 #include "common/transport/topics.hpp"
-#include "fusion/tracking/tracker.hpp"
 #include "services/tracker/feature_msg.hpp"
-#include "services/tracker/image_decode.hpp"
+#include "services/tracker/tracker_node.hpp"
 
 using namespace omnislam;
 using namespace std::chrono_literals;
@@ -62,12 +61,19 @@ int main(int argc, char** argv) {
   // Newest wins: a slow tracker drops old images (counted), never blocks the camera.
   auto images = transport::Subscriber<msg::Image>::create(part, topics::camera_image(camera), "sensor",
                                                           {.queue_capacity = 2, .on_message = {}});
-  std::atomic<std::int64_t> quota{-1};  // latest quota for this camera, -1 = none yet
+  tracker_service::TrackerNode::Options node_options{.camera = camera, .tracker = *config, .stage = name};
+  NodeSink sink;
+  sink.count = [h = health->get()](const std::string& c, std::uint64_t n) { h->set(c, n); };
+  sink.warn = [h = health->get()](const std::string& m) { h->report_error(m); };
+  tracker_service::TrackerNode node(std::move(node_options), sink);
+  // The latest quota, handed to the node on the processing thread.
+  std::mutex quota_mutex;
+  std::optional<msg::BudgetQuota> latest_quota;
   auto quotas = transport::Subscriber<msg::BudgetQuota>::create(
       part, topics::kBudgetQuota, "state",
-      {.queue_capacity = 1, .on_message = [&quota, camera](msg::BudgetQuota&& q) {
-         for (const auto& c : q.quotas())
-           if (static_cast<int>(c.camera_index()) == camera) quota = c.quota();
+      {.queue_capacity = 1, .on_message = [&](msg::BudgetQuota&& q) {
+         std::lock_guard<std::mutex> lock(quota_mutex);
+         latest_quota = std::move(q);
        }});
   for (const Status& s : {rig ? ok_status() : Status(rig.error()), pub ? ok_status() : Status(pub.error()),
                           images ? ok_status() : Status(images.error()), quotas ? ok_status() : Status(quotas.error())})
@@ -79,67 +85,34 @@ int main(int argc, char** argv) {
   if (!snapshot) { (*health)->report_error(snapshot.message()); return 1; }
   if (transport::stop_requested()) return 0;
 
-  std::optional<tracking::Tracker> tracker;
   std::uint64_t version = 0;
-  std::uint64_t last_image_seq = 0;
-  bool have_image = false;
   (*health)->set_state(msg::SERVICE_OK);
   while (!transport::stop_requested()) {
     auto image = (*images)->wait_take(100ms);
     (*health)->set("frames_dropped", (*images)->counters().dropped);
     (*health)->set("decode_errors", (*images)->counters().decode_errors);
     if (!image) continue;
-    (*health)->add("frames_in");
     const auto snap = (*rig)->latest();
     if (snap->version != version) {  // first calibration, or a new one: start afresh
       version = snap->version;
-      tracker.reset();
-      if (camera >= static_cast<int>(snap->rig.cameras.size())) {
+      if (auto s = node.set_rig(snap->rig); !s) {
         (*health)->set_state(msg::SERVICE_ERROR);
-        (*health)->report_error(fmt::format("{}: camera {} is not in the rig calibration ({} cameras)",
-                                            topics::kRigCalibration, camera, snap->rig.cameras.size()));
-      } else if (auto t = tracking::Tracker::create(snap->rig.cameras[camera].camera, camera, *config); !t) {
-        (*health)->set_state(msg::SERVICE_ERROR);
-        (*health)->report_error(t.message());
+        (*health)->report_error(s.message());
       } else {
-        tracker.emplace(std::move(*t));
         log().info("tracking camera {} ({}), calibration version {}", camera, snap->rig.cameras[camera].name, version);
       }
     }
-    if (!tracker) continue;
-    // The same image twice (a lockstep resend): answered once.
-    if (have_image && image->image_seq() == last_image_seq) { (*health)->add("duplicate_images"); continue; }
-    have_image = true;
-    last_image_seq = image->image_seq();
-
-    const std::string what = topics::camera_image(camera);
-    const std::int64_t q = quota.load();
-    const std::uint32_t use_quota = q >= 0 ? static_cast<std::uint32_t>(q) : static_cast<std::uint32_t>(config->default_quota);
-    msg::FeatureSet out;
-    Status input = ok_status();
-    if (static_cast<int>(image->camera_index()) != camera) {
-      input = fail(fmt::format("{}: camera_index {} on the topic of camera {}", what, image->camera_index(), camera));
-    } else if (auto gray = tracker_service::decode_gray(*image, what); !gray) {
-      input = gray.error();
-    } else if (auto frame = tracker->process(*gray, image->trace().exposure_ns(), use_quota); !frame) {
-      input = frame.error().context(what);
-    } else {
-      out = tracker_service::to_msg(*frame, image->trace());
-      (*health)->set("features_published", frame->features.size());
-      (*health)->set("features_live", frame->num_candidates);
-      (*health)->set("last_total_us", static_cast<std::uint64_t>(frame->timings.total_ms * 1000));
+    {
+      std::lock_guard<std::mutex> lock(quota_mutex);
+      if (latest_quota) node.on_quota(*latest_quota);
+      latest_quota.reset();
     }
-    if (!input) {  // bad image
-      (*health)->add("bad_images");
-      (*health)->report_error(input.message());
-      out = tracker_service::empty_feature_set(image->trace(), camera, tracker->camera().width(),
-                                               tracker->camera().height(), use_quota);
-    } else {
-      (*health)->set_state(msg::SERVICE_OK);
-    }
-    msg::add_stage(out.trace(), name);
-    if (auto s = (*pub)->publish(out); !s) { (*health)->report_error(s.message()); continue; }
-    (*health)->add("frames_out");
+    const auto bad_before = node.counters().count("bad_images") ? node.counters().at("bad_images") : 0;
+    auto out = node.on_image(*image);
+    if (!out) continue;
+    const auto bad_after = node.counters().count("bad_images") ? node.counters().at("bad_images") : 0;
+    if (bad_after == bad_before) (*health)->set_state(msg::SERVICE_OK);
+    if (auto s = (*pub)->publish(*out); !s) { (*health)->report_error(s.message()); continue; }
   }
   (*health)->set_state(msg::SERVICE_STOPPING);
   return 0;

@@ -1,0 +1,85 @@
+#include "services/tracker/tracker_node.hpp"
+
+#include <fmt/format.h>
+
+#include "common/msg/trace.hpp"
+#include "common/transport/topics.hpp"
+#include "services/tracker/feature_msg.hpp"
+#include "services/tracker/image_decode.hpp"
+
+namespace omnislam::tracker_service {
+
+TrackerNode::TrackerNode(Options options, NodeSink sink) : options_(std::move(options)), sink_(std::move(sink)) {
+  if (options_.stage.empty()) options_.stage = service_name(options_.camera);
+}
+
+void TrackerNode::add(const std::string& counter, std::uint64_t n) { set(counter, counters_[counter] + n); }
+void TrackerNode::set(const std::string& counter, std::uint64_t value) {
+  counters_[counter] = value;
+  sink_.count(counter, value);
+}
+
+Status TrackerNode::set_rig(const Rig& rig) {
+  tracker_.reset();
+  last_image_seq_.reset();
+  last_frame_.reset();
+  const int camera = options_.camera;
+  if (camera < 0 || camera >= static_cast<int>(rig.cameras.size()))
+    return fail(fmt::format("{}: camera {} is not in the rig calibration ({} cameras)", topics::kRigCalibration,
+                            camera, rig.cameras.size()));
+  auto t = tracking::Tracker::create(rig.cameras[camera].camera, camera, options_.tracker);
+  if (!t) return t.error().context(fmt::format("camera {} ({})", camera, rig.cameras[camera].name));
+  tracker_.emplace(std::move(*t));
+  return {};
+}
+
+void TrackerNode::on_quota(const msg::BudgetQuota& m) {
+  for (const auto& c : m.quotas())
+    if (static_cast<int>(c.camera_index()) == options_.camera) quota_ = c.quota();
+}
+
+std::uint32_t TrackerNode::quota() const {
+  return quota_ ? *quota_ : static_cast<std::uint32_t>(options_.tracker.default_quota);
+}
+
+std::optional<msg::FeatureSet> TrackerNode::on_image(const msg::Image& image) {
+  add("frames_in");
+  if (!tracker_) {
+    add("frames_not_ready");
+    return std::nullopt;
+  }
+  if (last_image_seq_ && image.image_seq() == *last_image_seq_) {
+    add("duplicate_images");
+    return std::nullopt;
+  }
+  last_image_seq_ = image.image_seq();
+
+  const int camera = options_.camera;
+  const std::string what = topics::camera_image(camera);
+  const std::uint32_t use_quota = quota();
+  msg::FeatureSet out;
+  Status input = ok_status();
+  if (static_cast<int>(image.camera_index()) != camera) {
+    input = fail(fmt::format("{}: camera_index {} on the topic of camera {}", what, image.camera_index(), camera));
+  } else if (auto gray = decode_gray(image, what); !gray) {
+    input = gray.error();
+  } else if (auto frame = tracker_->process(*gray, image.trace().exposure_ns(), use_quota); !frame) {
+    input = frame.error().context(what);
+  } else {
+    out = to_msg(*frame, image.trace());
+    set("features_published", frame->features.size());
+    set("features_live", frame->num_candidates);
+    set("last_total_us", static_cast<std::uint64_t>(frame->timings.total_ms * 1000));
+    last_frame_ = std::move(*frame);
+  }
+  if (!input) {
+    add("bad_images");
+    sink_.warn(input.message());
+    out = empty_feature_set(image.trace(), camera, tracker_->camera().width(), tracker_->camera().height(), use_quota);
+  }
+  msg::add_stage(out.trace(), options_.stage);
+  add("frames_out");
+  return out;
+}
+
+}  // namespace omnislam::tracker_service
