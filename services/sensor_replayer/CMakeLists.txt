@@ -1,6 +1,6 @@
 # omnislam-sensor-replayer: a thin shell around replay::Replayer (testable in-process).
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
-add_library(omnislam_replayer STATIC replayer.cpp)
+add_library(omnislam_replayer STATIC replayer.cpp image_wire.cpp)
 add_library(omnislam::replayer ALIAS omnislam_replayer)
 target_include_directories(omnislam_replayer PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(omnislam_replayer PUBLIC omnislam::dataset omnislam::transport PRIVATE ${OpenCV_LIBS})

@@ -1,12 +1,10 @@
 #include "services/sensor_replayer/replayer.hpp"
+#include "services/sensor_replayer/image_wire.hpp"
 
 #include <cstdio>
 #include <cstring>
 #include <thread>
 
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "common/core/log.hpp"
 #include "common/dataset/convert.hpp"
@@ -196,35 +194,7 @@ Status Replayer::publish_image(dataset::ImageEvent& im, std::uint64_t frame) {
     }
     return Status{};
   };
-  const bool compressed = im.encoding == "png" || im.encoding == "jpeg";
-  if (config_.image_encoding == "raw" && compressed) {
-    cv::Mat m = cv::imdecode(im.data, cv::IMREAD_UNCHANGED);
-    if (m.empty()) return bad("cannot decode the " + im.encoding + " image; skipped");
-    if (m.channels() == 3) cv::cvtColor(m, m, cv::COLOR_BGR2RGB);
-    if (m.channels() == 4) cv::cvtColor(m, m, cv::COLOR_BGRA2RGB);
-    if (m.depth() == CV_8U) {
-      im.encoding = m.channels() == 1 ? "mono8" : "rgb8";
-    } else if (m.depth() == CV_16U && m.channels() == 1) {
-      im.encoding = "mono16";
-    } else {
-      return bad("unsupported pixel format (OpenCV type " + std::to_string(m.type()) + "); skipped");
-    }
-    im.width = static_cast<std::uint32_t>(m.cols);
-    im.height = static_cast<std::uint32_t>(m.rows);
-    im.step = static_cast<std::uint32_t>(m.cols * m.elemSize());
-    im.data.resize(static_cast<std::size_t>(im.step) * im.height);
-    for (int r = 0; r < m.rows; ++r) std::memcpy(im.data.data() + r * im.step, m.ptr(r), im.step);
-  } else if (config_.image_encoding == "png" && !compressed) {
-    const int type = im.encoding == "mono8" ? CV_8UC1 : im.encoding == "mono16" ? CV_16UC1 : CV_8UC3;
-    cv::Mat m(static_cast<int>(im.height), static_cast<int>(im.width), type, im.data.data(), im.step);
-    cv::Mat bgr = m;
-    if (im.encoding == "rgb8") cv::cvtColor(m, bgr, cv::COLOR_RGB2BGR);
-    std::vector<std::uint8_t> png;
-    if (!cv::imencode(".png", bgr, png)) return bad("cannot encode as PNG; skipped");
-    im.data = std::move(png);
-    im.encoding = "png";
-    im.step = 0;
-  }
+  if (auto s = encode_for_wire(im, config_.image_encoding); !s) return bad(s.message());
   auto it = image_pubs_.find(im.camera_index);
   if (it == image_pubs_.end()) return bad("camera " + std::to_string(im.camera_index) + " is not in the calibration; skipped");
   const std::string name = im.camera_index < static_cast<int>(camera_names_.size()) ? camera_names_[im.camera_index] : "";
