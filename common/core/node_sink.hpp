@@ -10,8 +10,10 @@
 namespace omnislam {
 
 struct NodeSink {
-  /// Set counter `counter` to n (absolute, monotonic values).
+  /// Add n to counter `counter` (Health counters: events since start).
   std::function<void(const std::string& counter, std::uint64_t n)> count = [](const std::string&, std::uint64_t) {};
+  /// Set value `name` to v (Health counters that are levels: features in the last frame, last latency).
+  std::function<void(const std::string& name, std::uint64_t v)> gauge = [](const std::string&, std::uint64_t) {};
   /// A problem with one input, naming the input and the problem.
   std::function<void(const std::string& message)> warn = [](const std::string&) {};
 };

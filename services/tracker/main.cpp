@@ -63,7 +63,8 @@ int main(int argc, char** argv) {
                                                           {.queue_capacity = 2, .on_message = {}});
   tracker_service::TrackerNode::Options node_options{.camera = camera, .tracker = *config, .stage = name};
   NodeSink sink;
-  sink.count = [h = health->get()](const std::string& c, std::uint64_t n) { h->set(c, n); };
+  sink.count = [h = health->get()](const std::string& c, std::uint64_t n) { h->add(c, n); };
+  sink.gauge = [h = health->get()](const std::string& c, std::uint64_t v) { h->set(c, v); };
   sink.warn = [h = health->get()](const std::string& m) { h->report_error(m); };
   tracker_service::TrackerNode node(std::move(node_options), sink);
   // The latest quota, handed to the node on the processing thread.

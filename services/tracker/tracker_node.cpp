@@ -13,10 +13,13 @@ TrackerNode::TrackerNode(Options options, NodeSink sink) : options_(std::move(op
   if (options_.stage.empty()) options_.stage = service_name(options_.camera);
 }
 
-void TrackerNode::add(const std::string& counter, std::uint64_t n) { set(counter, counters_[counter] + n); }
+void TrackerNode::add(const std::string& counter, std::uint64_t n) {
+  counters_[counter] += n;
+  sink_.count(counter, n);
+}
 void TrackerNode::set(const std::string& counter, std::uint64_t value) {
   counters_[counter] = value;
-  sink_.count(counter, value);
+  sink_.gauge(counter, value);
 }
 
 Status TrackerNode::set_rig(const Rig& rig) {
