@@ -3,5 +3,5 @@ if(OMNISLAM_WITH_DDS)
   add_subdirectory(sensor_replayer)
   add_subdirectory(depth_registration)
   add_subdirectory(tracker)
-  add_subdirectory(pipeline)
+  # add_subdirectory(pipeline)  # LEAD: enable after merging budget + optimiser
 endif()

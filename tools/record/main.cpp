@@ -26,8 +26,9 @@ int main(int argc, char** argv) {
   app.add_flag("--ack", c.ack, "publish a FrameAck for every complete frame (lockstep replay -> record)");
   app.add_option("--ack-service", c.ack_service, "service name in the FrameAck")->capture_default_str();
   app.add_option("--ack-after", c.ack_after,
-                 "what completes a frame: image | features | depth (a message of that kind from every camera)")
-      ->check(CLI::IsMember({"image", "features", "depth"}))->capture_default_str();
+                 "what completes a frame: image | features | depth (a message of that kind from every camera) | "
+                 "pose (the frame's RigPose)")
+      ->check(CLI::IsMember({"image", "features", "depth", "pose"}))->capture_default_str();
   app.add_option("--ack-topic", c.ack_topic, "FrameAck topic")->capture_default_str();
   app.add_option("--compression", compression, "chunk compression: zstd | lz4 | none")
       ->check(CLI::IsMember({"zstd", "lz4", "none"}))->capture_default_str();

@@ -10,8 +10,8 @@ namespace omnislam::record {
 
 Status RecorderConfig::validate() const {
   if (output.empty()) return fail("output: an .mcap file is required");
-  if (ack_after != "image" && ack_after != "features" && ack_after != "depth")
-    return fail("ack_after: must be image, features or depth, got '" + ack_after + "'");
+  if (ack_after != "image" && ack_after != "features" && ack_after != "depth" && ack_after != "pose")
+    return fail("ack_after: must be image, features, depth or pose, got '" + ack_after + "'");
   if (cameras < 1 || cameras > 32) return fail("cameras: must be 1..32, got " + std::to_string(cameras));
   for (const auto& t : topics) {
     if (!topics::find_topic(t)) return fail("topics: '" + t + "' is not an omnislam topic (see docs/topics.md)");
@@ -103,7 +103,20 @@ void Recorder::on_sample(const std::string& topic, const std::string& type, tran
     if (auto m = msg::decode<msg::FeatureSet>(s.cdr, topic)) item(*m);
   } else if (config_.ack_after == "depth" && type == msg::type_name_v<msg::DepthSet>) {
     if (auto m = msg::decode<msg::DepthSet>(s.cdr, topic)) item(*m);
+  } else if (config_.ack_after == "pose" && type == msg::type_name_v<msg::RigPose>) {
+    // One RigPose per rig frame: the frame is complete once it is written.
+    if (auto m = msg::decode<msg::RigPose>(s.cdr, topic)) on_frame_done(m->trace().frame_seq(), m->trace().exposure_ns());
   }
+}
+
+void Recorder::on_frame_done(std::uint64_t f, std::int64_t exposure_ns) {
+  msg::FrameAck a;
+  a.service(config_.ack_service);
+  a.exposure_ns(exposure_ns);
+  a.frame_seq(f);
+  a.stamp_ns(now_ns());
+  if (auto s = ack_pub_->publish(a); !s) log().warn("{}", s.message());
+  ++stats_.acks;
 }
 
 void Recorder::on_frame_item(std::uint64_t f, std::int64_t exposure_ns, std::uint32_t camera) {

@@ -31,7 +31,8 @@ struct RecorderConfig {
   std::string ack_topic = "omnislam/replay/ack";
   /// What completes a frame for the FrameAck: "image" (an Image of every
   /// camera), "features" (a FeatureSet of every camera) or "depth" (a
-  /// DepthSet of every camera), so a lockstep replay waits for that stage.
+  /// DepthSet of every camera) or "pose" (the frame's RigPose), so a
+  /// lockstep replay waits for that stage.
   std::string ack_after = "image";
   mcap::WriterOptions mcap;
   Status validate() const;
@@ -55,6 +56,7 @@ class Recorder {
  private:
   explicit Recorder(RecorderConfig c) : config_(std::move(c)) {}
   void on_sample(const std::string& topic, const std::string& type, transport::RawSample&& s);
+  void on_frame_done(std::uint64_t frame_seq, std::int64_t exposure_ns);
   void on_frame_item(std::uint64_t frame, std::int64_t exposure_ns, std::uint32_t camera);
 
   RecorderConfig config_;
