@@ -15,6 +15,10 @@
 #include "common/transport/service.hpp"
 #include "tools/launch/health_watch.hpp"
 #include "tools/launch/launch_file.hpp"
+#include "tools/launch/progress_watch.hpp"
+#include "common/eval/trajectory_io.hpp"
+#include "common/msg/rig_calibration.hpp"
+#include "common/transport/topics.hpp"
 #include "tools/launch/supervisor.hpp"
 
 using namespace omnislam;
@@ -335,4 +339,69 @@ TEST(HealthWatch, MatchesHealthToLaunchedServicesByPidAndFlagsSilentOnes) {
   const auto silent = (*watch)->silent({me, other}, 0.3);
   ASSERT_EQ(silent.size(), 1u);
   EXPECT_EQ(silent[0], "mute");
+}
+
+// The progress line counts the poses against the dataset's frames and shows
+// the start-aligned error against a reference: the estimate here lives in a
+// world frame rotated and shifted from the reference's and drifts 0.25 m
+// per frame along x, so the error after frame k is 0.25 k (closed form).
+TEST(ProgressWatch, CountsPosesAgainstTheTotalAndShowsTheStartAlignedError) {
+  const std::string deploy = OMNISLAM_DEPLOY_DIR;
+  transport::TransportConfig c;
+  c.backend = transport::Backend::FastDds;
+  c.domain_id = 130;
+  c.fastdds_profiles_file = deploy + "/fastdds/loopback-udp.xml";
+  c.fastdds_participant_profile = "omnislam";
+  c.cyclonedds_config = deploy + "/cyclonedds/loopback.xml";
+  c.qos_profiles_file = deploy + "/qos_profiles.yaml";
+  auto part = transport::create_participant(c);
+  ASSERT_TRUE(part.ok()) << part.message();
+
+  // A dataset folder with 10 frames and its ground truth.
+  const auto dir = std::filesystem::path(::testing::TempDir()) / "omnislam_progress";
+  std::filesystem::create_directories(dir / "mav0" / "cam0");
+  {
+    std::ofstream csv(dir / "mav0" / "cam0" / "data.csv");
+    csv << "#timestamp [ns],filename\n";
+    for (int k = 0; k < 10; ++k) csv << 1000000000LL * (k + 1) << "," << k << ".png\n";
+  }
+  const Eigen::Isometry3d T_ref_est = Eigen::Translation3d(5, -2, 1) * Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ());
+  {
+    std::ofstream gt(dir / "groundtruth_tum.txt");
+    for (int k = 0; k < 10; ++k) gt << (k + 1) << ".0 " << 5 + k << " -2 1 0 0 " << std::sin(0.35) << " " << std::cos(0.35) << "\n";
+  }
+  EXPECT_EQ(ProgressWatch::count_frames(dir.string()), 10u);
+  const std::string gt_path = ProgressWatch::default_ground_truth(dir.string());
+  ASSERT_FALSE(gt_path.empty());
+  auto f = eval::detect_format(gt_path);
+  ASSERT_TRUE(f.ok());
+  auto gt = eval::read_trajectory(gt_path, *f);
+  ASSERT_TRUE(gt.ok()) << gt.message();
+  auto watch = ProgressWatch::create(**part, 10, std::move(*gt));
+  ASSERT_TRUE(watch.ok()) << watch.message();
+  EXPECT_TRUE((*watch)->line().empty());
+
+  auto pub = transport::Publisher<msg::RigPose>::create(**part, topics::kRigPose, "state");
+  ASSERT_TRUE(pub.ok());
+  ASSERT_TRUE((*pub)->wait_for_readers(1, 10s));
+  for (int k = 0; k < 4; ++k) {
+    // Reference at frame k: (5 + k, -2, 1), yaw 0.7. Estimate: the reference
+    // mapped into the estimate's world, plus 0.25 k m of drift along the reference's x.
+    Eigen::Isometry3d T_ref = Eigen::Translation3d(5 + k, -2, 1) * Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ());
+    T_ref.translation().x() += 0.25 * k;
+    const Eigen::Isometry3d T_est = T_ref_est.inverse() * T_ref;
+    msg::RigPose p;
+    p.trace().exposure_ns(1000000000LL * (k + 1));
+    p.trace().frame_seq(k);
+    p.T_world_rig(msg::to_msg(T_est));
+    p.state(msg::TRACKING_METRIC);
+    p.num_inliers(300);
+    ASSERT_TRUE((*pub)->publish(p));
+  }
+  const auto end = std::chrono::steady_clock::now() + 10s;
+  while ((*watch)->poses() < 4 && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(20ms);
+  const std::string line = (*watch)->line();
+  EXPECT_NE(line.find("4/10 frames (40 %)"), std::string::npos) << line;
+  EXPECT_NE(line.find("pose error 0.750 m"), std::string::npos) << line;
+  EXPECT_NE(line.find("METRIC"), std::string::npos) << line;
 }

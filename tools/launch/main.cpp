@@ -9,10 +9,12 @@
 
 #include "common/camera/rig_io.hpp"
 #include "common/core/log.hpp"
+#include "common/eval/trajectory_io.hpp"
 #include "common/transport/cli_options.hpp"
 #include "common/transport/service.hpp"
 #include "tools/launch/health_watch.hpp"
 #include "tools/launch/launch_file.hpp"
+#include "tools/launch/progress_watch.hpp"
 #include "tools/launch/supervisor.hpp"
 
 using namespace omnislam;
@@ -29,6 +31,8 @@ int main(int argc, char** argv) {
   std::string log_dir;
   double status_every_s = 5.0;
   bool no_health = false, dry_run = false;
+  double progress_every_s = 2.0;
+  std::string ground_truth;
   transport::TransportCli tcli;
 
   app.add_option("launch_file", launch_path, "launch YAML (e.g. deploy/launch/pipeline.yaml)")->required();
@@ -43,7 +47,14 @@ int main(int argc, char** argv) {
   app.add_option("--log-dir", log_dir, "also write each service's output to <dir>/<service>.log");
   app.add_option("--status-every", status_every_s, "print the Health table every S seconds (0 = never)")
       ->check(CLI::NonNegativeNumber);
-  app.add_flag("--no-health", no_health, "do not join DDS to watch Health");
+  app.add_option("--progress-every", progress_every_s,
+                 "print a progress line (frames done / total, rate, tracking state, pose error) every S seconds "
+                 "while poses arrive on omnislam/rig/pose (0 = never)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  app.add_option("--ground-truth", ground_truth,
+                 "reference trajectory (TUM/EuRoC) for the pose error on the progress line; default: "
+                 "<dataset>/groundtruth_tum.txt when it exists");
+  app.add_flag("--no-health", no_health, "do not join DDS to watch Health (and print no progress)");
   app.add_flag("--dry-run", dry_run, "print the expanded services and exit");
   transport::add_transport_options(app, tcli);
   CLI11_PARSE(app, argc, argv);
@@ -119,10 +130,30 @@ int main(int argc, char** argv) {
       else watch = std::move(*w);
     }
   }
+  std::unique_ptr<launch::ProgressWatch> progress;
+  if (participant && progress_every_s > 0) {
+    if (ground_truth.empty() && !dataset.empty()) ground_truth = launch::ProgressWatch::default_ground_truth(dataset);
+    std::optional<eval::Trajectory> gt;
+    if (!ground_truth.empty()) {
+      auto f = eval::detect_format(ground_truth);
+      auto t = f ? eval::read_trajectory(ground_truth, *f) : Result<eval::Trajectory>(f.error());
+      if (!t) supervisor.say("no pose error on the progress line: " + t.message());
+      else gt = std::move(*t);
+    }
+    const std::uint64_t total = dataset.empty() ? 0 : launch::ProgressWatch::count_frames(dataset);
+    auto p = launch::ProgressWatch::create(*participant, total, std::move(gt));
+    if (!p) supervisor.say("no progress line: " + p.message());
+    else progress = std::move(*p);
+  }
+  auto last_progress = std::chrono::steady_clock::now();
   supervisor.say("launching " + std::to_string(plan->services.size()) + " services from " + launch_path);
   auto last_table = std::chrono::steady_clock::now();
   std::set<std::string> warned_silent;
   const int code = supervisor.run([&] {
+    if (progress && std::chrono::steady_clock::now() - last_progress >= std::chrono::duration<double>(progress_every_s)) {
+      last_progress = std::chrono::steady_clock::now();
+      if (auto l = progress->line(); !l.empty()) supervisor.say(l);
+    }
     if (!watch) return;
     const auto services = supervisor.status();
     for (const auto& name : watch->silent(services, plan->health_timeout_s)) {
@@ -135,6 +166,8 @@ int main(int argc, char** argv) {
       last_table = std::chrono::steady_clock::now();
     }
   });
+  if (progress)
+    if (auto l = progress->line(); !l.empty()) supervisor.say(l);
   if (watch) supervisor.say("final status\n" + watch->table(supervisor.status()));
   supervisor.say("done, exit code " + std::to_string(code));
   return code;
