@@ -74,7 +74,7 @@ services:
     restart: never
   - name: tracker_{camera}
     exec: omnislam-tracker
-    args: [--camera, "{camera}", --of, "${num_cameras}"]
+    args: [--camera, "{camera}", --of, "${num_cameras}", --lidar, "${lidar}"]
     per_camera: true
   - name: depth
     exec: omnislam-depth-registration
@@ -96,12 +96,14 @@ services:
   EXPECT_EQ(p.services[0].restart.mode, RestartPolicy::Mode::never);
   for (int c = 0; c < 3; ++c) {
     EXPECT_EQ(p.services[1 + c].name, "tracker_" + std::to_string(c));
-    EXPECT_EQ(p.services[1 + c].args, (std::vector<std::string>{"--camera", std::to_string(c), "--of", "3"}));
+    EXPECT_EQ(p.services[1 + c].args,
+              (std::vector<std::string>{"--camera", std::to_string(c), "--of", "3", "--lidar", "false"}));
   }
   ctx.has_lidar = true;
   ctx.vars.erase("record");  // the default of vars: applies
   LaunchPlan q = plan_of(yaml, ctx);
   ASSERT_EQ(q.services.size(), 6u);
+  EXPECT_EQ(q.services[1].args.back(), "true");
   EXPECT_EQ(q.services[4].name, "depth");
   EXPECT_EQ(q.services[5].name, "recorder");
 }

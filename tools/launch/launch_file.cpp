@@ -99,6 +99,8 @@ Result<std::string> substitute(const std::string& text, const LaunchContext& con
         out += context.launch_dir;
       } else if (name == "num_cameras") {
         out += std::to_string(context.num_cameras);
+      } else if (name == "lidar") {
+        out += context.has_lidar ? "true" : "false";
       } else if (auto it = context.vars.find(name); it != context.vars.end()) {
         out += it->second;
       } else {
