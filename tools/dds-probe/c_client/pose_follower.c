@@ -4,8 +4,13 @@
  * make_sample<RigPose>(k)), so every field is decoded by Cyclone's own
  * generated deserialiser, independently of omnislam's C++ classes.
  *
- * usage: pose_follower TOPIC COUNT TIMEOUT_S   (CYCLONEDDS_URI selects the network)
- * exit 0 when COUNT poses arrived in order with the expected values. */
+ * usage: pose_follower TOPIC COUNT TIMEOUT_S [--print]   (CYCLONEDDS_URI selects the network)
+ * exit 0 when COUNT poses arrived in order with the expected values.
+ *
+ * --print: follow a running system instead (reliable, volatile, as the pose
+ * optimiser publishes): print one line per pose,
+ *   frame_seq exposure_ns state tx ty tz qx qy qz qw num_inliers
+ * with every double in %.17g (exact), and exit 0 after COUNT poses. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -17,10 +22,11 @@
 static int close_to(double a, double b) { return fabs(a - b) <= 1e-12 * (1.0 + fabs(b)); }
 
 int main(int argc, char** argv) {
-  if (argc != 4) {
-    fprintf(stderr, "usage: %s TOPIC COUNT TIMEOUT_S\n", argv[0]);
+  if (argc != 4 && !(argc == 5 && strcmp(argv[4], "--print") == 0)) {
+    fprintf(stderr, "usage: %s TOPIC COUNT TIMEOUT_S [--print]\n", argv[0]);
     return 2;
   }
+  const int print = argc == 5;
   const char* topic_name = argv[1];
   const int count = atoi(argv[2]);
   const double timeout_s = atof(argv[3]);
@@ -41,7 +47,7 @@ int main(int argc, char** argv) {
   /* QoS set explicitly (vendor defaults differ): reliable, transient local. */
   dds_qos_t* qos = dds_create_qos();
   dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
-  dds_qset_durability(qos, DDS_DURABILITY_TRANSIENT_LOCAL);
+  dds_qset_durability(qos, print ? DDS_DURABILITY_VOLATILE : DDS_DURABILITY_TRANSIENT_LOCAL);
   dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, count);
   dds_entity_t reader = dds_create_reader(participant, topic, qos, NULL);
   dds_delete_qos(qos);
@@ -63,6 +69,16 @@ int main(int argc, char** argv) {
     if (info[0].valid_data) {
       const omnislam_msg_RigPose* p = (const omnislam_msg_RigPose*)samples[0];
       const unsigned long long k = (unsigned long long)received + (unsigned long long)wrong;
+      if (print) {
+        const omnislam_msg_Transform* t = &p->T_world_rig;
+        printf("%llu %lld %d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %u\n", (unsigned long long)p->trace.frame_seq,
+               (long long)p->trace.exposure_ns, (int)p->state, t->translation.x, t->translation.y, t->translation.z,
+               t->rotation.x, t->rotation.y, t->rotation.z, t->rotation.w, (unsigned)p->num_inliers);
+        fflush(stdout);
+        ++received;
+        dds_return_loan(reader, samples, n);
+        continue;
+      }
       const int ok = p->trace.frame_seq == k &&
                      close_to(p->T_world_rig.translation.x, 0.5 * (double)k) &&
                      close_to(p->T_world_rig.translation.y, -1.25 - (double)k) &&
@@ -83,6 +99,11 @@ int main(int argc, char** argv) {
       }
     }
     dds_return_loan(reader, samples, n);
+  }
+  if (print) {
+    fprintf(stderr, "pose_follower: %d/%d poses\n", received, count);
+    dds_delete(participant);
+    return received == count ? 0 : 1;
   }
   printf("pose_follower: %d/%d poses as expected, %d wrong\n", received, count, wrong);
   dds_delete(participant);
