@@ -1,18 +1,24 @@
 # The "compute" vehicle computer of the two-host recipe (docs/deploy.md):
-# what consumes features and depths. Today the recorder (acknowledging each
-# frame once every camera's depth arrived, which drives the sensor host's
-# lockstep replay); the budget manager and the pose optimiser join here.
+# what consumes features and depths: the budget manager, the pose optimiser
+# and the recorder, which acknowledges each frame once its RigPose is
+# written (that drives the sensor host's lockstep replay).
 #
 #   omnislam-launch deploy/launch/compute-host.yaml --rig rig.yaml --set recording=run.mcap
-vars:
-  ack_after: depth
+vars: {}
 launch:
   transport_config: ${launch_dir}/../multihost/transport-compute-host-cyclone.yaml
   stop_grace_s: 10
 services:
+  - name: budget_manager
+    exec: omnislam-budget-manager
+    args: [--expect-depth, "${lidar}", --feedback-wait-ms, "100"]
+    restart: {mode: on-failure, max_restarts: 3, backoff_initial_s: 0.5}
+  - name: pose_optimiser
+    exec: omnislam-pose-optimiser
+    restart: {mode: on-failure, max_restarts: 3, backoff_initial_s: 0.5}
   - name: recorder
     exec: omnislam-record
-    # every topic but the images: pixels stay on the sensor host
-    args: ["${recording}", --ack, --ack-after, "${ack_after}", --cameras, "${num_cameras}",
-           --exclude, "omnislam/cam/<i>/image"]
+    # every topic but the images and scans: pixels and points stay on the sensor host
+    args: ["${recording}", --ack, --ack-after, pose, --cameras, "${num_cameras}",
+           --exclude, "omnislam/cam/<i>/image", --exclude, omnislam/lidar/scan]
     restart: never

@@ -1,16 +1,25 @@
 # The whole pipeline on one machine, every service its own process over DDS
-# (docs/launch.md). The replayer runs the dataset in lockstep: frame k+1 is
-# published only after the recorder has written every camera's result of
-# frame k (FrameAck), so a run is deterministic and as fast as the machine
-# allows; the launch ends when the replayer has played the whole dataset.
+# (docs/launch.md, docs/topics.md):
+#
+#   replayer -> tracker_<i> -> depth_registration (with a LiDAR) -> budget_manager
+#            -> pose_optimiser -> recorder
+#
+# The replayer runs the dataset in lockstep: frame k+1 is published only
+# after the recorder has written frame k's RigPose (FrameAck), so a run is
+# deterministic (the same poses as `omnislam-inprocess` on the same data,
+# tests/integration) and as fast as the machine allows; the launch ends
+# when the replayer has played the whole dataset.
 #
 #   omnislam-launch deploy/launch/pipeline.yaml --dataset DIR --set recording=run.mcap
+#   omnislam-launch deploy/launch/pipeline.yaml --dataset DIR --set recording=run.mcap --no-lidar
 #
 # Variables: dataset (folder or MCAP; its rig.yaml gives the cameras and the
-# LiDAR), recording (MCAP written by the recorder), ack_after (what completes
-# a frame for the lockstep: image | features | depth; default below).
+# LiDAR), recording (MCAP written by the recorder), ack_timeout (s a frame
+# may wait for its pose before the replay goes on). Every service gets
+# --config transport_config; its tracker:, depth:, budget: and optimiser:
+# sections (none here: every algorithm default) configure the services.
 vars:
-  ack_after: depth
+  ack_timeout: "20"
 launch:
   transport_config: ${launch_dir}/../transport-loopback-fastdds.yaml
   stop_grace_s: 10
@@ -18,7 +27,8 @@ launch:
 services:
   - name: recorder
     exec: omnislam-record
-    args: ["${recording}", --ack, --ack-after, "${ack_after}", --cameras, "${num_cameras}"]
+    # every omnislam topic; acknowledges a frame once its RigPose is written
+    args: ["${recording}", --ack, --ack-after, pose, --cameras, "${num_cameras}"]
     restart: never
   - name: tracker_{camera}
     exec: omnislam-tracker
@@ -29,11 +39,19 @@ services:
     exec: omnislam-depth-registration
     when: lidar
     restart: {mode: on-failure, max_restarts: 3, backoff_initial_s: 0.5}
+  - name: budget_manager
+    exec: omnislam-budget-manager
+    # lockstep: a frame waits (at most 0.1 s) for the previous frame's feedback
+    args: [--expect-depth, "${lidar}", --feedback-wait-ms, "100"]
+    restart: {mode: on-failure, max_restarts: 3, backoff_initial_s: 0.5}
+  - name: pose_optimiser
+    exec: omnislam-pose-optimiser
+    restart: {mode: on-failure, max_restarts: 3, backoff_initial_s: 0.5}
   - name: replayer
     exec: omnislam-sensor-replayer
     # every image and scan topic has two readers here (its consumer + the
     # recorder): wait for both, or a volatile reader may miss frame 0
-    args: ["${dataset}", --lockstep, --wait-readers, "2", --ack-timeout, "20", --wait-timeout, "60"]
+    args: ["${dataset}", --lockstep, --wait-readers, "2", --ack-timeout, "${ack_timeout}", --wait-timeout, "60"]
     ends_launch: true
     restart: never
     start_delay_s: 1

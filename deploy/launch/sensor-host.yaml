@@ -1,10 +1,12 @@
 # The "sensor" vehicle computer of the two-host recipe (docs/deploy.md):
-# sources and the per-camera work next to the cameras, so images never cross
-# the vehicle network. Pair with compute-host.yaml on the other computer.
+# sources and the per-camera work next to the cameras and the LiDAR, so
+# images and scans never cross the vehicle network (features and depths do).
+# Pair with compute-host.yaml on the other computer.
 #
 #   omnislam-launch deploy/launch/sensor-host.yaml --dataset DIR
 vars:
   replay_args: --lockstep
+  ack_timeout: "20"
 launch:
   transport_config: ${launch_dir}/../multihost/transport-sensor-host-fastdds.yaml
   stop_grace_s: 10
@@ -13,12 +15,15 @@ services:
     exec: omnislam-tracker
     args: [--camera, "{camera}"]
     per_camera: true
+    restart: {mode: on-failure, max_restarts: 3, backoff_initial_s: 0.5}
   - name: depth_registration
     exec: omnislam-depth-registration
     when: lidar
+    restart: {mode: on-failure, max_restarts: 3, backoff_initial_s: 0.5}
   - name: replayer
     exec: omnislam-sensor-replayer
-    args: ["${dataset}", "${replay_args}", --ack-timeout, "20", --wait-timeout, "120"]
+    # lockstep acknowledgements come from the compute host's recorder
+    args: ["${dataset}", "${replay_args}", --ack-timeout, "${ack_timeout}", --wait-timeout, "120"]
     ends_launch: true
     restart: never
     start_delay_s: 1

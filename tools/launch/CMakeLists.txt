@@ -6,5 +6,5 @@ target_link_libraries(omnislam_launch PUBLIC omnislam::transport omnislam::core 
 
 add_executable(omnislam-launch main.cpp)
 target_compile_definitions(omnislam-launch PRIVATE OMNISLAM_BIN_DIR="${OMNISLAM_BIN_DIR}")
-target_link_libraries(omnislam-launch PRIVATE omnislam_launch omnislam::camera CLI11::CLI11)
+target_link_libraries(omnislam-launch PRIVATE omnislam_launch omnislam::camera omnislam::dataset CLI11::CLI11)
 install(TARGETS omnislam-launch RUNTIME DESTINATION bin)

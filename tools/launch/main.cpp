@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 
 #include "common/camera/rig_io.hpp"
+#include "common/dataset/dataset.hpp"
 #include "common/core/log.hpp"
 #include "common/eval/trajectory_io.hpp"
 #include "common/transport/cli_options.hpp"
@@ -39,7 +40,7 @@ int main(int argc, char** argv) {
   app.add_option("--set", sets, "variable for ${name} in the launch file, as name=value (repeatable)");
   app.add_option("--rig", rig_path, "rig YAML: its cameras give per_camera services, its LiDAR enables 'when: lidar'");
   app.add_option("--dataset", dataset,
-                 "dataset folder: sets ${dataset}, and its rig.yaml is used when --rig is not given");
+                 "dataset folder or MCAP: sets ${dataset}; its rig.yaml (else the calibration in the data) gives the cameras and the LiDAR when --rig is not given");
   app.add_option("--cameras", cameras, "number of cameras (overrides the rig)")->check(CLI::Range(0, 32));
   auto* lidar_flag = app.add_flag("--lidar", lidar, "the rig has a LiDAR (overrides the rig)");
   app.add_flag("--no-lidar", no_lidar, "the rig has no LiDAR (overrides the rig)")->excludes(lidar_flag);
@@ -73,6 +74,21 @@ int main(int argc, char** argv) {
     ctx.vars["dataset"] = dataset;
     if (rig_path.empty() && std::filesystem::exists(std::filesystem::path(dataset) / "rig.yaml"))
       rig_path = (std::filesystem::path(dataset) / "rig.yaml").string();
+  }
+  if (rig_path.empty() && !dataset.empty()) {
+    // No rig.yaml beside the data (an MCAP, a KITTI drive): the dataset's own calibration.
+    auto reader = dataset::open_dataset(dataset);
+    auto first = reader ? (*reader)->next() : Result<std::optional<dataset::Event>>(reader.error());
+    if (!first || !*first || !std::holds_alternative<dataset::CalibrationEvent>(**first)) {
+      std::cerr << "omnislam-launch: --dataset " << dataset << ": no calibration found ("
+                << (first ? std::string("none at the start of the data") : first.message())
+                << "); give --rig or --cameras\n";
+      if (cameras < 0) return 2;
+    } else {
+      const Rig& rig = std::get<dataset::CalibrationEvent>(**first).rig;
+      ctx.num_cameras = static_cast<int>(rig.cameras.size());
+      ctx.has_lidar = rig.lidar.has_value();
+    }
   }
   if (!rig_path.empty()) {
     auto rig = read_rig_yaml(rig_path);

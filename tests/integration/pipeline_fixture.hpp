@@ -1,0 +1,119 @@
+// Shared by the service-level integration tests: a short simulated sequence,
+// the in-process reference run (services/pipeline), reading the poses a
+// launched system recorded, and comparing the two exactly.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "common/core/subprocess.hpp"
+#include "common/mcap/reader.hpp"
+#include "common/msg/cdr.hpp"
+#include "common/msg/messages.hpp"
+#include "common/transport/topics.hpp"
+#include "services/pipeline/inprocess.hpp"
+
+namespace omnislam::integration {
+
+inline const std::string kDeploy = OMNISLAM_DEPLOY_DIR;
+
+/// One pose as compared: the wire values, bit for bit.
+struct PoseRecord {
+  std::uint64_t frame_seq = 0;
+  std::int64_t exposure_ns = 0;
+  int state = 0;
+  double t[3] = {0, 0, 0};
+  double q[4] = {0, 0, 0, 0};  ///< w x y z
+  std::uint32_t num_inliers = 0;
+};
+
+inline PoseRecord record_of(const msg::RigPose& p) {
+  PoseRecord r;
+  r.frame_seq = p.trace().frame_seq();
+  r.exposure_ns = p.trace().exposure_ns();
+  r.state = static_cast<int>(p.state());
+  const auto& T = p.T_world_rig();
+  r.t[0] = T.translation().x();
+  r.t[1] = T.translation().y();
+  r.t[2] = T.translation().z();
+  r.q[0] = T.rotation().w();
+  r.q[1] = T.rotation().x();
+  r.q[2] = T.rotation().y();
+  r.q[3] = T.rotation().z();
+  r.num_inliers = p.num_inliers();
+  return r;
+}
+
+/// Renders a ladybug5 x0.25 sequence with LiDAR (once per path).
+inline std::string simulate(const std::string& dir, double duration_s, int seed) {
+  if (std::filesystem::exists(std::filesystem::path(dir) / "rig.yaml")) return dir;
+  std::filesystem::remove_all(dir);
+  Child sim({OMNISLAM_SIMULATE, "--preset", "ladybug5", "--scale", "0.25", "--duration", std::to_string(duration_s),
+             "--trajectory", "loop", "--seed", std::to_string(seed), "--lidar-beams", "32", "--out", dir},
+            {}, dir + ".log");
+  EXPECT_EQ(sim.wait(std::chrono::seconds(600)), 0) << sim.output();
+  return dir;
+}
+
+/// The in-process reference: every pose by frame_seq.
+inline std::map<std::uint64_t, PoseRecord> reference_poses(const std::string& dataset, bool use_lidar = true) {
+  pipeline::PipelineOptions o;
+  o.use_lidar = use_lidar;
+  auto r = pipeline::run_dataset(dataset, o);
+  EXPECT_TRUE(r.ok()) << r.message();
+  std::map<std::uint64_t, PoseRecord> out;
+  if (r.ok())
+    for (const auto& f : r->frames) out[f.frame_seq] = record_of(f.pose);
+  return out;
+}
+
+/// Every RigPose in a recording, by frame_seq (a repeated frame: the last).
+inline std::map<std::uint64_t, PoseRecord> recorded_poses(const std::string& mcap_path) {
+  std::map<std::uint64_t, PoseRecord> out;
+  auto r = mcap::Reader::open(mcap_path);
+  EXPECT_TRUE(r.ok()) << r.message();
+  if (!r.ok()) return out;
+  while (true) {
+    auto m = (*r)->next();
+    EXPECT_TRUE(m.ok()) << m.message();
+    if (!m.ok() || !*m) break;
+    const auto& ch = (*r)->channels().at((*m)->channel_id);
+    if (ch.topic != topics::kRigPose) continue;
+    auto p = msg::decode<msg::RigPose>((*m)->data, ch.topic);
+    EXPECT_TRUE(p.ok()) << p.message();
+    if (p.ok()) out[p->trace().frame_seq()] = record_of(*p);
+  }
+  return out;
+}
+
+/// Exact comparison; returns the number of frames that differ (and reports the first few).
+inline int compare_exactly(const std::map<std::uint64_t, PoseRecord>& reference,
+                           const std::map<std::uint64_t, PoseRecord>& got, const std::string& what) {
+  int differ = 0;
+  for (const auto& [k, ref] : reference) {
+    auto it = got.find(k);
+    if (it == got.end()) {
+      if (++differ <= 5) ADD_FAILURE() << what << ": no pose for frame " << k;
+      continue;
+    }
+    const PoseRecord& g = it->second;
+    bool same = g.exposure_ns == ref.exposure_ns && g.state == ref.state && g.num_inliers == ref.num_inliers;
+    for (int i = 0; i < 3; ++i) same &= g.t[i] == ref.t[i];
+    for (int i = 0; i < 4; ++i) same &= g.q[i] == ref.q[i];
+    if (!same && ++differ <= 5) {
+      ADD_FAILURE() << what << ": frame " << k << " differs: state " << g.state << " vs " << ref.state
+                    << ", inliers " << g.num_inliers << " vs " << ref.num_inliers << ", t (" << g.t[0] << ", "
+                    << g.t[1] << ", " << g.t[2] << ") vs (" << ref.t[0] << ", " << ref.t[1] << ", " << ref.t[2]
+                    << ")";
+    }
+  }
+  if (got.size() != reference.size())
+    ADD_FAILURE() << what << ": " << got.size() << " poses, the reference has " << reference.size();
+  return differ;
+}
+
+}  // namespace omnislam::integration
