@@ -16,6 +16,7 @@
 #include "tools/launch/health_watch.hpp"
 #include "tools/launch/launch_file.hpp"
 #include "tools/launch/progress_watch.hpp"
+#include "common/dataset/contract_mcap.hpp"
 #include "common/eval/trajectory_io.hpp"
 #include "common/msg/rig_calibration.hpp"
 #include "common/transport/topics.hpp"
@@ -272,6 +273,22 @@ TEST(LaunchTool, TheRigOfTheDatasetDecidesCamerasAndLidarServices) {
   EXPECT_NE(with_rig.find("depth: /bin/true"), std::string::npos) << with_rig;  // the rig has a LiDAR
   EXPECT_EQ(run({"--no-lidar"}).find("depth:"), std::string::npos);
   EXPECT_NE(run({"--cameras", "3"}).find("t_2:"), std::string::npos);
+
+  // An MCAP has no rig.yaml beside it: the calibration at the start of the data decides.
+  rig.cameras.pop_back();
+  rig.lidar.reset();
+  {
+    auto w = dataset::ContractMcapWriter::open((dir / "run.mcap").string());
+    ASSERT_TRUE(w.ok()) << w.message();
+    ASSERT_TRUE((*w)->write(topics::kRigCalibration, msg::to_msg(rig, "one_cam", 1), 1).ok());
+    ASSERT_TRUE((*w)->close().ok());
+  }
+  Child c({OMNISLAM_LAUNCH_EXE, (dir / "l.yaml").string(), "--dataset", (dir / "run.mcap").string(), "--dry-run"}, {},
+          (dir / "mcap.txt").string());
+  EXPECT_EQ(c.wait(20s), 0) << c.output();
+  EXPECT_NE(c.output().find("t_0: /bin/true"), std::string::npos) << c.output();
+  EXPECT_EQ(c.output().find("t_1:"), std::string::npos) << c.output();
+  EXPECT_EQ(c.output().find("depth:"), std::string::npos) << c.output();  // no LiDAR in that calibration
   fs::remove_all(dir);
 }
 
