@@ -9,9 +9,16 @@ launch:
   transport_config: ${launch_dir}/../multihost/transport-compute-host-cyclone.yaml
   stop_grace_s: 10
 services:
+  # lockstep: a frame waits (at most 0.1 s) for the previous frame's feedback
   - name: budget_manager
     exec: omnislam-budget-manager
-    args: [--expect-depth, "${lidar}", --feedback-wait-ms, "100"]
+    when: lidar
+    args: [--feedback-wait-ms, "100"]
+    restart: {mode: on-failure, max_restarts: 3, backoff_initial_s: 0.5}
+  - name: budget_manager
+    exec: omnislam-budget-manager
+    when: no_lidar   # also a rig with a LiDAR launched with --no-lidar: no DepthSets to wait for
+    args: [--feedback-wait-ms, "100", --no-depth]
     restart: {mode: on-failure, max_restarts: 3, backoff_initial_s: 0.5}
   - name: pose_optimiser
     exec: omnislam-pose-optimiser

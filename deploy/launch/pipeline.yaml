@@ -39,10 +39,16 @@ services:
     exec: omnislam-depth-registration
     when: lidar
     restart: {mode: on-failure, max_restarts: 3, backoff_initial_s: 0.5}
+  # lockstep: a frame waits (at most 0.1 s) for the previous frame's feedback
   - name: budget_manager
     exec: omnislam-budget-manager
-    # lockstep: a frame waits (at most 0.1 s) for the previous frame's feedback
-    args: [--expect-depth, "${lidar}", --feedback-wait-ms, "100"]
+    when: lidar
+    args: [--feedback-wait-ms, "100"]
+    restart: {mode: on-failure, max_restarts: 3, backoff_initial_s: 0.5}
+  - name: budget_manager
+    exec: omnislam-budget-manager
+    when: no_lidar   # also a rig with a LiDAR launched with --no-lidar: no DepthSets to wait for
+    args: [--feedback-wait-ms, "100", --no-depth]
     restart: {mode: on-failure, max_restarts: 3, backoff_initial_s: 0.5}
   - name: pose_optimiser
     exec: omnislam-pose-optimiser
