@@ -31,6 +31,7 @@
 #include "services/budget_manager/budget_node.hpp"
 #include "services/depth_registration/depth_node.hpp"
 #include "services/pose_optimiser/optimiser_node.hpp"
+#include "services/tracker/tracker_node.hpp"
 
 namespace omnislam::pipeline {
 
