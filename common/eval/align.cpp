@@ -12,14 +12,15 @@ const char* to_string(AlignMode mode) {
     case AlignMode::none: return "none";
     case AlignMode::se3: return "se3";
     case AlignMode::sim3: return "sim3";
+    case AlignMode::origin: return "origin";
   }
   return "?";
 }
 
 Result<AlignMode> parse_align_mode(const std::string& name) {
-  for (auto mode : {AlignMode::none, AlignMode::se3, AlignMode::sim3})
+  for (auto mode : {AlignMode::none, AlignMode::se3, AlignMode::sim3, AlignMode::origin})
     if (name == to_string(mode)) return mode;
-  return fail("unknown alignment '" + name + "' (expected none, se3 or sim3)");
+  return fail("unknown alignment '" + name + "' (expected none, se3, sim3 or origin)");
 }
 
 Eigen::Isometry3d Sim3::apply(const Eigen::Isometry3d& T_est_body) const {
@@ -88,6 +89,7 @@ Status check_n_to_align(long n_to_align) {
 Result<Sim3> align_positions(const std::vector<Eigen::Vector3d>& p_ref,
                              const std::vector<Eigen::Vector3d>& p_est, AlignMode mode, long n_to_align) {
   if (mode == AlignMode::none) return Sim3{};
+  if (mode == AlignMode::origin) return fail("origin alignment needs poses, not positions (align_origin)");
   if (Status s = check_n_to_align(n_to_align); !s) return s.error();
   std::size_t n = p_est.size();
   if (n_to_align > 0) {
@@ -99,6 +101,18 @@ Result<Sim3> align_positions(const std::vector<Eigen::Vector3d>& p_ref,
   const std::vector<Eigen::Vector3d> src(p_est.begin(), p_est.begin() + static_cast<long>(n));
   const std::vector<Eigen::Vector3d> dst(p_ref.begin(), p_ref.begin() + static_cast<long>(std::min(n, p_ref.size())));
   return umeyama(src, dst, mode == AlignMode::sim3);
+}
+
+}  // namespace omnislam::eval
+
+namespace omnislam::eval {
+
+Sim3 align_origin(const Eigen::Isometry3d& T_world_ref_0, const Eigen::Isometry3d& T_world_est_0) {
+  Sim3 a;
+  a.R_ref_est = T_world_ref_0.linear() * T_world_est_0.linear().transpose();
+  a.t_ref_est = T_world_ref_0.translation() - a.R_ref_est * T_world_est_0.translation();
+  a.scale = 1.0;
+  return a;
 }
 
 }  // namespace omnislam::eval

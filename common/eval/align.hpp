@@ -16,6 +16,11 @@ enum class AlignMode {
   none,  ///< identity
   se3,   ///< rotation + translation (Umeyama without scale)
   sim3,  ///< rotation + translation + scale (Umeyama with scale)
+  /// The first matched pose pair: T = T_ref_0 * T_est_0^-1, no scale (evo's
+  /// --align_origin). Right for a metric estimate whose world is its first
+  /// pose, and for short straight runs where Umeyama's rotation about the
+  /// line is undetermined.
+  origin,
 };
 
 const char* to_string(AlignMode mode);
@@ -42,8 +47,12 @@ Result<Sim3> umeyama(const std::vector<Eigen::Vector3d>& src, const std::vector<
 /// ok when n_to_align is -1 (all) or > 0.
 Status check_n_to_align(long n_to_align);
 
+/// The alignment that maps the first estimated pose onto the first reference pose (AlignMode::origin).
+Sim3 align_origin(const Eigen::Isometry3d& T_world_ref_0, const Eigen::Isometry3d& T_world_est_0);
+
 /// Alignment of the estimate positions onto the reference positions using the
-/// first `n_to_align` pairs (all when < 0). `none` gives the identity.
+/// first `n_to_align` pairs (all when < 0). `none` gives the identity;
+/// `origin` is an error here (it needs poses: align_origin).
 Result<Sim3> align_positions(const std::vector<Eigen::Vector3d>& p_ref,
                              const std::vector<Eigen::Vector3d>& p_est, AlignMode mode,
                              long n_to_align = -1);

@@ -38,8 +38,10 @@ Result<Evaluation> evaluate(const Trajectory& ref, const Trajectory& est, const 
   out.association = std::move(*association);
   out.pairs = take_pairs(ref, est, out.association);
 
-  auto alignment = align_positions(positions(out.pairs.T_world_ref), positions(out.pairs.T_world_est),
-                                   config.align, config.n_to_align);
+  auto alignment = config.align == AlignMode::origin
+                       ? Result<Sim3>(align_origin(out.pairs.T_world_ref.front(), out.pairs.T_world_est.front()))
+                       : align_positions(positions(out.pairs.T_world_ref), positions(out.pairs.T_world_est),
+                                         config.align, config.n_to_align);
   if (!alignment) return alignment.error();
   out.alignment = *alignment;
   for (auto& T : out.pairs.T_world_est) T = out.alignment.apply(T);

@@ -12,6 +12,7 @@ std::string align_title(const Evaluation& e) {
     case AlignMode::none: return "not aligned";
     case AlignMode::se3: return "SE(3) Umeyama alignment";
     case AlignMode::sim3: return "Sim(3) Umeyama alignment";
+    case AlignMode::origin: return "origin alignment (first pose)";
   }
   return "";
 }

@@ -102,8 +102,44 @@ TEST(Align, MirroredPointsStillGiveARotation) {
   EXPECT_NEAR(result->R_ref_est.determinant(), 1.0, 1e-12);
 }
 
+// Origin alignment puts the first estimated pose on the first reference
+// pose: an estimate in a rigidly moved world (the rig's first pose as its
+// origin) comes back exactly, also on a straight line where Umeyama cannot
+// fix the rotation about the line; a drift after the start shows in full.
+TEST(Align, OriginAlignmentMapsTheFirstPoseAndWorksOnAStraightLine) {
+  Trajectory ref;
+  ref.source = "line";
+  ref.has_stamps = true;
+  for (int k = 0; k < 20; ++k) {
+    StampedPose p;
+    p.stamp = 1'000'000'000LL * (k + 1);
+    p.T_world_body = Eigen::Translation3d(2.0 * k, 1, 0) * Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ());
+    ref.poses.push_back(p);
+  }
+  const Eigen::Isometry3d T_est_ref = ref.poses[0].T_world_body.inverse();  // world = first pose
+  Trajectory est = ref;
+  est.source = "est";
+  for (auto& p : est.poses) p.T_world_body = T_est_ref * p.T_world_body;
+  EvaluationConfig config;
+  config.align = AlignMode::se3;
+  EXPECT_FALSE(evaluate(ref, est, config).ok());  // positions on a line
+  config.align = AlignMode::origin;
+  auto ape = evaluate(ref, est, config);
+  ASSERT_TRUE(ape.ok()) << ape.message();
+  EXPECT_LT(ape->stats.max, 1e-9);
+  EXPECT_EQ(ape->alignment.scale, 1.0);
+  // 1 cm of drift per pose along the estimate's y: the error at pose k is 0.01 k.
+  for (std::size_t k = 0; k < est.poses.size(); ++k) est.poses[k].T_world_body.translation().y() += 0.01 * k;
+  auto drift = evaluate(ref, est, config);
+  ASSERT_TRUE(drift.ok());
+  EXPECT_NEAR(drift->stats.max, 0.19, 1e-9);
+  EXPECT_NEAR(drift->errors[0], 0.0, 1e-12);
+  EXPECT_FALSE(align_positions({}, {}, AlignMode::origin).ok());
+}
+
 TEST(Align, ParsesModes) {
   EXPECT_EQ(*parse_align_mode("sim3"), AlignMode::sim3);
+  EXPECT_EQ(*parse_align_mode("origin"), AlignMode::origin);
   EXPECT_FALSE(parse_align_mode("affine").ok());
 }
 

@@ -45,8 +45,8 @@ void add_common_options(CLI::App& command, Arguments& a) {
                      "poses are matched by index");
   command.add_flag("--allow-duplicate-stamps", a.allow_duplicates,
                    "keep the first pose of each repeated time stamp instead of failing");
-  command.add_option("--align", a.align, "alignment of EST onto REF: none, se3 (Umeyama), sim3 (Umeyama + scale)")
-      ->check(CLI::IsMember({"none", "se3", "sim3"}))
+  command.add_option("--align", a.align, "alignment of EST onto REF: none, se3 (Umeyama), sim3 (Umeyama + scale), origin (first pose onto first pose)")
+      ->check(CLI::IsMember({"none", "se3", "sim3", "origin"}))
       ->capture_default_str();
   command.add_option("--n-to-align", a.n_to_align, "align on the first N matched poses only (-1: all)")
       ->capture_default_str();
