@@ -168,6 +168,12 @@ int main(int argc, char** argv) {
     eval::EvaluationConfig ec;
     ec.align = metric ? eval::AlignMode::se3 : eval::AlignMode::sim3;
     auto e = eval::evaluate(*gt, est, ec);
+    if (!e && metric) {  // a straight run: Umeyama's rotation is undetermined; anchor at the first pose
+      std::printf("ATE: %s alignment impossible (%s); using origin alignment\n", eval::to_string(ec.align),
+                  e.message().c_str());
+      ec.align = eval::AlignMode::origin;
+      e = eval::evaluate(*gt, est, ec);
+    }
     if (!e) {
       std::printf("ATE: not computed: %s\n", e.message().c_str());
     } else {
