@@ -90,6 +90,7 @@ Result<std::optional<FrameResult>> InProcessPipeline::process_frame(const std::v
     }
     if (auto fs = trackers_[cam]->on_image(im)) {
       r.features += fs->features().size();
+      if (options_.taps.features) options_.taps.features(*fs);
       feature_sets.push_back(std::move(*fs));
     }
   }
@@ -104,8 +105,10 @@ Result<std::optional<FrameResult>> InProcessPipeline::process_frame(const std::v
       for (auto& d : depth_->on_features(fs, now)) depth_sets.push_back(std::move(d));
     for (auto& d : depth_->poll(later)) depth_sets.push_back(std::move(d));
     r.depth_ms = ms_since(t0);
-    for (const auto& d : depth_sets)
+    for (const auto& d : depth_sets) {
       for (const auto& fd : d.depths()) r.with_depth += fd.status() == msg::DEPTH_OK;
+      if (options_.taps.depth) options_.taps.depth(d);
+    }
   }
 
   // Budget.
@@ -120,11 +123,14 @@ Result<std::optional<FrameResult>> InProcessPipeline::process_frame(const std::v
 
   std::optional<FrameResult> result;
   for (auto& o : outs) {
+    if (options_.taps.quota) options_.taps.quota(o.quota);
+    if (options_.taps.selected) options_.taps.selected(o.selected);
     for (auto& t : trackers_) t->on_quota(o.quota);
     t0 = std::chrono::steady_clock::now();
     auto out = optimiser_->on_selected(o.selected);
     r.optimiser_ms += ms_since(t0);
     if (!out) continue;
+    if (options_.taps.feedback) options_.taps.feedback(out->feedback);
     budget_->on_feedback(out->feedback);
     if (depth_) depth_->on_pose(out->pose);
     FrameResult fr = r;

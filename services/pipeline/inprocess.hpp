@@ -45,6 +45,17 @@ struct PipelineOptions {
   bool use_lidar = true;
   /// How images reach the trackers: "raw" (decoded, the replayer's default) | "png".
   std::string image_encoding = "raw";
+  PipelineTaps taps;
+};
+
+/// Every message the nodes pass each other (tests compare them with a
+/// recording of the services; empty functions cost nothing).
+struct PipelineTaps {
+  std::function<void(const msg::FeatureSet&)> features;
+  std::function<void(const msg::DepthSet&)> depth;
+  std::function<void(const msg::BudgetQuota&)> quota;
+  std::function<void(const msg::SelectedFeatures&)> selected;
+  std::function<void(const msg::TrackingFeedback&)> feedback;
 };
 
 /// What one frame produced, plus the cost of each stage.

@@ -30,9 +30,16 @@ const std::string& sequence() {
   return dir;
 }
 
+StageDigests& reference_stages() {
+  static StageDigests d;
+  return d;
+}
 const std::map<std::uint64_t, PoseRecord>& reference() {
-  static const std::map<std::uint64_t, PoseRecord> ref = reference_poses(sequence());
+  static const std::map<std::uint64_t, PoseRecord> ref = reference_poses(sequence(), true, &reference_stages());
   return ref;
+}
+std::string where_they_part(const std::string& recording) {
+  return "first differences by stage:\n" + first_differences(reference_stages(), recorded_digests(recording));
 }
 
 struct LaunchRun {
@@ -70,7 +77,7 @@ TEST(PipelineServices, FastDdsServicesGiveExactlyTheInProcessPosesAndACycloneCCl
   ASSERT_EQ(run.code, 0) << run.output;
   EXPECT_NE(run.output.find(" 0 ack timeouts"), std::string::npos) << run.output;
   const auto got = recorded_poses(run.recording);
-  EXPECT_EQ(compare_exactly(reference(), got, "Fast DDS services"), 0);
+  EXPECT_EQ(compare_exactly(reference(), got, "Fast DDS services"), 0) << where_they_part(run.recording);
 
   ASSERT_EQ(follower.wait(60s), 0) << follower.output();
   std::istringstream lines(follower.output());
@@ -92,7 +99,8 @@ TEST(PipelineServices, CycloneServicesGiveExactlyTheInProcessPoses) {
   const LaunchRun run = launch_pipeline("cyclone", 132, "cyclone");
   ASSERT_EQ(run.code, 0) << run.output;
   EXPECT_NE(run.output.find(" 0 ack timeouts"), std::string::npos) << run.output;
-  EXPECT_EQ(compare_exactly(reference(), recorded_poses(run.recording), "Cyclone services"), 0);
+  EXPECT_EQ(compare_exactly(reference(), recorded_poses(run.recording), "Cyclone services"), 0)
+      << where_they_part(run.recording);
 }
 
 // kill -9 of the pose optimiser after a few frames: the launcher restarts
