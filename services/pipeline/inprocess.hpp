@@ -35,6 +35,16 @@
 
 namespace omnislam::pipeline {
 
+/// Every message the nodes pass each other (tests compare them with a
+/// recording of the services; empty functions cost nothing).
+struct PipelineTaps {
+  std::function<void(const msg::FeatureSet&)> features;
+  std::function<void(const msg::DepthSet&)> depth;
+  std::function<void(const msg::BudgetQuota&)> quota;
+  std::function<void(const msg::SelectedFeatures&)> selected;
+  std::function<void(const msg::TrackingFeedback&)> feedback;
+};
+
 struct PipelineOptions {
   tracking::TrackerConfig tracker;
   depth::DepthNode::Options depth;
@@ -46,16 +56,6 @@ struct PipelineOptions {
   /// How images reach the trackers: "raw" (decoded, the replayer's default) | "png".
   std::string image_encoding = "raw";
   PipelineTaps taps;
-};
-
-/// Every message the nodes pass each other (tests compare them with a
-/// recording of the services; empty functions cost nothing).
-struct PipelineTaps {
-  std::function<void(const msg::FeatureSet&)> features;
-  std::function<void(const msg::DepthSet&)> depth;
-  std::function<void(const msg::BudgetQuota&)> quota;
-  std::function<void(const msg::SelectedFeatures&)> selected;
-  std::function<void(const msg::TrackingFeedback&)> feedback;
 };
 
 /// What one frame produced, plus the cost of each stage.
