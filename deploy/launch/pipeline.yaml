@@ -38,17 +38,22 @@ services:
   - name: depth_registration
     exec: omnislam-depth-registration
     when: lidar
+    # lockstep: a frame's covering scan is on its way; wait for it rather than answer from an older one
+    args: [--wait-for-scan-ms, "1000"]
     restart: {mode: on-failure, max_restarts: 3, backoff_initial_s: 0.5}
-  # lockstep: a frame waits (at most 0.1 s) for the previous frame's feedback
+  # Lockstep: a frame waits (at most 0.1 s) for the previous frame's feedback,
+  # and up to 5 s for every camera's features and depths (a loaded machine
+  # can take longer than the real-time default of 0.15 s for a first frame;
+  # an expired wait would change the result).
   - name: budget_manager
     exec: omnislam-budget-manager
     when: lidar
-    args: [--feedback-wait-ms, "100"]
+    args: [--feedback-wait-ms, "100", --frame-wait-ms, "5000"]
     restart: {mode: on-failure, max_restarts: 3, backoff_initial_s: 0.5}
   - name: budget_manager
     exec: omnislam-budget-manager
     when: no_lidar   # also a rig with a LiDAR launched with --no-lidar: no DepthSets to wait for
-    args: [--feedback-wait-ms, "100", --no-depth]
+    args: [--feedback-wait-ms, "100", --frame-wait-ms, "5000", --no-depth]
     restart: {mode: on-failure, max_restarts: 3, backoff_initial_s: 0.5}
   - name: pose_optimiser
     exec: omnislam-pose-optimiser
