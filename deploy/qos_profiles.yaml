@@ -17,8 +17,12 @@ profiles:
     history: keep_last
     depth: 2
   state:         # features, depth, quotas, poses, keyframes, map
+    # transient local: a reader matched after a sample was written still gets
+    # the last `depth` samples (measured: with volatile, a tracker's first
+    # FeatureSet was lost to the budget manager when their endpoints matched
+    # late at start-up, and the run differed from the in-process one)
     reliability: reliable
-    durability: volatile
+    durability: transient_local
     history: keep_last
     depth: 10
   calibration:   # rig calibration: a late joiner gets the current one

@@ -24,7 +24,7 @@ Status QosProfile::validate() const {
 QosLibrary QosLibrary::builtin() {
   QosLibrary lib;
   lib.set({"sensor", Reliability::BestEffort, Durability::Volatile, History::KeepLast, 2});
-  lib.set({"state", Reliability::Reliable, Durability::Volatile, History::KeepLast, 10});
+  lib.set({"state", Reliability::Reliable, Durability::TransientLocal, History::KeepLast, 10});
   lib.set({"calibration", Reliability::Reliable, Durability::TransientLocal, History::KeepLast, 1});
   lib.set({"stream", Reliability::Reliable, Durability::Volatile, History::KeepAll, 1, 100000, 5.0});
   lib.set({"health", Reliability::Reliable, Durability::TransientLocal, History::KeepLast, 1});
