@@ -65,4 +65,7 @@ services:
     args: ["${dataset}", --lockstep, --wait-readers, "2", --ack-timeout, "${ack_timeout}", --wait-timeout, "60"]
     ends_launch: true
     restart: never
+    # frame 0 only once every other service reports Health OK (calibration
+    # received, subscriptions up): a pipeline still discovering would lose it
+    start_when_ready: true
     start_delay_s: 1

@@ -28,4 +28,7 @@ services:
     args: ["${dataset}", "${replay_args}", --ack-timeout, "${ack_timeout}", --wait-timeout, "120"]
     ends_launch: true
     restart: never
+    # frame 0 only once every other service reports Health OK (calibration
+    # received, subscriptions up): a pipeline still discovering would lose it
+    start_when_ready: true
     start_delay_s: 1

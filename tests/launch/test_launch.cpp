@@ -48,11 +48,13 @@ struct RunResult {
   std::vector<ServiceStatus> status;
 };
 
-RunResult run_plan(const LaunchPlan& plan, std::function<void()> tick = {}) {
+RunResult run_plan(const LaunchPlan& plan, std::function<void()> tick = {},
+                   std::function<bool(const ServiceStatus&)> is_ready = {}) {
   transport::clear_stop_request();
   std::ostringstream out;
   SupervisorOptions o;
   o.out = &out;
+  o.is_ready = std::move(is_ready);
   Supervisor s(plan, o);
   auto r = s.resolve();
   EXPECT_TRUE(r.ok()) << r.message();
@@ -207,6 +209,41 @@ services:
   EXPECT_NE(r.out.find("stubborn did not stop within"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("stubborn was killed by signal 9"), std::string::npos) << r.out;
   for (const auto& st : r.status) EXPECT_EQ(st.pid, -1) << st.name;
+}
+
+// A start_when_ready service waits until every other running service is
+// ready (here: the predicate says so once the worker has been asked about 5
+// times), or until ready_timeout_s, then starts with a warning.
+TEST(Supervisor, StartWhenReadyWaitsForTheOthersOrItsTimeout) {
+  LaunchPlan p = plan_of(R"(
+services:
+  - {name: worker, exec: /bin/sleep, args: ["30"]}
+  - {name: replay, exec: /bin/sh, args: [-c, "echo replay runs"], ends_launch: true, restart: never,
+     start_when_ready: true}
+)");
+  int asked = 0;
+  RunResult r = run_plan(p, {}, [&](const ServiceStatus& s) {
+    EXPECT_EQ(s.name, "worker");
+    return ++asked >= 5;
+  });
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_GE(asked, 5);
+  const auto ready_at = r.out.find("replay: every other service is ready");
+  const auto runs_at = r.out.find("replay runs");
+  ASSERT_NE(ready_at, std::string::npos) << r.out;
+  ASSERT_NE(runs_at, std::string::npos) << r.out;
+  EXPECT_LT(ready_at, runs_at) << r.out;
+
+  LaunchPlan q = plan_of(R"(
+services:
+  - {name: mute, exec: /bin/sleep, args: ["30"]}
+  - {name: replay, exec: /bin/sh, args: [-c, "echo replay runs"], ends_launch: true, restart: never,
+     start_when_ready: true, ready_timeout_s: 0.3}
+)");
+  RunResult t = run_plan(q, {}, [](const ServiceStatus&) { return false; });
+  EXPECT_EQ(t.code, 0) << t.out;
+  EXPECT_NE(t.out.find("warning: starting replay after 0.3 s although not ready: mute"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("replay runs"), std::string::npos) << t.out;
 }
 
 TEST(Supervisor, StopRequestTerminatesEverythingWithCode130AndNoRestart) {

@@ -193,7 +193,7 @@ Result<LaunchPlan> parse_launch_yaml(const std::string& text, const std::string&
     if (!name) return name.error();
     w += " ('" + *name + "')";
     if (auto st = check_keys(s, {"name", "exec", "args", "env", "restart", "ends_launch", "start_delay_s",
-                                 "per_camera", "when", "pass_transport"}, w);
+                                 "start_when_ready", "ready_timeout_s", "per_camera", "when", "pass_transport"}, w);
         !st)
       return st.error();
 
@@ -228,7 +228,8 @@ Result<LaunchPlan> parse_launch_yaml(const std::string& text, const std::string&
       base.restart = *r;
     }
     for (auto [key, out] : {std::pair{"ends_launch", &base.ends_launch},
-                            std::pair{"pass_transport", &base.pass_transport}}) {
+                            std::pair{"pass_transport", &base.pass_transport},
+                            std::pair{"start_when_ready", &base.start_when_ready}}) {
       if (!s[key]) continue;
       auto v = scalar<bool>(s[key], w + "." + key);
       if (!v) return v.error();
@@ -239,6 +240,12 @@ Result<LaunchPlan> parse_launch_yaml(const std::string& text, const std::string&
       if (!v) return v.error();
       if (!(*v >= 0)) return fail(w + ".start_delay_s: must be >= 0");
       base.start_delay_s = *v;
+    }
+    if (s["ready_timeout_s"]) {
+      auto v = scalar<double>(s["ready_timeout_s"], w + ".ready_timeout_s");
+      if (!v) return v.error();
+      if (!(*v > 0)) return fail(w + ".ready_timeout_s: must be > 0");
+      base.ready_timeout_s = *v;
     }
     const YAML::Node args = s["args"];
     if (args && !args.IsSequence()) return fail(w + ".args: expected a list");

@@ -52,6 +52,12 @@ struct ServiceSpec {
   RestartPolicy restart;
   bool ends_launch = false;         ///< when it exits 0 the launch stops everything and exits 0
   double start_delay_s = 0.0;       ///< wait after launch start before starting it [s]
+  /// Start only once every other running service has reported Health state
+  /// OK (its subscriptions are up: a lockstep replayer must not publish
+  /// frame 0 into a pipeline that is still discovering), or after
+  /// ready_timeout_s with a warning naming the services not ready.
+  bool start_when_ready = false;
+  double ready_timeout_s = 60.0;    ///< [s], > 0
   bool pass_transport = true;       ///< append `--config <launch.transport_config>` to args
 };
 

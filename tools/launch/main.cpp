@@ -115,6 +115,12 @@ int main(int argc, char** argv) {
   sopt.bin_dirs.push_back(OMNISLAM_BIN_DIR);
 #endif
   sopt.log_dir = log_dir;
+  launch::HealthWatch* watch_ptr = nullptr;  // set once Health is watched (below)
+  sopt.is_ready = [&watch_ptr](const launch::ServiceStatus& s) {
+    if (!watch_ptr) return true;  // not watching Health: nothing to wait for
+    auto h = watch_ptr->of_pid(s.pid);
+    return h && h->state() == msg::SERVICE_OK;
+  };
   launch::Supervisor supervisor(*plan, sopt);
   if (auto s = supervisor.resolve(); !s) {
     std::cerr << "omnislam-launch: " << s.message() << "\n";
@@ -146,6 +152,7 @@ int main(int argc, char** argv) {
       else watch = std::move(*w);
     }
   }
+  watch_ptr = watch.get();
   std::unique_ptr<launch::ProgressWatch> progress;
   if (participant && progress_every_s > 0) {
     if (ground_truth.empty() && !dataset.empty()) ground_truth = launch::ProgressWatch::default_ground_truth(dataset);

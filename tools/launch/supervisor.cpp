@@ -307,8 +307,30 @@ int Supervisor::run(const std::function<void()>& tick) {
     const auto now = Clock::now();
     for (auto& p : procs_) {
       const auto s = p->status.state;
-      if ((s == ServiceStatus::State::waiting || s == ServiceStatus::State::restarting) && now >= p->next_start)
-        start(*p);
+      if (!((s == ServiceStatus::State::waiting || s == ServiceStatus::State::restarting) && now >= p->next_start))
+        continue;
+      if (p->spec.start_when_ready && s == ServiceStatus::State::waiting) {
+        std::vector<std::string> not_ready;
+        for (const auto& q : procs_) {
+          if (q.get() == p.get() || q->spec.start_when_ready) continue;
+          const auto qs = q->status.state;
+          const bool pending = qs == ServiceStatus::State::waiting || qs == ServiceStatus::State::restarting;
+          const bool running = qs == ServiceStatus::State::running;
+          if (pending || (running && options_.is_ready && !options_.is_ready(q->status))) not_ready.push_back(q->spec.name);
+        }
+        if (!not_ready.empty()) {
+          const double waited = std::chrono::duration<double>(now - p->next_start).count();
+          if (waited < p->spec.ready_timeout_s) continue;
+          std::string names;
+          for (const auto& n : not_ready) names += (names.empty() ? "" : ", ") + n;
+          char buf[32];
+          std::snprintf(buf, sizeof buf, "%g", p->spec.ready_timeout_s);
+          say("warning: starting " + p->spec.name + " after " + buf + " s although not ready: " + names);
+        } else {
+          say(p->spec.name + ": every other service is ready");
+        }
+      }
+      start(*p);
     }
     std::vector<pollfd> fds;
     std::vector<Proc*> owners;

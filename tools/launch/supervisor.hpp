@@ -26,6 +26,9 @@ struct SupervisorOptions {
   std::vector<std::string> bin_dirs;  ///< searched (in order) before PATH for executables without '/'
   std::string log_dir;                ///< when set, <log_dir>/<name>.log gets each service's output
   std::ostream* out = nullptr;        ///< prefixed log lines and launcher messages (default std::cout)
+  /// For start_when_ready services: is this running service ready (its
+  /// Health says OK)? Unset: every running service counts as ready.
+  std::function<bool(const struct ServiceStatus&)> is_ready;
 };
 
 struct ServiceStatus {

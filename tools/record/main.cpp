@@ -4,6 +4,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "common/transport/health.hpp"
+
 #include "common/core/log.hpp"
 #include "common/core/time.hpp"
 #include "common/transport/cli_options.hpp"
@@ -60,6 +62,11 @@ int main(int argc, char** argv) {
     log().error("{}", rec.message());
     return 2;
   }
+  // Health: OK once every reader is up (the launcher starts a lockstep
+  // replayer only when every service is ready), with the counts.
+  auto health = transport::HealthReporter::create(**participant, "record");
+  if (health) (*health)->set_state(msg::SERVICE_OK);
+  else log().warn("no Health: {}", health.message());
   log().info("recording {} topics to {}", (*rec)->topics().size(), c.output);
   std::fprintf(stdout, "recording %zu topics\n", (*rec)->topics().size());
   std::fflush(stdout);
@@ -67,7 +74,14 @@ int main(int argc, char** argv) {
   while (!transport::stop_requested()) {
     if (duration_s > 0 && steady_now_ns() - start > s_to_ns(duration_s)) break;
     transport::sleep_unless_stopped(std::chrono::milliseconds(100));
+    if (health) {
+      const auto now_stats = (*rec)->stats();
+      (*health)->set("messages", now_stats.messages);
+      (*health)->set("acks", now_stats.acks);
+      (*health)->set("write_errors", now_stats.write_errors);
+    }
   }
+  if (health) (*health)->set_state(msg::SERVICE_STOPPING);
   const Status s = (*rec)->close();
   const auto st = (*rec)->stats();
   for (const auto& [topic, n] : st.per_topic) std::fprintf(stdout, "  %-32s %llu\n", topic.c_str(), static_cast<unsigned long long>(n));
