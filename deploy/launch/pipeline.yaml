@@ -62,10 +62,13 @@ services:
     exec: omnislam-sensor-replayer
     # every image and scan topic has two readers here (its consumer + the
     # recorder): wait for both, or a volatile reader may miss frame 0
-    args: ["${dataset}", --lockstep, --wait-readers, "2", --ack-timeout, "${ack_timeout}", --wait-timeout, "60"]
+    args: ["${dataset}", --lockstep, --start-paused, --wait-readers, "2", --ack-timeout, "${ack_timeout}",
+           --wait-timeout, "60"]
     ends_launch: true
     restart: never
-    # frame 0 only once every other service reports Health OK (calibration
-    # received, subscriptions up): a pipeline still discovering would lose it
-    start_when_ready: true
+    # --start-paused: the calibration goes out at once, frame 0 only when the
+    # launcher resumes it, once every other service reports Health OK (it has
+    # the calibration and its subscriptions): a pipeline still discovering
+    # would lose frame 0 and the run would differ from the in-process one
+    resume_when_ready: true
     start_delay_s: 1

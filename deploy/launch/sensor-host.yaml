@@ -25,10 +25,12 @@ services:
   - name: replayer
     exec: omnislam-sensor-replayer
     # lockstep acknowledgements come from the compute host's recorder
-    args: ["${dataset}", "${replay_args}", --ack-timeout, "${ack_timeout}", --wait-timeout, "120"]
+    args: ["${dataset}", "${replay_args}", --start-paused, --ack-timeout, "${ack_timeout}", --wait-timeout, "120"]
     ends_launch: true
     restart: never
-    # frame 0 only once every other service reports Health OK (calibration
-    # received, subscriptions up): a pipeline still discovering would lose it
-    start_when_ready: true
+    # --start-paused: the calibration goes out at once, frame 0 only when the
+    # launcher resumes it, once every other service reports Health OK (it has
+    # the calibration and its subscriptions): a pipeline still discovering
+    # would lose frame 0 and the run would differ from the in-process one
+    resume_when_ready: true
     start_delay_s: 1

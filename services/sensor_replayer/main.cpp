@@ -44,6 +44,10 @@ int main(int argc, char** argv) {
   app.add_option("--wait-readers", c.wait_readers, "readers per image topic to wait for before the first frame (default 1 with --lockstep, else 0)");
   app.add_option("--wait-timeout", c.wait_timeout_s, "seconds to wait for readers / acknowledgers at start")->capture_default_str();
   app.add_option("--progress", c.progress_period_s, "seconds between progress lines on stderr (0 = none)")->capture_default_str();
+  bool start_paused = false;
+  app.add_flag("--start-paused", start_paused,
+               "publish the calibration, then wait paused for SIGUSR1 (or 'p') before the first frame "
+               "(omnislam-launch resume_when_ready sends it once every other service is ready)");
   app.add_flag("--stdin-control", stdin_control, "read commands from stdin: 'p' pause/resume, 'q' quit");
   app.add_option("--log-level", log_level, "trace | debug | info | warn | error")->capture_default_str();
   transport::add_transport_options(app, tcli);
@@ -72,6 +76,10 @@ int main(int argc, char** argv) {
   if (!replayer) {
     log().error("{}", replayer.message());
     return 2;
+  }
+  if (start_paused) {
+    (*replayer)->set_paused(true);
+    log().info("paused before the first frame: SIGUSR1 (or 'p' with --stdin-control) starts the replay");
   }
   std::thread control([&] {
     while (!transport::stop_requested()) {

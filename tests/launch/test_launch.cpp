@@ -246,6 +246,31 @@ services:
   EXPECT_NE(t.out.find("replay runs"), std::string::npos) << t.out;
 }
 
+// resume_when_ready: the service runs at once (a paused replayer publishing
+// the calibration the others wait for) and gets SIGUSR1 once they are ready.
+TEST(Supervisor, ResumeWhenReadySignalsTheServiceOnceTheOthersAreReady) {
+  LaunchPlan p = plan_of(R"(
+services:
+  - {name: worker, exec: /bin/sleep, args: ["30"]}
+  - {name: replay, exec: /bin/sh, ends_launch: true, restart: never, resume_when_ready: true,
+     args: [-c, "trap 'echo resumed; exit 0' USR1; echo paused; while true; do sleep 0.02; done"]}
+)");
+  int asked = 0;
+  RunResult r = run_plan(p, {}, [&](const ServiceStatus& s) {
+    EXPECT_EQ(s.name, "worker");
+    return ++asked >= 5;
+  });
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_GE(asked, 5);
+  const auto paused_at = r.out.find("[replay] paused");
+  const auto ready_at = r.out.find("replay: every other service is ready: resuming it (SIGUSR1)");
+  const auto resumed_at = r.out.find("[replay] resumed");
+  ASSERT_NE(paused_at, std::string::npos) << r.out;
+  ASSERT_NE(ready_at, std::string::npos) << r.out;
+  ASSERT_NE(resumed_at, std::string::npos) << r.out;
+  EXPECT_LT(ready_at, resumed_at) << r.out;
+}
+
 TEST(Supervisor, StopRequestTerminatesEverythingWithCode130AndNoRestart) {
   LaunchPlan p = plan_of(
       "services:\n  - {name: a, exec: /bin/sleep, args: [\"30\"], restart: always}\n"

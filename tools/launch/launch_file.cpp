@@ -193,7 +193,7 @@ Result<LaunchPlan> parse_launch_yaml(const std::string& text, const std::string&
     if (!name) return name.error();
     w += " ('" + *name + "')";
     if (auto st = check_keys(s, {"name", "exec", "args", "env", "restart", "ends_launch", "start_delay_s",
-                                 "start_when_ready", "ready_timeout_s", "per_camera", "when", "pass_transport"}, w);
+                                 "start_when_ready", "resume_when_ready", "ready_timeout_s", "per_camera", "when", "pass_transport"}, w);
         !st)
       return st.error();
 
@@ -229,7 +229,8 @@ Result<LaunchPlan> parse_launch_yaml(const std::string& text, const std::string&
     }
     for (auto [key, out] : {std::pair{"ends_launch", &base.ends_launch},
                             std::pair{"pass_transport", &base.pass_transport},
-                            std::pair{"start_when_ready", &base.start_when_ready}}) {
+                            std::pair{"start_when_ready", &base.start_when_ready},
+                            std::pair{"resume_when_ready", &base.resume_when_ready}}) {
       if (!s[key]) continue;
       auto v = scalar<bool>(s[key], w + "." + key);
       if (!v) return v.error();

@@ -57,6 +57,11 @@ struct ServiceSpec {
   /// frame 0 into a pipeline that is still discovering), or after
   /// ready_timeout_s with a warning naming the services not ready.
   bool start_when_ready = false;
+  /// Start at once, and send it SIGUSR1 once every other running service has
+  /// reported Health state OK (or after ready_timeout_s, with a warning):
+  /// for `omnislam-sensor-replayer --start-paused`, which publishes the
+  /// calibration the others wait for, then holds frame 0 until resumed.
+  bool resume_when_ready = false;
   double ready_timeout_s = 60.0;    ///< [s], > 0
   bool pass_transport = true;       ///< append `--config <launch.transport_config>` to args
 };

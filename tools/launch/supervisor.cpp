@@ -44,6 +44,7 @@ struct Supervisor::Proc {
   Clock::time_point next_start;
   Clock::time_point started_at;
   int consecutive_restarts = 0;
+  bool resumed = false;  // resume_when_ready: SIGUSR1 sent for this run
 };
 
 Supervisor::Supervisor(LaunchPlan plan, SupervisorOptions options)
@@ -295,6 +296,18 @@ void Supervisor::stop_all() {
   for (auto& p : procs_) pump_output(*p, true);
 }
 
+std::vector<std::string> Supervisor::others_not_ready(const Proc& p) const {
+  std::vector<std::string> not_ready;
+  for (const auto& q : procs_) {
+    if (q.get() == &p || q->spec.start_when_ready || q->spec.resume_when_ready) continue;
+    const auto qs = q->status.state;
+    const bool pending = qs == ServiceStatus::State::waiting || qs == ServiceStatus::State::restarting;
+    const bool running = qs == ServiceStatus::State::running;
+    if (pending || (running && options_.is_ready && !options_.is_ready(q->status))) not_ready.push_back(q->spec.name);
+  }
+  return not_ready;
+}
+
 int Supervisor::run(const std::function<void()>& tick) {
   bool ended_by_service = false;
   auto last_tick = Clock::now();
@@ -310,14 +323,7 @@ int Supervisor::run(const std::function<void()>& tick) {
       if (!((s == ServiceStatus::State::waiting || s == ServiceStatus::State::restarting) && now >= p->next_start))
         continue;
       if (p->spec.start_when_ready && s == ServiceStatus::State::waiting) {
-        std::vector<std::string> not_ready;
-        for (const auto& q : procs_) {
-          if (q.get() == p.get() || q->spec.start_when_ready) continue;
-          const auto qs = q->status.state;
-          const bool pending = qs == ServiceStatus::State::waiting || qs == ServiceStatus::State::restarting;
-          const bool running = qs == ServiceStatus::State::running;
-          if (pending || (running && options_.is_ready && !options_.is_ready(q->status))) not_ready.push_back(q->spec.name);
-        }
+        const std::vector<std::string> not_ready = others_not_ready(*p);
         if (!not_ready.empty()) {
           const double waited = std::chrono::duration<double>(now - p->next_start).count();
           if (waited < p->spec.ready_timeout_s) continue;
@@ -331,6 +337,24 @@ int Supervisor::run(const std::function<void()>& tick) {
         }
       }
       start(*p);
+      p->resumed = false;
+    }
+    // resume_when_ready: SIGUSR1 once the others are ready (or the wait ran out).
+    for (auto& p : procs_) {
+      if (!p->spec.resume_when_ready || p->resumed || p->status.state != ServiceStatus::State::running) continue;
+      const std::vector<std::string> not_ready = others_not_ready(*p);
+      if (!not_ready.empty()) {
+        if (std::chrono::duration<double>(now - p->started_at).count() < p->spec.ready_timeout_s) continue;
+        std::string names;
+        for (const auto& n : not_ready) names += (names.empty() ? "" : ", ") + n;
+        char buf[32];
+        std::snprintf(buf, sizeof buf, "%g", p->spec.ready_timeout_s);
+        say("warning: resuming " + p->spec.name + " after " + buf + " s although not ready: " + names);
+      } else {
+        say(p->spec.name + ": every other service is ready: resuming it (SIGUSR1)");
+      }
+      kill(p->status.pid, SIGUSR1);
+      p->resumed = true;
     }
     std::vector<pollfd> fds;
     std::vector<Proc*> owners;

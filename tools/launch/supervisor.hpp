@@ -61,6 +61,7 @@ class Supervisor {
 
  private:
   struct Proc;
+  std::vector<std::string> others_not_ready(const Proc& p) const;
   void start(Proc& p);
   void pump_output(Proc& p, bool flush_partial);
   void on_exit(Proc& p, int exit_code, std::chrono::steady_clock::time_point now);
