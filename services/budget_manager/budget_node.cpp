@@ -1,0 +1,349 @@
+#include "services/budget_manager/budget_node.hpp"
+
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "common/msg/trace.hpp"
+#include "common/msg/validate.hpp"
+#include "common/transport/topics.hpp"
+
+namespace omnislam::budget {
+namespace {
+
+bool valid_bearing(const std::array<float, 3>& b) {
+  const double n = std::sqrt(double(b[0]) * b[0] + double(b[1]) * b[1] + double(b[2]) * b[2]);
+  return std::isfinite(n) && std::abs(n - 1.0) <= 1e-3;
+}
+
+}  // namespace
+
+BudgetNode::BudgetNode(Options options, NodeSink sink) : options_(std::move(options)), sink_(std::move(sink)) {}
+
+void BudgetNode::count(const std::string& name, std::uint64_t n) {
+  auto& v = counters_[name];
+  v += n;
+  sink_.count(name, v);
+}
+
+Status BudgetNode::set_rig(const Rig& rig) {
+  std::vector<Eigen::Isometry3d> T;
+  for (const auto& c : rig.cameras) T.push_back(c.T_rig_cam);
+  if (manager_) {
+    if (auto s = manager_->set_cameras(T); !s) {
+      manager_.reset();
+      pending_.clear();
+      return s.error().context(topics::kRigCalibration);
+    }
+  } else {
+    auto m = BudgetManager::create(options_.budget, T);
+    if (!m) return m.error().context(topics::kRigCalibration);
+    manager_.emplace(std::move(*m));
+  }
+  has_lidar_ = rig.lidar.has_value();
+  const std::size_t n = rig.cameras.size();
+  for (auto& [stamp, p] : pending_) {
+    p.features.resize(n);
+    p.depths.resize(n);
+    p.depth_done.resize(n, false);
+  }
+  return ok_status();
+}
+
+bool BudgetNode::complete(const Pending& p) const {
+  for (std::size_t c = 0; c < p.features.size(); ++c) {
+    if (!p.features[c]) return false;
+    if (expects_depth() && !p.depth_done[c]) return false;
+  }
+  return true;
+}
+
+BudgetNode::Pending& BudgetNode::frame(TimeNs exposure_ns, TimeNs steady_now_ns) {
+  auto it = pending_.find(exposure_ns);
+  if (it != pending_.end()) return it->second;
+  Pending& p = pending_[exposure_ns];
+  const std::size_t n = static_cast<std::size_t>(num_cameras());
+  p.features.resize(n);
+  p.depths.resize(n);
+  p.depth_done.assign(n, false);
+  p.first_ns = steady_now_ns;
+  count("frames_in");
+  return p;
+}
+
+void BudgetNode::mark(Pending& p, TimeNs steady_now_ns) {
+  if (!p.complete_ns && complete(p)) p.complete_ns = steady_now_ns;
+}
+
+// A DepthSet must answer its FeatureSet: same size, same ids in the same order.
+void BudgetNode::check_depth(Pending& p, int c) {
+  if (!p.features[c] || !p.depths[c]) return;
+  const auto& fs = *p.features[c];
+  const auto& ds = *p.depths[c];
+  std::string problem;
+  if (ds.depths().size() != fs.features().size()) {
+    problem = fmt::format("{} depths for a FeatureSet of {} features", ds.depths().size(), fs.features().size());
+  } else {
+    for (std::size_t i = 0; i < ds.depths().size(); ++i)
+      if (ds.depths()[i].feature_id() != fs.features()[i].id()) {
+        problem = fmt::format("depths[{}].feature_id {:#x} is not the FeatureSet's feature id {:#x}", i,
+                              ds.depths()[i].feature_id(), fs.features()[i].id());
+        break;
+      }
+  }
+  if (problem.empty()) return;
+  count("malformed_inputs");
+  count("depth_mismatch");
+  warn(fmt::format("{}: frame {} (exposure {} ns): {}; the camera goes on without depth", topics::camera_depth(c),
+                   ds.trace().frame_seq(), ds.trace().exposure_ns(), problem));
+  p.depths[c].reset();
+}
+
+std::vector<BudgetOutput> BudgetNode::on_features(const msg::FeatureSet& m, TimeNs steady_now_ns) {
+  count("feature_sets_in");
+  if (!ready()) {
+    count("no_calibration");
+    return {};
+  }
+  const int c = static_cast<int>(m.camera_index());
+  const std::string what = topics::camera_features(c);
+  if (m.camera_index() >= static_cast<std::uint32_t>(num_cameras())) {
+    count("malformed_inputs");
+    count("unknown_camera");
+    warn(fmt::format("{}: camera_index {} is not in the rig ({} cameras); dropped", what, m.camera_index(), num_cameras()));
+    return poll(steady_now_ns);
+  }
+  const TimeNs stamp = m.trace().exposure_ns();
+  if (last_emitted_ && stamp <= *last_emitted_) {
+    count("late_inputs");
+    warn(fmt::format("{}: frame {} (exposure {} ns) is late: frame {} ns is already out; dropped", what,
+                     m.trace().frame_seq(), stamp, *last_emitted_));
+    return poll(steady_now_ns);
+  }
+  std::size_t bad = 0;
+  std::string first_bad;
+  for (std::size_t i = 0; i < m.features().size(); ++i) {
+    const auto& f = m.features()[i];
+    if (valid_bearing(f.bearing_cam()) && std::isfinite(f.u()) && std::isfinite(f.v())) continue;
+    if (bad++ == 0) first_bad = fmt::format("features[{}] (id {:#x})", i, f.id());
+  }
+  if (bad > 0) {
+    count("malformed_inputs");
+    count("bad_features", bad);
+    warn(fmt::format("{}: frame {}: {} of {} features have a non-finite pixel or a bearing that is not a unit vector "
+                     "(first: {}); those are dropped",
+                     what, m.trace().frame_seq(), bad, m.features().size(), first_bad));
+  }
+  Pending& p = frame(stamp, steady_now_ns);
+  if (p.features[c]) {
+    count("duplicate_inputs");
+    warn(fmt::format("{}: frame {} (exposure {} ns) came twice; the second is dropped", what, m.trace().frame_seq(), stamp));
+    return poll(steady_now_ns);
+  }
+  p.features[c] = m;
+  count("features_in", m.features().size());
+  check_depth(p, c);
+  mark(p, steady_now_ns);
+  return poll(steady_now_ns);
+}
+
+std::vector<BudgetOutput> BudgetNode::on_depth(const msg::DepthSet& m, TimeNs steady_now_ns) {
+  count("depth_sets_in");
+  if (!ready()) {
+    count("no_calibration");
+    return {};
+  }
+  const int c = static_cast<int>(m.camera_index());
+  const std::string what = topics::camera_depth(c);
+  if (m.camera_index() >= static_cast<std::uint32_t>(num_cameras())) {
+    count("malformed_inputs");
+    count("unknown_camera");
+    warn(fmt::format("{}: camera_index {} is not in the rig ({} cameras); dropped", what, m.camera_index(), num_cameras()));
+    return poll(steady_now_ns);
+  }
+  const TimeNs stamp = m.trace().exposure_ns();
+  if (last_emitted_ && stamp <= *last_emitted_) {
+    count("late_inputs");
+    warn(fmt::format("{}: frame {} (exposure {} ns) is late: frame {} ns is already out; dropped", what,
+                     m.trace().frame_seq(), stamp, *last_emitted_));
+    return poll(steady_now_ns);
+  }
+  std::string problem;
+  if (auto s = msg::validate(m, what); !s) {
+    problem = s.message();
+  } else {
+    for (std::size_t i = 0; i < m.depths().size() && problem.empty(); ++i) {
+      const auto& d = m.depths()[i];
+      if (d.status() == msg::DEPTH_OK && !(d.range_m() > 0 && std::isfinite(d.range_m()) && d.sigma_m() > 0 && std::isfinite(d.sigma_m())))
+        problem = fmt::format("{}: depths[{}]: DEPTH_OK needs finite range_m > 0 and sigma_m > 0", what, i);
+    }
+  }
+  Pending& p = frame(stamp, steady_now_ns);
+  if (p.depth_done[c]) {
+    count("duplicate_inputs");
+    warn(fmt::format("{}: frame {} (exposure {} ns) came twice; the second is dropped", what, m.trace().frame_seq(), stamp));
+    return poll(steady_now_ns);
+  }
+  p.depth_done[c] = true;
+  if (!problem.empty()) {
+    count("malformed_inputs");
+    count("bad_depth_sets");
+    warn(problem + "; the camera goes on without depth");
+  } else {
+    p.depths[c] = m;
+    check_depth(p, c);
+  }
+  mark(p, steady_now_ns);
+  return poll(steady_now_ns);
+}
+
+void BudgetNode::on_feedback(const msg::TrackingFeedback& m) {
+  count("feedback_in");
+  if (!ready()) return;
+  const TimeNs stamp = m.trace().exposure_ns();
+  if (latest_feedback_ && stamp <= *latest_feedback_) {
+    count("late_inputs");
+    warn(fmt::format("{}: feedback for exposure {} ns after feedback for {} ns; dropped", topics::kTrackingFeedback,
+                     stamp, *latest_feedback_));
+    return;
+  }
+  Feedback f;
+  f.inlier_ids.assign(m.inlier_ids().begin(), m.inlier_ids().end());
+  f.outlier_ids.assign(m.outlier_ids().begin(), m.outlier_ids().end());
+  for (const auto& r : m.cameras()) {
+    if (r.camera_index() >= static_cast<std::uint32_t>(num_cameras())) {
+      count("malformed_inputs");
+      count("unknown_camera");
+      warn(fmt::format("{}: cameras[].camera_index {} is not in the rig ({} cameras); that entry is ignored",
+                       topics::kTrackingFeedback, r.camera_index(), num_cameras()));
+      continue;
+    }
+    f.cameras.push_back({static_cast<int>(r.camera_index()), r.inliers(), r.outliers()});
+  }
+  manager_->add_feedback(f);
+  latest_feedback_ = stamp;
+}
+
+std::vector<BudgetOutput> BudgetNode::poll(TimeNs steady_now_ns) {
+  std::vector<BudgetOutput> out;
+  if (!ready()) return out;
+  while (!pending_.empty()) {
+    auto it = pending_.begin();
+    Pending& p = it->second;
+    const bool overflow = static_cast<int>(pending_.size()) > options_.max_pending_frames;
+    bool go = overflow;
+    if (!go && p.complete_ns) {
+      const bool need_feedback = options_.feedback_wait_ns > 0 && latest_feedback_ && last_emitted_ &&
+                                 *latest_feedback_ < *last_emitted_;
+      if (!need_feedback) {
+        go = true;
+      } else if (steady_now_ns - *p.complete_ns >= options_.feedback_wait_ns) {
+        count("feedback_timeouts");
+        warn(fmt::format("{}: no feedback for the frame at {} ns within {} ms; frame {} ns goes on without it",
+                         topics::kTrackingFeedback, *last_emitted_, options_.feedback_wait_ns / 1'000'000, it->first));
+        go = true;
+      } else if (!p.counted_feedback_wait) {
+        p.counted_feedback_wait = true;
+        count("feedback_waits");
+      }
+    } else if (!go && steady_now_ns - p.first_ns >= options_.frame_wait_ns) {
+      go = true;
+    }
+    if (!go) break;
+    if (!complete(p)) count("frames_incomplete");
+    out.push_back(emit(it->first, p));
+    last_emitted_ = it->first;
+    pending_.erase(it);
+  }
+  return out;
+}
+
+BudgetOutput BudgetNode::emit(TimeNs exposure_ns, const Pending& p) {
+  const int N = num_cameras();
+  std::vector<CameraCandidates> frame(N);
+  std::vector<std::vector<int>> source(N);  // candidate -> index in the FeatureSet
+  const msg::Trace* trace = nullptr;
+  std::uint32_t cameras_in = 0;
+  for (int c = 0; c < N; ++c) {
+    if (!p.features[c]) continue;
+    const auto& fs = *p.features[c];
+    if (!trace) trace = &fs.trace();
+    ++cameras_in;
+    CameraCandidates& cc = frame[c];
+    cc.present = true;
+    cc.num_live = fs.num_candidates();
+    const msg::DepthSet* ds = p.depths[c] ? &*p.depths[c] : nullptr;
+    cc.candidates.reserve(fs.features().size());
+    source[c].reserve(fs.features().size());
+    for (std::size_t i = 0; i < fs.features().size(); ++i) {
+      const auto& f = fs.features()[i];
+      if (!valid_bearing(f.bearing_cam()) || !std::isfinite(f.u()) || !std::isfinite(f.v())) continue;
+      Candidate k;
+      k.id = f.id();
+      k.bearing_cam = Eigen::Vector3f(f.bearing_cam()[0], f.bearing_cam()[1], f.bearing_cam()[2]).normalized();
+      k.age = f.age();
+      k.score = f.score();
+      if (ds && ds->depths()[i].status() == msg::DEPTH_OK) {
+        k.depth_ok = true;
+        k.range_m = ds->depths()[i].range_m();
+      }
+      cc.candidates.push_back(k);
+      source[c].push_back(static_cast<int>(i));
+    }
+  }
+  if (!trace)
+    for (int c = 0; c < N && !trace; ++c)
+      if (p.depths[c]) trace = &p.depths[c]->trace();
+
+  const Selection sel = manager_->select(frame);
+
+  BudgetOutput o;
+  msg::Trace t;
+  if (trace) t = *trace;
+  else t.exposure_ns(exposure_ns);
+  msg::add_stage(t, options_.stage, now_ns());
+  o.selected.trace(t);
+  o.selected.num_cameras_in_frame(cameras_in);
+  o.selected.observations().reserve(sel.picks.size());
+  for (const Pick& k : sel.picks) {
+    const int i = source[k.camera][k.index];
+    const auto& f = p.features[k.camera]->features()[i];
+    msg::Observation ob;
+    ob.camera_index(static_cast<std::uint32_t>(k.camera));
+    ob.feature_id(f.id());
+    ob.u(f.u());
+    ob.v(f.v());
+    ob.bearing_cam(f.bearing_cam());
+    ob.age(f.age());
+    ob.score(f.score());
+    ob.descriptor(f.descriptor());
+    if (p.depths[k.camera]) {
+      const auto& d = p.depths[k.camera]->depths()[i];
+      ob.depth_status(d.status());
+      ob.range_m(d.status() == msg::DEPTH_OK ? d.range_m() : 0.0f);
+      ob.range_sigma_m(d.status() == msg::DEPTH_OK ? d.sigma_m() : 0.0f);
+    } else {
+      // No DepthSet: STALE_SCAN when one was expected, NO_RETURN for a rig without LiDAR.
+      ob.depth_status(expects_depth() ? msg::DEPTH_STALE_SCAN : msg::DEPTH_NO_RETURN);
+      ob.range_m(0);
+      ob.range_sigma_m(0);
+    }
+    o.selected.observations().push_back(std::move(ob));
+  }
+  o.quota.trace(t);
+  o.quota.total_budget(sel.total_budget);
+  for (int c = 0; c < N; ++c) {
+    msg::CameraQuota q;
+    q.camera_index(static_cast<std::uint32_t>(c));
+    q.quota(sel.cameras[c].quota);
+    q.weight(sel.cameras[c].weight);
+    q.selected(sel.cameras[c].selected);
+    o.quota.quotas().push_back(q);
+  }
+  count("frames_out");
+  count("features_selected", sel.picks.size());
+  count("duplicates_removed", sel.duplicates_removed);
+  return o;
+}
+
+}  // namespace omnislam::budget

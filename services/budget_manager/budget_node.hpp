@@ -1,0 +1,114 @@
+// The feature-budget manager service without the transport: FeatureSets,
+// DepthSets and the optimiser's TrackingFeedback in; per frame one
+// SelectedFeatures (for the optimiser) and one BudgetQuota (for the
+// trackers) out; counters and warnings through a NodeSink. main.cpp wires it
+// to DDS; tests and the in-process pipeline drive the same class, so "over
+// DDS == in-process" is a comparison of this class's output.
+//
+// Frame assembly: a frame is one exposure stamp (trace.exposure_ns). It is
+// complete when every rig camera's FeatureSet is in and, when the rig has a
+// LiDAR and expect_depth is on, every camera's DepthSet (a DepthSet rejected
+// as malformed counts as in: that camera goes on without depth). A frame is
+// emitted when complete, or frame_wait_ns (steady clock) after its first
+// input with what it has (frames_incomplete), or when more than
+// max_pending_frames frames wait (the oldest goes). Frames are emitted in
+// stamp order; inputs for a frame at or before the last emitted one are late
+// (dropped, late_inputs).
+//
+// Feedback: once any TrackingFeedback has been seen and feedback_wait_ns >
+// 0, a complete frame waits (via poll) until feedback for the previously
+// emitted frame has arrived, or feedback_wait_ns after it became complete
+// (feedback_timeouts). The selection uses only feedback already received.
+//
+// Determinism: the same sequence of calls (with the same steady_now_ns
+// arguments) gives the same outputs; only Trace stage stamps (wall clock) differ.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/camera/rig.hpp"
+#include "common/core/node_sink.hpp"
+#include "common/core/result.hpp"
+#include "common/core/time.hpp"
+#include "common/msg/messages.hpp"
+#include "fusion/budget/budget_config.hpp"
+#include "fusion/budget/budget_manager.hpp"
+
+namespace omnislam::budget {
+
+using NodeSink = omnislam::NodeSink;
+
+struct BudgetOutput {
+  msg::SelectedFeatures selected;
+  msg::BudgetQuota quota;
+};
+
+class BudgetNode {
+ public:
+  struct Options {
+    BudgetConfig budget;
+    /// With a LiDAR in the rig, a frame is complete only with every camera's DepthSet.
+    bool expect_depth = true;
+    /// An incomplete frame is emitted this long after its first input [ns, steady clock].
+    std::int64_t frame_wait_ns = 150'000'000;
+    /// A complete frame waits at most this long for the feedback on the
+    /// previously emitted frame (0 = never waits) [ns, steady clock].
+    std::int64_t feedback_wait_ns = 0;
+    /// More frames waiting than this: the oldest is emitted as it is.
+    int max_pending_frames = 8;
+    std::string stage = "budget";  ///< Trace stage name
+  };
+
+  BudgetNode(Options options, NodeSink sink);
+
+  /// N cameras; a rig with a LiDAR means DepthSets are expected (expect_depth).
+  /// A new rig keeps the state of the cameras that remain; waiting frames keep
+  /// the inputs of cameras that are still in the rig.
+  Status set_rig(const Rig& rig);
+  bool ready() const { return manager_.has_value(); }
+  int num_cameras() const { return manager_ ? manager_->num_cameras() : 0; }
+
+  std::vector<BudgetOutput> on_features(const msg::FeatureSet& m, TimeNs steady_now_ns);
+  std::vector<BudgetOutput> on_depth(const msg::DepthSet& m, TimeNs steady_now_ns);
+  void on_feedback(const msg::TrackingFeedback& m);
+  /// Frames whose wait ran out (or that feedback released).
+  std::vector<BudgetOutput> poll(TimeNs steady_now_ns);
+
+  std::size_t waiting() const { return pending_.size(); }
+  /// Every counter so far (the same totals the sink got).
+  const std::map<std::string, std::uint64_t>& counters() const { return counters_; }
+  const BudgetManager* manager() const { return manager_ ? &*manager_ : nullptr; }
+
+ private:
+  struct Pending {
+    std::vector<std::optional<msg::FeatureSet>> features;  ///< per rig camera
+    std::vector<std::optional<msg::DepthSet>> depths;      ///< per rig camera (accepted only)
+    std::vector<bool> depth_done;                          ///< DepthSet in (accepted or rejected)
+    TimeNs first_ns = 0;                                   ///< steady clock of the first input
+    std::optional<TimeNs> complete_ns;                     ///< when it became complete
+    bool counted_feedback_wait = false;
+  };
+  void count(const std::string& name, std::uint64_t n = 1);
+  void warn(const std::string& message) { sink_.warn(message); }
+  bool expects_depth() const { return options_.expect_depth && has_lidar_; }
+  bool complete(const Pending& p) const;
+  void check_depth(Pending& p, int camera);
+  Pending& frame(TimeNs exposure_ns, TimeNs steady_now_ns);
+  void mark(Pending& p, TimeNs steady_now_ns);
+  BudgetOutput emit(TimeNs exposure_ns, const Pending& p);
+
+  Options options_;
+  NodeSink sink_;
+  std::optional<BudgetManager> manager_;
+  bool has_lidar_ = false;
+  std::map<TimeNs, Pending> pending_;
+  std::optional<TimeNs> last_emitted_;
+  std::optional<TimeNs> latest_feedback_;
+  std::map<std::string, std::uint64_t> counters_;
+};
+
+}  // namespace omnislam::budget
