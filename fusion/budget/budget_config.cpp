@@ -37,6 +37,7 @@ const std::map<std::string, Setter>& setters() {
       {"blind_candidates", field<int>(&BudgetConfig::blind_candidates)},
       {"full_texture_candidates", field<int>(&BudgetConfig::full_texture_candidates)},
       {"blind_inlier_ratio", field<double>(&BudgetConfig::blind_inlier_ratio)},
+      {"blind_frames", field<int>(&BudgetConfig::blind_frames)},
       {"weight_inlier", field<double>(&BudgetConfig::weight_inlier)},
       {"weight_age", field<double>(&BudgetConfig::weight_age)},
       {"weight_depth", field<double>(&BudgetConfig::weight_depth)},
@@ -79,6 +80,7 @@ Status BudgetConfig::validate() const {
   if (full_texture_candidates < 1)
     return bad("full_texture_candidates", fmt::format("must be >= 1, got {}", full_texture_candidates));
   if (!in01(blind_inlier_ratio)) return bad("blind_inlier_ratio", fmt::format("must be in [0, 1], got {}", blind_inlier_ratio));
+  if (blind_frames < 1) return bad("blind_frames", fmt::format("must be >= 1, got {}", blind_frames));
   if (!finite_ge(weight_inlier, 0)) return bad("weight_inlier", fmt::format("must be >= 0, got {}", weight_inlier));
   if (!finite_ge(weight_age, 0)) return bad("weight_age", fmt::format("must be >= 0, got {}", weight_age));
   if (!finite_ge(weight_depth, 0)) return bad("weight_depth", fmt::format("must be >= 0, got {}", weight_depth));

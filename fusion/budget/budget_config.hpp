@@ -41,6 +41,10 @@ struct BudgetConfig {
   /// Cameras whose recent inlier ratio (optimiser feedback) is below this get
   /// weight 0 (a camera that sees only moving things or a wrong calibration).
   double blind_inlier_ratio = 0.1;
+  /// A camera that has been blind (see above, or absent from the frame) for
+  /// this many frames in a row loses its share at once (before that it decays
+  /// with share_smoothing), so its quota falls to min_quota.
+  int blind_frames = 2;
   /// Weight exponent of the recent inlier ratio (0 = ignore the feedback).
   double weight_inlier = 1.0;
   /// Weight factor 1 + weight_age x (mean of min(age, age_full_frames) / age_full_frames).

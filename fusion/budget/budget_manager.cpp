@@ -58,8 +58,8 @@ BudgetManager::BudgetManager(const BudgetConfig& config)
     : config_(config),
       grid_(config.sphere_rows),
       index_(std::max(config.dedup_angle_rad, config.dedup_parallax_rad)),
-      cos_dedup_angle_(static_cast<float>(std::cos(config.dedup_angle_rad))),
-      cos_dedup_parallax_(static_cast<float>(std::cos(config.dedup_parallax_rad))) {
+      chord2_angle_(static_cast<float>(std::pow(2 * std::sin(config.dedup_angle_rad / 2), 2))),
+      chord2_parallax_(static_cast<float>(std::pow(2 * std::sin(config.dedup_parallax_rad / 2), 2))) {
   cell_mask_.assign(grid_.num_cells(), 0);
   cell_seen_.assign(grid_.num_cells(), 0);
 }
@@ -137,14 +137,15 @@ float BudgetManager::utility(const Candidate& c) const {
 
 bool BudgetManager::duplicate(const Item& a, const Item& b) const {
   if (a.camera == b.camera) return false;
-  const float cosang = a.b_rig.dot(b.b_rig);
+  // Squared chords, not cosines: exact enough in float at 0.3 deg.
+  const float chord2 = (a.b_rig - b.b_rig).squaredNorm();
   if (a.depth_ok && b.depth_ok) {
-    if (cosang < cos_dedup_parallax_ && cosang < cos_dedup_angle_) return false;
+    if (chord2 >= chord2_parallax_ && chord2 >= chord2_angle_) return false;
     const float lim = std::max(static_cast<float>(config_.dedup_distance_m),
                                static_cast<float>(config_.dedup_distance_rel) * std::min(a.range, b.range));
     return (a.p_rig - b.p_rig).squaredNorm() < lim * lim;
   }
-  return cosang >= cos_dedup_angle_;
+  return chord2 < chord2_angle_;
 }
 
 Selection BudgetManager::select(const std::vector<CameraCandidates>& frame) {
@@ -215,12 +216,16 @@ Selection BudgetManager::select(const std::vector<CameraCandidates>& frame) {
     raw[c] = texture * inl * (1 + k.weight_age * age_mean[c]) * (1 + k.weight_depth * depth_frac[c]) * cov;
     raw_sum += raw[c];
   }
+  for (int c = 0; c < N; ++c) cameras_[c].blind_count = raw[c] > 0 ? 0 : cameras_[c].blind_count + 1;
   if (raw_sum > 0) {
+    // Smoothed towards this frame's split; a camera blind for blind_frames
+    // frames in a row drops to 0 at once.
     const double a = k.share_smoothing;
     double sum = 0;
     for (int c = 0; c < N; ++c) {
-      cameras_[c].share = (1 - a) * cameras_[c].share + a * raw[c] / raw_sum;
-      sum += cameras_[c].share;
+      CameraState& s = cameras_[c];
+      s.share = s.blind_count >= k.blind_frames ? 0.0 : (1 - a) * s.share + a * raw[c] / raw_sum;
+      sum += s.share;
     }
     for (auto& c : cameras_) c.share /= sum;
   }
@@ -308,7 +313,9 @@ Selection BudgetManager::select(const std::vector<CameraCandidates>& frame) {
     std::vector<double> extra(N);
     double extra_sum = 0;
     for (int c = 0; c < N; ++c) {
-      const double desired = std::max<double>(floor_q, std::ceil(k.quota_headroom * target[c]));
+      // A camera without a share (blind) gets the floor only.
+      const double desired =
+          share[c] > 0 ? std::max<double>(floor_q, std::ceil(k.quota_headroom * target[c])) : static_cast<double>(floor_q);
       extra[c] = desired - floor_q;
       extra_sum += extra[c];
     }

@@ -55,6 +55,7 @@ class BudgetManager {
     double share = 0;
     double inlier_ratio = 1.0;
     bool has_feedback = false;
+    int blind_count = 0;  ///< frames in a row without a weight
   };
   struct Item {
     Eigen::Vector3f b_rig;  ///< R_rig_cam bearing_cam
@@ -75,7 +76,7 @@ class BudgetManager {
   BudgetConfig config_;
   SphereGrid grid_;
   BearingIndex index_;
-  float cos_dedup_angle_, cos_dedup_parallax_;
+  float chord2_angle_, chord2_parallax_;  ///< squared chords of the de-duplication angles
   std::vector<CameraState> cameras_;
   std::vector<std::uint64_t> inlier_ids_, outlier_ids_;  ///< sorted, from the last feedback
   // Scratch (reused between frames).
