@@ -4,6 +4,7 @@
 #include <bit>
 #include <cmath>
 #include <numeric>
+#include <cstring>
 
 #include <fmt/format.h>
 
@@ -39,6 +40,14 @@ std::vector<std::uint32_t> apportion(std::uint32_t total, const std::vector<doub
 
 namespace {
 
+/// Monotone map of a float to an unsigned key that sorts larger floats first.
+inline std::uint32_t desc_bits(float f) {
+  std::uint32_t b;
+  std::memcpy(&b, &f, sizeof b);
+  const std::uint32_t asc = (b & 0x80000000u) ? ~b : (b | 0x80000000u);
+  return ~asc;
+}
+
 Status check_cameras(const std::vector<Eigen::Isometry3d>& T_rig_cam) {
   if (T_rig_cam.empty() || static_cast<int>(T_rig_cam.size()) > kMaxCameras)
     return fail(fmt::format("rig: {} cameras, the budget manager handles 1..{}", T_rig_cam.size(), kMaxCameras));
@@ -57,7 +66,8 @@ Status check_cameras(const std::vector<Eigen::Isometry3d>& T_rig_cam) {
 BudgetManager::BudgetManager(const BudgetConfig& config)
     : config_(config),
       grid_(config.sphere_rows),
-      index_(std::max(config.dedup_angle_rad, config.dedup_parallax_rad)),
+      index_(config.dedup_angle_rad),
+      depth_index_(std::max(config.dedup_angle_rad, config.dedup_parallax_rad)),
       chord2_angle_(static_cast<float>(std::pow(2 * std::sin(config.dedup_angle_rad / 2), 2))),
       chord2_parallax_(static_cast<float>(std::pow(2 * std::sin(config.dedup_parallax_rad / 2), 2))) {
   cell_mask_.assign(grid_.num_cells(), 0);
@@ -239,32 +249,31 @@ Selection BudgetManager::select(const std::vector<CameraCandidates>& frame) {
   std::vector<std::uint32_t> target = unlimited ? std::vector<std::uint32_t>(N, 0) : apportion(B, share, floor_q);
 
   // 5. Spread order: per camera, round r takes the r-th best of every sphere
-  //    cell; then all cameras merged by (round, score desc, camera, index).
-  order_.resize(M);
-  std::iota(order_.begin(), order_.end(), 0);
-  std::sort(order_.begin(), order_.end(), [&](int a, int b) {
-    const Item& x = items_[a];
-    const Item& y = items_[b];
-    if (x.camera != y.camera) return x.camera < y.camera;
-    if (x.cell != y.cell) return x.cell < y.cell;
-    if (x.utility != y.utility) return x.utility > y.utility;
-    return x.index < y.index;
-  });
-  for (int i = 0; i < M; ++i) {
-    Item& it = items_[order_[i]];
-    if (i > 0) {
-      const Item& prev = items_[order_[i - 1]];
-      it.round = (prev.camera == it.camera && prev.cell == it.cell) ? prev.round + 1 : 0;
-    }
+  //    cell; all cameras merged by (round, score desc, camera, index). Items
+  //    are grouped by (camera, cell) and by round with counting sorts; a
+  //    round is sorted by score only when the greedy pass reaches it.
+  const int C = grid_.num_cells();
+  bucket_start_.assign(static_cast<std::size_t>(N) * C + 1, 0);
+  for (const Item& it : items_) ++bucket_start_[it.camera * C + it.cell + 1];
+  for (std::size_t b = 1; b < bucket_start_.size(); ++b) bucket_start_[b] += bucket_start_[b - 1];
+  keys_.resize(M);
+  {
+    fill_.assign(bucket_start_.begin(), bucket_start_.end() - 1);
+    for (int i = 0; i < M; ++i) keys_[fill_[items_[i].camera * C + items_[i].cell]++] = {desc_bits(items_[i].utility), static_cast<std::uint32_t>(i)};
   }
-  std::sort(order_.begin(), order_.end(), [&](int a, int b) {
-    const Item& x = items_[a];
-    const Item& y = items_[b];
-    if (x.round != y.round) return x.round < y.round;
-    if (x.utility != y.utility) return x.utility > y.utility;
-    if (x.camera != y.camera) return x.camera < y.camera;
-    return x.index < y.index;
-  });
+  std::uint32_t max_round = 0;
+  for (std::size_t b = 0; b + 1 < bucket_start_.size(); ++b) {
+    const int lo = bucket_start_[b], hi = bucket_start_[b + 1];
+    if (hi - lo > 1) std::sort(keys_.begin() + lo, keys_.begin() + hi);
+    for (int j = lo; j < hi; ++j) items_[keys_[j].item].round = static_cast<std::uint32_t>(j - lo);
+    if (hi - lo > 0) max_round = std::max<std::uint32_t>(max_round, hi - lo - 1);
+  }
+  round_start_.assign(max_round + 2, 0);
+  for (const Item& it : items_) ++round_start_[it.round + 1];
+  for (std::size_t r = 1; r < round_start_.size(); ++r) round_start_[r] += round_start_[r - 1];
+  fill_.assign(round_start_.begin(), round_start_.end() - 1);
+  for (int i = 0; i < M; ++i) keys_[fill_[items_[i].round]++] = {desc_bits(items_[i].utility), static_cast<std::uint32_t>(i)};
+  std::vector<bool> round_sorted(max_round + 1, false);
 
   // 6. Greedy over that order: a camera takes up to its target; a candidate
   //    that is another camera's already taken scene point is a duplicate.
@@ -272,30 +281,47 @@ Selection BudgetManager::select(const std::vector<CameraCandidates>& frame) {
   state_.assign(M, 0);
   index_.clear();
   std::uint32_t taken_total = 0;
+  depth_index_.clear();
+  // Every taken item is in index_ (neighbourhood: dedup_angle_rad); taken
+  // items with depth also in depth_index_ (dedup_parallax_rad), where only
+  // an item with depth looks.
   auto is_dup = [&](const Item& it) {
     bool dup = false;
     index_.visit(it.b_rig, [&](int j) {
       if (!dup && duplicate(it, items_[j])) dup = true;
     });
+    if (!dup && it.depth_ok)
+      depth_index_.visit(it.b_rig, [&](int j) {
+        if (!dup && duplicate(it, items_[j])) dup = true;
+      });
     return dup;
   };
   auto pass = [&](bool respect_targets) {
-    for (int o : order_) {
-      if (!unlimited && taken_total >= B) break;
-      if (state_[o] != 0) continue;
-      Item& it = items_[o];
-      CameraAllocation& a = out.cameras[it.camera];
-      if (respect_targets && a.selected >= target[it.camera]) continue;
-      if (is_dup(it)) {
-        state_[o] = 2;
-        ++a.duplicates;
-        ++out.duplicates_removed;
-        continue;
+    for (std::uint32_t r = 0; M > 0 && r <= max_round; ++r) {
+      if (!unlimited && taken_total >= B) return;
+      if (!round_sorted[r]) {
+        std::sort(keys_.begin() + round_start_[r], keys_.begin() + round_start_[r + 1]);
+        round_sorted[r] = true;
       }
-      state_[o] = 1;
-      ++a.selected;
-      ++taken_total;
-      index_.insert(it.b_rig, o);
+      for (int j = round_start_[r]; j < round_start_[r + 1]; ++j) {
+        if (!unlimited && taken_total >= B) return;
+        const int o = static_cast<int>(keys_[j].item);
+        if (state_[o] != 0) continue;
+        Item& it = items_[o];
+        CameraAllocation& a = out.cameras[it.camera];
+        if (respect_targets && a.selected >= target[it.camera]) continue;
+        if (is_dup(it)) {
+          state_[o] = 2;
+          ++a.duplicates;
+          ++out.duplicates_removed;
+          continue;
+        }
+        state_[o] = 1;
+        ++a.selected;
+        ++taken_total;
+        index_.insert(it.b_rig, o);
+        if (it.depth_ok) depth_index_.insert(it.b_rig, o);
+      }
     }
   };
   pass(!unlimited);

@@ -75,13 +75,20 @@ class BudgetManager {
 
   BudgetConfig config_;
   SphereGrid grid_;
-  BearingIndex index_;
+  BearingIndex index_;        ///< taken items, neighbourhood dedup_angle_rad
+  BearingIndex depth_index_;  ///< taken items with depth, neighbourhood dedup_parallax_rad
   float chord2_angle_, chord2_parallax_;  ///< squared chords of the de-duplication angles
   std::vector<CameraState> cameras_;
   std::vector<std::uint64_t> inlier_ids_, outlier_ids_;  ///< sorted, from the last feedback
   // Scratch (reused between frames).
   std::vector<Item> items_;
-  std::vector<int> order_;
+  struct Key {
+    std::uint32_t utility_desc;  ///< larger utility first
+    std::uint32_t item;          ///< then camera, then candidate index (items are in that order)
+    bool operator<(const Key& o) const { return utility_desc != o.utility_desc ? utility_desc < o.utility_desc : item < o.item; }
+  };
+  std::vector<Key> keys_;
+  std::vector<int> bucket_start_, round_start_, fill_;
   std::vector<std::uint32_t> cell_mask_, cell_seen_;
   std::vector<std::uint8_t> state_;  ///< per item: 0 open, 1 taken, 2 duplicate
 };

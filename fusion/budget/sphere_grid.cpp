@@ -3,6 +3,22 @@
 #include <algorithm>
 
 namespace omnislam::budget {
+namespace {
+
+// atan2 to ~1e-5 rad (minimax polynomial on [0, 1], octant folding): cell
+// boundaries need no more, and libm's atan2f was a tenth of a frame.
+inline float fast_atan2(float y, float x) {
+  const float ax = std::abs(x), ay = std::abs(y);
+  const float mx = std::max(ax, ay), mn = std::min(ax, ay);
+  if (mx == 0.0f) return 0.0f;
+  const float a = mn / mx, s = a * a;
+  float r = ((-0.0464964749f * s + 0.15931422f) * s - 0.327622764f) * s * a + a;
+  if (ay > ax) r = 1.57079637f - r;
+  if (x < 0) r = 3.14159274f - r;
+  return y < 0 ? -r : r;
+}
+
+}  // namespace
 
 SphereGrid::SphereGrid(int rows) : rows_(std::max(1, rows)) {
   row_start_.assign(rows_ + 1, 0);
@@ -19,7 +35,7 @@ int SphereGrid::cell(const Eigen::Vector3f& b) const {
   row = std::clamp(row, 0, rows_ - 1);
   const int cols = row_start_[row + 1] - row_start_[row];
   if (cols == 1) return row_start_[row];
-  const float lon = std::atan2(b.y(), b.x());  // [-pi, pi]
+  const float lon = fast_atan2(b.y(), b.x());  // [-pi, pi]
   int col = static_cast<int>((lon + static_cast<float>(M_PI)) * (static_cast<float>(cols) / (2.0f * static_cast<float>(M_PI))));
   col = std::clamp(col, 0, cols - 1);
   return row_start_[row] + col;
