@@ -120,6 +120,12 @@ std::vector<BudgetOutput> BudgetNode::on_features(const msg::FeatureSet& m, Time
                      m.trace().frame_seq(), stamp, *last_emitted_));
     return poll(steady_now_ns);
   }
+  Pending& p = frame(stamp, steady_now_ns);
+  if (p.features[c]) {
+    count("duplicate_inputs");
+    warn(fmt::format("{}: frame {} (exposure {} ns) came twice; the second is dropped", what, m.trace().frame_seq(), stamp));
+    return poll(steady_now_ns);
+  }
   std::size_t bad = 0;
   std::string first_bad;
   for (std::size_t i = 0; i < m.features().size(); ++i) {
@@ -133,12 +139,6 @@ std::vector<BudgetOutput> BudgetNode::on_features(const msg::FeatureSet& m, Time
     warn(fmt::format("{}: frame {}: {} of {} features have a non-finite pixel or a bearing that is not a unit vector "
                      "(first: {}); those are dropped",
                      what, m.trace().frame_seq(), bad, m.features().size(), first_bad));
-  }
-  Pending& p = frame(stamp, steady_now_ns);
-  if (p.features[c]) {
-    count("duplicate_inputs");
-    warn(fmt::format("{}: frame {} (exposure {} ns) came twice; the second is dropped", what, m.trace().frame_seq(), stamp));
-    return poll(steady_now_ns);
   }
   p.features[c] = m;
   count("features_in", m.features().size());
