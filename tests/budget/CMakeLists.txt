@@ -12,3 +12,15 @@ if(OMNISLAM_WITH_DDS)
   target_link_libraries(test_budget_node PRIVATE omnislam::budget_node GTest::gtest_main)
   gtest_discover_tests(test_budget_node PROPERTIES LABELS unit)
 endif()
+
+if(OMNISLAM_WITH_DDS)
+  # test_budget_service: omnislam-budget-manager over DDS == BudgetNode in-process (domains 110-111).
+  add_executable(test_budget_service test_service.cpp)
+  target_include_directories(test_budget_service PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_definitions(test_budget_service PRIVATE
+    OMNISLAM_DEPLOY_DIR="${PROJECT_SOURCE_DIR}/deploy"
+    OMNISLAM_BUDGET_SERVICE="$<TARGET_FILE:omnislam-budget-manager>")
+  target_link_libraries(test_budget_service PRIVATE omnislam::budget_node omnislam::msg_rig omnislam::transport GTest::gtest_main)
+  add_dependencies(test_budget_service omnislam-budget-manager)
+  gtest_discover_tests(test_budget_service PROPERTIES LABELS multiprocess RUN_SERIAL TRUE TIMEOUT 180)
+endif()
