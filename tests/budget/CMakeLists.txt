@@ -24,3 +24,13 @@ if(OMNISLAM_WITH_DDS)
   add_dependencies(test_budget_service omnislam-budget-manager)
   gtest_discover_tests(test_budget_service PROPERTIES LABELS multiprocess RUN_SERIAL TRUE TIMEOUT 180)
 endif()
+
+if(OMNISLAM_WITH_DDS)
+  # test_budget_sim: simulator (ladybug5 x 0.25) + Tracker per camera + BudgetNode; a camera goes black.
+  find_package(OpenCV REQUIRED COMPONENTS core imgproc)
+  add_executable(test_budget_sim test_sim.cpp)
+  target_include_directories(test_budget_sim PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(test_budget_sim PRIVATE omnislam::budget_node omnislam::tracker_shell omnislam::sim
+                        GTest::gtest_main ${OpenCV_LIBS})
+  gtest_discover_tests(test_budget_sim PROPERTIES LABELS unit TIMEOUT 600)
+endif()
