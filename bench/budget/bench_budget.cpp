@@ -192,9 +192,11 @@ int main(int argc, char** argv) {
     std::vector<double> node_ms;
     std::size_t outs = 0;
     for (int f = 0; f < node_frames; ++f) {
+      std::vector<msg::FeatureSet> fm = fmsgs[f];  // copies outside the clock: the service moves them in
+      std::vector<msg::DepthSet> dm = dmsgs[f];
       const double t0 = thread_cpu_ms();
-      for (int c = 0; c < 5; ++c) outs += node.on_features(fmsgs[f][c], 0).size();
-      for (int c = 0; c < 5; ++c) outs += node.on_depth(dmsgs[f][c], 0).size();
+      for (int c = 0; c < 5; ++c) outs += node.on_features(std::move(fm[c]), 0).size();
+      for (int c = 0; c < 5; ++c) outs += node.on_depth(std::move(dm[c]), 0).size();
       node_ms.push_back(thread_cpu_ms() - t0);
     }
     const Stats ns = stats(node_ms);

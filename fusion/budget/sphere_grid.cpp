@@ -43,6 +43,7 @@ int SphereGrid::cell(const Eigen::Vector3f& b) const {
 
 BearingIndex::BearingIndex(double radius_rad) {
   const double chord = 2.0 * std::sin(std::min(radius_rad, M_PI) / 2.0);
+  chord_ = static_cast<float>(chord * 1.001 + 1e-6);
   double side = std::max(chord, 2.0 / 64.0);
   n_ = std::max(1, static_cast<int>(std::floor(2.0 / side)));
   // n_ voxels of side 2 / n_ >= side >= chord.

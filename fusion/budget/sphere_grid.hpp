@@ -8,7 +8,8 @@
 // BearingIndex: a dense voxel grid over [-1, 1]^3 for unit vectors whose
 // voxel side is at least the chord of `radius_rad`, so that every vector
 // within that angle of a query lies in the query's voxel or one of its 26
-// neighbours. Items are inserted one by one and visited per query.
+// neighbours; a query visits only the voxels its box +- chord touches.
+// Items are inserted one by one and visited per query.
 #pragma once
 
 #include <cmath>
@@ -42,10 +43,13 @@ class BearingIndex {
   /// Calls f(item) for every inserted item that may lie within radius_rad of b.
   template <class F>
   void visit(const Eigen::Vector3f& b, F&& f) const {
-    const int ix = coord(b.x()), iy = coord(b.y()), iz = coord(b.z());
-    for (int z = std::max(0, iz - 1); z <= std::min(n_ - 1, iz + 1); ++z)
-      for (int y = std::max(0, iy - 1); y <= std::min(n_ - 1, iy + 1); ++y)
-        for (int x = std::max(0, ix - 1); x <= std::min(n_ - 1, ix + 1); ++x)
+    // Only the voxels the box b +- chord touches (usually one).
+    const int x0 = coord(b.x() - chord_), x1 = coord(b.x() + chord_);
+    const int y0 = coord(b.y() - chord_), y1 = coord(b.y() + chord_);
+    const int z0 = coord(b.z() - chord_), z1 = coord(b.z() + chord_);
+    for (int z = z0; z <= z1; ++z)
+      for (int y = y0; y <= y1; ++y)
+        for (int x = x0; x <= x1; ++x)
           for (int e = head_[(z * n_ + y) * n_ + x]; e >= 0; e = next_[e]) f(items_[e]);
   }
 
@@ -56,6 +60,7 @@ class BearingIndex {
   }
   int n_ = 1;
   float inv_side_ = 0.5f;
+  float chord_ = 0;           ///< chord of radius_rad (+ a float margin)
   std::vector<int> head_;     ///< per voxel: last entry, -1 = none
   std::vector<int> next_;     ///< per entry: previous entry in its voxel
   std::vector<int> items_;    ///< per entry: the item

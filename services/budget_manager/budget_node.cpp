@@ -100,6 +100,14 @@ void BudgetNode::check_depth(Pending& p, int c) {
 }
 
 std::vector<BudgetOutput> BudgetNode::on_features(const msg::FeatureSet& m, TimeNs steady_now_ns) {
+  return on_features(msg::FeatureSet(m), steady_now_ns);
+}
+
+std::vector<BudgetOutput> BudgetNode::on_depth(const msg::DepthSet& m, TimeNs steady_now_ns) {
+  return on_depth(msg::DepthSet(m), steady_now_ns);
+}
+
+std::vector<BudgetOutput> BudgetNode::on_features(msg::FeatureSet&& m, TimeNs steady_now_ns) {
   count("feature_sets_in");
   if (!ready()) {
     count("no_calibration");
@@ -140,14 +148,14 @@ std::vector<BudgetOutput> BudgetNode::on_features(const msg::FeatureSet& m, Time
                      "(first: {}); those are dropped",
                      what, m.trace().frame_seq(), bad, m.features().size(), first_bad));
   }
-  p.features[c] = m;
   count("features_in", m.features().size());
+  p.features[c] = std::move(m);
   check_depth(p, c);
   mark(p, steady_now_ns);
   return poll(steady_now_ns);
 }
 
-std::vector<BudgetOutput> BudgetNode::on_depth(const msg::DepthSet& m, TimeNs steady_now_ns) {
+std::vector<BudgetOutput> BudgetNode::on_depth(msg::DepthSet&& m, TimeNs steady_now_ns) {
   count("depth_sets_in");
   if (!ready()) {
     count("no_calibration");
@@ -190,7 +198,7 @@ std::vector<BudgetOutput> BudgetNode::on_depth(const msg::DepthSet& m, TimeNs st
     count("bad_depth_sets");
     warn(problem + "; the camera goes on without depth");
   } else {
-    p.depths[c] = m;
+    p.depths[c] = std::move(m);
     check_depth(p, c);
   }
   mark(p, steady_now_ns);

@@ -74,6 +74,9 @@ class BudgetNode {
 
   std::vector<BudgetOutput> on_features(const msg::FeatureSet& m, TimeNs steady_now_ns);
   std::vector<BudgetOutput> on_depth(const msg::DepthSet& m, TimeNs steady_now_ns);
+  /// The same, keeping the message without a copy.
+  std::vector<BudgetOutput> on_features(msg::FeatureSet&& m, TimeNs steady_now_ns);
+  std::vector<BudgetOutput> on_depth(msg::DepthSet&& m, TimeNs steady_now_ns);
   void on_feedback(const msg::TrackingFeedback& m);
   /// Frames whose wait ran out (or that feedback released).
   std::vector<BudgetOutput> poll(TimeNs steady_now_ns);

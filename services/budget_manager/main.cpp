@@ -202,11 +202,11 @@ int main(int argc, char** argv) {
     const TimeNs now = steady_now_ns();
     if (e) {
       if (auto* fs = std::get_if<msg::FeatureSet>(&*e)) {
-        publish(node.on_features(*fs, now));
+        publish(node.on_features(std::move(*fs), now));
         continue;
       }
       if (auto* ds = std::get_if<msg::DepthSet>(&*e)) {
-        publish(node.on_depth(*ds, now));
+        publish(node.on_depth(std::move(*ds), now));
         continue;
       }
       if (auto* fb = std::get_if<msg::TrackingFeedback>(&*e)) node.on_feedback(*fb);

@@ -384,7 +384,9 @@ TEST(BudgetManager, WorksForOneTwoAndSixCameras) {
       EXPECT_GT(a.selected, 0u) << n;
     }
     EXPECT_LE(q, 600u);
-    if (n == 1) EXPECT_EQ(s.duplicates_removed, 0u);
+    if (n == 1) {
+      EXPECT_EQ(s.duplicates_removed, 0u);
+    }
   }
   // An empty rig or one with too many cameras is an error, not a crash.
   EXPECT_FALSE(BudgetManager::create(BudgetConfig{}, {}));

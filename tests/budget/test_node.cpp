@@ -220,7 +220,9 @@ TEST(BudgetNode, BadInputIsCountedAndDropped) {
   for (const auto& ob : out[0].selected.observations()) {
     EXPECT_NE(ob.feature_id(), nan_id);
     EXPECT_NE(ob.feature_id(), long_id);
-    if (ob.camera_index() == 1 || ob.camera_index() == 2) EXPECT_EQ(ob.depth_status(), msg::DEPTH_STALE_SCAN);
+    if (ob.camera_index() == 1 || ob.camera_index() == 2) {
+      EXPECT_EQ(ob.depth_status(), msg::DEPTH_STALE_SCAN);
+    }
     EXPECT_TRUE(std::isfinite(ob.bearing_cam()[0]));
   }
   EXPECT_EQ(rec["unknown_camera"], 2u);

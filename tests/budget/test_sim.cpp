@@ -65,7 +65,9 @@ TEST(BudgetSim, BlackCameraOnSimulatedLadybug5) {
       const std::uint32_t used = quota[c].value_or(400);
       msg::FeatureSet fs = r ? tracker_service::to_msg(*r, trace)
                              : tracker_service::empty_feature_set(trace, c, img.width, img.height, used);
-      if (c == kBlack && f >= 10 && f <= 20) EXPECT_FALSE(r) << "the black image was accepted";
+      if (c == kBlack && f >= 10 && f <= 20) {
+        EXPECT_FALSE(r) << "the black image was accepted";
+      }
       // Depth: the true range where the LiDAR (-25..+15 deg elevation in the rig) sees.
       msg::DepthSet ds;
       ds.trace(trace);
