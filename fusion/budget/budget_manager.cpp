@@ -101,7 +101,17 @@ Status BudgetManager::set_cameras(const std::vector<Eigen::Isometry3d>& T_rig_ca
 
 void BudgetManager::add_feedback(const Feedback& feedback) {
   const double a = config_.inlier_smoothing;
-  for (const auto& f : feedback.cameras) {
+  // Without per-camera residuals, the ids say it (upper 8 bits: camera index).
+  std::vector<CameraFeedback> from_ids;
+  if (feedback.cameras.empty() && (!feedback.inlier_ids.empty() || !feedback.outlier_ids.empty())) {
+    from_ids.resize(cameras_.size());
+    for (std::size_t c = 0; c < from_ids.size(); ++c) from_ids[c].camera = static_cast<int>(c);
+    for (std::uint64_t id : feedback.inlier_ids)
+      if (const std::size_t c = id >> 56; c < from_ids.size()) ++from_ids[c].inliers;
+    for (std::uint64_t id : feedback.outlier_ids)
+      if (const std::size_t c = id >> 56; c < from_ids.size()) ++from_ids[c].outliers;
+  }
+  for (const auto& f : feedback.cameras.empty() ? from_ids : feedback.cameras) {
     if (f.camera < 0 || f.camera >= num_cameras()) continue;
     const std::uint64_t n = std::uint64_t{f.inliers} + f.outliers;
     if (n == 0) continue;

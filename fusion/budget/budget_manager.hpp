@@ -34,8 +34,9 @@ class BudgetManager {
   const BudgetConfig& config() const { return config_; }
 
   /// The optimiser's verdict on the last frame: per-camera inlier ratios
-  /// (smoothed) and the ids of inliers and outliers (used by the next select()).
-  /// Cameras not in the rig are ignored.
+  /// (smoothed; from feedback.cameras, or counted from the ids by their
+  /// camera bits when that is empty) and the ids of inliers and outliers
+  /// (used by the next select()). Cameras not in the rig are ignored.
   void add_feedback(const Feedback& feedback);
 
   /// One frame: frame[c] is camera c's offer (frame.size() must equal

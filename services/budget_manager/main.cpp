@@ -4,6 +4,7 @@
 //   out: omnislam/budget/quota (BudgetQuota, "state"), omnislam/budget/selected (SelectedFeatures, "state"),
 //        omnislam/health (Health, service "budget_manager")
 // Settings: the `budget:` section of --budget-config, else of --config.
+#include <atomic>
 #include <condition_variable>
 #include <deque>
 #include <mutex>
@@ -138,7 +139,11 @@ int main(int argc, char** argv) {
   transport::HealthReporter& h = **health;
   budget::NodeSink sink;
   sink.count = [&h](const std::string& c, std::uint64_t n) { h.set(c, n); };  // absolute totals
-  sink.warn = [&h](const std::string& m) { h.report_error(m); };
+  std::atomic<bool> warned{false};  // since the last frame out: a clean frame sets the state back to OK
+  sink.warn = [&h, &warned](const std::string& m) {
+    warned = true;
+    h.report_error(m);
+  };
   budget::BudgetNode node(options, sink);
 
   auto rigs = transport::RigFollower::create(part, &h);
@@ -195,6 +200,7 @@ int main(int argc, char** argv) {
       if (auto s = (*quota_pub)->publish(o.quota); !s) h.report_error(s.message());
       if (auto s = (*selected_pub)->publish(o.selected); !s) h.report_error(s.message());
     }
+    if (!outs.empty() && !warned.exchange(false)) h.set_state(msg::SERVICE_OK);
   };
   while (!transport::stop_requested()) {
     if (auto snap = (*rigs)->latest(); snap && snap->version != version) apply_rig(*snap);

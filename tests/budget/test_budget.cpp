@@ -491,6 +491,28 @@ TEST(BudgetManager, LowInlierRatioCutsTheShare) {
   EXPECT_GT(s[0], 0.25);
 }
 
+TEST(BudgetManager, InlierRatiosFromIdsWhenNoResiduals) {
+  auto m = BudgetManager::create(BudgetConfig{}, ring_rig(3));
+  ASSERT_TRUE(m);
+  Feedback fb;
+  for (std::uint64_t i = 0; i < 10; ++i) {
+    fb.inlier_ids.push_back((0ull << 56) | i);                      // camera 0: 10 / 10
+    (i < 3 ? fb.inlier_ids : fb.outlier_ids).push_back((1ull << 56) | i);  // camera 1: 3 / 10
+    fb.outlier_ids.push_back((7ull << 56) | i);                     // no such camera
+  }
+  m->add_feedback(fb);
+  const auto r = m->inlier_ratios();
+  EXPECT_DOUBLE_EQ(r[0], 1.0);
+  EXPECT_DOUBLE_EQ(r[1], 0.3);
+  EXPECT_DOUBLE_EQ(r[2], 1.0);  // no feedback: the prior
+  // With residuals, those count (smoothed: 0.5 x 0.3 + 0.5 x 0.8).
+  Feedback fr;
+  fr.cameras = {{1, 8, 2}};
+  fr.inlier_ids = {(1ull << 56) | 1};
+  m->add_feedback(fr);
+  EXPECT_NEAR(m->inlier_ratios()[1], 0.55, 1e-12);
+}
+
 TEST(BudgetManager, SpreadsOverTheSphereAndPrefersDepthAgeAndInliers) {
   BudgetConfig k;
   k.total_budget = 100;
