@@ -268,8 +268,17 @@ std::vector<BudgetOutput> BudgetNode::poll(TimeNs steady_now_ns) {
 
 BudgetOutput BudgetNode::emit(TimeNs exposure_ns, const Pending& p) {
   const int N = num_cameras();
-  std::vector<CameraCandidates> frame(N);
-  std::vector<std::vector<int>> source(N);  // candidate -> index in the FeatureSet
+  // Scratch kept between frames (10 k candidates: no page faults per frame).
+  std::vector<CameraCandidates>& frame = frame_;
+  std::vector<std::vector<int>>& source = source_;  // candidate -> index in the FeatureSet
+  frame.resize(N);
+  source.resize(N);
+  for (int c = 0; c < N; ++c) {
+    frame[c].present = false;
+    frame[c].num_live = 0;
+    frame[c].candidates.clear();
+    source[c].clear();
+  }
   const msg::Trace* trace = nullptr;
   std::uint32_t cameras_in = 0;
   for (int c = 0; c < N; ++c) {

@@ -112,6 +112,8 @@ class BudgetNode {
   std::optional<TimeNs> last_emitted_;
   std::optional<TimeNs> latest_feedback_;
   std::map<std::string, std::uint64_t> counters_;
+  std::vector<CameraCandidates> frame_;  ///< scratch of emit()
+  std::vector<std::vector<int>> source_;
 };
 
 }  // namespace omnislam::budget
