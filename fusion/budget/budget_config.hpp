@@ -22,6 +22,7 @@ struct BudgetConfig {
   /// Floor of every rig camera's quota [features]: a camera with nothing
   /// trackable (blank wall, blinded lens) still publishes this many, so it is
   /// noticed when the scene changes. When B < N x min_quota the floor is B / N.
+  /// 0 = no floor: a camera with quota 0 publishes nothing and cannot come back.
   int min_quota = 20;
   /// Quota = this x the camera's selected share (at least min_quota), scaled
   /// down so that the quotas sum to at most B: the spare of cameras that did
