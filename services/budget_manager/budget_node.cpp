@@ -21,9 +21,8 @@ bool valid_bearing(const std::array<float, 3>& b) {
 BudgetNode::BudgetNode(Options options, NodeSink sink) : options_(std::move(options)), sink_(std::move(sink)) {}
 
 void BudgetNode::count(const std::string& name, std::uint64_t n) {
-  auto& v = counters_[name];
-  v += n;
-  sink_.count(name, v);
+  counters_[name] += n;
+  sink_.count(name, n);  // NodeSink::count adds
 }
 
 Status BudgetNode::set_rig(const Rig& rig) {
@@ -360,6 +359,9 @@ BudgetOutput BudgetNode::emit(TimeNs exposure_ns, const Pending& p) {
   count("frames_out");
   count("features_selected", sel.picks.size());
   count("duplicates_removed", sel.duplicates_removed);
+  sink_.gauge("last_selected", sel.picks.size());
+  sink_.gauge("last_duplicates", sel.duplicates_removed);
+  sink_.gauge("last_cameras_in_frame", cameras_in);
   return o;
 }
 

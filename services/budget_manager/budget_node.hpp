@@ -82,7 +82,7 @@ class BudgetNode {
   std::vector<BudgetOutput> poll(TimeNs steady_now_ns);
 
   std::size_t waiting() const { return pending_.size(); }
-  /// Every counter so far (the same totals the sink got).
+  /// Every counter so far (the totals of what the sink was given with count()).
   const std::map<std::string, std::uint64_t>& counters() const { return counters_; }
   const BudgetManager* manager() const { return manager_ ? &*manager_ : nullptr; }
 

@@ -138,7 +138,8 @@ int main(int argc, char** argv) {
   }
   transport::HealthReporter& h = **health;
   budget::NodeSink sink;
-  sink.count = [&h](const std::string& c, std::uint64_t n) { h.set(c, n); };  // absolute totals
+  sink.count = [&h](const std::string& c, std::uint64_t n) { h.add(c, n); };
+  sink.gauge = [&h](const std::string& c, std::uint64_t v) { h.set(c, v); };
   std::atomic<bool> warned{false};  // since the last frame out: a clean frame sets the state back to OK
   sink.warn = [&h, &warned](const std::string& m) {
     warned = true;

@@ -84,11 +84,13 @@ inline msg::DepthSet depth_set(const CameraCandidates& cc, int camera, TimeNs st
 }
 
 struct RecordingSink {
-  std::map<std::string, std::uint64_t> counters;  ///< the latest total per counter
+  std::map<std::string, std::uint64_t> counters;  ///< totals (NodeSink::count adds)
+  std::map<std::string, std::uint64_t> gauges;    ///< latest values
   std::vector<std::string> warnings;
   NodeSink sink() {
     NodeSink s;
-    s.count = [this](const std::string& c, std::uint64_t n) { counters[c] = n; };
+    s.count = [this](const std::string& c, std::uint64_t n) { counters[c] += n; };
+    s.gauge = [this](const std::string& c, std::uint64_t v) { gauges[c] = v; };
     s.warn = [this](const std::string& m) { warnings.push_back(m); };
     return s;
   }

@@ -128,6 +128,10 @@ TEST(BudgetNode, CompleteFrameIsEmittedWithItsFieldsCarriedOver) {
   EXPECT_EQ(rec["feature_sets_in"], 3u);
   EXPECT_EQ(rec["depth_sets_in"], 3u);
   EXPECT_EQ(rec["features_selected"], 600u);
+  EXPECT_EQ(rec.gauges["last_selected"], 600u);
+  EXPECT_EQ(rec.gauges["last_cameras_in_frame"], 3u);
+  // The node's own totals equal what the sink added up.
+  for (const auto& [name, total] : node.counters()) EXPECT_EQ(rec[name], total) << name;
   EXPECT_TRUE(rec.warnings.empty()) << rec.warnings[0];
   EXPECT_EQ(node.waiting(), 0u);
 }
