@@ -4,4 +4,5 @@ if(OMNISLAM_WITH_DDS)
   add_subdirectory(depth_registration)
   add_subdirectory(tracker)
   # add_subdirectory(pipeline)  # LEAD: enable after merging budget + optimiser
+  add_subdirectory(budget_manager)
 endif()
