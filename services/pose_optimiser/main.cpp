@@ -1,0 +1,175 @@
+// omnislam-pose-optimiser: the rig pose and a local map from the selected features.
+//   in:  omnislam/rig/calibration (RigCalibration, "calibration"), omnislam/budget/selected (SelectedFeatures, "state")
+//   out: per frame, in this order: omnislam/optimiser/feedback (TrackingFeedback), omnislam/rig/pose (RigPose),
+//        then omnislam/rig/keyframe (Keyframe) and omnislam/map/points (MapPoints) when they change (all "state");
+//        omnislam/health (Health)
+// Settings: the `optimiser:` section of --optimiser-config (default: the --config file); docs/pose-optimiser.md.
+#include <CLI/CLI.hpp>
+
+#include "common/core/log.hpp"
+#include "common/transport/cli_options.hpp"
+#include "common/transport/health.hpp"
+#include "common/transport/service.hpp"
+#include "common/transport/topics.hpp"
+#include "common/transport/typed.hpp"
+#include "fusion/estimation/odometry_config.hpp"
+#include "services/pose_optimiser/optimiser_node.hpp"
+
+using namespace omnislam;
+using namespace std::chrono_literals;
+
+namespace {
+
+template <class T>
+std::unique_ptr<transport::Publisher<T>> publisher(transport::Participant& p, const std::string& topic) {
+  auto pub = transport::Publisher<T>::create(p, topic, "state");
+  if (!pub) {
+    log().error("{}", pub.error().message);
+    return nullptr;
+  }
+  return std::move(*pub);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"omnislam-pose-optimiser: rig pose, keyframes and a local map from the selected features"};
+  transport::TransportCli tcli;
+  transport::add_transport_options(app, tcli);
+  std::string optimiser_config;
+  std::uint32_t map_snapshot_every = optimiser::OptimiserNode::Options{}.map_snapshot_every;
+  std::size_t queue = 256;
+  double calibration_timeout_s = 0;
+  std::string log_level = "info";
+  app.add_option("--optimiser-config", optimiser_config,
+                 "YAML file with an optimiser: section (odometry options, docs/estimation.md); default: the --config file");
+  app.add_option("--map-snapshot-every", map_snapshot_every,
+                 "MapPoints: a full snapshot every N map versions, deltas in between (>= 1; 1 = always full)")
+      ->capture_default_str();
+  app.add_option("--queue", queue, "SelectedFeatures waiting to be processed at most; older ones are dropped and counted (frames_dropped)")
+      ->capture_default_str();
+  app.add_option("--calibration-timeout-s", calibration_timeout_s, "give up waiting for the calibration (0 = never) [s]");
+  app.add_option("--log-level", log_level, "trace|debug|info|warn|error")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  init_logging("pose_optimiser", log_level);
+  transport::install_stop_handlers();
+
+  optimiser::OptimiserNode::Options options;
+  if (optimiser_config.empty()) optimiser_config = tcli.config_file;
+  if (!optimiser_config.empty()) {
+    auto o = estimation::odometry_options_from_yaml_file(optimiser_config);
+    if (!o) {
+      log().error("{}", o.error().message);
+      return 2;
+    }
+    options.odometry = *o;
+  }
+  options.map_snapshot_every = map_snapshot_every;
+  if (auto s = options.validate(); !s) {
+    log().error("{}", s.message());
+    return 2;
+  }
+  auto cfg = transport::resolve_transport(tcli);
+  if (!cfg) {
+    log().error("{}", cfg.error().message);
+    return 2;
+  }
+  cfg->participant_name = "pose_optimiser";
+  auto participant = transport::create_participant(*cfg);
+  if (!participant) {
+    log().error("{}", participant.error().message);
+    return 1;
+  }
+  auto health = transport::HealthReporter::create(**participant, "pose_optimiser");
+  if (!health) {
+    log().error("{}", health.error().message);
+    return 1;
+  }
+  transport::HealthReporter& h = **health;
+  optimiser::NodeSink sink;
+  sink.count = [&h](const std::string& c, std::uint64_t n) { h.set(c, n); };  // the node's totals
+  sink.warn = [&h](const std::string& m) { h.report_error(m); };
+  optimiser::OptimiserNode node(options, sink);
+
+  // Publishers before the calibration wait, so that a lockstep replayer
+  // sees the pose writer when it starts.
+  auto feedback_pub = publisher<msg::TrackingFeedback>(**participant, topics::kTrackingFeedback);
+  auto pose_pub = publisher<msg::RigPose>(**participant, topics::kRigPose);
+  auto keyframe_pub = publisher<msg::Keyframe>(**participant, topics::kKeyframe);
+  auto map_pub = publisher<msg::MapPoints>(**participant, topics::kMapPoints);
+  if (!feedback_pub || !pose_pub || !keyframe_pub || !map_pub) return 1;
+
+  auto rigs = transport::RigFollower::create(**participant, &h);
+  if (!rigs) {
+    log().error("{}", rigs.error().message);
+    return 1;
+  }
+  const auto timeout = calibration_timeout_s > 0 ? std::chrono::milliseconds(static_cast<int64_t>(calibration_timeout_s * 1e3))
+                                                 : std::chrono::milliseconds(std::chrono::hours(24 * 365));
+  log().info("waiting for {}", topics::kRigCalibration);
+  auto first = (*rigs)->wait(timeout);
+  if (!first) {
+    if (transport::stop_requested()) return 0;
+    log().error("{}", first.error().message);
+    return 1;
+  }
+  std::uint64_t version = 0;
+  auto apply_rig = [&](const transport::RigSnapshot& snap) {
+    version = snap.version;
+    if (auto s = node.set_rig(snap.rig); !s) {
+      h.report_error(s.message());
+      if (!node.ready()) h.set_state(msg::SERVICE_ERROR);
+      return;
+    }
+    h.set_state(msg::SERVICE_OK);
+    log().info("calibration v{} '{}': {} cameras", snap.version, snap.msg.rig_name().to_string(), snap.rig.cameras.size());
+  };
+  apply_rig(**first);
+
+  transport::Subscriber<msg::SelectedFeatures>::Options so;
+  so.queue_capacity = std::max<std::size_t>(1, queue);
+  auto sub = transport::Subscriber<msg::SelectedFeatures>::create(**participant, topics::kSelectedFeatures, "state", so);
+  if (!sub) {
+    log().error("{}", sub.error().message);
+    return 1;
+  }
+
+  auto publish = [&h](auto& pub, const auto& message) {
+    if (auto s = pub->publish(message); !s) h.report_error(s.message());
+  };
+  std::uint64_t dropped = 0, decode_errors = 0;
+  while (!transport::stop_requested()) {
+    if (auto snap = (*rigs)->latest(); snap && snap->version != version) apply_rig(*snap);
+    const auto c = (*sub)->counters();
+    if (c.dropped != dropped) {
+      h.set("frames_dropped", c.dropped);
+      h.report_error(std::string(topics::kSelectedFeatures) + ": " + std::to_string(c.dropped - dropped) +
+                     " frames dropped (queue of " + std::to_string(so.queue_capacity) + " full)");
+      dropped = c.dropped;
+    }
+    if (c.decode_errors != decode_errors) {
+      h.set("decode_errors", c.decode_errors);
+      h.report_error((*sub)->last_error());
+      decode_errors = c.decode_errors;
+    }
+    auto m = (*sub)->wait_take(20ms);
+    if (!m) continue;
+    auto out = node.on_selected(*m);
+    if (!out) continue;
+    // Feedback first (the budget manager needs frame k's before frame k+1),
+    // then the pose (the lockstep replayer acknowledges on it).
+    publish(feedback_pub, out->feedback);
+    publish(pose_pub, out->pose);
+    if (out->keyframe) publish(keyframe_pub, *out->keyframe);
+    if (out->map_points) publish(map_pub, *out->map_points);
+    if (out->state_changed) {
+      log().info("{}", out->note);
+      const auto s = out->pose.state();
+      if (s == msg::TRACKING_METRIC || s == msg::TRACKING_UP_TO_SCALE || s == msg::TRACKING_RELOCALISED)
+        h.set_state(msg::SERVICE_OK);
+    }
+  }
+  h.set_state(msg::SERVICE_STOPPING);
+  log().info("stopping");
+  return 0;
+}
