@@ -94,13 +94,22 @@ Status OptimiserNode::set_rig(const Rig& rig) {
     sink_.warn(fmt::format("{}: new calibration with {} cameras and other extrinsics: the map restarts "
                            "(trajectory anchored at the last pose, map_version from {})",
                            topics::kRigCalibration, rig.cameras.size(), last_published_version_ + 1));
-    T_world_odom_ = last_T_world_rig_;
+    anchor_pending_ = true;
     map_version_offset_ = std::max(last_published_version_, map_version_offset_ + odom_map_version_);
     odom_map_version_ = 0;
     need_full_snapshot_ = true;
     descriptors_.clear();
   }
   return {};
+}
+
+Eigen::Isometry3d OptimiserNode::predict(TimeNs stamp) const {
+  if (!tracked_last_) return last_T_world_rig_;
+  if (!tracked_prev_ || tracked_last_->first <= tracked_prev_->first) return tracked_last_->second;
+  const double dt_prev = ns_to_s(tracked_last_->first - tracked_prev_->first);
+  const double dt = ns_to_s(stamp - tracked_last_->first);
+  const estimation::Vector6d v = estimation::se3_log(tracked_prev_->second.inverse() * tracked_last_->second) / dt_prev;
+  return tracked_last_->second * estimation::se3_exp(v * dt);
 }
 
 void OptimiserNode::update_descriptors(const std::vector<estimation::FrameFeature>& features) {
@@ -297,8 +306,18 @@ std::optional<OptimiserOutput> OptimiserNode::on_selected(const msg::SelectedFea
 
   OptimiserOutput o;
   const msg::TrackingState state = to_msg_state(out.status, out.metric);
+  if (anchor_pending_ && res) {
+    // The new odometry reports its world = its rig now (identity) until and
+    // at its initialising frame: that frame is anchored at the prediction.
+    T_world_odom_ = predict(stamp) * out.T_world_rig.inverse();
+    if (out.status != estimation::TrackingStatus::initialising) anchor_pending_ = false;
+  }
   const Eigen::Isometry3d T_world_rig = T_world_odom_ * out.T_world_rig;
   last_T_world_rig_ = T_world_rig;
+  if (tracking(state)) {
+    tracked_prev_ = tracked_last_;
+    tracked_last_ = {stamp, T_world_rig};
+  }
 
   // TrackingFeedback.
   msg::Trace trace = m.trace();
@@ -319,8 +338,9 @@ std::optional<OptimiserOutput> OptimiserNode::on_selected(const msg::SelectedFea
   const std::uint64_t version = map_version_offset_ + out.map_version;
   o.pose.trace(trace);
   o.pose.T_world_rig(msg::to_msg(T_world_rig));
+  // Row-major; symmetrised ((C + C^T) / 2: the solver's inverse is symmetric only to rounding).
   for (int r = 0; r < 6; ++r)
-    for (int c = 0; c < 6; ++c) o.pose.covariance()[6 * r + c] = out.covariance(r, c);
+    for (int c = 0; c < 6; ++c) o.pose.covariance()[6 * r + c] = 0.5 * (out.covariance(r, c) + out.covariance(c, r));
   o.pose.state(state);
   o.pose.num_observations(static_cast<std::uint32_t>(out.num_observations));
   o.pose.num_inliers(static_cast<std::uint32_t>(out.num_inliers));

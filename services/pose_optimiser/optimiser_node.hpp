@@ -13,9 +13,10 @@
 // - MapPoint.id = feature id; feature id 0 (camera 0, first feature) is
 //   published as kMapPointIdOfFeatureZero (~0: camera 255, which no rig has).
 // - A new calibration with other extrinsics restarts the map; the trajectory
-//   stays continuous: the new odometry's world is anchored at the last
-//   published pose (T_world_odom), so poses, keyframes and map points keep
-//   the old world frame. map_version and keyframe_id keep increasing.
+//   stays continuous: the new odometry's world (its rig at its initialising
+//   frame) is anchored at the constant-velocity prediction from the last two
+//   tracked poses (T_world_odom), so poses, keyframes and map points keep the
+//   old world frame. map_version and keyframe_id keep increasing.
 #pragma once
 
 #include <array>
@@ -111,6 +112,10 @@ class OptimiserNode {
   // Continuity across map restarts.
   Eigen::Isometry3d T_world_odom_ = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d last_T_world_rig_ = Eigen::Isometry3d::Identity();
+  bool anchor_pending_ = false;  // after a restart, until the new odometry initialises
+  // The last two tracked published poses: the constant-velocity prediction for the anchor.
+  std::optional<std::pair<TimeNs, Eigen::Isometry3d>> tracked_prev_, tracked_last_;
+  Eigen::Isometry3d predict(TimeNs stamp) const;
   std::uint64_t map_version_offset_ = 0;   // published version = offset + odometry version
   std::uint64_t odom_map_version_ = 0;     // the odometry's version last seen
   std::uint64_t next_keyframe_id_ = 1;
