@@ -162,11 +162,12 @@ int main(int argc, char** argv) {
     publish(pose_pub, out->pose);
     if (out->keyframe) publish(keyframe_pub, *out->keyframe);
     if (out->map_points) publish(map_pub, *out->map_points);
-    if (out->state_changed) {
-      log().info("{}", out->note);
+    if (out->state_changed) {  // a loss was warned by the node (Health DEGRADED); tracking again: OK
       const auto s = out->pose.state();
-      if (s == msg::TRACKING_METRIC || s == msg::TRACKING_UP_TO_SCALE || s == msg::TRACKING_RELOCALISED)
+      if (s == msg::TRACKING_METRIC || s == msg::TRACKING_UP_TO_SCALE || s == msg::TRACKING_RELOCALISED) {
+        log().info("{}", out->note);
         h.set_state(msg::SERVICE_OK);
+      }
     }
   }
   h.set_state(msg::SERVICE_STOPPING);
