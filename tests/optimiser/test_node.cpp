@@ -86,8 +86,9 @@ TEST(OptimiserNode, MetricPosesAgainstGroundTruthWithFeedbackAndKeyframes) {
     }
     obs_total += s.frames[k].observations().size();
   }
-  std::printf("node: %zu frames, %.0f obs/frame, %zu keyframes; max error %.4f m, %.4f deg\n", s.frames.size(),
-              double(obs_total) / s.frames.size(), keyframes, max_t, max_r / kDeg);
+  std::printf("node: %zu frames, %.0f obs/frame, %zu keyframes; max error %.4f m, %.4f deg; odometry %.2f ms/frame\n",
+              s.frames.size(), double(obs_total) / s.frames.size(), keyframes, max_t, max_r / kDeg,
+              1e-3 * double(rec["optimise_us_total"]) / double(s.frames.size()));
   EXPECT_LT(max_t, 0.03);
   EXPECT_LT(max_r, 0.15 * kDeg);
   EXPECT_GE(keyframes, 3u);
@@ -363,8 +364,8 @@ TEST(OptimiserNode, ANewCalibrationRestartsTheMapAndKeepsTheTrajectoryContinuous
       max_r_after = std::max(max_r_after, rotation_error_rad(pose_of(o->pose), s.T_world_rig[k]));
     }
     // The anchor (a constant-velocity prediction) adds a small constant offset after the restart.
-    EXPECT_LT(translation_error_m(pose_of(o->pose), s.T_world_rig[k]), k < 20 ? 0.03 : 0.10) << "frame " << k;
-    EXPECT_LT(rotation_error_rad(pose_of(o->pose), s.T_world_rig[k]), (k < 20 ? 0.15 : 0.5) * kDeg) << "frame " << k;
+    EXPECT_LT(translation_error_m(pose_of(o->pose), s.T_world_rig[k]), k < 20 ? 0.03 : 0.05) << "frame " << k;
+    EXPECT_LT(rotation_error_rad(pose_of(o->pose), s.T_world_rig[k]), (k < 20 ? 0.15 : 0.3) * kDeg) << "frame " << k;
   }
   std::printf("after the map restart: max error %.4f m, %.4f deg\n", max_t_after, max_r_after / kDeg);
   // Map points stay in the published world (close to the truth).

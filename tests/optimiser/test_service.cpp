@@ -16,10 +16,12 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstring>
+#include <fstream>
 #include <mutex>
 #include <thread>
 
 #include "common/core/subprocess.hpp"
+#include "fusion/estimation/odometry_config.hpp"
 #include "common/transport/participant.hpp"
 #include "common/transport/topics.hpp"
 #include "common/transport/typed.hpp"
@@ -98,9 +100,18 @@ void run(const std::string& service_vendor, int domain) {
   std::vector<msg::SelectedFeatures> input(s.frames.begin(), s.frames.end());
   input.insert(input.begin() + 11, s.frames[10]);
 
+  // Non-default options, given to the service by file and command line
+  // (a service that ignored them would differ: covariance scale, map deltas).
+  const std::string config = ::testing::TempDir() + "omnislam_optimiser_" + service_vendor + ".yaml";
+  std::ofstream(config) << "optimiser:\n  pose_optimizer: {bearing_sigma_rad: 0.002}\n";
+  OptimiserNode::Options options;
+  options.odometry = must(estimation::odometry_options_from_yaml_file(config));
+  ASSERT_EQ(options.odometry.pose.bearing_sigma_rad, 0.002);
+  options.map_snapshot_every = 4;
+
   // In-process reference from the same messages (the rig rebuilt from the calibration, as the service does).
   RecordingSink rec;
-  OptimiserNode local(OptimiserNode::Options{}, rec.sink());
+  OptimiserNode local(options, rec.sink());
   ASSERT_TRUE(local.set_rig(must(msg::from_msg(s.calibration, "calibration"))).ok());
   Expected want;
   std::vector<bool> answered;
@@ -117,7 +128,8 @@ void run(const std::string& service_vendor, int domain) {
   ASSERT_GE(want.keyframes.size(), 2u);
 
   Child service({kService, "--config", kDeploy + "/transport-loopback-fastdds.yaml", "--dds", service_vendor,
-                 "--domain", std::to_string(domain), "--calibration-timeout-s", "60"},
+                 "--domain", std::to_string(domain), "--calibration-timeout-s", "60", "--optimiser-config", config,
+                 "--map-snapshot-every", "4"},
                 {}, ::testing::TempDir() + "omnislam_optimiser_service_" + service_vendor + ".log");
   ASSERT_TRUE(service.started());
 
@@ -253,6 +265,20 @@ void run(const std::string& service_vendor, int domain) {
 }
 
 TEST(OptimiserService, FastDdsServiceEqualsInProcess) { run("fastdds", 120); }
+
+TEST(OptimiserService, BadOptionsStopTheServiceNamingTheKey) {
+  const std::string config = ::testing::TempDir() + "omnislam_optimiser_bad.yaml";
+  std::ofstream(config) << "optimiser:\n  min_tracking_inliers: 0\n";
+  Child bad_file({kService, "--optimiser-config", config, "--domain", "122"}, {},
+                 ::testing::TempDir() + "omnislam_optimiser_bad1.log");
+  EXPECT_EQ(bad_file.wait(30s), 2) << bad_file.output();
+  EXPECT_NE(bad_file.output().find("min_tracking_inliers"), std::string::npos) << bad_file.output();
+  EXPECT_NE(bad_file.output().find(config), std::string::npos) << bad_file.output();
+  Child bad_flag({kService, "--map-snapshot-every", "0", "--domain", "122"}, {},
+                 ::testing::TempDir() + "omnislam_optimiser_bad2.log");
+  EXPECT_EQ(bad_flag.wait(30s), 2) << bad_flag.output();
+  EXPECT_NE(bad_flag.output().find("optimiser.map_snapshot_every"), std::string::npos) << bad_flag.output();
+}
 TEST(OptimiserService, CycloneServiceEqualsInProcessAcrossVendors) { run("cyclone", 121); }
 
 // The lockstep replayer acknowledges frames on the service's RigPose
