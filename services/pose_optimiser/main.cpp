@@ -87,7 +87,8 @@ int main(int argc, char** argv) {
   }
   transport::HealthReporter& h = **health;
   optimiser::NodeSink sink;
-  sink.count = [&h](const std::string& c, std::uint64_t n) { h.set(c, n); };  // the node's totals
+  sink.count = [&h](const std::string& c, std::uint64_t n) { h.add(c, n); };
+  sink.gauge = [&h](const std::string& c, std::uint64_t v) { h.set(c, v); };
   sink.warn = [&h](const std::string& m) { h.report_error(m); };
   optimiser::OptimiserNode node(options, sink);
 

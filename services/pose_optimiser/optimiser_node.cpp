@@ -63,13 +63,13 @@ Status OptimiserNode::Options::validate() const {
 OptimiserNode::OptimiserNode(Options options, NodeSink sink) : options_(std::move(options)), sink_(std::move(sink)) {}
 
 void OptimiserNode::bump(const std::string& counter, std::uint64_t n) {
-  const std::uint64_t v = (counters_[counter] += n);
-  sink_.count(counter, v);
+  counters_[counter] += n;
+  sink_.count(counter, n);
 }
 
-void OptimiserNode::set_counter(const std::string& counter, std::uint64_t value) {
-  counters_[counter] = value;
-  sink_.count(counter, value);
+void OptimiserNode::set_gauge(const std::string& name, std::uint64_t value) {
+  counters_[name] = value;
+  sink_.gauge(name, value);
 }
 
 Status OptimiserNode::set_rig(const Rig& rig) {
@@ -185,7 +185,7 @@ std::optional<msg::MapPoints> OptimiserNode::map_update(TimeNs stamp) {
   }
   published_ = std::move(next);
   last_published_version_ = version;
-  set_counter("map_points", published_.size());
+  set_gauge("map_points", published_.size());
   return m;
 }
 
@@ -282,7 +282,7 @@ std::optional<OptimiserOutput> OptimiserNode::on_selected(const msg::SelectedFea
   const auto t0 = std::chrono::steady_clock::now();
   auto res = odometry_->process(frame);
   const auto us = std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - t0).count();
-  set_counter("last_optimise_us", static_cast<std::uint64_t>(us));
+  set_gauge("last_optimise_us", static_cast<std::uint64_t>(us));
   bump("optimise_us_total", static_cast<std::uint64_t>(us));
 
   estimation::OdometryOutput out;

@@ -92,12 +92,13 @@ class OptimiserNode {
   std::vector<msg::MapPoint> map_snapshot() const;
   /// T_world_odom: the anchor of the current odometry's world in the published world.
   const Eigen::Isometry3d& anchor() const { return T_world_odom_; }
+  /// Counter totals and gauge values as reported to the sink.
   const std::map<std::string, std::uint64_t>& counters() const { return counters_; }
   const estimation::PanoramicOdometry* odometry() const { return odometry_ ? &*odometry_ : nullptr; }
 
  private:
-  void bump(const std::string& counter, std::uint64_t n = 1);
-  void set_counter(const std::string& counter, std::uint64_t value);
+  void bump(const std::string& counter, std::uint64_t n = 1);       ///< NodeSink::count (adds)
+  void set_gauge(const std::string& name, std::uint64_t value);     ///< NodeSink::gauge (sets)
   msg::MapPoint to_msg_point(const estimation::OdometryMapPoint& mp) const;
   std::optional<msg::MapPoints> map_update(TimeNs stamp);
   void update_descriptors(const std::vector<estimation::FrameFeature>& features);

@@ -167,13 +167,14 @@ inline Sequence make_sequence(const SequenceConfig& cfg = {}) {
   return s;
 }
 
-/// Counters set to their absolute values (the NodeSink convention), warnings kept.
+/// Counters summed, gauges set (the NodeSink convention), warnings kept.
 struct RecordingSink {
   std::map<std::string, std::uint64_t> counters;
   std::vector<std::string> warnings;
   NodeSink sink() {
     NodeSink s;
-    s.count = [this](const std::string& c, std::uint64_t n) { counters[c] = n; };
+    s.count = [this](const std::string& c, std::uint64_t n) { counters[c] += n; };
+    s.gauge = [this](const std::string& c, std::uint64_t v) { counters[c] = v; };
     s.warn = [this](const std::string& m) { warnings.push_back(m); };
     return s;
   }
