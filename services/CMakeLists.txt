@@ -5,4 +5,5 @@ if(OMNISLAM_WITH_DDS)
   add_subdirectory(tracker)
   # add_subdirectory(pipeline)  # LEAD: enable after merging budget + optimiser
   add_subdirectory(budget_manager)
+  add_subdirectory(pose_optimiser)
 endif()
