@@ -9,6 +9,6 @@ if(OMNISLAM_WITH_DDS)
   add_subdirectory(mcap-info)
   add_subdirectory(convert)
   add_subdirectory(evaluate-depth)
-  # add_subdirectory(inprocess)  # LEAD: enable after merge
+  add_subdirectory(inprocess)
 endif()
 add_subdirectory(simulate)
