@@ -307,6 +307,12 @@ Result<Trajectory> read_euroc(const std::string& path, const ReadOptions& option
                                   options);
 }
 
+namespace {
+McapTrajectoryReader g_mcap_reader = nullptr;
+}  // namespace
+
+void set_mcap_trajectory_reader(McapTrajectoryReader reader) { g_mcap_reader = reader; }
+
 Result<Trajectory> read_trajectory(const std::string& path, TrajectoryFormat format,
                                    const std::optional<std::string>& kitti_times, const ReadOptions& options) {
   switch (format) {
@@ -314,9 +320,9 @@ Result<Trajectory> read_trajectory(const std::string& path, TrajectoryFormat for
     case TrajectoryFormat::kitti: return read_kitti(path, kitti_times, options);
     case TrajectoryFormat::euroc: return read_euroc(path, options);
     case TrajectoryFormat::mcap:
-      // Extension point: the MCAP reader (RigPose topic) goes here.
-      return fail(path + ": MCAP recordings (RigPose topic) are not supported yet; "
-                  "convert to TUM or wait for the MCAP reader");
+      if (g_mcap_reader) return g_mcap_reader(path, options);
+      return fail(path + ": this program cannot read MCAP recordings (it is built without the message "
+                  "classes, omnislam::eval_mcap); convert to TUM");
   }
   return fail(path + ": unknown format");
 }

@@ -2,11 +2,10 @@
 // ground-truth CSV. Every reader checks its input and returns an error that
 // names the file and line ("gt.txt:12: expected 8 numbers, got 7").
 //
-// Extension point: a new source (e.g. our MCAP recordings, `RigPose` topic)
-// gets a TrajectoryFormat value, a reader `read_<name>(path)` here, a case in
-// read_trajectory() and a rule in detect_format(). `mcap` is already reserved:
-// it is recognised (by the .mcap extension and by name) and answered with a
-// clear "not supported yet" error until the MCAP reader lands.
+// Our MCAP recordings (RigPose on omnislam/rig/pose) need the message
+// classes, which this library does not link: omnislam::eval_mcap
+// (common/eval/mcap_poses.hpp) reads them and install_mcap_reader() plugs it
+// into read_trajectory(); without it `mcap` is a clear error.
 #pragma once
 
 #include <optional>
@@ -21,7 +20,7 @@ enum class TrajectoryFormat {
   tum,    ///< "t tx ty tz qx qy qz qw", t in s, whitespace separated
   kitti,  ///< 12 numbers per line: row-major 3x4 [R|t]; times in a separate file
   euroc,  ///< CSV "t[ns], px, py, pz, qw, qx, qy, qz[, ...]" (>= 8 columns)
-  mcap,   ///< our recordings, RigPose topic — reserved, not implemented yet
+  mcap,   ///< our recordings, RigPose topic (needs omnislam::eval_mcap, see above)
 };
 
 struct ReadOptions {
@@ -51,6 +50,10 @@ Result<Trajectory> read_kitti(const std::string& path,
 /// EuRoC state_groundtruth_estimate0/data.csv (or any CSV with the same
 /// first 8 columns; the rest is ignored). Quaternion order w x y z, time ns.
 Result<Trajectory> read_euroc(const std::string& path, const ReadOptions& options = {});
+
+/// The MCAP reader read_trajectory() uses (installed by omnislam::eval_mcap).
+using McapTrajectoryReader = Result<Trajectory> (*)(const std::string& path, const ReadOptions& options);
+void set_mcap_trajectory_reader(McapTrajectoryReader reader);
 
 /// Reads `path` in `format`; `kitti_times` is used only for KITTI.
 Result<Trajectory> read_trajectory(const std::string& path, TrajectoryFormat format,

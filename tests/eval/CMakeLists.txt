@@ -22,3 +22,11 @@ add_test(NAME eval_cli
     -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli
     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_cli.cmake)
 set_tests_properties(eval_cli PROPERTIES LABELS unit)
+
+if(OMNISLAM_WITH_DDS)
+  # test_eval_mcap: trajectories from our MCAP recordings (RigPose).
+  add_executable(test_eval_mcap test_mcap_poses.cpp)
+  target_include_directories(test_eval_mcap PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(test_eval_mcap PRIVATE omnislam::eval_mcap omnislam::dataset omnislam::msg_rig GTest::gtest_main)
+  gtest_discover_tests(test_eval_mcap PROPERTIES LABELS unit)
+endif()

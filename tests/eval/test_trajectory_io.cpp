@@ -150,13 +150,13 @@ TEST(TrajectoryIo, MissingFileAndFormats) {
   ASSERT_FALSE(unknown.ok());
   EXPECT_TRUE(contains(unknown.message(), "'bag'"));
 
-  // The MCAP extension point answers clearly until the reader lands.
+  // Without omnislam::eval_mcap installed (this test does not link it) MCAP is a clear error.
   auto mcap_format = detect_format("run.mcap");
   ASSERT_TRUE(mcap_format.ok());
   EXPECT_EQ(*mcap_format, TrajectoryFormat::mcap);
   auto mcap = read_trajectory("run.mcap", TrajectoryFormat::mcap);
   ASSERT_FALSE(mcap.ok());
-  EXPECT_TRUE(contains(mcap.message(), "not supported yet"));
+  EXPECT_TRUE(contains(mcap.message(), "cannot read MCAP recordings"));
 
   const auto tum = write_temp("detect.txt", "# c\n1.0 0 0 0 0 0 0 1\n");
   auto format = detect_format(tum);

@@ -11,6 +11,9 @@
 #include "common/eval/plot.hpp"
 #include "common/eval/report.hpp"
 #include "common/eval/trajectory_io.hpp"
+#ifdef OMNISLAM_EVAL_MCAP
+#include "common/eval/mcap_poses.hpp"
+#endif
 
 namespace {
 
@@ -134,6 +137,9 @@ Status run(Metric metric, const Arguments& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
+#ifdef OMNISLAM_EVAL_MCAP
+  install_mcap_reader();
+#endif
   CLI::App app{
       "omnislam-evaluate: absolute (ape) and relative (rpe) pose error of an estimated trajectory\n"
       "against a reference, with the definitions of evo (evo_ape / evo_rpe) and the TUM RGB-D\n"
