@@ -18,3 +18,6 @@ target_include_directories(omnislam_estimation PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(omnislam_estimation
   PUBLIC Eigen3::Eigen omnislam::core omnislam::camera
   PRIVATE Ceres::ceres omnislam::eval)
+# The optimiser: section of a YAML config (odometry_config.hpp).
+target_sources(omnislam_estimation PRIVATE odometry_config.cpp)
+target_link_libraries(omnislam_estimation PRIVATE yaml-cpp fmt::fmt)
