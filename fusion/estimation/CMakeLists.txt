@@ -21,3 +21,4 @@ target_link_libraries(omnislam_estimation
 # The optimiser: section of a YAML config (odometry_config.hpp).
 target_sources(omnislam_estimation PRIVATE odometry_config.cpp)
 target_link_libraries(omnislam_estimation PRIVATE yaml-cpp fmt::fmt)
+target_link_libraries(omnislam_estimation PUBLIC Threads::Threads)

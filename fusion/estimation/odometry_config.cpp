@@ -65,6 +65,7 @@ const std::map<std::string, Section>& sections() {
            {"keyframe_min_parallax_rad", OMNI_FIELD(double, keyframe_min_parallax_rad)},
            {"keyframe_inlier_ratio", OMNI_FIELD(double, keyframe_inlier_ratio)},
            {"local_ba_keyframes", OMNI_FIELD(int, local_ba_keyframes)},
+           {"local_ba_async", OMNI_FIELD(bool, local_ba_async)},
            {"cull_min_checks", OMNI_FIELD(int, cull_min_checks)},
            {"cull_max_outlier_ratio", OMNI_FIELD(double, cull_max_outlier_ratio)},
            {"cull_unseen_frames", OMNI_FIELD(int, cull_unseen_frames)},

@@ -1,7 +1,9 @@
 #include "fusion/estimation/panoramic_odometry.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <thread>
 #include <unordered_set>
 
 #include <Eigen/Eigenvalues>
@@ -18,6 +20,32 @@ const char* to_string(TrackingStatus status) {
   }
   return "?";
 }
+
+struct PanoramicOdometry::BaJob {
+  RigExtrinsics T_rig_cam;
+  LocalBaOptions options;
+  std::vector<BaKeyframe> kfs;  // optimised in place
+  std::vector<TimeNs> kf_stamps;
+  std::vector<BaPoint> pts;     // optimised in place
+  std::vector<Eigen::Vector3d> p_snapshot;
+  std::vector<std::uint64_t> point_ids;
+  std::vector<BaObservation> obs;
+  std::unordered_set<std::uint64_t> ids_at_snapshot;
+  Eigen::Isometry3d T_newest_snapshot = Eigen::Isometry3d::Identity();
+  Result<LocalBaResult> result = fail("local_ba: not run");
+  std::thread thread;
+
+  void run() { result = local_bundle_adjust(&kfs, &pts, obs, T_rig_cam, options); }
+  ~BaJob() {
+    if (thread.joinable()) thread.join();
+  }
+};
+
+PanoramicOdometry::PanoramicOdometry(RigExtrinsics T_rig_cam, OdometryOptions options)
+    : T_rig_cam_(std::move(T_rig_cam)), options_(std::move(options)) {}
+PanoramicOdometry::PanoramicOdometry(PanoramicOdometry&&) noexcept = default;
+PanoramicOdometry& PanoramicOdometry::operator=(PanoramicOdometry&&) noexcept = default;
+PanoramicOdometry::~PanoramicOdometry() = default;
 
 Status OdometryOptions::validate() const {
   if (Status s = pose.validate(); !s) return fail("odometry." + s.message());
@@ -101,20 +129,28 @@ Result<OdometryOutput> PanoramicOdometry::process(const OdometryFrame& frame) {
   features.reserve(frame.features.size());
   std::unordered_set<std::uint64_t> seen;
   for (FrameFeature f : frame.features) {
-    const bool bad = f.camera_index >= T_rig_cam_.size() || !f.bearing_cam.allFinite() ||
-                     std::abs(f.bearing_cam.norm() - 1.0) > 1e-3 || !seen.insert(f.feature_id).second;
-    if (bad) {
-      ++out.rejected_features;
+    if (f.camera_index >= T_rig_cam_.size()) {
+      ++out.rejected_unknown_camera;
+      continue;
+    }
+    if (!f.bearing_cam.allFinite() || std::abs(f.bearing_cam.norm() - 1.0) > 1e-3) {
+      ++out.rejected_bad_bearing;
+      continue;
+    }
+    if (!seen.insert(f.feature_id).second) {
+      ++out.rejected_duplicate_id;
       continue;
     }
     f.bearing_cam.normalize();
     if (f.range_m && !(std::isfinite(*f.range_m) && *f.range_m > 0.0 && *f.range_m <= options_.max_range_m &&
                        std::isfinite(f.range_sigma_m) && f.range_sigma_m > 0.0)) {
-      ++out.rejected_features;  // the bearing stays usable, the range does not
+      ++out.rejected_bad_range;  // the bearing stays usable, the range does not
       f.range_m.reset();
     }
     features.push_back(f);
   }
+  out.rejected_features =
+      out.rejected_unknown_camera + out.rejected_bad_bearing + out.rejected_duplicate_id + out.rejected_bad_range;
 
   // ---- Initialisation from LiDAR ranges (world = rig frame now).
   if (!initialised_) {
@@ -345,18 +381,41 @@ Result<OdometryOutput> PanoramicOdometry::process(const OdometryFrame& frame) {
     }
   }
 
-  // ---- Local bundle adjustment (optional, synchronous).
+  // ---- Local bundle adjustment at keyframes. Asynchronous: the job
+  // started at the previous keyframe is joined and applied now, then a new
+  // one starts on a copy of the window (including this keyframe). The
+  // result is thus the same whatever the timing (deterministic).
   Eigen::Isometry3d T_world_rig_final = T_world_rig;
   if (out.is_keyframe && options_.local_ba_keyframes >= 2) {
+    if (ba_job_) {
+      const auto t0 = std::chrono::steady_clock::now();
+      if (ba_job_->thread.joinable()) ba_job_->thread.join();
+      out.ba_wait_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      out.ba_applied = apply_ba(*ba_job_, &T_world_rig_final);
+      ba_job_.reset();
+    }
+    kf_T_world_rig_ = T_world_rig_final;
     std::unordered_set<std::uint64_t> outlier_set(out.outlier_ids.begin(), out.outlier_ids.end());
     KeyframeRecord rec;
-    rec.T_world_rig = T_world_rig;
+    rec.stamp = frame.stamp;
+    rec.T_world_rig = T_world_rig_final;
     for (const FrameFeature& f : features)
       if (map_.count(f.feature_id) && !outlier_set.count(f.feature_id)) rec.features.push_back(f);
     keyframes_.push_back(std::move(rec));
     while (static_cast<int>(keyframes_.size()) > options_.local_ba_keyframes) keyframes_.pop_front();
     if (keyframes_.size() >= 2) {
-      run_local_ba(&T_world_rig_final);
+      ba_job_ = make_ba_job();
+      out.ba_started = true;
+      if (options_.local_ba_async) {
+        BaJob* job = ba_job_.get();
+        job->thread = std::thread([job] { job->run(); });
+      } else {
+        ba_job_->run();
+        out.ba_applied = apply_ba(*ba_job_, &T_world_rig_final);
+        ba_job_.reset();
+      }
+    }
+    if (out.ba_applied) {
       out.T_world_rig = T_world_rig_final;
       ++map_version_;
     }
@@ -387,31 +446,68 @@ Result<OdometryOutput> PanoramicOdometry::process(const OdometryFrame& frame) {
   return out;
 }
 
-void PanoramicOdometry::run_local_ba(Eigen::Isometry3d* T_world_rig_newest) {
-  std::vector<BaKeyframe> kfs;
-  std::vector<BaPoint> pts;
-  std::vector<std::uint64_t> point_ids;
+std::unique_ptr<PanoramicOdometry::BaJob> PanoramicOdometry::make_ba_job() const {
+  auto job = std::make_unique<BaJob>();
+  job->T_rig_cam = T_rig_cam_;
+  job->options = options_.local_ba;
+  // Points in the window: a point seen by one keyframe only and without a
+  // range is not constrained in depth (free along its ray): left out.
+  std::unordered_map<std::uint64_t, int> constraints;
+  for (const KeyframeRecord& rec : keyframes_)
+    for (const FrameFeature& f : rec.features) constraints[f.feature_id] += f.range_m ? 2 : 1;
   std::unordered_map<std::uint64_t, std::size_t> point_index;
-  std::vector<BaObservation> obs;
   for (std::size_t k = 0; k < keyframes_.size(); ++k) {
-    kfs.push_back({keyframes_[k].T_world_rig, k == 0});
+    job->kfs.push_back({keyframes_[k].T_world_rig, k == 0});
+    job->kf_stamps.push_back(keyframes_[k].stamp);
     for (const FrameFeature& f : keyframes_[k].features) {
       const auto it = map_.find(f.feature_id);
       if (it == map_.end()) continue;  // culled since
-      auto [pi, inserted] = point_index.try_emplace(f.feature_id, pts.size());
+      if (constraints[f.feature_id] < 2) continue;
+      auto [pi, inserted] = point_index.try_emplace(f.feature_id, job->pts.size());
       if (inserted) {
-        pts.push_back({it->second.p_world, false});
-        point_ids.push_back(f.feature_id);
+        job->pts.push_back({it->second.p_world, false});
+        job->point_ids.push_back(f.feature_id);
       }
-      obs.push_back({k, pi->second, f.camera_index, f.bearing_cam, f.range_m, f.range_sigma_m});
+      job->obs.push_back({k, pi->second, f.camera_index, f.bearing_cam, f.range_m, f.range_sigma_m});
     }
   }
-  LocalBaOptions o = options_.local_ba;
-  const auto r = local_bundle_adjust(&kfs, &pts, obs, T_rig_cam_, o);
-  if (!r) return;  // keep the tracking result
-  for (std::size_t k = 0; k < keyframes_.size(); ++k) keyframes_[k].T_world_rig = kfs[k].T_world_rig;
-  for (std::size_t i = 0; i < pts.size(); ++i) map_[point_ids[i]].p_world = pts[i].p_world;
-  *T_world_rig_newest = kfs.back().T_world_rig;
+  job->p_snapshot.reserve(job->pts.size());
+  for (const BaPoint& p : job->pts) job->p_snapshot.push_back(p.p_world);
+  job->T_newest_snapshot = keyframes_.back().T_world_rig;
+  for (const auto& [id, mp] : map_) job->ids_at_snapshot.insert(id);
+  return job;
+}
+
+bool PanoramicOdometry::apply_ba(BaJob& job, Eigen::Isometry3d* T_world_rig_current) {
+  if (!job.result) return false;  // keep the tracking result
+  // The correction of the newest window keyframe, applied on the left to
+  // everything estimated after the snapshot (re-expressed relative to it).
+  const Eigen::Isometry3d T_corr = job.kfs.back().T_world_rig * job.T_newest_snapshot.inverse();
+  for (KeyframeRecord& rec : keyframes_) {
+    const auto it = std::find(job.kf_stamps.begin(), job.kf_stamps.end(), rec.stamp);
+    rec.T_world_rig = it != job.kf_stamps.end() ? job.kfs[static_cast<std::size_t>(it - job.kf_stamps.begin())].T_world_rig
+                                                : T_corr * rec.T_world_rig;
+  }
+  // Points in the BA take its result (what was fused into them since the
+  // snapshot is dropped). Triangulated points keep their views (from up to
+  // max_track_views frames: better than the window's keyframes alone).
+  for (std::size_t i = 0; i < job.pts.size(); ++i) {
+    const auto it = map_.find(job.point_ids[i]);
+    if (it == map_.end()) continue;
+    it->second.p_world = job.pts[i].p_world;
+  }
+  // Points created after the snapshot hang off the corrected poses.
+  for (auto& [id, mp] : map_) {
+    if (job.ids_at_snapshot.count(id)) continue;
+    mp.p_world = T_corr * mp.p_world;
+    for (TriangulationView& v : mp.views) v.T_world_cam = T_corr * v.T_world_cam;
+  }
+  for (auto& [id, t] : tracks_)
+    for (TriangulationView& v : t.views) v.T_world_cam = T_corr * v.T_world_cam;
+  if (pose_last_) pose_last_->second = T_corr * pose_last_->second;
+  if (pose_prev_) pose_prev_->second = T_corr * pose_prev_->second;
+  *T_world_rig_current = T_corr * *T_world_rig_current;
+  return true;
 }
 
 }  // namespace omnislam::estimation

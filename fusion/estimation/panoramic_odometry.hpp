@@ -19,6 +19,7 @@
 #include <array>
 #include <cstdint>
 #include <deque>
+#include <memory>
 #include <optional>
 #include <string>
 #include <unordered_map>
@@ -85,8 +86,16 @@ struct OdometryOutput {
   std::size_t new_points_lidar = 0;
   std::size_t new_points_triangulated = 0;
   std::size_t culled_points = 0;
-  std::size_t rejected_features = 0;  ///< invalid input (unknown camera, NaN, bad range, duplicate id)
+  std::size_t rejected_features = 0;  ///< invalid input (unknown camera, NaN, bad range, duplicate id): the sum of the four below
+  std::size_t rejected_unknown_camera = 0;  ///< camera_index not a camera of the rig (feature dropped)
+  std::size_t rejected_bad_bearing = 0;     ///< non-finite or non-unit bearing_cam (feature dropped)
+  std::size_t rejected_bad_range = 0;       ///< range not finite / <= 0 / > max_range_m or sigma <= 0 (range dropped, bearing kept)
+  std::size_t rejected_duplicate_id = 0;    ///< feature id seen earlier in the same frame (later copies dropped)
   std::uint64_t map_version = 0;      ///< increments whenever the map changes
+  // Local bundle adjustment (local_ba_keyframes >= 2).
+  bool ba_started = false;    ///< a local BA was started at this keyframe
+  bool ba_applied = false;    ///< a local BA result (poses + points) was applied in this frame
+  double ba_wait_ms = 0.0;    ///< wall time this frame waited for the BA worker to finish [ms] (0 when it had)
 };
 
 struct OdometryOptions {
@@ -120,6 +129,11 @@ struct OdometryOptions {
   /// keyframes (oldest fixed; LiDAR ranges as priors), synchronously in
   /// process(). 0 = off (default until it runs in its own thread), else >= 2.
   int local_ba_keyframes = 0;
+  /// true: the BA started at keyframe k runs in a worker thread on a copy of
+  /// the window and its result is applied at keyframe k+1 (joining the
+  /// worker there if needed): deterministic, tracking waits only when the BA
+  /// is slower than the keyframe interval. false: synchronous in process().
+  bool local_ba_async = true;
   LocalBaOptions local_ba;
   int cull_min_checks = 4;           ///< culling looks at points checked this often, >= 1
   double cull_max_outlier_ratio = 0.5;  ///< cull when outliers / checks exceed it, in (0, 1]
@@ -148,6 +162,10 @@ class PanoramicOdometry {
   static Result<PanoramicOdometry> create(const RigExtrinsics& T_rig_cam, const OdometryOptions& options = {});
   static Result<PanoramicOdometry> create(const Rig& rig, const OdometryOptions& options = {});
 
+  PanoramicOdometry(PanoramicOdometry&&) noexcept;
+  PanoramicOdometry& operator=(PanoramicOdometry&&) noexcept;
+  ~PanoramicOdometry();  ///< joins a running BA worker
+
   /// One frame. Errors only for a frame that cannot be used at all
   /// (stamp not after the previous frame's); bad features are dropped and
   /// counted in rejected_features.
@@ -165,10 +183,15 @@ class PanoramicOdometry {
 
  private:
   struct KeyframeRecord {
+    TimeNs stamp = 0;
     Eigen::Isometry3d T_world_rig;
     std::vector<FrameFeature> features;  ///< in the map and not outliers at this keyframe
   };
-  void run_local_ba(Eigen::Isometry3d* T_world_rig_newest);
+  struct BaJob;  // a local BA on a copy of the window (panoramic_odometry.cpp)
+  std::unique_ptr<BaJob> make_ba_job() const;
+  /// Applies a finished job: window poses and points, the correction of the
+  /// newest window keyframe to everything newer (poses, new points, tracks).
+  bool apply_ba(BaJob& job, Eigen::Isometry3d* T_world_rig_current);
 
   struct Track {
     std::vector<TriangulationView> views;
@@ -176,8 +199,7 @@ class PanoramicOdometry {
     std::int64_t last_seen_frame = 0;
   };
 
-  PanoramicOdometry(RigExtrinsics T_rig_cam, OdometryOptions options)
-      : T_rig_cam_(std::move(T_rig_cam)), options_(std::move(options)) {}
+  PanoramicOdometry(RigExtrinsics T_rig_cam, OdometryOptions options);
 
   Eigen::Isometry3d predict(TimeNs stamp) const;
   void add_lidar_point(const FrameFeature& f, const Eigen::Isometry3d& T_world_rig);
@@ -198,6 +220,7 @@ class PanoramicOdometry {
   std::size_t kf_inliers_ = 0;
   std::uint64_t map_version_ = 0;
   std::deque<KeyframeRecord> keyframes_;  // local BA window
+  std::unique_ptr<BaJob> ba_job_;         // started at the last keyframe, applied at the next
 };
 
 }  // namespace omnislam::estimation

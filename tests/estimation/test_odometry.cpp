@@ -111,17 +111,28 @@ Sequence make_sequence(const SequenceConfig& cfg) {
   return s;
 }
 
-void run_metric_sequence(const OdometryOptions& options, const char* label, const SequenceConfig& cfg = {}) {
+// Returns the estimated poses (for determinism checks). max_wrong_flag_fraction:
+// of the outlier flags, the fraction allowed on good bearings.
+std::vector<Eigen::Isometry3d> run_metric_sequence(const OdometryOptions& options, const char* label,
+                                                   const SequenceConfig& cfg = {},
+                                                   double max_wrong_flag_fraction = 0.1) {
   const Sequence s = make_sequence(cfg);
   auto odo = PanoramicOdometry::create(s.rig, options);
-  ASSERT_TRUE(odo.ok()) << odo.message();
+  EXPECT_TRUE(odo.ok()) << odo.message();
+  if (!odo) return {};
   std::vector<Eigen::Isometry3d> est;
   std::size_t keyframes = 0, triangulated = 0, ransac = 0, obs_total = 0, wrong_outlier_flags = 0, outlier_flags = 0;
+  std::size_t ba_started = 0, ba_applied = 0;
   for (std::size_t k = 0; k < s.frames.size(); ++k) {
     auto r = odo->process(s.frames[k]);
-    ASSERT_TRUE(r.ok()) << r.message();
-    ASSERT_TRUE(r->status == TrackingStatus::tracking_metric) << "frame " << k << ": " << to_string(r->status)
+    EXPECT_TRUE(r.ok()) << r.message();
+    if (!r) return {};
+    EXPECT_TRUE(r->status == TrackingStatus::tracking_metric) << "frame " << k << ": " << to_string(r->status)
                                                               << " " << r->message;
+    if (r->status != TrackingStatus::tracking_metric) return {};
+    ba_started += r->ba_started;
+    ba_applied += r->ba_applied;
+    EXPECT_TRUE(!r->ba_applied || r->is_keyframe);
     EXPECT_TRUE(r->metric);
     EXPECT_TRUE(r->covariance.allFinite());
     if (k > 0) {
@@ -156,14 +167,16 @@ void run_metric_sequence(const OdometryOptions& options, const char* label, cons
 
   const auto ate = eval::compute_statistics(eval::ape_errors(s.T_world_rig, est, eval::PoseRelation::translation));
   const auto are = eval::compute_statistics(eval::ape_errors(s.T_world_rig, est, eval::PoseRelation::rotation_deg));
-  ASSERT_TRUE(ate.ok() && are.ok());
+  EXPECT_TRUE(ate.ok() && are.ok());
+  if (!ate || !are) return {};
   std::vector<Eigen::Vector3d> p_ref, p_est;
   for (std::size_t k = 0; k < est.size(); ++k) {
     p_ref.push_back(s.T_world_rig[k].translation());
     p_est.push_back(est[k].translation());
   }
   const auto sim3 = eval::umeyama(p_est, p_ref, true);
-  ASSERT_TRUE(sim3.ok());
+  EXPECT_TRUE(sim3.ok());
+  if (!sim3) return {};
   // Triangulated map points against the truth.
   std::vector<double> tri_err;
   for (const auto& [id, mp] : odo->map())
@@ -187,7 +200,16 @@ void run_metric_sequence(const OdometryOptions& options, const char* label, cons
   EXPECT_LT(tri_median, 0.1);
   // Outlier ids go to the budget manager: most must be bad bearings (the
   // rest: points still converging or culled).
-  EXPECT_LT(wrong_outlier_flags, outlier_flags / 10 + 1);
+  EXPECT_LT(double(wrong_outlier_flags), max_wrong_flag_fraction * double(outlier_flags) + 1.0);
+  if (options.local_ba_keyframes >= 2) {
+    std::printf("  local BA: started %zu, applied %zu\n", ba_started, ba_applied);
+    EXPECT_GT(ba_started, keyframes / 2);
+    // Asynchronous: each started BA is applied at the next keyframe.
+    EXPECT_GE(ba_applied + (options.local_ba_async ? 1 : 0), ba_started);
+  } else {
+    EXPECT_EQ(ba_started + ba_applied, 0u);
+  }
+  return est;
 }
 
 TEST(PanoramicOdometry, MetricTrajectoryWithLidarOnAFractionOfTheFeatures) {
@@ -210,13 +232,32 @@ TEST(PanoramicOdometry, MetricTrajectoryOnTheCarRig) {
   run_metric_sequence(OdometryOptions{}, "car rig", cfg);
 }
 
+// Asynchronous BA (the worker's result applied at the next keyframe). Its
+// points jump at each apply while the poses between were tracked on the
+// previous map: ~12 % of the outlier flags land on good bearings (vs ~8 %
+// synchronous, ~4 % without BA), so the flag bound is 15 % here.
 TEST(PanoramicOdometry, MetricTrajectoryWithLocalBundleAdjustment) {
-  // The ~600 obs/frame scene keeps this unit test short (BA is synchronous).
   SequenceConfig cfg;
   cfg.num_points = 230;
   OdometryOptions o;
   o.local_ba_keyframes = 5;
-  run_metric_sequence(o, "ladybug, ~600 obs/frame, local BA over 5 keyframes", cfg);
+  ASSERT_TRUE(o.local_ba_async);
+  const auto a = run_metric_sequence(o, "ladybug, ~600 obs/frame, async local BA over 5 keyframes", cfg, 0.15);
+  // Deterministic: a second run gives bit-identical poses whatever the
+  // worker's timing.
+  const auto b = run_metric_sequence(o, "same, second run", cfg, 0.15);
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_FALSE(a.empty());
+  for (std::size_t k = 0; k < a.size(); ++k) ASSERT_TRUE(a[k].matrix() == b[k].matrix()) << "frame " << k;
+}
+
+TEST(PanoramicOdometry, MetricTrajectoryWithSynchronousLocalBundleAdjustment) {
+  SequenceConfig cfg;
+  cfg.num_points = 230;
+  OdometryOptions o;
+  o.local_ba_keyframes = 5;
+  o.local_ba_async = false;
+  run_metric_sequence(o, "ladybug, ~600 obs/frame, synchronous local BA over 5 keyframes", cfg);
 }
 
 TEST(PanoramicOdometry, WithoutLidarItSaysItCannotInitialiseMetrically) {
