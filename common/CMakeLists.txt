@@ -2,6 +2,7 @@
 add_subdirectory(core)
 add_subdirectory(camera)
 add_subdirectory(eval)
+add_subdirectory(geometry)
 add_subdirectory(mcap)
 if(OMNISLAM_WITH_DDS)
   add_subdirectory(msg)

@@ -22,3 +22,4 @@ target_link_libraries(omnislam_estimation
 target_sources(omnislam_estimation PRIVATE odometry_config.cpp)
 target_link_libraries(omnislam_estimation PRIVATE yaml-cpp fmt::fmt)
 target_link_libraries(omnislam_estimation PUBLIC Threads::Threads)
+target_link_libraries(omnislam_estimation PUBLIC omnislam::geometry)

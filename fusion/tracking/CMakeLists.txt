@@ -6,7 +6,6 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs video features2d)
 
 add_library(omnislam_tracking STATIC
   tracker_config.cpp
-  bearing_ransac.cpp
   select.cpp
   tracker.cpp)
 add_library(omnislam::tracking ALIAS omnislam_tracking)
@@ -14,3 +13,4 @@ target_include_directories(omnislam_tracking PUBLIC ${PROJECT_SOURCE_DIR} ${Open
 target_link_libraries(omnislam_tracking
   PUBLIC omnislam::camera omnislam::core Eigen3::Eigen ${OpenCV_LIBS}
   PRIVATE yaml-cpp fmt::fmt)
+target_link_libraries(omnislam_tracking PUBLIC omnislam::geometry)

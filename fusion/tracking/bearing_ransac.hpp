@@ -1,57 +1,17 @@
-// Outlier rejection between two views of one camera, on unit bearing vectors
-// (not pixels): RANSAC over the essential matrix from the linear 8-point
-// solution on the sphere, scored with an angular error. Because it never
-// divides by z it works for bearings at and beyond 90 deg from the optical
-// axis (fisheyes with > 180 deg field of view), where a pixel-space
-// fundamental matrix fails.
-//
-// Model: f_cur ~ R_cur_prev * f_prev + t_cur_prev (up to scale); the
-// epipolar constraint is f_cur^T E f_prev = 0 with E = [t]x R.
-// Eigen only (no OpenCV).
+// Forwarding header: the bearing RANSAC (essential matrix on unit bearings,
+// 8-point, angular error) lives in common/geometry/bearing_ransac.hpp
+// (namespace omnislam::geometry), shared with the estimator's two-view
+// initialisation. The tracker and its tests keep these names.
 #pragma once
 
-#include <cstdint>
-#include <vector>
-
-#include <Eigen/Core>
+#include "common/geometry/bearing_ransac.hpp"
 
 namespace omnislam::tracking {
 
-struct BearingRansacOptions {
-  double threshold_rad = 0.003;  ///< inlier when epipolar_angle() <= this [rad]
-  int max_iterations = 200;      ///< upper bound on hypotheses
-  double confidence = 0.999;     ///< stop when an outlier-free sample was drawn with this probability
-  int min_points = 15;           ///< fewer pairs: no RANSAC, every pair is an inlier
-  std::uint32_t seed = 42;       ///< sampler seed (deterministic)
-};
-
-struct BearingRansacResult {
-  Eigen::Matrix3d E_cur_prev = Eigen::Matrix3d::Zero();  ///< unit Frobenius norm; zero when not run
-  std::vector<std::uint8_t> inlier;  ///< one per pair: 1 inlier, 0 outlier
-  int num_inliers = 0;
-  int iterations = 0;  ///< hypotheses tried
-  bool ran = false;    ///< false: too few pairs, everything kept
-};
-
-/// Linear least-squares essential matrix from >= 8 pairs (`indices` into the
-/// two arrays; all pairs when empty), projected onto the essential manifold
-/// (singular values 1, 1, 0) and scaled to unit Frobenius norm.
-Eigen::Matrix3d essential_from_bearings(const std::vector<Eigen::Vector3d>& bearing_prev,
-                                        const std::vector<Eigen::Vector3d>& bearing_cur,
-                                        const std::vector<int>& indices = {});
-
-/// Angular epipolar error [rad] of one pair: the larger of the angles between
-/// f_cur and the epipolar plane of f_prev (normal E f_prev) and between
-/// f_prev and the plane of f_cur (normal E^T f_cur). Both bearings unit.
-/// 0 when a bearing sits on an epipole (every plane contains it).
-double epipolar_angle(const Eigen::Matrix3d& E_cur_prev, const Eigen::Vector3d& bearing_prev,
-                      const Eigen::Vector3d& bearing_cur);
-
-/// RANSAC with 8-point samples, adaptive iteration count, and a least-squares
-/// refit on the inliers of the best hypothesis (kept when it does not lose
-/// inliers). Pairs are (bearing_prev[k], bearing_cur[k]), unit vectors.
-BearingRansacResult ransac_essential(const std::vector<Eigen::Vector3d>& bearing_prev,
-                                     const std::vector<Eigen::Vector3d>& bearing_cur,
-                                     const BearingRansacOptions& options);
+using geometry::BearingRansacOptions;
+using geometry::BearingRansacResult;
+using geometry::epipolar_angle;
+using geometry::essential_from_bearings;
+using geometry::ransac_essential;
 
 }  // namespace omnislam::tracking

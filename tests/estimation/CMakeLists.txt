@@ -17,3 +17,6 @@ gtest_discover_tests(test_estimation PROPERTIES LABELS unit)
 target_sources(test_estimation PRIVATE test_odometry_config.cpp)
 target_compile_definitions(test_estimation PRIVATE OMNISLAM_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
 target_link_libraries(test_estimation PRIVATE yaml-cpp)
+# common/geometry: relative pose from bearings (essential decomposition, cheirality).
+target_sources(test_estimation PRIVATE test_relative_pose.cpp)
+target_link_libraries(test_estimation PRIVATE omnislam::geometry)

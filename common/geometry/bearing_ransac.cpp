@@ -1,4 +1,4 @@
-#include "fusion/tracking/bearing_ransac.hpp"
+#include "common/geometry/bearing_ransac.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 
-namespace omnislam::tracking {
+namespace omnislam::geometry {
 namespace {
 
 using Row9 = Eigen::Matrix<double, 1, 9>;
@@ -141,4 +141,52 @@ BearingRansacResult ransac_essential(const std::vector<Eigen::Vector3d>& fp,
   return res;
 }
 
-}  // namespace omnislam::tracking
+std::vector<RelativePose> decompose_essential(const Eigen::Matrix3d& E) {
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(E, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d U = svd.matrixU(), V = svd.matrixV();
+  if (U.determinant() < 0) U = -U;
+  if (V.determinant() < 0) V = -V;
+  Eigen::Matrix3d W;
+  W << 0, -1, 0, 1, 0, 0, 0, 0, 1;
+  const Eigen::Matrix3d R1 = U * W * V.transpose(), R2 = U * W.transpose() * V.transpose();
+  const Eigen::Vector3d t = U.col(2).normalized();
+  std::vector<RelativePose> out(4);
+  out[0].R_cur_prev = R1, out[0].t_cur_prev = t;
+  out[1].R_cur_prev = R1, out[1].t_cur_prev = -t;
+  out[2].R_cur_prev = R2, out[2].t_cur_prev = t;
+  out[3].R_cur_prev = R2, out[3].t_cur_prev = -t;
+  return out;
+}
+
+bool ray_depths(const RelativePose& pose, const Eigen::Vector3d& fp, const Eigen::Vector3d& fc, double* s_prev,
+                double* s_cur) {
+  // s_cur fc - s_prev (R fp) = t, least squares in (s_cur, s_prev).
+  Eigen::Matrix<double, 3, 2> A;
+  A.col(0) = fc;
+  A.col(1) = -(pose.R_cur_prev * fp);
+  const Eigen::Matrix2d AtA = A.transpose() * A;
+  if (std::abs(AtA.determinant()) < 1e-12) return false;
+  const Eigen::Vector2d s = AtA.ldlt().solve(A.transpose() * pose.t_cur_prev);
+  *s_cur = s[0];
+  *s_prev = s[1];
+  return true;
+}
+
+RelativePose relative_pose_from_essential(const Eigen::Matrix3d& E, const std::vector<Eigen::Vector3d>& fp,
+                                          const std::vector<Eigen::Vector3d>& fc,
+                                          const std::vector<std::uint8_t>& inlier) {
+  RelativePose best;
+  best.num_in_front = -1;
+  for (RelativePose cand : decompose_essential(E)) {
+    cand.num_in_front = 0;
+    for (std::size_t k = 0; k < fp.size(); ++k) {
+      if (!inlier.empty() && !inlier[k]) continue;
+      double sp = 0, sc = 0;
+      if (ray_depths(cand, fp[k], fc[k], &sp, &sc) && sp > 0 && sc > 0) ++cand.num_in_front;
+    }
+    if (cand.num_in_front > best.num_in_front) best = cand;
+  }
+  return best;
+}
+
+}  // namespace omnislam::geometry
