@@ -8,6 +8,8 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "common/geometry/bearing_ransac.hpp"
+
 namespace omnislam::estimation {
 
 const char* to_string(TrackingStatus status) {
@@ -69,6 +71,9 @@ Status OdometryOptions::validate() const {
   if (local_ba_keyframes != 0 && local_ba_keyframes < 2)
     return fail(p + "local_ba_keyframes: must be 0 (off) or >= 2");
   if (Status s = local_ba.validate(); !s) return fail("odometry." + s.message());
+  if (!pos(init_min_parallax_rad)) return fail(p + "init_min_parallax_rad: must be finite and > 0");
+  if (init_max_frames < 1) return fail(p + "init_max_frames: must be >= 1");
+  if (!pos(init_ransac_threshold_rad)) return fail(p + "init_ransac_threshold_rad: must be finite and > 0");
   if (cull_min_checks < 1) return fail(p + "cull_min_checks: must be >= 1");
   if (!(cull_max_outlier_ratio > 0.0 && cull_max_outlier_ratio <= 1.0))
     return fail(p + "cull_max_outlier_ratio: must be in (0, 1]");
@@ -152,6 +157,10 @@ Result<OdometryOutput> PanoramicOdometry::process(const OdometryFrame& frame) {
   out.rejected_features =
       out.rejected_unknown_camera + out.rejected_bad_bearing + out.rejected_duplicate_id + out.rejected_bad_range;
 
+  // Up to scale (two-view initialisation): metric ranges do not fit the map.
+  if (initialised_ && !metric_)
+    for (FrameFeature& f : features) f.range_m.reset();
+
   // ---- Initialisation from LiDAR ranges (world = rig frame now).
   if (!initialised_) {
     std::size_t ranged = 0;
@@ -159,12 +168,17 @@ Result<OdometryOutput> PanoramicOdometry::process(const OdometryFrame& frame) {
     if (ranged < static_cast<std::size_t>(options_.min_init_points)) {
       out.status = TrackingStatus::initialising;
       out.message = ranged == 0
-                        ? "no LiDAR range in this frame: cannot initialise metrically (the up-to-scale "
-                          "two-view initialisation is not available yet)"
+                        ? "no LiDAR range in this frame: cannot initialise metrically"
                         : "only " + std::to_string(ranged) + " features with a LiDAR range, min_init_points is " +
-                              std::to_string(options_.min_init_points);
+                              std::to_string(options_.min_init_points) + ": cannot initialise metrically";
+      if (options_.two_view_init) {
+        std::string metric_msg = out.message;
+        if (try_two_view_init(features, frame.stamp, &out)) return out;
+        out.message = metric_msg + "; " + out.message;
+      }
       return out;
     }
+    metric_ = true;
     for (const FrameFeature& f : features)
       if (f.range_m) add_lidar_point(f, Eigen::Isometry3d::Identity());
     initialised_ = true;
@@ -247,15 +261,16 @@ Result<OdometryOutput> PanoramicOdometry::process(const OdometryFrame& frame) {
   if (!tracked) {
     lost_ = true;
     out.status = TrackingStatus::lost;
-    out.metric = true;
+    out.metric = metric_;
     out.T_world_rig = T_pred;
     out.num_map_points = map_.size();
     out.map_version = map_version_;
     return out;  // the pose history keeps the last tracked pose
   }
   lost_ = false;
-  out.status = was_lost ? TrackingStatus::relocalised : TrackingStatus::tracking_metric;
-  out.metric = true;
+  out.status = was_lost ? TrackingStatus::relocalised
+                        : (metric_ ? TrackingStatus::tracking_metric : TrackingStatus::tracking_up_to_scale);
+  out.metric = metric_;
   out.message.clear();
   out.T_world_rig = est.T_world_rig;
   out.covariance = est.covariance;
@@ -446,6 +461,136 @@ Result<OdometryOutput> PanoramicOdometry::process(const OdometryFrame& frame) {
   return out;
 }
 
+bool PanoramicOdometry::try_two_view_init(const std::vector<FrameFeature>& features, TimeNs stamp,
+                                          OdometryOutput* out) {
+  const std::size_t min_points = static_cast<std::size_t>(options_.min_init_points);
+  auto set_reference = [&](const std::string& why) {
+    init_ref_.reset();
+    if (features.size() < min_points) {
+      out->message = "two-view initialisation: only " + std::to_string(features.size()) + " features (min_init_points " +
+                     std::to_string(min_points) + ")";
+      return false;
+    }
+    InitReference ref;
+    ref.stamp = stamp;
+    ref.frame = frame_index_;
+    for (const FrameFeature& f : features) ref.features[f.feature_id] = f;
+    init_ref_ = std::move(ref);
+    out->message = "two-view initialisation: " + why + ", reference view set";
+    return false;
+  };
+  if (!init_ref_) return set_reference("no reference");
+  // Pairs by feature id, bearings rotated into the rig frame (one centre:
+  // the lever arms are neglected here, they enter again from tracking on).
+  std::vector<Eigen::Vector3d> fp, fc;
+  std::vector<const FrameFeature*> f_ref, f_cur;
+  for (const FrameFeature& f : features) {
+    const auto it = init_ref_->features.find(f.feature_id);
+    if (it == init_ref_->features.end()) continue;
+    fp.push_back(T_rig_cam_[it->second.camera_index].linear() * it->second.bearing_cam);
+    fc.push_back(T_rig_cam_[f.camera_index].linear() * f.bearing_cam);
+    f_ref.push_back(&it->second);
+    f_cur.push_back(&f);
+  }
+  const bool stale = frame_index_ - init_ref_->frame > options_.init_max_frames;
+  if (fp.size() < min_points || stale)
+    return set_reference(stale ? "no success within init_max_frames"
+                               : "only " + std::to_string(fp.size()) + " features still tracked from the reference");
+  geometry::BearingRansacOptions ro;
+  ro.threshold_rad = options_.init_ransac_threshold_rad;
+  ro.max_iterations = options_.ransac.max_iterations;
+  ro.confidence = options_.ransac.confidence;
+  ro.min_points = 8;
+  ro.seed = static_cast<std::uint32_t>(options_.ransac.seed + static_cast<std::uint64_t>(frame_index_));
+  const geometry::BearingRansacResult rr = geometry::ransac_essential(fp, fc, ro);
+  if (!rr.ran || static_cast<std::size_t>(rr.num_inliers) < min_points) {
+    out->message = "two-view initialisation: essential RANSAC found " + std::to_string(rr.num_inliers) + " inliers";
+    return false;
+  }
+  const geometry::RelativePose rel = geometry::relative_pose_from_essential(rr.E_cur_prev, fp, fc, rr.inlier);
+  std::vector<double> parallax;
+  for (std::size_t k = 0; k < fp.size(); ++k)
+    if (rr.inlier[k]) parallax.push_back(angle_between(fc[k], rel.R_cur_prev * fp[k]));
+  std::nth_element(parallax.begin(), parallax.begin() + parallax.size() / 2, parallax.end());
+  const double median_parallax = parallax[parallax.size() / 2];
+  if (median_parallax < options_.init_min_parallax_rad) {
+    out->message = "two-view initialisation: median parallax " + std::to_string(median_parallax * 180.0 / M_PI) +
+                   " deg < init_min_parallax_rad";
+    return false;
+  }
+  // World = the reference rig frame; the current pose from the relative one.
+  Eigen::Isometry3d T_cur_ref = Eigen::Isometry3d::Identity();
+  T_cur_ref.linear() = rel.R_cur_prev;
+  T_cur_ref.translation() = rel.t_cur_prev;
+  Eigen::Isometry3d T_world_rig = T_cur_ref.inverse();
+  std::unordered_map<std::uint64_t, OdometryMapPoint> points;
+  for (std::size_t k = 0; k < fp.size(); ++k) {
+    if (!rr.inlier[k]) continue;
+    std::vector<TriangulationView> views = {
+        {T_rig_cam_[f_ref[k]->camera_index], f_ref[k]->bearing_cam, std::nullopt, 0.0},
+        {T_world_rig * T_rig_cam_[f_cur[k]->camera_index], f_cur[k]->bearing_cam, std::nullopt, 0.0}};
+    const TriangulatedPoint tp = triangulate(views, options_.triangulation);
+    if (!tp.ok()) continue;
+    OdometryMapPoint mp;
+    mp.feature_id = f_cur[k]->feature_id;
+    mp.camera_index = f_cur[k]->camera_index;
+    mp.p_world = tp.p_world;
+    mp.sigma_m = std::sqrt(std::max(0.0, tp.covariance.eigenvalues().real().maxCoeff()));
+    mp.last_seen_frame = frame_index_;
+    mp.views = std::move(views);
+    points[mp.feature_id] = std::move(mp);
+  }
+  if (points.size() < min_points) {
+    out->message = "two-view initialisation: only " + std::to_string(points.size()) + " points triangulated";
+    return false;
+  }
+  // Refine the current pose on the new points (multi-centre model).
+  std::vector<BearingObservation> obs;
+  for (const FrameFeature& f : features) {
+    const auto it = points.find(f.feature_id);
+    if (it == points.end()) continue;
+    BearingObservation o;
+    o.camera_index = f.camera_index;
+    o.feature_id = f.feature_id;
+    o.bearing_cam = f.bearing_cam;
+    o.p_world = it->second.p_world;
+    obs.push_back(o);
+  }
+  Matrix6d covariance = 1e6 * Matrix6d::Identity();
+  if (auto est = optimize_pose(obs, T_rig_cam_, T_world_rig, options_.pose); est) {
+    covariance = est->covariance;
+    out->num_inliers = est->num_inliers;
+    for (std::size_t k = 0; k < obs.size(); ++k) (est->inlier[k] ? out->inlier_ids : out->outlier_ids).push_back(obs[k].feature_id);
+  }
+  out->num_observations = obs.size();
+  map_ = std::move(points);
+  initialised_ = true;
+  metric_ = false;
+  out->status = TrackingStatus::tracking_up_to_scale;
+  out->metric = false;
+  out->message = "initialised from two views (up to scale: |t| = 1 map unit between the reference and this frame)";
+  out->T_world_rig = T_world_rig;
+  out->covariance = covariance;
+  out->is_keyframe = true;
+  out->new_points_triangulated = map_.size();
+  out->num_map_points = map_.size();
+  out->map_version = ++map_version_;
+  pose_prev_ = {init_ref_->stamp, Eigen::Isometry3d::Identity()};
+  pose_last_ = {stamp, T_world_rig};
+  kf_stamp_ = stamp;
+  kf_T_world_rig_ = T_world_rig;
+  kf_inliers_ = out->num_inliers > 0 ? out->num_inliers : map_.size();
+  for (const FrameFeature& f : features)
+    if (!map_.count(f.feature_id)) {
+      Track& t = tracks_[f.feature_id];
+      t.camera_index = f.camera_index;
+      t.last_seen_frame = frame_index_;
+      t.views.push_back({T_world_rig * T_rig_cam_[f.camera_index], f.bearing_cam, std::nullopt, 0.0});
+    }
+  init_ref_.reset();
+  return true;
+}
+
 std::unique_ptr<PanoramicOdometry::BaJob> PanoramicOdometry::make_ba_job() const {
   auto job = std::make_unique<BaJob>();
   job->T_rig_cam = T_rig_cam_;
@@ -457,7 +602,8 @@ std::unique_ptr<PanoramicOdometry::BaJob> PanoramicOdometry::make_ba_job() const
     for (const FrameFeature& f : rec.features) constraints[f.feature_id] += f.range_m ? 2 : 1;
   std::unordered_map<std::uint64_t, std::size_t> point_index;
   for (std::size_t k = 0; k < keyframes_.size(); ++k) {
-    job->kfs.push_back({keyframes_[k].T_world_rig, k == 0});
+    // Gauge: the oldest keyframe; up to scale also the second (the scale).
+    job->kfs.push_back({keyframes_[k].T_world_rig, k == 0 || (!metric_ && k == 1)});
     job->kf_stamps.push_back(keyframes_[k].stamp);
     for (const FrameFeature& f : keyframes_[k].features) {
       const auto it = map_.find(f.feature_id);

@@ -11,9 +11,9 @@
 //            triangulation (parallax check) -> keyframe decision -> culling.
 // Its output carries what RigPose and TrackingFeedback publish.
 //
-// Not (yet) here: the no-LiDAR two-view initialisation (see process()),
-// local bundle adjustment in its own thread (it is optional and synchronous,
-// off by default), re-finding lost points by descriptor.
+// Without LiDAR: a two-view initialisation on bearings, then tracking up to
+// scale (status tracking_up_to_scale, metric = false). Local BA (optional)
+// runs in a worker thread, applied at the next keyframe.
 #pragma once
 
 #include <array>
@@ -135,6 +135,19 @@ struct OdometryOptions {
   /// is slower than the keyframe interval. false: synchronous in process().
   bool local_ba_async = true;
   LocalBaOptions local_ba;
+  // --- No-LiDAR two-view initialisation (up to scale).
+  /// Without min_init_points ranged features, initialise from two views:
+  /// relative pose on bearings (RANSAC on the essential matrix, bearings
+  /// rotated into the rig frame), |t| = 1 map unit, then track up to scale.
+  bool two_view_init = true;
+  /// Median rotation-compensated angle between the two views' rays of the
+  /// RANSAC inliers needed to initialise [rad]. > 0.
+  double init_min_parallax_rad = 2.0 * M_PI / 180.0;
+  /// The reference view is replaced by the current frame after this many
+  /// frames without success (or when fewer than min_init_points ids match). >= 1.
+  int init_max_frames = 30;
+  /// Essential-matrix RANSAC threshold (epipolar angle) [rad]. > 0.
+  double init_ransac_threshold_rad = 3e-3;
   int cull_min_checks = 4;           ///< culling looks at points checked this often, >= 1
   double cull_max_outlier_ratio = 0.5;  ///< cull when outliers / checks exceed it, in (0, 1]
   int cull_unseen_frames = 50;       ///< cull points not observed for this many frames, >= 1
@@ -170,11 +183,9 @@ class PanoramicOdometry {
   /// (stamp not after the previous frame's); bad features are dropped and
   /// counted in rejected_features.
   ///
-  /// Without ranges on frame 0 the map cannot be initialised metrically and
-  /// the status stays `initialising`. TODO([H] + tracker [E]): the no-LiDAR
-  /// two-view initialisation (relative pose on bearings with RANSAC, being
-  /// written in fusion/tracking/) then an up-to-scale map, status
-  /// tracking_up_to_scale. Not duplicated here.
+  /// Without ranges the map cannot be initialised metrically: with
+  /// two_view_init it initialises from two views once the parallax suffices
+  /// and then tracks up to scale (status tracking_up_to_scale, metric false).
   Result<OdometryOutput> process(const OdometryFrame& frame);
 
   const std::unordered_map<std::uint64_t, OdometryMapPoint>& map() const { return map_; }
@@ -202,6 +213,16 @@ class PanoramicOdometry {
   PanoramicOdometry(RigExtrinsics T_rig_cam, OdometryOptions options);
 
   Eigen::Isometry3d predict(TimeNs stamp) const;
+  /// The no-LiDAR initialisation: reference view, then relative pose +
+  /// triangulation once the parallax suffices. Fills out; true when initialised.
+  bool try_two_view_init(const std::vector<FrameFeature>& features, TimeNs stamp, OdometryOutput* out);
+  struct InitReference {
+    TimeNs stamp = 0;
+    std::int64_t frame = 0;
+    std::unordered_map<std::uint64_t, FrameFeature> features;
+  };
+  std::optional<InitReference> init_ref_;
+  bool metric_ = true;  // false after a two-view (up-to-scale) initialisation
   void add_lidar_point(const FrameFeature& f, const Eigen::Isometry3d& T_world_rig);
 
   RigExtrinsics T_rig_cam_;

@@ -260,21 +260,48 @@ TEST(PanoramicOdometry, MetricTrajectoryWithSynchronousLocalBundleAdjustment) {
   run_metric_sequence(o, "ladybug, ~600 obs/frame, synchronous local BA over 5 keyframes", cfg);
 }
 
-TEST(PanoramicOdometry, WithoutLidarItSaysItCannotInitialiseMetrically) {
+// Without LiDAR: the two-view initialisation, then tracking up to scale.
+// Judged by the ATE after Sim(3) alignment (the scale is unobservable).
+TEST(PanoramicOdometry, WithoutLidarItInitialisesFromTwoViewsAndTracksUpToScale) {
   SequenceConfig cfg;
-  cfg.frames = 5;
   cfg.lidar_fraction = 0.0;
   const Sequence s = make_sequence(cfg);
   auto odo = PanoramicOdometry::create(s.rig);
   ASSERT_TRUE(odo.ok());
-  for (const auto& f : s.frames) {
-    auto r = odo->process(f);
+  std::vector<Eigen::Vector3d> p_ref, p_est;
+  int init_frame = -1;
+  for (std::size_t k = 0; k < s.frames.size(); ++k) {
+    auto r = odo->process(s.frames[k]);
     ASSERT_TRUE(r.ok());
-    EXPECT_EQ(r->status, TrackingStatus::initialising);
+    if (init_frame < 0 && r->status == TrackingStatus::initialising) {
+      EXPECT_FALSE(r->metric);
+      EXPECT_NE(r->message.find("cannot initialise metrically"), std::string::npos) << r->message;
+      if (k == 0) {
+        // The reference view of the two-view initialisation.
+        p_ref.push_back(s.T_world_rig[k].translation());
+        p_est.push_back(Eigen::Vector3d::Zero());
+      }
+      continue;
+    }
+    if (init_frame < 0) init_frame = static_cast<int>(k);
+    ASSERT_EQ(r->status, TrackingStatus::tracking_up_to_scale) << "frame " << k << ": " << r->message;
     EXPECT_FALSE(r->metric);
-    EXPECT_NE(r->message.find("cannot initialise metrically"), std::string::npos) << r->message;
+    p_ref.push_back(s.T_world_rig[k].translation());
+    p_est.push_back(r->T_world_rig.translation());
   }
-  EXPECT_FALSE(odo->initialised());
+  ASSERT_GT(init_frame, 0);
+  EXPECT_LT(init_frame, 15);
+  EXPECT_TRUE(odo->initialised());
+  const auto sim3 = eval::umeyama(p_est, p_ref, true);
+  ASSERT_TRUE(sim3.ok());
+  double sq = 0.0;
+  for (std::size_t k = 0; k < p_est.size(); ++k) sq += (sim3->apply(p_est[k]) - p_ref[k]).squaredNorm();
+  const double rmse = std::sqrt(sq / p_est.size());
+  const double path = s.path_length_m;
+  std::printf("odometry without LiDAR: initialised at frame %d, %zu frames, path %.1f m, ATE after Sim(3) %.4f m "
+              "(%.3f %% of the path), scale %.3f\n",
+              init_frame, p_est.size(), path, rmse, 100.0 * rmse / path, sim3->scale);
+  EXPECT_LT(rmse, 0.005 * path);  // the bound: 0.5 % of the path length
 }
 
 TEST(PanoramicOdometry, APoorPredictionTriggersRansacAndABlackoutRecovers) {
