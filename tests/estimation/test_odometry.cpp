@@ -356,7 +356,31 @@ TEST(PanoramicOdometry, BadInputIsCountedAndDuplicateStampsRejected) {
   auto r = odo->process(s.frames[1]);
   ASSERT_TRUE(r.ok());
   EXPECT_EQ(r->rejected_features, 4u);
+  EXPECT_EQ(r->rejected_unknown_camera, 1u);
+  EXPECT_EQ(r->rejected_bad_bearing, 1u);
+  EXPECT_EQ(r->rejected_bad_range, 1u);
+  EXPECT_EQ(r->rejected_duplicate_id, 1u);
   EXPECT_EQ(r->status, TrackingStatus::tracking_metric);
+  // Each reason alone, and the ones the first frame did not have: a
+  // non-unit bearing, a negative range, an infinite sigma, a range beyond
+  // max_range_m; all on frame 2.
+  {
+    auto odo2 = PanoramicOdometry::create(s.rig);
+    ASSERT_TRUE(odo2.ok());
+    ASSERT_TRUE(odo2->process(s.frames[0]).ok());
+    auto f = s.frames[2];
+    f.features[0].bearing_cam *= 1.1;                                  // not unit
+    f.features[1].range_m = -2.0, f.features[1].range_sigma_m = 0.1;   // negative range
+    f.features[2].range_m = 4.0, f.features[2].range_sigma_m = INFINITY;
+    f.features[3].range_m = 1e4, f.features[3].range_sigma_m = 0.1;    // > max_range_m
+    auto r2 = odo2->process(f);
+    ASSERT_TRUE(r2.ok());
+    EXPECT_EQ(r2->rejected_bad_bearing, 1u);
+    EXPECT_EQ(r2->rejected_bad_range, 3u);
+    EXPECT_EQ(r2->rejected_unknown_camera + r2->rejected_duplicate_id, 0u);
+    EXPECT_EQ(r2->rejected_features, 4u);
+    EXPECT_EQ(r2->status, TrackingStatus::tracking_metric);
+  }
   auto dup = s.frames[2];
   dup.stamp = s.frames[1].stamp;
   auto e = odo->process(dup);
