@@ -70,6 +70,8 @@ const std::map<std::string, Section>& sections() {
            {"init_min_parallax_rad", OMNI_FIELD(double, init_min_parallax_rad)},
            {"init_max_frames", OMNI_FIELD(int, init_max_frames)},
            {"init_ransac_threshold_rad", OMNI_FIELD(double, init_ransac_threshold_rad)},
+           {"reinit_lost_frames", OMNI_FIELD(int, reinit_lost_frames)},
+           {"max_extrapolation_s", OMNI_FIELD(double, max_extrapolation_s)},
            {"cull_min_checks", OMNI_FIELD(int, cull_min_checks)},
            {"cull_max_outlier_ratio", OMNI_FIELD(double, cull_max_outlier_ratio)},
            {"cull_unseen_frames", OMNI_FIELD(int, cull_unseen_frames)},

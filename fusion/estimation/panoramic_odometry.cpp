@@ -74,6 +74,9 @@ Status OdometryOptions::validate() const {
   if (!pos(init_min_parallax_rad)) return fail(p + "init_min_parallax_rad: must be finite and > 0");
   if (init_max_frames < 1) return fail(p + "init_max_frames: must be >= 1");
   if (!pos(init_ransac_threshold_rad)) return fail(p + "init_ransac_threshold_rad: must be finite and > 0");
+  if (reinit_lost_frames < 0) return fail(p + "reinit_lost_frames: must be >= 0 (0 = never)");
+  if (!(std::isfinite(max_extrapolation_s) && max_extrapolation_s >= 0.0))
+    return fail(p + "max_extrapolation_s: must be finite and >= 0");
   if (cull_min_checks < 1) return fail(p + "cull_min_checks: must be >= 1");
   if (!(cull_max_outlier_ratio > 0.0 && cull_max_outlier_ratio <= 1.0))
     return fail(p + "cull_max_outlier_ratio: must be in (0, 1]");
@@ -101,6 +104,16 @@ Eigen::Isometry3d PanoramicOdometry::predict(TimeNs stamp) const {
   if (!pose_prev_ || lost_) return pose_last_->second;
   const double dt_prev = static_cast<double>(pose_last_->first - pose_prev_->first);
   const double dt = static_cast<double>(stamp - pose_last_->first);
+  if (!(dt_prev > 0.0)) return pose_last_->second;
+  const Vector6d v = minus_right(pose_last_->second, pose_prev_->second) / dt_prev;
+  return plus_right(pose_last_->second, v * dt);
+}
+
+Eigen::Isometry3d PanoramicOdometry::extrapolate(TimeNs stamp) const {
+  if (!pose_last_) return Eigen::Isometry3d::Identity();
+  if (!pose_prev_) return pose_last_->second;
+  const double dt_prev = static_cast<double>(pose_last_->first - pose_prev_->first);
+  const double dt = std::min(static_cast<double>(stamp - pose_last_->first), options_.max_extrapolation_s * 1e9);
   if (!(dt_prev > 0.0)) return pose_last_->second;
   const Vector6d v = minus_right(pose_last_->second, pose_prev_->second) / dt_prev;
   return plus_right(pose_last_->second, v * dt);
@@ -235,7 +248,7 @@ Result<OdometryOutput> PanoramicOdometry::process(const OdometryFrame& frame) {
       out.used_ransac = true;
       RansacPoseOptions ro = options_.ransac;
       ro.seed = options_.ransac.seed + static_cast<std::uint64_t>(frame_index_);
-      const auto rs = ransac_rig_pose(obs, T_rig_cam_, ro, T_pred);
+      const auto rs = ransac_rig_pose(obs, T_rig_cam_, ro, lost_ ? extrapolate(frame.stamp) : T_pred);
       if (rs) T_init = rs->T_world_rig;
       else {
         init_ok = false;
@@ -260,13 +273,52 @@ Result<OdometryOutput> PanoramicOdometry::process(const OdometryFrame& frame) {
 
   if (!tracked) {
     lost_ = true;
+    ++lost_frames_;
+    const Eigen::Isometry3d T_extrapolated = extrapolate(frame.stamp);
+    std::size_t ranged = 0;
+    for (const FrameFeature& f : features) ranged += f.range_m.has_value();
+    if (metric_ && options_.reinit_lost_frames > 0 && lost_frames_ >= options_.reinit_lost_frames &&
+        ranged >= static_cast<std::size_t>(options_.min_init_points)) {
+      // Re-initialise: a new map from this frame's ranges at the
+      // extrapolated pose, in the old world frame (the trajectory goes on).
+      ba_job_.reset();  // joins; its result belongs to the old map
+      keyframes_.clear();
+      out.culled_points = map_.size();
+      map_.clear();
+      tracks_.clear();
+      for (const FrameFeature& f : features)
+        if (f.range_m) add_lidar_point(f, T_extrapolated);
+        else {
+          Track& t = tracks_[f.feature_id];
+          t.camera_index = f.camera_index;
+          t.last_seen_frame = frame_index_;
+          t.views.push_back({T_extrapolated * T_rig_cam_[f.camera_index], f.bearing_cam, std::nullopt, 0.0});
+        }
+      lost_ = false;
+      lost_frames_ = 0;
+      out.status = TrackingStatus::relocalised;
+      out.metric = true;
+      out.message = "re-initialised from LiDAR ranges at the constant-velocity extrapolation (" + out.message + ")";
+      out.T_world_rig = T_extrapolated;
+      out.is_keyframe = true;
+      out.new_points_lidar = ranged;
+      out.num_map_points = map_.size();
+      out.map_version = ++map_version_;
+      pose_prev_ = pose_last_;
+      pose_last_ = {frame.stamp, T_extrapolated};
+      kf_stamp_ = frame.stamp;
+      kf_T_world_rig_ = T_extrapolated;
+      kf_inliers_ = ranged;
+      return out;
+    }
     out.status = TrackingStatus::lost;
     out.metric = metric_;
-    out.T_world_rig = T_pred;
+    out.T_world_rig = T_extrapolated;
     out.num_map_points = map_.size();
     out.map_version = map_version_;
     return out;  // the pose history keeps the last tracked pose
   }
+  lost_frames_ = 0;
   lost_ = false;
   out.status = was_lost ? TrackingStatus::relocalised
                         : (metric_ ? TrackingStatus::tracking_metric : TrackingStatus::tracking_up_to_scale);

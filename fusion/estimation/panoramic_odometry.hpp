@@ -148,6 +148,15 @@ struct OdometryOptions {
   int init_max_frames = 30;
   /// Essential-matrix RANSAC threshold (epipolar angle) [rad]. > 0.
   double init_ransac_threshold_rad = 3e-3;
+  // --- Recovery.
+  /// After this many consecutive lost frames, a frame with >= min_init_points
+  /// LiDAR ranges re-initialises the map (metric mode): a new map at the
+  /// constant-velocity extrapolation of the last tracked poses, in the old
+  /// world frame (status relocalised). 0 = never.
+  int reinit_lost_frames = 3;
+  /// While lost, the pose is extrapolated with the last velocity for at most
+  /// this long, then held [s]. >= 0.
+  double max_extrapolation_s = 3.0;
   int cull_min_checks = 4;           ///< culling looks at points checked this often, >= 1
   double cull_max_outlier_ratio = 0.5;  ///< cull when outliers / checks exceed it, in (0, 1]
   int cull_unseen_frames = 50;       ///< cull points not observed for this many frames, >= 1
@@ -213,6 +222,10 @@ class PanoramicOdometry {
   PanoramicOdometry(RigExtrinsics T_rig_cam, OdometryOptions options);
 
   Eigen::Isometry3d predict(TimeNs stamp) const;
+  /// The constant-velocity extrapolation of the last two tracked poses (also
+  /// while lost), at most max_extrapolation_s beyond the last one.
+  Eigen::Isometry3d extrapolate(TimeNs stamp) const;
+  int lost_frames_ = 0;  // consecutive
   /// The no-LiDAR initialisation: reference view, then relative pose +
   /// triangulation once the parallax suffices. Fills out; true when initialised.
   bool try_two_view_init(const std::vector<FrameFeature>& features, TimeNs stamp, OdometryOutput* out);

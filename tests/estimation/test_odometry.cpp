@@ -339,6 +339,71 @@ TEST(PanoramicOdometry, APoorPredictionTriggersRansacAndABlackoutRecovers) {
   EXPECT_TRUE(saw_lost && saw_relocalised);
 }
 
+// A 2 s black-out of every camera (20 frames at 10 Hz): the odometry keeps
+// publishing (lost, pose extrapolated with the last velocity), then
+// recovers: with the feature ids kept, by RANSAC against the local map;
+// with new ids (a tracker restart), by re-initialising from the LiDAR
+// ranges at the extrapolated pose. Bound after the black-out: 5 cm / 0.2 deg
+// with the old ids (relocalised against the map: no drift added); with new
+// ids the extrapolation error over 2 s carries over (see below).
+TEST(PanoramicOdometry, ATwoSecondBlackoutRecovers) {
+  for (const bool new_ids : {false, true}) {
+    SequenceConfig cfg;
+    cfg.frames = 70;
+    cfg.num_points = 400;
+    Sequence s = make_sequence(cfg);
+    const int b0 = 25, b1 = 45;
+    for (int k = b0; k < b1; ++k) s.frames[k].features.clear();
+    if (new_ids)
+      for (int k = b1; k < cfg.frames; ++k)
+        for (auto& f : s.frames[k].features) f.feature_id += 1ULL << 62;  // same point, new id (bits 56.. hold the camera)
+    auto odo = PanoramicOdometry::create(s.rig);
+    ASSERT_TRUE(odo.ok());
+    int recovered_at = -1;
+    double err_first = 0, rot_first = 0, err_max = 0, rot_max = 0;
+    for (int k = 0; k < cfg.frames; ++k) {
+      auto r = odo->process(s.frames[k]);
+      ASSERT_TRUE(r.ok()) << r.message();
+      EXPECT_TRUE(r->T_world_rig.matrix().allFinite());
+      if (k >= b0 && k < b1) {
+        EXPECT_EQ(r->status, TrackingStatus::lost) << "frame " << k;
+        continue;
+      }
+      if (k < b0) continue;
+      if (recovered_at < 0 && r->status == TrackingStatus::relocalised) {
+        recovered_at = k;
+        err_first = translation_error_m(r->T_world_rig, s.T_world_rig[k]);
+        rot_first = rotation_error_rad(r->T_world_rig, s.T_world_rig[k]);
+        std::printf("black-out 2 s (%s ids): relocalised at frame %d (%d after): %s\n", new_ids ? "new" : "same", k,
+                    k - b1, r->message.c_str());
+      }
+      if (recovered_at < 0) continue;
+      if (k > recovered_at) EXPECT_EQ(r->status, TrackingStatus::tracking_metric) << "frame " << k << " " << r->message;
+      err_max = std::max(err_max, translation_error_m(r->T_world_rig, s.T_world_rig[k]));
+      rot_max = std::max(rot_max, rotation_error_rad(r->T_world_rig, s.T_world_rig[k]));
+    }
+    std::printf("  after recovery: error at recovery %.3f m / %.3f deg, max after %.3f m / %.3f deg\n", err_first,
+                rot_first / kDeg, err_max, rot_max / kDeg);
+    ASSERT_GE(recovered_at, b1);
+    EXPECT_LE(recovered_at, b1 + (new_ids ? 3 : 0));
+    if (!new_ids) {
+      EXPECT_LT(err_max, 0.05);
+      EXPECT_LT(rot_max, 0.2 * kDeg);
+    } else {
+      // The new map inherits the extrapolation's error at frame b1 (the path
+      // curves and its yaw oscillates: 2 s of constant velocity miss by
+      // 0.73 m and 24 deg), and the heading error then turns into
+      // a position error growing with the distance travelled. Measured:
+      // 0.73 m / 24 deg at the recovery, 3.0 m at most over the next 2.5 s.
+      // Honest bounds, not the wish: re-finding the old points by
+      // descriptor would relocalise against the old map instead.
+      EXPECT_LT(err_first, 1.0);
+      EXPECT_LT(err_max, 4.0);
+      EXPECT_LT(rot_max, 30.0 * kDeg);
+    }
+  }
+}
+
 TEST(PanoramicOdometry, BadInputIsCountedAndDuplicateStampsRejected) {
   SequenceConfig cfg;
   cfg.frames = 3;
