@@ -20,6 +20,8 @@ Status LocalBaOptions::validate() const {
   if (!pos(loss_scale_rad)) return fail(p + "loss_scale_rad: must be finite and > 0");
   if (max_iterations < 1) return fail(p + "max_iterations: must be >= 1");
   if (!pos(function_tolerance)) return fail(p + "function_tolerance: must be > 0");
+  if (!(std::isfinite(range_loss_sigmas) && range_loss_sigmas >= 0.0))
+    return fail(p + "range_loss_sigmas: must be finite and >= 0 (0 = no robust loss on ranges)");
   return ok_status();
 }
 
@@ -53,6 +55,10 @@ Result<LocalBaResult> local_bundle_adjust(std::vector<BaKeyframe>* keyframes, st
   const double a = options.loss_scale_rad / options.bearing_sigma_rad;
   if (options.loss == LossType::huber) loss = std::make_unique<ceres::HuberLoss>(a);
   if (options.loss == LossType::cauchy) loss = std::make_unique<ceres::CauchyLoss>(a);
+  // LiDAR ranges at depth edges can be metres off: Huber on them too, at
+  // range_loss_sigmas (whitened units). 0 = plain least squares.
+  std::unique_ptr<ceres::LossFunction> range_loss;
+  if (options.range_loss_sigmas > 0) range_loss = std::make_unique<ceres::HuberLoss>(options.range_loss_sigmas);
 
   for (const BaObservation& o : obs) {
     double* pose = blocks[o.keyframe].data();
@@ -62,7 +68,7 @@ Result<LocalBaResult> local_bundle_adjust(std::vector<BaKeyframe>* keyframes, st
         loss.get(), pose, point);
     if (o.range_m)
       problem.AddResidualBlock(RangePriorCost::Create(T_rig_cam[o.camera_index], *o.range_m, o.range_sigma_m),
-                               nullptr, pose, point);
+                               range_loss.get(), pose, point);
   }
   bool any_fixed = false;
   for (std::size_t k = 0; k < keyframes->size(); ++k) {

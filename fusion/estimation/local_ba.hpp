@@ -38,9 +38,11 @@ struct BaObservation {
 struct LocalBaOptions {
   double bearing_sigma_rad = 1e-3;  ///< [rad], > 0
   LossType loss = LossType::huber;
-  double loss_scale_rad = 2.5e-3;   ///< [rad], > 0 (bearing residuals only; ranges are not robustified)
+  double loss_scale_rad = 2.5e-3;   ///< [rad], > 0 (bearing residuals; ranges: range_loss_sigmas)
   int max_iterations = 20;          ///< Ceres iterations, >= 1
   double function_tolerance = 1e-8; ///< > 0
+  /// Huber scale of the range priors in sigmas (whitened units); 0 = none. >= 0.
+  double range_loss_sigmas = 3.0;
 
   Status validate() const;  ///< names the bad key ("local_ba.<key>: ...")
 };

@@ -117,6 +117,7 @@ const std::map<std::string, Section>& sections() {
            {"loss_scale_rad", OMNI_FIELD(double, local_ba.loss_scale_rad)},
            {"max_iterations", OMNI_FIELD(int, local_ba.max_iterations)},
            {"function_tolerance", OMNI_FIELD(double, local_ba.function_tolerance)},
+           {"range_loss_sigmas", OMNI_FIELD(double, local_ba.range_loss_sigmas)},
        }},
   };
   return s;

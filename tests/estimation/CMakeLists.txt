@@ -20,3 +20,18 @@ target_link_libraries(test_estimation PRIVATE yaml-cpp)
 # common/geometry: relative pose from bearings (essential decomposition, cheirality).
 target_sources(test_estimation PRIVATE test_relative_pose.cpp)
 target_link_libraries(test_estimation PRIVATE omnislam::geometry)
+# test_estimation_sim: the fusion chain on the simulator (sim -> tracker ->
+# depth -> odometry), a few seconds (unit); test_estimation_long: the whole
+# 300 m loop (label long).
+find_package(OpenCV REQUIRED COMPONENTS core imgproc)
+add_executable(test_estimation_sim test_sim_pipeline.cpp)
+target_include_directories(test_estimation_sim PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(test_estimation_sim PRIVATE omnislam::estimation omnislam::tracking omnislam::depth omnislam::sim
+  omnislam::eval GTest::gtest_main ${OpenCV_LIBS})
+gtest_discover_tests(test_estimation_sim PROPERTIES LABELS unit TIMEOUT 600)
+add_executable(test_estimation_long test_sim_pipeline.cpp)
+target_include_directories(test_estimation_long PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(test_estimation_long PRIVATE OMNISLAM_LONG=1)
+target_link_libraries(test_estimation_long PRIVATE omnislam::estimation omnislam::tracking omnislam::depth omnislam::sim
+  omnislam::eval GTest::gtest_main ${OpenCV_LIBS})
+gtest_discover_tests(test_estimation_long TEST_PREFIX long. PROPERTIES LABELS long TIMEOUT 3600)

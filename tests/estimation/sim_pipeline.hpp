@@ -1,0 +1,184 @@
+// The fusion-level pipeline in-process (no DDS, no budget manager):
+// sim::Sequence -> tracking::Tracker per camera -> depth::DepthRegistrar ->
+// PanoramicOdometry, with the simulator's ground truth. The depth registrar
+// gets the odometry's own poses (as it gets RigPose in the running system).
+#pragma once
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "common/eval/align.hpp"
+#include "fusion/depth/depth_registrar.hpp"
+#include "fusion/estimation/panoramic_odometry.hpp"
+#include "fusion/sim/presets.hpp"
+#include "fusion/sim/sequence.hpp"
+#include "fusion/tracking/tracker.hpp"
+
+namespace omnislam::estimation::test {
+
+struct SimPipelineOptions {
+  std::string preset = "ladybug5";
+  double scale = 0.25;
+  double duration_s = 3.0;
+  double path_length_m = 300.0;  // the loop
+  double speed_mps = 7.0;
+  bool lidar = true;             // depth registration on; false: bearings only
+  int quota_per_camera = 100;    // tracker quota (no budget manager): 6 x 100 = 600
+  std::uint64_t seed = 1;
+  OdometryOptions odometry;
+};
+
+struct SimPipelineResult {
+  std::vector<Eigen::Isometry3d> T_world_rig_gt;   // simulator world
+  std::vector<Eigen::Isometry3d> T_world_rig_est;  // odometry world
+  std::vector<TrackingStatus> status;
+  std::vector<std::size_t> num_inliers;
+  double path_length_m = 0.0;
+  std::size_t frames = 0, tracked = 0, lost = 0, keyframes = 0, with_range = 0, features = 0;
+  double odometry_ms = 0.0;  // wall time in PanoramicOdometry::process, total
+  bool ok = false;
+  std::string error;
+};
+
+inline depth::LidarScan to_depth_scan(const sim::LidarScan& s, std::uint64_t seq) {
+  depth::LidarScan out;
+  out.stamp_ns = s.stamp_ns;
+  out.seq = seq;
+  out.p_lidar = s.p_lidar;
+  out.ring = s.ring;
+  out.time_offset_ns.reserve(s.time_s.size());
+  for (float t : s.time_s) out.time_offset_ns.push_back(static_cast<std::int32_t>(std::llround(t * 1e9)));
+  return out;
+}
+
+inline SimPipelineResult run_sim_pipeline(const SimPipelineOptions& po) {
+  SimPipelineResult res;
+  auto preset = sim::make_preset(po.preset, po.scale);
+  if (!preset) return res.error = preset.message(), res;
+  sim::SequenceOptions so;
+  so.rig = *preset;
+  so.duration_s = po.duration_s;
+  so.path_length_m = po.path_length_m;
+  so.speed_mps = po.speed_mps;
+  so.seed = po.seed;
+  auto seq = sim::Sequence::create(so);
+  if (!seq) return res.error = seq.message(), res;
+  const Rig& rig = seq->rig().rig;
+  std::vector<tracking::Tracker> trackers;
+  for (std::size_t c = 0; c < rig.cameras.size(); ++c) {
+    tracking::TrackerConfig tc;
+    tc.default_quota = po.quota_per_camera;
+    auto t = tracking::Tracker::create(rig.cameras[c].camera, static_cast<int>(c), tc);
+    if (!t) return res.error = t.message(), res;
+    trackers.push_back(std::move(*t));
+  }
+  std::unique_ptr<depth::DepthRegistrar> reg;
+  if (po.lidar) {
+    auto r = depth::DepthRegistrar::create(depth::DepthConfig{}, rig);
+    if (!r) return res.error = r.message(), res;
+    reg = std::move(*r);
+  }
+  auto odo = PanoramicOdometry::create(rig, po.odometry);
+  if (!odo) return res.error = odo.message(), res;
+
+  for (std::int64_t k = 0; k < seq->frame_count(); ++k) {
+    const sim::Frame f = seq->frame(k, false);
+    if (reg && k < seq->scan_count()) {
+      if (k == 0) (void)reg->add_pose(f.stamp_ns, Eigen::Isometry3d::Identity());
+      auto s = reg->add_scan(to_depth_scan(seq->scan(k), static_cast<std::uint64_t>(k)));
+      (void)s;  // a bad scan is counted by the registrar; the frame goes on
+    }
+    OdometryFrame of;
+    of.stamp = f.stamp_ns;
+    for (std::size_t c = 0; c < rig.cameras.size(); ++c) {
+      const sim::GrayImage& img = f.images[c];
+      cv::Mat m(img.height, img.width, CV_8UC1, const_cast<std::uint8_t*>(img.pixels.data()));
+      auto tf = trackers[c].process(m, f.stamp_ns);
+      if (!tf) return res.error = tf.message(), res;
+      std::vector<Eigen::Vector3f> bearings;
+      for (const auto& x : tf->features) bearings.push_back(x.bearing_cam);
+      std::vector<depth::FeatureDepth> depths;
+      if (reg) {
+        auto d = reg->register_features(static_cast<int>(c), f.stamp_ns, bearings);
+        if (d) depths = d->depths;
+      }
+      for (std::size_t i = 0; i < tf->features.size(); ++i) {
+        const auto& x = tf->features[i];
+        FrameFeature ff;
+        ff.feature_id = x.id;
+        ff.camera_index = static_cast<std::uint32_t>(c);
+        ff.bearing_cam = x.bearing_cam.cast<double>().normalized();
+        ff.has_descriptor = x.has_descriptor;
+        ff.descriptor = x.descriptor;
+        if (i < depths.size() && depths[i].status == depth::DepthStatus::kOk) {
+          ff.range_m = depths[i].range_m;
+          ff.range_sigma_m = depths[i].sigma_m;
+          ++res.with_range;
+        }
+        of.features.push_back(ff);
+      }
+    }
+    res.features += of.features.size();
+    const auto t0 = std::chrono::steady_clock::now();
+    auto out = odo->process(of);
+    res.odometry_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    if (!out) return res.error = out.message(), res;
+    if (reg) (void)reg->add_pose(f.stamp_ns, out->T_world_rig);
+    if (k > 0) res.path_length_m += (f.T_world_rig.translation() - res.T_world_rig_gt.back().translation()).norm();
+    res.T_world_rig_gt.push_back(f.T_world_rig);
+    res.T_world_rig_est.push_back(out->T_world_rig);
+    res.status.push_back(out->status);
+    res.num_inliers.push_back(out->num_inliers);
+    ++res.frames;
+    res.tracked += out->status == TrackingStatus::tracking_metric ||
+                   out->status == TrackingStatus::tracking_up_to_scale || out->status == TrackingStatus::relocalised;
+    res.lost += out->status == TrackingStatus::lost;
+    res.keyframes += out->is_keyframe;
+  }
+  res.ok = true;
+  return res;
+}
+
+/// ATE RMSE [m] of the frames with a pose estimate (not initialising),
+/// after aligning (Umeyama; with_scale: Sim(3), else SE(3)). A short
+/// segment is nearly straight (positions on a line: the roll about it is
+/// not fixed by positions), so each pose also contributes the tips of its
+/// axes at 1 m (estimate: 1 m / the path-length ratio, the scale guess);
+/// the RMSE is over the positions only.
+inline double ate_rmse(const SimPipelineResult& r, bool with_scale, double* scale = nullptr) {
+  std::vector<Eigen::Isometry3d> ref, est;
+  for (std::size_t k = 0; k < r.frames; ++k) {
+    if (r.status[k] == TrackingStatus::initialising && k > 0) continue;
+    ref.push_back(r.T_world_rig_gt[k]);
+    est.push_back(r.T_world_rig_est[k]);
+  }
+  double len_ref = 0, len_est = 0;
+  for (std::size_t k = 1; k < ref.size(); ++k) {
+    len_ref += (ref[k].translation() - ref[k - 1].translation()).norm();
+    len_est += (est[k].translation() - est[k - 1].translation()).norm();
+  }
+  const double s_guess = with_scale && len_est > 0 ? len_ref / len_est : 1.0;
+  std::vector<Eigen::Vector3d> p_ref, p_est;
+  for (std::size_t k = 0; k < ref.size(); ++k) {
+    p_ref.push_back(ref[k].translation());
+    p_est.push_back(est[k].translation());
+    for (int a = 0; a < 3; ++a) {
+      p_ref.push_back(ref[k] * Eigen::Vector3d(Eigen::Vector3d::Unit(a)));
+      p_est.push_back(est[k] * Eigen::Vector3d(Eigen::Vector3d::Unit(a) / s_guess));
+    }
+  }
+  const auto al = eval::umeyama(p_est, p_ref, with_scale);
+  if (!al) return 1e9;
+  if (scale) *scale = al->scale;
+  double sq = 0.0;
+  for (std::size_t k = 0; k < ref.size(); ++k) sq += (al->apply(est[k].translation()) - ref[k].translation()).squaredNorm();
+  return std::sqrt(sq / static_cast<double>(ref.size()));
+}
+
+}  // namespace omnislam::estimation::test
