@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstring>
 #include <cmath>
 #include <thread>
 #include <unordered_set>
@@ -74,6 +75,9 @@ Status OdometryOptions::validate() const {
   if (!pos(init_min_parallax_rad)) return fail(p + "init_min_parallax_rad: must be finite and > 0");
   if (init_max_frames < 1) return fail(p + "init_max_frames: must be >= 1");
   if (!pos(init_ransac_threshold_rad)) return fail(p + "init_ransac_threshold_rad: must be finite and > 0");
+  if (!pos(refind_window_rad)) return fail(p + "refind_window_rad: must be finite and > 0");
+  if (refind_max_hamming < 0 || refind_max_hamming > 256) return fail(p + "refind_max_hamming: must be in [0, 256]");
+  if (!(refind_ratio > 0.0 && refind_ratio <= 1.0)) return fail(p + "refind_ratio: must be in (0, 1]");
   if (reinit_lost_frames < 0) return fail(p + "reinit_lost_frames: must be >= 0 (0 = never)");
   if (!(std::isfinite(max_extrapolation_s) && max_extrapolation_s >= 0.0))
     return fail(p + "max_extrapolation_s: must be finite and >= 0");
@@ -127,6 +131,8 @@ void PanoramicOdometry::add_lidar_point(const FrameFeature& f, const Eigen::Isom
   mp.sigma_m = std::max(f.range_sigma_m, *f.range_m * options_.pose.bearing_sigma_rad);
   mp.from_lidar = true;
   mp.last_seen_frame = frame_index_;
+  mp.has_descriptor = f.has_descriptor;
+  mp.descriptor = f.descriptor;
   map_[f.feature_id] = mp;
 }
 
@@ -220,6 +226,7 @@ Result<OdometryOutput> PanoramicOdometry::process(const OdometryFrame& frame) {
 
   // ---- Prediction and association.
   const Eigen::Isometry3d T_pred = predict(frame.stamp);
+  if (options_.refind && !lost_) out.refound = refind_by_descriptor(features, T_pred);
   std::vector<BearingObservation> obs;
   std::vector<std::size_t> obs_feature;  // index into features
   for (std::size_t i = 0; i < features.size(); ++i) {
@@ -348,6 +355,21 @@ Result<OdometryOutput> PanoramicOdometry::process(const OdometryFrame& frame) {
   for (std::size_t c = 0; c < T_rig_cam_.size(); ++c)
     if (out.cameras[c].inliers > 0) out.cameras[c].rms_residual_rad = std::sqrt(sq[c] / out.cameras[c].inliers);
 
+  // The latest descriptor of every inlier observation.
+  {
+    std::unordered_map<std::uint64_t, const FrameFeature*> by_id;
+    for (const FrameFeature& f : features)
+      if (f.has_descriptor) by_id[f.feature_id] = &f;
+    for (std::size_t k = 0; k < obs.size(); ++k) {
+      if (!est.inlier[k]) continue;
+      const auto it = by_id.find(obs[k].feature_id);
+      if (it == by_id.end()) continue;
+      OdometryMapPoint& mp = map_[obs[k].feature_id];
+      mp.has_descriptor = true;
+      mp.descriptor = it->second->descriptor;
+    }
+  }
+
   // ---- Point refinement: a triangulated point's depth from its first
   // views is poor (1 deg parallax: ~8 % of the distance); every new view
   // within refine_gate_rad of the prediction is added and the point is
@@ -418,6 +440,8 @@ Result<OdometryOutput> PanoramicOdometry::process(const OdometryFrame& frame) {
     mp.from_lidar = ranged;
     mp.last_seen_frame = frame_index_;
     if (!ranged) mp.views = std::move(t.views);
+    mp.has_descriptor = f.has_descriptor;
+    mp.descriptor = f.descriptor;
     map_[f.feature_id] = mp;
     tracks_.erase(f.feature_id);
     ++(ranged ? out.new_points_lidar : out.new_points_triangulated);
@@ -513,6 +537,93 @@ Result<OdometryOutput> PanoramicOdometry::process(const OdometryFrame& frame) {
   return out;
 }
 
+namespace {
+int hamming(const std::array<std::uint8_t, 32>& a, const std::array<std::uint8_t, 32>& b) {
+  int d = 0;
+  for (std::size_t i = 0; i < 32; i += 8) {
+    std::uint64_t x = 0, y = 0;
+    std::memcpy(&x, a.data() + i, 8);
+    std::memcpy(&y, b.data() + i, 8);
+    d += __builtin_popcountll(x ^ y);
+  }
+  return d;
+}
+}  // namespace
+
+std::size_t PanoramicOdometry::refind_by_descriptor(const std::vector<FrameFeature>& features,
+                                                    const Eigen::Isometry3d& T_pred) {
+  std::unordered_set<std::uint64_t> ids_now;
+  for (const FrameFeature& f : features) ids_now.insert(f.feature_id);
+  std::vector<std::size_t> query;  // features without an id match, with a descriptor
+  for (std::size_t i = 0; i < features.size(); ++i)
+    if (features[i].has_descriptor && !map_.count(features[i].feature_id)) query.push_back(i);
+  if (query.empty()) return 0;
+  // Candidates: map points with a descriptor not observed by id now, as
+  // predicted unit bearings per camera.
+  struct Candidate {
+    std::uint64_t id;
+    const OdometryMapPoint* mp;
+  };
+  std::vector<Candidate> cands;
+  for (const auto& [id, mp] : map_)
+    if (mp.has_descriptor && !ids_now.count(id)) cands.push_back({id, &mp});
+  if (cands.empty()) return 0;
+  std::sort(cands.begin(), cands.end(), [](const Candidate& a, const Candidate& b) { return a.id < b.id; });
+  std::vector<std::vector<Eigen::Vector3d>> predicted(T_rig_cam_.size());
+  for (std::size_t c = 0; c < T_rig_cam_.size(); ++c) {
+    const Eigen::Isometry3d T_cam_world = (T_pred * T_rig_cam_[c]).inverse();
+    predicted[c].reserve(cands.size());
+    for (const Candidate& cd : cands) predicted[c].push_back((T_cam_world * cd.mp->p_world).normalized());
+  }
+  const double cos_window = std::cos(options_.refind_window_rad);
+  // Best match per feature (ratio test), then one feature per map point (lowest distance).
+  struct Match {
+    std::size_t feature, cand;
+    int distance;
+  };
+  std::vector<Match> matches;
+  for (std::size_t qi : query) {
+    const FrameFeature& f = features[qi];
+    // Candidates in the window; the ratio test ignores candidates predicted
+    // within a quarter window of the best (duplicates of one point, e.g.
+    // from two cameras' tracks).
+    std::vector<std::pair<int, std::size_t>> in_window;
+    const auto& pred = predicted[f.camera_index];
+    for (std::size_t j = 0; j < cands.size(); ++j)
+      if (pred[j].dot(f.bearing_cam) >= cos_window)
+        in_window.push_back({hamming(f.descriptor, cands[j].mp->descriptor), j});
+    if (in_window.empty()) continue;
+    const auto best_it = std::min_element(in_window.begin(), in_window.end());
+    const int best = best_it->first;
+    const std::size_t best_c = best_it->second;
+    const double cos_same = std::cos(0.25 * options_.refind_window_rad);
+    int second = 257;
+    for (const auto& [d, j] : in_window)
+      if (j != best_c && pred[j].dot(pred[best_c]) < cos_same) second = std::min(second, d);
+    if (best > options_.refind_max_hamming) continue;
+    if (second <= 256 && !(static_cast<double>(best) < options_.refind_ratio * static_cast<double>(second))) continue;
+    matches.push_back({qi, best_c, best});
+  }
+  std::sort(matches.begin(), matches.end(), [](const Match& a, const Match& b) {
+    return a.distance != b.distance ? a.distance < b.distance : a.feature < b.feature;
+  });
+  std::unordered_set<std::size_t> taken;
+  std::size_t n = 0;
+  for (const Match& m : matches) {
+    if (!taken.insert(m.cand).second) continue;
+    const std::uint64_t old_id = cands[m.cand].id;
+    const std::uint64_t new_id = features[m.feature].feature_id;
+    auto node = map_.extract(old_id);
+    node.key() = new_id;
+    node.mapped().feature_id = new_id;
+    node.mapped().camera_index = features[m.feature].camera_index;
+    map_.insert(std::move(node));
+    tracks_.erase(new_id);
+    ++n;
+  }
+  return n;
+}
+
 bool PanoramicOdometry::try_two_view_init(const std::vector<FrameFeature>& features, TimeNs stamp,
                                           OdometryOutput* out) {
   const std::size_t min_points = static_cast<std::size_t>(options_.min_init_points);
@@ -590,6 +701,8 @@ bool PanoramicOdometry::try_two_view_init(const std::vector<FrameFeature>& featu
     mp.sigma_m = std::sqrt(std::max(0.0, tp.covariance.eigenvalues().real().maxCoeff()));
     mp.last_seen_frame = frame_index_;
     mp.views = std::move(views);
+    mp.has_descriptor = f_cur[k]->has_descriptor;
+    mp.descriptor = f_cur[k]->descriptor;
     points[mp.feature_id] = std::move(mp);
   }
   if (points.size() < min_points) {

@@ -92,6 +92,9 @@ struct OdometryOutput {
   std::size_t rejected_bad_range = 0;       ///< range not finite / <= 0 / > max_range_m or sigma <= 0 (range dropped, bearing kept)
   std::size_t rejected_duplicate_id = 0;    ///< feature id seen earlier in the same frame (later copies dropped)
   std::uint64_t map_version = 0;      ///< increments whenever the map changes
+  /// Features not associated by id that were matched by ORB descriptor to a
+  /// map point (which then takes the feature's id).
+  std::size_t refound = 0;
   // Local bundle adjustment (local_ba_keyframes >= 2).
   bool ba_started = false;    ///< a local BA was started at this keyframe
   bool ba_applied = false;    ///< a local BA result (poses + points) was applied in this frame
@@ -148,6 +151,14 @@ struct OdometryOptions {
   int init_max_frames = 30;
   /// Essential-matrix RANSAC threshold (epipolar angle) [rad]. > 0.
   double init_ransac_threshold_rad = 3e-3;
+  // --- Re-finding map points by ORB descriptor.
+  /// Match features not associated by id to map points whose predicted
+  /// bearing (in the feature's camera) is within refind_window_rad.
+  bool refind = true;
+  double refind_window_rad = 0.02;  ///< search window around the predicted bearing [rad], > 0
+  int refind_max_hamming = 50;      ///< largest Hamming distance of a match [bits], in [0, 256]
+  /// Best distance < refind_ratio x second best (among the window's candidates). In (0, 1].
+  double refind_ratio = 0.8;
   // --- Recovery.
   /// After this many consecutive lost frames, a frame with >= min_init_points
   /// LiDAR ranges re-initialises the map (metric mode): a new map at the
@@ -176,6 +187,8 @@ struct OdometryMapPoint {
   std::int64_t last_seen_frame = 0;
   std::uint32_t fused = 1;     ///< ranges averaged into p_world (LiDAR points)
   std::vector<TriangulationView> views;  ///< triangulated points: the views of the last fit
+  bool has_descriptor = false;           ///< descriptor is valid
+  std::array<std::uint8_t, 32> descriptor{};  ///< ORB of the latest inlier observation with one
 };
 
 class PanoramicOdometry {
@@ -222,6 +235,9 @@ class PanoramicOdometry {
   PanoramicOdometry(RigExtrinsics T_rig_cam, OdometryOptions options);
 
   Eigen::Isometry3d predict(TimeNs stamp) const;
+  /// Re-finds map points for features without an id match (descriptor,
+  /// search window around the prediction); re-keys them. Returns the count.
+  std::size_t refind_by_descriptor(const std::vector<FrameFeature>& features, const Eigen::Isometry3d& T_pred);
   /// The constant-velocity extrapolation of the last two tracked poses (also
   /// while lost), at most max_extrapolation_s beyond the last one.
   Eigen::Isometry3d extrapolate(TimeNs stamp) const;

@@ -3,6 +3,7 @@
 // ground truth (common/eval), no Sim(3) alignment needed.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cstdio>
 #include <random>
 
@@ -40,6 +41,7 @@ struct SequenceConfig {
   std::uint64_t seed = 1;
   int jump_frame = -1;           // from this frame on, the rig is displaced by a sudden jump
   bool car_rig = false;          // the 2-camera car rig (3 m baseline) instead of the ladybug
+  bool descriptors = false;      // each point a random ORB-like descriptor, 10 bits flipped per observation
 };
 
 Sequence make_sequence(const SequenceConfig& cfg) {
@@ -78,6 +80,10 @@ Sequence make_sequence(const SequenceConfig& cfg) {
 
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   std::normal_distribution<double> nr(0.0, cfg.range_sigma_m);
+  std::vector<std::array<std::uint8_t, 32>> point_descriptor(s.points.size());
+  std::mt19937_64 drng(cfg.seed + 99);
+  for (auto& d : point_descriptor)
+    for (auto& byte : d) byte = static_cast<std::uint8_t>(drng());
   for (int k = 0; k < cfg.frames; ++k) {
     OdometryFrame f;
     f.stamp = 1'000'000'000LL + k * 100'000'000LL;
@@ -90,6 +96,14 @@ Sequence make_sequence(const SequenceConfig& cfg) {
         FrameFeature ff;
         ff.feature_id = (static_cast<std::uint64_t>(c) << 56) | i;
         ff.camera_index = static_cast<std::uint32_t>(c);
+        if (cfg.descriptors) {
+          ff.has_descriptor = true;
+          ff.descriptor = point_descriptor[i];
+          for (int b = 0; b < 10; ++b) {
+            const auto bit = drng() % 256;
+            ff.descriptor[bit / 8] ^= static_cast<std::uint8_t>(1u << (bit % 8));
+          }
+        }
         const bool outlier = u01(rng) < cfg.outlier_fraction;
         if (outlier) {
           ff.bearing_cam = test::add_bearing_noise(b, 5.0 * kDeg, rng);
@@ -400,6 +414,63 @@ TEST(PanoramicOdometry, ATwoSecondBlackoutRecovers) {
       EXPECT_LT(err_first, 1.0);
       EXPECT_LT(err_max, 4.0);
       EXPECT_LT(rot_max, 30.0 * kDeg);
+    }
+  }
+}
+
+// A tracker restart: from frame 30 on every feature has a new id (same
+// points). Associations by id are gone; the ORB descriptors re-find the map
+// points within the search window around the prediction and tracking goes
+// on without a loss. Without re-finding the same frame is lost (the test
+// can fail).
+TEST(PanoramicOdometry, MapPointsAreRefoundByDescriptorWhenIdsChange) {
+  SequenceConfig cfg;
+  cfg.frames = 45;
+  cfg.num_points = 400;
+  cfg.descriptors = true;
+  Sequence s = make_sequence(cfg);
+  const int change = 30;
+  for (int k = change; k < cfg.frames; ++k)
+    for (auto& f : s.frames[k].features) f.feature_id += 1ULL << 62;
+  for (const bool refind : {true, false}) {
+    OdometryOptions o;
+    o.refind = refind;
+    o.reinit_lost_frames = 0;  // isolate the re-finding from the LiDAR re-initialisation
+    auto odo = PanoramicOdometry::create(s.rig, o);
+    ASSERT_TRUE(odo.ok());
+    std::size_t refound_at_change = 0, obs_before = 0;
+    double err_max = 0;
+    for (int k = 0; k < cfg.frames; ++k) {
+      auto r = odo->process(s.frames[k]);
+      ASSERT_TRUE(r.ok());
+      if (k == change - 1) obs_before = r->num_observations;
+      if (k == change) {
+        refound_at_change = r->refound;
+        std::printf("ids changed (refind %s): frame %d: %zu re-found (%zu associated the frame before), status %s, "
+                    "%zu inliers\n",
+                    refind ? "on" : "off", k, r->refound, obs_before, to_string(r->status), r->num_inliers);
+        if (!refind) {
+          EXPECT_EQ(r->status, TrackingStatus::lost);
+          break;
+        }
+      }
+      // Before the change re-finding happens too: a point lost by one
+      // camera's track and seen by another camera (another id); it must be
+      // the same point (checked on the map below).
+      ASSERT_EQ(r->status, TrackingStatus::tracking_metric) << "frame " << k << " " << r->message;
+      err_max = std::max(err_max, translation_error_m(r->T_world_rig, s.T_world_rig[k]));
+    }
+    if (refind) {
+      EXPECT_GT(refound_at_change, obs_before / 2);
+      EXPECT_LT(err_max, 0.05);
+      // Re-keyed map points sit on the point their (new) id observes.
+      std::size_t wrong = 0, total = 0;
+      for (const auto& [id, mp] : odo->map()) {
+        ++total;
+        wrong += (mp.p_world - s.points[id & ((1ULL << 56) - 1)]).norm() > 0.5;
+      }
+      std::printf("  map: %zu points, %zu more than 0.5 m from the point of their id\n", total, wrong);
+      EXPECT_LT(wrong, total / 50 + 1);
     }
   }
 }
