@@ -1,7 +1,7 @@
 // Local bundle adjustment over a window of keyframes: rig poses and points
 // on the multi-centre sphere model, LiDAR ranges as priors, gauge fixed by
 // the keyframes marked `fixed` (the oldest one when none is).
-// Standalone building block: not yet called by PanoramicOdometry.
+// PanoramicOdometry runs it at keyframes (local_ba_keyframes, in a worker thread).
 #pragma once
 
 #include <cstdint>

@@ -129,8 +129,9 @@ struct OdometryOptions {
   /// Keyframe when inliers drop below this fraction of the last keyframe's. In (0, 1].
   double keyframe_inlier_ratio = 0.7;
   /// Local bundle adjustment at every keyframe over the newest this many
-  /// keyframes (oldest fixed; LiDAR ranges as priors), synchronously in
-  /// process(). 0 = off (default until it runs in its own thread), else >= 2.
+  /// keyframes (oldest fixed; LiDAR ranges as robust priors), see
+  /// local_ba_async. 0 = off (default: it did not improve the simulator
+  /// loop, docs/estimation.md), else >= 2.
   int local_ba_keyframes = 0;
   /// true: the BA started at keyframe k runs in a worker thread on a copy of
   /// the window and its result is applied at keyframe k+1 (joining the
