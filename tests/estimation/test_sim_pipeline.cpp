@@ -16,15 +16,14 @@ namespace omnislam::estimation {
 namespace {
 
 constexpr double kDuration = OMNISLAM_LONG ? 300.0 / 7.0 : 3.0;  // the loop at 7 m/s, or 21 m of it
-// Bounds. The issue's: 0.3 m ATE after SE(3) with LiDAR, 0.5 % of the path
-// after Sim(3) without. Over the whole loop (measured 2026-12-13, before the
-// descriptor re-finding was on): without LiDAR 0.69 % (scale drifts along
-// the loop: no loop closure, no BA gauge on scale), with the asynchronous
-// BA 0.305 m (vs 0.280 m without BA). The long test asserts those best
-// honest bounds rounded up, not the issue's; the CI segment asserts the
-// issue's numbers.
-constexpr double kNoLidarFraction = OMNISLAM_LONG ? 0.0075 : 0.005;
-constexpr double kBaBoundM = OMNISLAM_LONG ? 0.35 : 0.3;
+// Bounds: the issue's, 0.3 m ATE after SE(3) with LiDAR, 0.5 % of the path
+// after Sim(3) without, on the CI segment and on the whole loop. Measured
+// over the loop (2026-12-13): 0.264 m with LiDAR, 0.478 % without, 0.274 m
+// with the asynchronous BA, 0.240 m single-centre; narrow margins (before
+// the descriptor re-finding it was 0.280 m, 0.69 %, 0.305 m: the
+// re-found points keep the map older and the scale steadier).
+constexpr double kNoLidarFraction = 0.005;
+constexpr double kBaBoundM = 0.3;
 
 test::SimPipelineResult run(const char* label, bool lidar, CentreModel model = CentreModel::multi_centre,
                             int local_ba_keyframes = 0) {
