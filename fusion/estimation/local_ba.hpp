@@ -1,7 +1,7 @@
 // Local bundle adjustment over a window of keyframes: rig poses and points
 // on the multi-centre sphere model, LiDAR ranges as priors, gauge fixed by
 // the keyframes marked `fixed` (the oldest one when none is).
-// Standalone building block: not yet called by PanoramicOdometry.
+// PanoramicOdometry runs it at keyframes (local_ba_keyframes, in a worker thread).
 #pragma once
 
 #include <cstdint>
@@ -38,9 +38,11 @@ struct BaObservation {
 struct LocalBaOptions {
   double bearing_sigma_rad = 1e-3;  ///< [rad], > 0
   LossType loss = LossType::huber;
-  double loss_scale_rad = 2.5e-3;   ///< [rad], > 0 (bearing residuals only; ranges are not robustified)
+  double loss_scale_rad = 2.5e-3;   ///< [rad], > 0 (bearing residuals; ranges: range_loss_sigmas)
   int max_iterations = 20;          ///< Ceres iterations, >= 1
   double function_tolerance = 1e-8; ///< > 0
+  /// Huber scale of the range priors in sigmas (whitened units); 0 = none. >= 0.
+  double range_loss_sigmas = 3.0;
 
   Status validate() const;  ///< names the bad key ("local_ba.<key>: ...")
 };

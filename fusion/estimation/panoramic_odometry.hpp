@@ -11,14 +11,15 @@
 //            triangulation (parallax check) -> keyframe decision -> culling.
 // Its output carries what RigPose and TrackingFeedback publish.
 //
-// Not (yet) here: the no-LiDAR two-view initialisation (see process()),
-// local bundle adjustment in its own thread (it is optional and synchronous,
-// off by default), re-finding lost points by descriptor.
+// Without LiDAR: a two-view initialisation on bearings, then tracking up to
+// scale (status tracking_up_to_scale, metric = false). Local BA (optional)
+// runs in a worker thread, applied at the next keyframe.
 #pragma once
 
 #include <array>
 #include <cstdint>
 #include <deque>
+#include <memory>
 #include <optional>
 #include <string>
 #include <unordered_map>
@@ -85,8 +86,19 @@ struct OdometryOutput {
   std::size_t new_points_lidar = 0;
   std::size_t new_points_triangulated = 0;
   std::size_t culled_points = 0;
-  std::size_t rejected_features = 0;  ///< invalid input (unknown camera, NaN, bad range, duplicate id)
+  std::size_t rejected_features = 0;  ///< invalid input (unknown camera, NaN, bad range, duplicate id): the sum of the four below
+  std::size_t rejected_unknown_camera = 0;  ///< camera_index not a camera of the rig (feature dropped)
+  std::size_t rejected_bad_bearing = 0;     ///< non-finite or non-unit bearing_cam (feature dropped)
+  std::size_t rejected_bad_range = 0;       ///< range not finite / <= 0 / > max_range_m or sigma <= 0 (range dropped, bearing kept)
+  std::size_t rejected_duplicate_id = 0;    ///< feature id seen earlier in the same frame (later copies dropped)
   std::uint64_t map_version = 0;      ///< increments whenever the map changes
+  /// Features not associated by id that were matched by ORB descriptor to a
+  /// map point (which then takes the feature's id).
+  std::size_t refound = 0;
+  // Local bundle adjustment (local_ba_keyframes >= 2).
+  bool ba_started = false;    ///< a local BA was started at this keyframe
+  bool ba_applied = false;    ///< a local BA result (poses + points) was applied in this frame
+  double ba_wait_ms = 0.0;    ///< wall time this frame waited for the BA worker to finish [ms] (0 when it had)
 };
 
 struct OdometryOptions {
@@ -117,10 +129,46 @@ struct OdometryOptions {
   /// Keyframe when inliers drop below this fraction of the last keyframe's. In (0, 1].
   double keyframe_inlier_ratio = 0.7;
   /// Local bundle adjustment at every keyframe over the newest this many
-  /// keyframes (oldest fixed; LiDAR ranges as priors), synchronously in
-  /// process(). 0 = off (default until it runs in its own thread), else >= 2.
+  /// keyframes (oldest fixed; LiDAR ranges as robust priors), see
+  /// local_ba_async. 0 = off (default: it did not improve the simulator
+  /// loop, docs/estimation.md), else >= 2.
   int local_ba_keyframes = 0;
+  /// true: the BA started at keyframe k runs in a worker thread on a copy of
+  /// the window and its result is applied at keyframe k+1 (joining the
+  /// worker there if needed): deterministic, tracking waits only when the BA
+  /// is slower than the keyframe interval. false: synchronous in process().
+  bool local_ba_async = true;
   LocalBaOptions local_ba;
+  // --- No-LiDAR two-view initialisation (up to scale).
+  /// Without min_init_points ranged features, initialise from two views:
+  /// relative pose on bearings (RANSAC on the essential matrix, bearings
+  /// rotated into the rig frame), |t| = 1 map unit, then track up to scale.
+  bool two_view_init = true;
+  /// Median rotation-compensated angle between the two views' rays of the
+  /// RANSAC inliers needed to initialise [rad]. > 0.
+  double init_min_parallax_rad = 2.0 * M_PI / 180.0;
+  /// The reference view is replaced by the current frame after this many
+  /// frames without success (or when fewer than min_init_points ids match). >= 1.
+  int init_max_frames = 30;
+  /// Essential-matrix RANSAC threshold (epipolar angle) [rad]. > 0.
+  double init_ransac_threshold_rad = 3e-3;
+  // --- Re-finding map points by ORB descriptor.
+  /// Match features not associated by id to map points whose predicted
+  /// bearing (in the feature's camera) is within refind_window_rad.
+  bool refind = true;
+  double refind_window_rad = 0.02;  ///< search window around the predicted bearing [rad], > 0
+  int refind_max_hamming = 50;      ///< largest Hamming distance of a match [bits], in [0, 256]
+  /// Best distance < refind_ratio x second best (among the window's candidates). In (0, 1].
+  double refind_ratio = 0.8;
+  // --- Recovery.
+  /// After this many consecutive lost frames, a frame with >= min_init_points
+  /// LiDAR ranges re-initialises the map (metric mode): a new map at the
+  /// constant-velocity extrapolation of the last tracked poses, in the old
+  /// world frame (status relocalised). 0 = never.
+  int reinit_lost_frames = 3;
+  /// While lost, the pose is extrapolated with the last velocity for at most
+  /// this long, then held [s]. >= 0.
+  double max_extrapolation_s = 3.0;
   int cull_min_checks = 4;           ///< culling looks at points checked this often, >= 1
   double cull_max_outlier_ratio = 0.5;  ///< cull when outliers / checks exceed it, in (0, 1]
   int cull_unseen_frames = 50;       ///< cull points not observed for this many frames, >= 1
@@ -140,6 +188,8 @@ struct OdometryMapPoint {
   std::int64_t last_seen_frame = 0;
   std::uint32_t fused = 1;     ///< ranges averaged into p_world (LiDAR points)
   std::vector<TriangulationView> views;  ///< triangulated points: the views of the last fit
+  bool has_descriptor = false;           ///< descriptor is valid
+  std::array<std::uint8_t, 32> descriptor{};  ///< ORB of the latest inlier observation with one
 };
 
 class PanoramicOdometry {
@@ -148,15 +198,17 @@ class PanoramicOdometry {
   static Result<PanoramicOdometry> create(const RigExtrinsics& T_rig_cam, const OdometryOptions& options = {});
   static Result<PanoramicOdometry> create(const Rig& rig, const OdometryOptions& options = {});
 
+  PanoramicOdometry(PanoramicOdometry&&) noexcept;
+  PanoramicOdometry& operator=(PanoramicOdometry&&) noexcept;
+  ~PanoramicOdometry();  ///< joins a running BA worker
+
   /// One frame. Errors only for a frame that cannot be used at all
   /// (stamp not after the previous frame's); bad features are dropped and
   /// counted in rejected_features.
   ///
-  /// Without ranges on frame 0 the map cannot be initialised metrically and
-  /// the status stays `initialising`. TODO([H] + tracker [E]): the no-LiDAR
-  /// two-view initialisation (relative pose on bearings with RANSAC, being
-  /// written in fusion/tracking/) then an up-to-scale map, status
-  /// tracking_up_to_scale. Not duplicated here.
+  /// Without ranges the map cannot be initialised metrically: with
+  /// two_view_init it initialises from two views once the parallax suffices
+  /// and then tracks up to scale (status tracking_up_to_scale, metric false).
   Result<OdometryOutput> process(const OdometryFrame& frame);
 
   const std::unordered_map<std::uint64_t, OdometryMapPoint>& map() const { return map_; }
@@ -165,10 +217,15 @@ class PanoramicOdometry {
 
  private:
   struct KeyframeRecord {
+    TimeNs stamp = 0;
     Eigen::Isometry3d T_world_rig;
     std::vector<FrameFeature> features;  ///< in the map and not outliers at this keyframe
   };
-  void run_local_ba(Eigen::Isometry3d* T_world_rig_newest);
+  struct BaJob;  // a local BA on a copy of the window (panoramic_odometry.cpp)
+  std::unique_ptr<BaJob> make_ba_job() const;
+  /// Applies a finished job: window poses and points, the correction of the
+  /// newest window keyframe to everything newer (poses, new points, tracks).
+  bool apply_ba(BaJob& job, Eigen::Isometry3d* T_world_rig_current);
 
   struct Track {
     std::vector<TriangulationView> views;
@@ -176,10 +233,26 @@ class PanoramicOdometry {
     std::int64_t last_seen_frame = 0;
   };
 
-  PanoramicOdometry(RigExtrinsics T_rig_cam, OdometryOptions options)
-      : T_rig_cam_(std::move(T_rig_cam)), options_(std::move(options)) {}
+  PanoramicOdometry(RigExtrinsics T_rig_cam, OdometryOptions options);
 
   Eigen::Isometry3d predict(TimeNs stamp) const;
+  /// Re-finds map points for features without an id match (descriptor,
+  /// search window around the prediction); re-keys them. Returns the count.
+  std::size_t refind_by_descriptor(const std::vector<FrameFeature>& features, const Eigen::Isometry3d& T_pred);
+  /// The constant-velocity extrapolation of the last two tracked poses (also
+  /// while lost), at most max_extrapolation_s beyond the last one.
+  Eigen::Isometry3d extrapolate(TimeNs stamp) const;
+  int lost_frames_ = 0;  // consecutive
+  /// The no-LiDAR initialisation: reference view, then relative pose +
+  /// triangulation once the parallax suffices. Fills out; true when initialised.
+  bool try_two_view_init(const std::vector<FrameFeature>& features, TimeNs stamp, OdometryOutput* out);
+  struct InitReference {
+    TimeNs stamp = 0;
+    std::int64_t frame = 0;
+    std::unordered_map<std::uint64_t, FrameFeature> features;
+  };
+  std::optional<InitReference> init_ref_;
+  bool metric_ = true;  // false after a two-view (up-to-scale) initialisation
   void add_lidar_point(const FrameFeature& f, const Eigen::Isometry3d& T_world_rig);
 
   RigExtrinsics T_rig_cam_;
@@ -198,6 +271,7 @@ class PanoramicOdometry {
   std::size_t kf_inliers_ = 0;
   std::uint64_t map_version_ = 0;
   std::deque<KeyframeRecord> keyframes_;  // local BA window
+  std::unique_ptr<BaJob> ba_job_;         // started at the last keyframe, applied at the next
 };
 
 }  // namespace omnislam::estimation

@@ -3,6 +3,7 @@
 // ground truth (common/eval), no Sim(3) alignment needed.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cstdio>
 #include <random>
 
@@ -40,6 +41,7 @@ struct SequenceConfig {
   std::uint64_t seed = 1;
   int jump_frame = -1;           // from this frame on, the rig is displaced by a sudden jump
   bool car_rig = false;          // the 2-camera car rig (3 m baseline) instead of the ladybug
+  bool descriptors = false;      // each point a random ORB-like descriptor, 10 bits flipped per observation
 };
 
 Sequence make_sequence(const SequenceConfig& cfg) {
@@ -78,6 +80,10 @@ Sequence make_sequence(const SequenceConfig& cfg) {
 
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   std::normal_distribution<double> nr(0.0, cfg.range_sigma_m);
+  std::vector<std::array<std::uint8_t, 32>> point_descriptor(s.points.size());
+  std::mt19937_64 drng(cfg.seed + 99);
+  for (auto& d : point_descriptor)
+    for (auto& byte : d) byte = static_cast<std::uint8_t>(drng());
   for (int k = 0; k < cfg.frames; ++k) {
     OdometryFrame f;
     f.stamp = 1'000'000'000LL + k * 100'000'000LL;
@@ -90,6 +96,14 @@ Sequence make_sequence(const SequenceConfig& cfg) {
         FrameFeature ff;
         ff.feature_id = (static_cast<std::uint64_t>(c) << 56) | i;
         ff.camera_index = static_cast<std::uint32_t>(c);
+        if (cfg.descriptors) {
+          ff.has_descriptor = true;
+          ff.descriptor = point_descriptor[i];
+          for (int b = 0; b < 10; ++b) {
+            const auto bit = drng() % 256;
+            ff.descriptor[bit / 8] ^= static_cast<std::uint8_t>(1u << (bit % 8));
+          }
+        }
         const bool outlier = u01(rng) < cfg.outlier_fraction;
         if (outlier) {
           ff.bearing_cam = test::add_bearing_noise(b, 5.0 * kDeg, rng);
@@ -111,17 +125,28 @@ Sequence make_sequence(const SequenceConfig& cfg) {
   return s;
 }
 
-void run_metric_sequence(const OdometryOptions& options, const char* label, const SequenceConfig& cfg = {}) {
+// Returns the estimated poses (for determinism checks). max_wrong_flag_fraction:
+// of the outlier flags, the fraction allowed on good bearings.
+std::vector<Eigen::Isometry3d> run_metric_sequence(const OdometryOptions& options, const char* label,
+                                                   const SequenceConfig& cfg = {},
+                                                   double max_wrong_flag_fraction = 0.1) {
   const Sequence s = make_sequence(cfg);
   auto odo = PanoramicOdometry::create(s.rig, options);
-  ASSERT_TRUE(odo.ok()) << odo.message();
+  EXPECT_TRUE(odo.ok()) << odo.message();
+  if (!odo) return {};
   std::vector<Eigen::Isometry3d> est;
   std::size_t keyframes = 0, triangulated = 0, ransac = 0, obs_total = 0, wrong_outlier_flags = 0, outlier_flags = 0;
+  std::size_t ba_started = 0, ba_applied = 0;
   for (std::size_t k = 0; k < s.frames.size(); ++k) {
     auto r = odo->process(s.frames[k]);
-    ASSERT_TRUE(r.ok()) << r.message();
-    ASSERT_TRUE(r->status == TrackingStatus::tracking_metric) << "frame " << k << ": " << to_string(r->status)
+    EXPECT_TRUE(r.ok()) << r.message();
+    if (!r) return {};
+    EXPECT_TRUE(r->status == TrackingStatus::tracking_metric) << "frame " << k << ": " << to_string(r->status)
                                                               << " " << r->message;
+    if (r->status != TrackingStatus::tracking_metric) return {};
+    ba_started += r->ba_started;
+    ba_applied += r->ba_applied;
+    EXPECT_TRUE(!r->ba_applied || r->is_keyframe);
     EXPECT_TRUE(r->metric);
     EXPECT_TRUE(r->covariance.allFinite());
     if (k > 0) {
@@ -156,14 +181,16 @@ void run_metric_sequence(const OdometryOptions& options, const char* label, cons
 
   const auto ate = eval::compute_statistics(eval::ape_errors(s.T_world_rig, est, eval::PoseRelation::translation));
   const auto are = eval::compute_statistics(eval::ape_errors(s.T_world_rig, est, eval::PoseRelation::rotation_deg));
-  ASSERT_TRUE(ate.ok() && are.ok());
+  EXPECT_TRUE(ate.ok() && are.ok());
+  if (!ate || !are) return {};
   std::vector<Eigen::Vector3d> p_ref, p_est;
   for (std::size_t k = 0; k < est.size(); ++k) {
     p_ref.push_back(s.T_world_rig[k].translation());
     p_est.push_back(est[k].translation());
   }
   const auto sim3 = eval::umeyama(p_est, p_ref, true);
-  ASSERT_TRUE(sim3.ok());
+  EXPECT_TRUE(sim3.ok());
+  if (!sim3) return {};
   // Triangulated map points against the truth.
   std::vector<double> tri_err;
   for (const auto& [id, mp] : odo->map())
@@ -187,7 +214,16 @@ void run_metric_sequence(const OdometryOptions& options, const char* label, cons
   EXPECT_LT(tri_median, 0.1);
   // Outlier ids go to the budget manager: most must be bad bearings (the
   // rest: points still converging or culled).
-  EXPECT_LT(wrong_outlier_flags, outlier_flags / 10 + 1);
+  EXPECT_LT(double(wrong_outlier_flags), max_wrong_flag_fraction * double(outlier_flags) + 1.0);
+  if (options.local_ba_keyframes >= 2) {
+    std::printf("  local BA: started %zu, applied %zu\n", ba_started, ba_applied);
+    EXPECT_GT(ba_started, keyframes / 2);
+    // Asynchronous: each started BA is applied at the next keyframe.
+    EXPECT_GE(ba_applied + (options.local_ba_async ? 1 : 0), ba_started);
+  } else {
+    EXPECT_EQ(ba_started + ba_applied, 0u);
+  }
+  return est;
 }
 
 TEST(PanoramicOdometry, MetricTrajectoryWithLidarOnAFractionOfTheFeatures) {
@@ -210,30 +246,76 @@ TEST(PanoramicOdometry, MetricTrajectoryOnTheCarRig) {
   run_metric_sequence(OdometryOptions{}, "car rig", cfg);
 }
 
+// Asynchronous BA (the worker's result applied at the next keyframe). Its
+// points jump at each apply while the poses between were tracked on the
+// previous map: ~12 % of the outlier flags land on good bearings (vs ~8 %
+// synchronous, ~4 % without BA), so the flag bound is 15 % here.
 TEST(PanoramicOdometry, MetricTrajectoryWithLocalBundleAdjustment) {
-  // The ~600 obs/frame scene keeps this unit test short (BA is synchronous).
   SequenceConfig cfg;
   cfg.num_points = 230;
   OdometryOptions o;
   o.local_ba_keyframes = 5;
-  run_metric_sequence(o, "ladybug, ~600 obs/frame, local BA over 5 keyframes", cfg);
+  ASSERT_TRUE(o.local_ba_async);
+  const auto a = run_metric_sequence(o, "ladybug, ~600 obs/frame, async local BA over 5 keyframes", cfg, 0.15);
+  // Deterministic: a second run gives bit-identical poses whatever the
+  // worker's timing.
+  const auto b = run_metric_sequence(o, "same, second run", cfg, 0.15);
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_FALSE(a.empty());
+  for (std::size_t k = 0; k < a.size(); ++k) ASSERT_TRUE(a[k].matrix() == b[k].matrix()) << "frame " << k;
 }
 
-TEST(PanoramicOdometry, WithoutLidarItSaysItCannotInitialiseMetrically) {
+TEST(PanoramicOdometry, MetricTrajectoryWithSynchronousLocalBundleAdjustment) {
   SequenceConfig cfg;
-  cfg.frames = 5;
+  cfg.num_points = 230;
+  OdometryOptions o;
+  o.local_ba_keyframes = 5;
+  o.local_ba_async = false;
+  run_metric_sequence(o, "ladybug, ~600 obs/frame, synchronous local BA over 5 keyframes", cfg);
+}
+
+// Without LiDAR: the two-view initialisation, then tracking up to scale.
+// Judged by the ATE after Sim(3) alignment (the scale is unobservable).
+TEST(PanoramicOdometry, WithoutLidarItInitialisesFromTwoViewsAndTracksUpToScale) {
+  SequenceConfig cfg;
   cfg.lidar_fraction = 0.0;
   const Sequence s = make_sequence(cfg);
   auto odo = PanoramicOdometry::create(s.rig);
   ASSERT_TRUE(odo.ok());
-  for (const auto& f : s.frames) {
-    auto r = odo->process(f);
+  std::vector<Eigen::Vector3d> p_ref, p_est;
+  int init_frame = -1;
+  for (std::size_t k = 0; k < s.frames.size(); ++k) {
+    auto r = odo->process(s.frames[k]);
     ASSERT_TRUE(r.ok());
-    EXPECT_EQ(r->status, TrackingStatus::initialising);
+    if (init_frame < 0 && r->status == TrackingStatus::initialising) {
+      EXPECT_FALSE(r->metric);
+      EXPECT_NE(r->message.find("cannot initialise metrically"), std::string::npos) << r->message;
+      if (k == 0) {
+        // The reference view of the two-view initialisation.
+        p_ref.push_back(s.T_world_rig[k].translation());
+        p_est.push_back(Eigen::Vector3d::Zero());
+      }
+      continue;
+    }
+    if (init_frame < 0) init_frame = static_cast<int>(k);
+    ASSERT_EQ(r->status, TrackingStatus::tracking_up_to_scale) << "frame " << k << ": " << r->message;
     EXPECT_FALSE(r->metric);
-    EXPECT_NE(r->message.find("cannot initialise metrically"), std::string::npos) << r->message;
+    p_ref.push_back(s.T_world_rig[k].translation());
+    p_est.push_back(r->T_world_rig.translation());
   }
-  EXPECT_FALSE(odo->initialised());
+  ASSERT_GT(init_frame, 0);
+  EXPECT_LT(init_frame, 15);
+  EXPECT_TRUE(odo->initialised());
+  const auto sim3 = eval::umeyama(p_est, p_ref, true);
+  ASSERT_TRUE(sim3.ok());
+  double sq = 0.0;
+  for (std::size_t k = 0; k < p_est.size(); ++k) sq += (sim3->apply(p_est[k]) - p_ref[k]).squaredNorm();
+  const double rmse = std::sqrt(sq / p_est.size());
+  const double path = s.path_length_m;
+  std::printf("odometry without LiDAR: initialised at frame %d, %zu frames, path %.1f m, ATE after Sim(3) %.4f m "
+              "(%.3f %% of the path), scale %.3f\n",
+              init_frame, p_est.size(), path, rmse, 100.0 * rmse / path, sim3->scale);
+  EXPECT_LT(rmse, 0.005 * path);  // the bound: 0.5 % of the path length
 }
 
 TEST(PanoramicOdometry, APoorPredictionTriggersRansacAndABlackoutRecovers) {
@@ -271,6 +353,128 @@ TEST(PanoramicOdometry, APoorPredictionTriggersRansacAndABlackoutRecovers) {
   EXPECT_TRUE(saw_lost && saw_relocalised);
 }
 
+// A 2 s black-out of every camera (20 frames at 10 Hz): the odometry keeps
+// publishing (lost, pose extrapolated with the last velocity), then
+// recovers: with the feature ids kept, by RANSAC against the local map;
+// with new ids (a tracker restart), by re-initialising from the LiDAR
+// ranges at the extrapolated pose. Bound after the black-out: 5 cm / 0.2 deg
+// with the old ids (relocalised against the map: no drift added); with new
+// ids the extrapolation error over 2 s carries over (see below).
+TEST(PanoramicOdometry, ATwoSecondBlackoutRecovers) {
+  for (const bool new_ids : {false, true}) {
+    SequenceConfig cfg;
+    cfg.frames = 70;
+    cfg.num_points = 400;
+    Sequence s = make_sequence(cfg);
+    const int b0 = 25, b1 = 45;
+    for (int k = b0; k < b1; ++k) s.frames[k].features.clear();
+    if (new_ids)
+      for (int k = b1; k < cfg.frames; ++k)
+        for (auto& f : s.frames[k].features) f.feature_id += 1ULL << 62;  // same point, new id (bits 56.. hold the camera)
+    auto odo = PanoramicOdometry::create(s.rig);
+    ASSERT_TRUE(odo.ok());
+    int recovered_at = -1;
+    double err_first = 0, rot_first = 0, err_max = 0, rot_max = 0;
+    for (int k = 0; k < cfg.frames; ++k) {
+      auto r = odo->process(s.frames[k]);
+      ASSERT_TRUE(r.ok()) << r.message();
+      EXPECT_TRUE(r->T_world_rig.matrix().allFinite());
+      if (k >= b0 && k < b1) {
+        EXPECT_EQ(r->status, TrackingStatus::lost) << "frame " << k;
+        continue;
+      }
+      if (k < b0) continue;
+      if (recovered_at < 0 && r->status == TrackingStatus::relocalised) {
+        recovered_at = k;
+        err_first = translation_error_m(r->T_world_rig, s.T_world_rig[k]);
+        rot_first = rotation_error_rad(r->T_world_rig, s.T_world_rig[k]);
+        std::printf("black-out 2 s (%s ids): relocalised at frame %d (%d after): %s\n", new_ids ? "new" : "same", k,
+                    k - b1, r->message.c_str());
+      }
+      if (recovered_at < 0) continue;
+      if (k > recovered_at) EXPECT_EQ(r->status, TrackingStatus::tracking_metric) << "frame " << k << " " << r->message;
+      err_max = std::max(err_max, translation_error_m(r->T_world_rig, s.T_world_rig[k]));
+      rot_max = std::max(rot_max, rotation_error_rad(r->T_world_rig, s.T_world_rig[k]));
+    }
+    std::printf("  after recovery: error at recovery %.3f m / %.3f deg, max after %.3f m / %.3f deg\n", err_first,
+                rot_first / kDeg, err_max, rot_max / kDeg);
+    ASSERT_GE(recovered_at, b1);
+    EXPECT_LE(recovered_at, b1 + (new_ids ? 3 : 0));
+    if (!new_ids) {
+      EXPECT_LT(err_max, 0.05);
+      EXPECT_LT(rot_max, 0.2 * kDeg);
+    } else {
+      // The new map inherits the extrapolation's error at frame b1 (the path
+      // curves and its yaw oscillates: 2 s of constant velocity miss by
+      // 0.73 m and 24 deg), and the heading error then turns into
+      // a position error growing with the distance travelled. Measured:
+      // 0.73 m / 24 deg at the recovery, 3.0 m at most over the next 2.5 s.
+      // Honest bounds, not the wish: re-finding the old points by
+      // descriptor would relocalise against the old map instead.
+      EXPECT_LT(err_first, 1.0);
+      EXPECT_LT(err_max, 4.0);
+      EXPECT_LT(rot_max, 30.0 * kDeg);
+    }
+  }
+}
+
+// A tracker restart: from frame 30 on every feature has a new id (same
+// points). Associations by id are gone; the ORB descriptors re-find the map
+// points within the search window around the prediction and tracking goes
+// on without a loss. Without re-finding the same frame is lost (the test
+// can fail).
+TEST(PanoramicOdometry, MapPointsAreRefoundByDescriptorWhenIdsChange) {
+  SequenceConfig cfg;
+  cfg.frames = 45;
+  cfg.num_points = 400;
+  cfg.descriptors = true;
+  Sequence s = make_sequence(cfg);
+  const int change = 30;
+  for (int k = change; k < cfg.frames; ++k)
+    for (auto& f : s.frames[k].features) f.feature_id += 1ULL << 62;
+  for (const bool refind : {true, false}) {
+    OdometryOptions o;
+    o.refind = refind;
+    o.reinit_lost_frames = 0;  // isolate the re-finding from the LiDAR re-initialisation
+    auto odo = PanoramicOdometry::create(s.rig, o);
+    ASSERT_TRUE(odo.ok());
+    std::size_t refound_at_change = 0, obs_before = 0;
+    double err_max = 0;
+    for (int k = 0; k < cfg.frames; ++k) {
+      auto r = odo->process(s.frames[k]);
+      ASSERT_TRUE(r.ok());
+      if (k == change - 1) obs_before = r->num_observations;
+      if (k == change) {
+        refound_at_change = r->refound;
+        std::printf("ids changed (refind %s): frame %d: %zu re-found (%zu associated the frame before), status %s, "
+                    "%zu inliers\n",
+                    refind ? "on" : "off", k, r->refound, obs_before, to_string(r->status), r->num_inliers);
+        if (!refind) {
+          EXPECT_EQ(r->status, TrackingStatus::lost);
+          break;
+        }
+      }
+      // Before the change re-finding happens too: a point lost by one
+      // camera's track and seen by another camera (another id); it must be
+      // the same point (checked on the map below).
+      ASSERT_EQ(r->status, TrackingStatus::tracking_metric) << "frame " << k << " " << r->message;
+      err_max = std::max(err_max, translation_error_m(r->T_world_rig, s.T_world_rig[k]));
+    }
+    if (refind) {
+      EXPECT_GT(refound_at_change, obs_before / 2);
+      EXPECT_LT(err_max, 0.05);
+      // Re-keyed map points sit on the point their (new) id observes.
+      std::size_t wrong = 0, total = 0;
+      for (const auto& [id, mp] : odo->map()) {
+        ++total;
+        wrong += (mp.p_world - s.points[id & ((1ULL << 56) - 1)]).norm() > 0.5;
+      }
+      std::printf("  map: %zu points, %zu more than 0.5 m from the point of their id\n", total, wrong);
+      EXPECT_LT(wrong, total / 50 + 1);
+    }
+  }
+}
+
 TEST(PanoramicOdometry, BadInputIsCountedAndDuplicateStampsRejected) {
   SequenceConfig cfg;
   cfg.frames = 3;
@@ -288,7 +492,31 @@ TEST(PanoramicOdometry, BadInputIsCountedAndDuplicateStampsRejected) {
   auto r = odo->process(s.frames[1]);
   ASSERT_TRUE(r.ok());
   EXPECT_EQ(r->rejected_features, 4u);
+  EXPECT_EQ(r->rejected_unknown_camera, 1u);
+  EXPECT_EQ(r->rejected_bad_bearing, 1u);
+  EXPECT_EQ(r->rejected_bad_range, 1u);
+  EXPECT_EQ(r->rejected_duplicate_id, 1u);
   EXPECT_EQ(r->status, TrackingStatus::tracking_metric);
+  // Each reason alone, and the ones the first frame did not have: a
+  // non-unit bearing, a negative range, an infinite sigma, a range beyond
+  // max_range_m; all on frame 2.
+  {
+    auto odo2 = PanoramicOdometry::create(s.rig);
+    ASSERT_TRUE(odo2.ok());
+    ASSERT_TRUE(odo2->process(s.frames[0]).ok());
+    auto f = s.frames[2];
+    f.features[0].bearing_cam *= 1.1;                                  // not unit
+    f.features[1].range_m = -2.0, f.features[1].range_sigma_m = 0.1;   // negative range
+    f.features[2].range_m = 4.0, f.features[2].range_sigma_m = INFINITY;
+    f.features[3].range_m = 1e4, f.features[3].range_sigma_m = 0.1;    // > max_range_m
+    auto r2 = odo2->process(f);
+    ASSERT_TRUE(r2.ok());
+    EXPECT_EQ(r2->rejected_bad_bearing, 1u);
+    EXPECT_EQ(r2->rejected_bad_range, 3u);
+    EXPECT_EQ(r2->rejected_unknown_camera + r2->rejected_duplicate_id, 0u);
+    EXPECT_EQ(r2->rejected_features, 4u);
+    EXPECT_EQ(r2->status, TrackingStatus::tracking_metric);
+  }
   auto dup = s.frames[2];
   dup.stamp = s.frames[1].stamp;
   auto e = odo->process(dup);
