@@ -17,6 +17,7 @@
 #include "common/transport/health.hpp"
 #include "common/transport/service.hpp"
 #include "common/transport/topics.hpp"
+#include "common/transport/inbox.hpp"
 #include "common/transport/typed.hpp"
 #include "services/budget_manager/budget_node.hpp"
 
@@ -27,52 +28,7 @@ namespace {
 
 using Event = std::variant<msg::FeatureSet, msg::DepthSet, msg::TrackingFeedback>;
 
-/// Messages from every subscription, in arrival order, for the one worker thread.
-class Inbox {
- public:
-  /// False when the oldest message had to be dropped (the DDS callbacks never block).
-  bool push(Event&& e) {
-    bool dropped = false;
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (queue_.size() >= 512) {
-        queue_.pop_front();
-        dropped = true;
-      }
-      queue_.push_back(std::move(e));
-    }
-    cv_.notify_one();
-    return !dropped;
-  }
-  std::optional<Event> pop(std::chrono::milliseconds timeout) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    cv_.wait_for(lock, timeout, [this] { return !queue_.empty(); });
-    if (queue_.empty()) return std::nullopt;
-    Event e = std::move(queue_.front());
-    queue_.pop_front();
-    return e;
-  }
-
- private:
-  std::mutex mutex_;
-  std::condition_variable cv_;
-  std::deque<Event> queue_;
-};
-
-template <class T>
-std::unique_ptr<transport::Subscriber<T>> subscribe(transport::Participant& p, const std::string& topic, Inbox& inbox,
-                                                    transport::HealthReporter& health) {
-  typename transport::Subscriber<T>::Options o;
-  o.on_message = [&inbox, &health](T&& m) {
-    if (!inbox.push(Event(std::move(m)))) health.add("inbox_dropped");
-  };
-  auto s = transport::Subscriber<T>::create(p, topic, "state", std::move(o));
-  if (!s) {
-    health.report_error(s.error().message);
-    return nullptr;
-  }
-  return std::move(*s);
-}
+using Inbox = transport::Inbox<Event>;
 
 }  // namespace
 
@@ -167,7 +123,7 @@ int main(int argc, char** argv) {
     return 1;
   }
 
-  Inbox inbox;
+  Inbox inbox(512);
   std::vector<std::unique_ptr<transport::Subscriber<msg::FeatureSet>>> feature_subs;
   std::vector<std::unique_ptr<transport::Subscriber<msg::DepthSet>>> depth_subs;
   std::uint64_t version = 0;
@@ -184,15 +140,15 @@ int main(int argc, char** argv) {
     feature_subs.resize(std::min(feature_subs.size(), n));
     depth_subs.resize(std::min(depth_subs.size(), n));
     for (std::size_t i = feature_subs.size(); i < n; ++i) {
-      feature_subs.push_back(subscribe<msg::FeatureSet>(part, topics::camera_features(static_cast<int>(i)), inbox, h));
-      depth_subs.push_back(subscribe<msg::DepthSet>(part, topics::camera_depth(static_cast<int>(i)), inbox, h));
+      feature_subs.push_back(transport::subscribe_into<msg::FeatureSet>(part, topics::camera_features(static_cast<int>(i)), "state", inbox, h));
+      depth_subs.push_back(transport::subscribe_into<msg::DepthSet>(part, topics::camera_depth(static_cast<int>(i)), "state", inbox, h));
     }
     h.set_state(msg::SERVICE_OK);
     log().info("calibration v{} '{}': {} cameras{}", snap.version, snap.msg.rig_name().to_string(), n,
                snap.rig.lidar ? " + LiDAR" : "");
   };
   apply_rig(**first);
-  auto feedback_sub = subscribe<msg::TrackingFeedback>(part, topics::kTrackingFeedback, inbox, h);
+  auto feedback_sub = transport::subscribe_into<msg::TrackingFeedback>(part, topics::kTrackingFeedback, "state", inbox, h);
   if (!feedback_sub) return 1;
 
   // Quota first: the trackers must have frame k's quota before frame k+1's image.

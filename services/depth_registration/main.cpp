@@ -15,6 +15,7 @@
 #include "common/transport/health.hpp"
 #include "common/transport/service.hpp"
 #include "common/transport/topics.hpp"
+#include "common/transport/inbox.hpp"
 #include "common/transport/typed.hpp"
 #include "services/depth_registration/depth_node.hpp"
 
@@ -25,53 +26,7 @@ namespace {
 
 using Event = std::variant<msg::PointCloud, msg::FeatureSet, msg::RigPose>;
 
-/// Messages from every subscription, in arrival order, for the one worker thread.
-class Inbox {
- public:
-  /// False when the oldest message had to be dropped (newest wins, DDS never blocks).
-  bool push(Event&& e) {
-    bool dropped = false;
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (queue_.size() >= 256) {
-        queue_.pop_front();
-        dropped = true;
-      }
-      queue_.push_back(std::move(e));
-    }
-    cv_.notify_one();
-    return !dropped;
-  }
-  std::optional<Event> pop(std::chrono::milliseconds timeout) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    cv_.wait_for(lock, timeout, [this] { return !queue_.empty(); });
-    if (queue_.empty()) return std::nullopt;
-    Event e = std::move(queue_.front());
-    queue_.pop_front();
-    return e;
-  }
-
- private:
-  std::mutex mutex_;
-  std::condition_variable cv_;
-  std::deque<Event> queue_;
-};
-
-template <class T>
-std::unique_ptr<transport::Subscriber<T>> subscribe(transport::Participant& p, const std::string& topic,
-                                                    const std::string& qos, Inbox& inbox,
-                                                    transport::HealthReporter& health) {
-  typename transport::Subscriber<T>::Options o;
-  o.on_message = [&inbox, &health](T&& m) {
-    if (!inbox.push(Event(std::move(m)))) health.add("inbox_dropped");
-  };
-  auto s = transport::Subscriber<T>::create(p, topic, qos, std::move(o));
-  if (!s) {
-    log().error("{}", s.error().message);
-    return nullptr;
-  }
-  return std::move(*s);
-}
+using Inbox = transport::Inbox<Event>;
 
 }  // namespace
 
@@ -141,7 +96,7 @@ int main(int argc, char** argv) {
     return 1;
   }
 
-  Inbox inbox;
+  Inbox inbox(256);
   std::vector<std::unique_ptr<transport::Publisher<msg::DepthSet>>> outputs;
   std::vector<std::unique_ptr<transport::Subscriber<msg::FeatureSet>>> feature_subs;
   std::uint64_t version = 0;
@@ -161,14 +116,14 @@ int main(int argc, char** argv) {
       } else {
         outputs.push_back(std::move(*pub));
       }
-      feature_subs.push_back(subscribe<msg::FeatureSet>(**participant, topics::camera_features(i), "state", inbox, h));
+      feature_subs.push_back(transport::subscribe_into<msg::FeatureSet>(**participant, topics::camera_features(i), "state", inbox, h));
     }
     h.set_state(msg::SERVICE_OK);
     log().info("calibration v{} '{}': {} cameras", snap.version, snap.msg.rig_name().to_string(), n);
   };
   apply_rig(**first);
-  auto scan_sub = subscribe<msg::PointCloud>(**participant, topics::kLidarScan, "sensor", inbox, h);
-  auto pose_sub = subscribe<msg::RigPose>(**participant, topics::kRigPose, "state", inbox, h);
+  auto scan_sub = transport::subscribe_into<msg::PointCloud>(**participant, topics::kLidarScan, "sensor", inbox, h);
+  auto pose_sub = transport::subscribe_into<msg::RigPose>(**participant, topics::kRigPose, "state", inbox, h);
   if (!scan_sub || !pose_sub) return 1;
 
   auto publish = [&](std::vector<msg::DepthSet>&& sets) {
