@@ -9,27 +9,21 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include "common/core/yaml_section.hpp"
+
 namespace omnislam::budget {
 namespace {
 
 Error bad(const std::string& key, const std::string& what) { return fail(fmt::format("budget.{}: {}", key, what)); }
 
-using Setter = std::function<Status(BudgetConfig&, const YAML::Node&)>;
-
+using Setters = yaml_section::Setters<BudgetConfig>;
 template <class T, class Field>
-Setter field(Field BudgetConfig::*member) {
-  return [member](BudgetConfig& c, const YAML::Node& n) -> Status {
-    try {
-      c.*member = static_cast<Field>(n.as<T>());
-    } catch (const YAML::Exception&) {
-      return fail("expected a value of the field's type");
-    }
-    return ok_status();
-  };
+yaml_section::Setter<BudgetConfig> field(Field BudgetConfig::*member) {
+  return yaml_section::field<T>(member);
 }
 
-const std::map<std::string, Setter>& setters() {
-  static const std::map<std::string, Setter> s = {
+const Setters& setters() {
+  static const Setters s = {
       {"total_budget", field<int>(&BudgetConfig::total_budget)},
       {"min_quota", field<int>(&BudgetConfig::min_quota)},
       {"quota_headroom", field<double>(&BudgetConfig::quota_headroom)},
@@ -110,42 +104,14 @@ Status BudgetConfig::validate() const {
   return ok_status();
 }
 
-std::vector<std::string> BudgetConfig::keys() {
-  std::vector<std::string> k;
-  for (const auto& [name, setter] : setters()) k.push_back(name);
-  return k;
-}
+std::vector<std::string> BudgetConfig::keys() { return yaml_section::keys(setters()); }
 
 Result<BudgetConfig> BudgetConfig::from_yaml(const std::string& text, const std::string& source) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    return fail(fmt::format("{}: not valid YAML: {}", source, e.what()));
-  }
-  BudgetConfig config;
-  const YAML::Node b = root.IsMap() ? root["budget"] : YAML::Node();
-  if (b) {
-    if (!b.IsMap()) return fail(fmt::format("{}: budget: expected a map of settings", source));
-    for (const auto& kv : b) {
-      const std::string key = kv.first.as<std::string>();
-      const auto it = setters().find(key);
-      if (it == setters().end()) return fail(fmt::format("{}: budget.{}: unknown key", source, key));
-      if (!kv.second.IsScalar()) return fail(fmt::format("{}: budget.{}: expected a single value", source, key));
-      if (auto s = it->second(config, kv.second); !s)
-        return fail(fmt::format("{}: budget.{}: {} (got '{}')", source, key, s.message(), kv.second.as<std::string>()));
-    }
-  }
-  if (auto s = config.validate(); !s) return s.error().context(source);
-  return config;
+  return yaml_section::from_text<BudgetConfig>(text, source, "budget", setters());
 }
 
 Result<BudgetConfig> BudgetConfig::from_yaml_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return fail(fmt::format("{}: cannot open the budget config file", path));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return from_yaml(ss.str(), path);
+  return yaml_section::from_file<BudgetConfig>(path, "budget", setters());
 }
 
 }  // namespace omnislam::budget

@@ -9,6 +9,8 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include "common/core/yaml_section.hpp"
+
 namespace omnislam::tracking {
 namespace {
 
@@ -17,22 +19,14 @@ Error bad(const std::string& key, const std::string& what) {
 }
 
 // One setter per key: reads the YAML scalar into the field or says why not.
-using Setter = std::function<Status(TrackerConfig&, const YAML::Node&)>;
-
+using Setters = yaml_section::Setters<TrackerConfig>;
 template <class T, class Field>
-Setter field(Field TrackerConfig::*member) {
-  return [member](TrackerConfig& c, const YAML::Node& n) -> Status {
-    try {
-      c.*member = static_cast<Field>(n.as<T>());
-    } catch (const YAML::Exception&) {
-      return fail("expected a value of the field's type");
-    }
-    return ok_status();
-  };
+yaml_section::Setter<TrackerConfig> field(Field TrackerConfig::*member) {
+  return yaml_section::field<T>(member);
 }
 
-const std::map<std::string, Setter>& setters() {
-  static const std::map<std::string, Setter> s = {
+const Setters& setters() {
+  static const Setters s = {
       {"cell_size_px", field<int>(&TrackerConfig::cell_size_px)},
       {"max_per_cell", field<int>(&TrackerConfig::max_per_cell)},
       {"fast_threshold", field<int>(&TrackerConfig::fast_threshold)},
@@ -106,44 +100,14 @@ Status TrackerConfig::validate() const {
   return ok_status();
 }
 
-std::vector<std::string> TrackerConfig::keys() {
-  std::vector<std::string> k;
-  for (const auto& [name, setter] : setters()) k.push_back(name);
-  return k;
-}
+std::vector<std::string> TrackerConfig::keys() { return yaml_section::keys(setters()); }
 
 Result<TrackerConfig> TrackerConfig::from_yaml(const std::string& text, const std::string& source) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    return fail(fmt::format("{}: not valid YAML: {}", source, e.what()));
-  }
-  TrackerConfig config;
-  const YAML::Node t = root.IsMap() ? root["tracker"] : YAML::Node();
-  if (t) {
-    if (!t.IsMap()) return fail(fmt::format("{}: tracker: expected a map of settings", source));
-    for (const auto& kv : t) {
-      const std::string key = kv.first.as<std::string>();
-      const auto it = setters().find(key);
-      if (it == setters().end()) return fail(fmt::format("{}: tracker.{}: unknown key", source, key));
-      if (!kv.second.IsScalar())
-        return fail(fmt::format("{}: tracker.{}: expected a single value", source, key));
-      if (auto s = it->second(config, kv.second); !s)
-        return fail(fmt::format("{}: tracker.{}: {} (got '{}')", source, key, s.message(),
-                                kv.second.as<std::string>()));
-    }
-  }
-  if (auto s = config.validate(); !s) return s.error().context(source);
-  return config;
+  return yaml_section::from_text<TrackerConfig>(text, source, "tracker", setters());
 }
 
 Result<TrackerConfig> TrackerConfig::from_yaml_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return fail(fmt::format("{}: cannot open the tracker config file", path));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return from_yaml(ss.str(), path);
+  return yaml_section::from_file<TrackerConfig>(path, "tracker", setters());
 }
 
 }  // namespace omnislam::tracking
