@@ -109,4 +109,26 @@ std::uint64_t RigFollower::rejected() const {
   return rejected_;
 }
 
+Result<ServiceShell> open_service(TransportConfig config, const std::string& name) {
+  config.participant_name = name;
+  auto participant = create_participant(config);
+  if (!participant) return participant.error();
+  auto health = HealthReporter::create(**participant, name);
+  if (!health) return health.error();
+  return ServiceShell{std::move(*participant), std::move(*health)};
+}
+
+NodeSink health_sink(HealthReporter& health) {
+  NodeSink sink;
+  sink.count = [&health](const std::string& c, std::uint64_t n) { health.add(c, n); };
+  sink.gauge = [&health](const std::string& c, std::uint64_t v) { health.set(c, v); };
+  sink.warn = [&health](const std::string& m) { health.report_error(m); };
+  return sink;
+}
+
+std::chrono::milliseconds calibration_wait_limit(double timeout_s) {
+  if (timeout_s > 0) return std::chrono::milliseconds(static_cast<std::int64_t>(timeout_s * 1e3));
+  return std::chrono::hours(24 * 365);
+}
+
 }  // namespace omnislam::transport

@@ -20,7 +20,9 @@
 #include <string>
 
 #include "common/camera/rig.hpp"
+#include "common/core/node_sink.hpp"
 #include "common/core/result.hpp"
+#include "common/transport/config.hpp"
 #include "common/transport/health.hpp"
 #include "common/transport/typed.hpp"
 
@@ -35,6 +37,20 @@ void request_stop();
 void clear_stop_request();
 /// Sleeps up to `d`, returning early (false) when a stop was requested.
 bool sleep_unless_stopped(std::chrono::milliseconds d);
+
+/// A service's participant (named `name`) and its Health reporter.
+struct ServiceShell {
+  std::unique_ptr<Participant> participant;
+  std::unique_ptr<HealthReporter> health;
+};
+/// Errors: the participant or the Health writer cannot be created (the message says why).
+Result<ServiceShell> open_service(TransportConfig config, const std::string& name);
+
+/// A NodeSink reporting to `health`: count adds, gauge sets, warn is report_error.
+NodeSink health_sink(HealthReporter& health);
+
+/// The limit for the first calibration wait: timeout_s > 0 s, else "forever" (a year).
+std::chrono::milliseconds calibration_wait_limit(double timeout_s);
 
 struct RigSnapshot {
   msg::RigCalibration msg;

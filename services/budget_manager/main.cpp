@@ -80,22 +80,14 @@ int main(int argc, char** argv) {
     log().error("{}", cfg.error().message);
     return 2;
   }
-  cfg->participant_name = "budget_manager";
-  auto participant = transport::create_participant(*cfg);
-  if (!participant) {
-    log().error("{}", participant.error().message);
+  auto shell = transport::open_service(*cfg, "budget_manager");
+  if (!shell) {
+    log().error("{}", shell.error().message);
     return 1;
   }
-  auto& part = **participant;
-  auto health = transport::HealthReporter::create(part, "budget_manager");
-  if (!health) {
-    log().error("{}", health.error().message);
-    return 1;
-  }
-  transport::HealthReporter& h = **health;
-  budget::NodeSink sink;
-  sink.count = [&h](const std::string& c, std::uint64_t n) { h.add(c, n); };
-  sink.gauge = [&h](const std::string& c, std::uint64_t v) { h.set(c, v); };
+  auto& part = *shell->participant;
+  transport::HealthReporter& h = *shell->health;
+  NodeSink sink = transport::health_sink(h);
   std::atomic<bool> warned{false};  // since the last frame out: a clean frame sets the state back to OK
   sink.warn = [&h, &warned](const std::string& m) {
     warned = true;
@@ -112,9 +104,7 @@ int main(int argc, char** argv) {
       log().error("{}", s.message());
       return 1;
     }
-  const auto timeout = calibration_timeout_s > 0
-                           ? std::chrono::milliseconds(static_cast<int64_t>(calibration_timeout_s * 1e3))
-                           : std::chrono::milliseconds(std::chrono::hours(24 * 365));
+  const auto timeout = transport::calibration_wait_limit(calibration_timeout_s);
   log().info("waiting for {}", topics::kRigCalibration);
   auto first = (*rigs)->wait(timeout);
   if (!first) {

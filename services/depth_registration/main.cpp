@@ -64,30 +64,22 @@ int main(int argc, char** argv) {
     log().error("{}", cfg.error().message);
     return 2;
   }
-  cfg->participant_name = "depth_registration";
-  auto participant = transport::create_participant(*cfg);
-  if (!participant) {
-    log().error("{}", participant.error().message);
+  auto shell = transport::open_service(*cfg, "depth_registration");
+  if (!shell) {
+    log().error("{}", shell.error().message);
     return 1;
   }
-  auto health = transport::HealthReporter::create(**participant, "depth_registration");
-  if (!health) {
-    log().error("{}", health.error().message);
-    return 1;
-  }
-  transport::HealthReporter& h = **health;
-  depth::NodeSink sink;
-  sink.count = [&h](const std::string& c, std::uint64_t n) { h.add(c, n); };
-  sink.warn = [&h](const std::string& m) { h.report_error(m); };
+  transport::Participant& part = *shell->participant;
+  transport::HealthReporter& h = *shell->health;
+  NodeSink sink = transport::health_sink(h);
   depth::DepthNode node(options, sink);
 
-  auto rigs = transport::RigFollower::create(**participant, &h);
+  auto rigs = transport::RigFollower::create(part, &h);
   if (!rigs) {
     log().error("{}", rigs.error().message);
     return 1;
   }
-  const auto timeout = calibration_timeout_s > 0 ? std::chrono::milliseconds(static_cast<int64_t>(calibration_timeout_s * 1e3))
-                                                 : std::chrono::milliseconds(std::chrono::hours(24 * 365));
+  const auto timeout = transport::calibration_wait_limit(calibration_timeout_s);
   log().info("waiting for {}", topics::kRigCalibration);
   auto first = (*rigs)->wait(timeout);
   if (!first) {
@@ -109,21 +101,21 @@ int main(int argc, char** argv) {
     }
     const int n = node.num_cameras();
     for (int i = static_cast<int>(outputs.size()); i < n; ++i) {
-      auto pub = transport::Publisher<msg::DepthSet>::create(**participant, topics::camera_depth(i), "state");
+      auto pub = transport::Publisher<msg::DepthSet>::create(part, topics::camera_depth(i), "state");
       if (!pub) {
         h.report_error(pub.error().message);
         outputs.push_back(nullptr);
       } else {
         outputs.push_back(std::move(*pub));
       }
-      feature_subs.push_back(transport::subscribe_into<msg::FeatureSet>(**participant, topics::camera_features(i), "state", inbox, h));
+      feature_subs.push_back(transport::subscribe_into<msg::FeatureSet>(part, topics::camera_features(i), "state", inbox, h));
     }
     h.set_state(msg::SERVICE_OK);
     log().info("calibration v{} '{}': {} cameras", snap.version, snap.msg.rig_name().to_string(), n);
   };
   apply_rig(**first);
-  auto scan_sub = transport::subscribe_into<msg::PointCloud>(**participant, topics::kLidarScan, "sensor", inbox, h);
-  auto pose_sub = transport::subscribe_into<msg::RigPose>(**participant, topics::kRigPose, "state", inbox, h);
+  auto scan_sub = transport::subscribe_into<msg::PointCloud>(part, topics::kLidarScan, "sensor", inbox, h);
+  auto pose_sub = transport::subscribe_into<msg::RigPose>(part, topics::kRigPose, "state", inbox, h);
   if (!scan_sub || !pose_sub) return 1;
 
   auto publish = [&](std::vector<msg::DepthSet>&& sets) {

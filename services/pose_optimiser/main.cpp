@@ -74,39 +74,30 @@ int main(int argc, char** argv) {
     log().error("{}", cfg.error().message);
     return 2;
   }
-  cfg->participant_name = "pose_optimiser";
-  auto participant = transport::create_participant(*cfg);
-  if (!participant) {
-    log().error("{}", participant.error().message);
+  auto shell = transport::open_service(*cfg, "pose_optimiser");
+  if (!shell) {
+    log().error("{}", shell.error().message);
     return 1;
   }
-  auto health = transport::HealthReporter::create(**participant, "pose_optimiser");
-  if (!health) {
-    log().error("{}", health.error().message);
-    return 1;
-  }
-  transport::HealthReporter& h = **health;
-  optimiser::NodeSink sink;
-  sink.count = [&h](const std::string& c, std::uint64_t n) { h.add(c, n); };
-  sink.gauge = [&h](const std::string& c, std::uint64_t v) { h.set(c, v); };
-  sink.warn = [&h](const std::string& m) { h.report_error(m); };
+  transport::Participant& part = *shell->participant;
+  transport::HealthReporter& h = *shell->health;
+  NodeSink sink = transport::health_sink(h);
   optimiser::OptimiserNode node(options, sink);
 
   // Publishers before the calibration wait, so that a lockstep replayer
   // sees the pose writer when it starts.
-  auto feedback_pub = publisher<msg::TrackingFeedback>(**participant, topics::kTrackingFeedback);
-  auto pose_pub = publisher<msg::RigPose>(**participant, topics::kRigPose);
-  auto keyframe_pub = publisher<msg::Keyframe>(**participant, topics::kKeyframe);
-  auto map_pub = publisher<msg::MapPoints>(**participant, topics::kMapPoints);
+  auto feedback_pub = publisher<msg::TrackingFeedback>(part, topics::kTrackingFeedback);
+  auto pose_pub = publisher<msg::RigPose>(part, topics::kRigPose);
+  auto keyframe_pub = publisher<msg::Keyframe>(part, topics::kKeyframe);
+  auto map_pub = publisher<msg::MapPoints>(part, topics::kMapPoints);
   if (!feedback_pub || !pose_pub || !keyframe_pub || !map_pub) return 1;
 
-  auto rigs = transport::RigFollower::create(**participant, &h);
+  auto rigs = transport::RigFollower::create(part, &h);
   if (!rigs) {
     log().error("{}", rigs.error().message);
     return 1;
   }
-  const auto timeout = calibration_timeout_s > 0 ? std::chrono::milliseconds(static_cast<int64_t>(calibration_timeout_s * 1e3))
-                                                 : std::chrono::milliseconds(std::chrono::hours(24 * 365));
+  const auto timeout = transport::calibration_wait_limit(calibration_timeout_s);
   log().info("waiting for {}", topics::kRigCalibration);
   auto first = (*rigs)->wait(timeout);
   if (!first) {
@@ -129,7 +120,7 @@ int main(int argc, char** argv) {
 
   transport::Subscriber<msg::SelectedFeatures>::Options so;
   so.queue_capacity = std::max<std::size_t>(1, queue);
-  auto sub = transport::Subscriber<msg::SelectedFeatures>::create(**participant, topics::kSelectedFeatures, "state", so);
+  auto sub = transport::Subscriber<msg::SelectedFeatures>::create(part, topics::kSelectedFeatures, "state", so);
   if (!sub) {
     log().error("{}", sub.error().message);
     return 1;

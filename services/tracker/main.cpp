@@ -62,10 +62,7 @@ int main(int argc, char** argv) {
   auto images = transport::Subscriber<msg::Image>::create(part, topics::camera_image(camera), "sensor",
                                                           {.queue_capacity = 2, .on_message = {}});
   tracker_service::TrackerNode::Options node_options{.camera = camera, .tracker = *config, .stage = name};
-  NodeSink sink;
-  sink.count = [h = health->get()](const std::string& c, std::uint64_t n) { h->add(c, n); };
-  sink.gauge = [h = health->get()](const std::string& c, std::uint64_t v) { h->set(c, v); };
-  sink.warn = [h = health->get()](const std::string& m) { h->report_error(m); };
+  NodeSink sink = transport::health_sink(**health);
   tracker_service::TrackerNode node(std::move(node_options), sink);
   // The latest quota, handed to the node on the processing thread.
   std::mutex quota_mutex;
@@ -81,8 +78,7 @@ int main(int argc, char** argv) {
     if (!s) { log().error("{}", s.message()); return 2; }
 
   log().info("waiting for the rig calibration on {}", topics::kRigCalibration);
-  auto snapshot = (*rig)->wait(calibration_timeout_s > 0 ? std::chrono::milliseconds(static_cast<long>(calibration_timeout_s * 1000))
-                                                        : std::chrono::hours(24 * 365));
+  auto snapshot = (*rig)->wait(transport::calibration_wait_limit(calibration_timeout_s));
   if (!snapshot) { (*health)->report_error(snapshot.message()); return 1; }
   if (transport::stop_requested()) return 0;
 
