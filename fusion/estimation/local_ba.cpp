@@ -64,7 +64,7 @@ Result<LocalBaResult> local_bundle_adjust(std::vector<BaKeyframe>* keyframes, st
     double* pose = blocks[o.keyframe].data();
     double* point = (*points)[o.point].p_world.data();
     problem.AddResidualBlock(
-        MultiCentreSphereCost<2>::CreateWithPoint(o.bearing_cam, T_rig_cam[o.camera_index], options.bearing_sigma_rad),
+        MultiCentreTangentPointCost::Create(o.bearing_cam, T_rig_cam[o.camera_index], options.bearing_sigma_rad),
         loss.get(), pose, point);
     if (o.range_m)
       problem.AddResidualBlock(RangePriorCost::Create(T_rig_cam[o.camera_index], *o.range_m, o.range_sigma_m),

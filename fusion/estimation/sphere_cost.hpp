@@ -235,6 +235,70 @@ class MultiCentreTangentCost final : public ceres::SizedCostFunction<2, 7> {
   double inv_sigma_;
 };
 
+/// The same residual with the point as a parameter too (bundle adjustment):
+/// blocks pose[7], p_world[3]; dr/dX = dr/dp_rig R_rig_world. Analytic for
+/// the same reason (the BA's residuals were most of its time with autodiff).
+class MultiCentreTangentPointCost final : public ceres::SizedCostFunction<2, 7, 3> {
+ public:
+  MultiCentreTangentPointCost(const Eigen::Vector3d& bearing_cam, const Eigen::Isometry3d& T_rig_cam, double sigma_rad)
+      : b_cam_(bearing_cam.normalized()),
+        E_(tangent_basis(b_cam_)),
+        R_cam_rig_(T_rig_cam.linear().transpose()),
+        t_cam_rig_(-(T_rig_cam.linear().transpose() * T_rig_cam.translation())),
+        inv_sigma_(1.0 / sigma_rad) {}
+
+  static ceres::CostFunction* Create(const Eigen::Vector3d& bearing_cam, const Eigen::Isometry3d& T_rig_cam,
+                                     double sigma_rad) {
+    return new MultiCentreTangentPointCost(bearing_cam, T_rig_cam, sigma_rad);
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    const double* x = parameters[0];
+    const Eigen::Map<const Eigen::Vector3d> X(parameters[1]);
+    const Eigen::Quaterniond q(x[3], x[0], x[1], x[2]);
+    const Eigen::Map<const Eigen::Vector3d> t(x + 4);
+    const Eigen::Matrix3d R = q.toRotationMatrix();
+    const Eigen::Vector3d RX = R * X;
+    const Eigen::Vector3d p = R_cam_rig_ * (RX + t) + t_cam_rig_;
+    const double n = p.norm();
+    if (!(n > 0.0)) return false;
+    const Eigen::Vector3d u = p / n;
+    const double c = 1.0 + b_cam_.dot(u);
+    if (!(c > 1e-12)) return false;
+    const double s = inv_sigma_ * std::sqrt(2.0 / c);
+    const Eigen::Vector2d Etu = E_.transpose() * u;
+    Eigen::Map<Eigen::Vector2d> r_out(residuals);
+    r_out = s * Etu;
+    if (jacobians && (jacobians[0] || jacobians[1])) {
+      const Eigen::Matrix<double, 2, 3> dr_du = s * E_.transpose() - (s / (2.0 * c)) * Etu * b_cam_.transpose();
+      const Eigen::Matrix<double, 2, 3> dr_dprig =
+          dr_du * ((Eigen::Matrix3d::Identity() - u * u.transpose()) / n) * R_cam_rig_;
+      if (jacobians[0]) {
+        const Eigen::Matrix<double, 2, 3> J_alpha = -2.0 * dr_dprig * skew(RX);
+        const Eigen::Vector3d qv(x[0], x[1], x[2]);
+        Eigen::Matrix<double, 4, 3> P_q;
+        P_q.topRows<3>() = x[3] * Eigen::Matrix3d::Identity() - skew(qv);
+        P_q.row(3) = -qv.transpose();
+        Eigen::Map<Eigen::Matrix<double, 2, 7, Eigen::RowMajor>> J(jacobians[0]);
+        J.leftCols<4>() = J_alpha * P_q.transpose();
+        J.rightCols<3>() = dr_dprig;
+      }
+      if (jacobians[1]) {
+        Eigen::Map<Eigen::Matrix<double, 2, 3, Eigen::RowMajor>> JX(jacobians[1]);
+        JX = dr_dprig * R;
+      }
+    }
+    return true;
+  }
+
+ private:
+  Eigen::Vector3d b_cam_;
+  Eigen::Matrix<double, 3, 2> E_;
+  Eigen::Matrix3d R_cam_rig_;
+  Eigen::Vector3d t_cam_rig_;
+  double inv_sigma_;
+};
+
 /// Range prior on a point (bundle adjustment / LiDAR): (|p_cam| - range) / sigma,
 /// p_cam = T_cam_rig T_rig_world X_w. Blocks pose[7], p_world[3].
 struct RangePriorCost {

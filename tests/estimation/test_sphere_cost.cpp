@@ -157,6 +157,43 @@ TEST(SphereCost, PointJacobianMatchesNumeric) {
   EXPECT_LT((Jx - num).norm(), 1e-6 * std::max(1.0, num.norm()));
 }
 
+// The analytic pose + point cost of the bundle adjustment against Ceres'
+// autodiff of the same residual (an independent evaluation): residuals and
+// both Jacobians (ambient) agree, at random poses, rigs and points.
+TEST(SphereCost, AnalyticPointCostMatchesAutodiff) {
+  std::mt19937_64 rng(11);
+  for (int trial = 0; trial < 50; ++trial) {
+    const Eigen::Isometry3d T_world_rig = random_pose(rng, 5.0);
+    const Eigen::Isometry3d T_rig_cam = random_pose(rng, 1.0);
+    std::uniform_real_distribution<double> u(-8.0, 8.0);
+    Eigen::Vector3d X = T_world_rig * T_rig_cam * Eigen::Vector3d(u(rng), u(rng), 10.0 + u(rng));
+    const Eigen::Vector3d b_cam =
+        test::add_bearing_noise(((T_world_rig * T_rig_cam).inverse() * X).normalized(), 0.05, rng);
+    std::unique_ptr<ceres::CostFunction> autodiff(MultiCentreSphereCost<2>::CreateWithPoint(b_cam, T_rig_cam, 0.002));
+    std::unique_ptr<ceres::CostFunction> analytic(MultiCentreTangentPointCost::Create(b_cam, T_rig_cam, 0.002));
+    double block[7];
+    pose_to_block(T_world_rig, block);
+    const double* params[2] = {block, X.data()};
+    Eigen::Vector2d ra, rb;
+    Eigen::Matrix<double, 2, 7, Eigen::RowMajor> Jpa, Jpb;
+    Eigen::Matrix<double, 2, 3, Eigen::RowMajor> Jxa, Jxb;
+    double* ja[2] = {Jpa.data(), Jxa.data()};
+    double* jb[2] = {Jpb.data(), Jxb.data()};
+    ASSERT_TRUE(autodiff->Evaluate(params, ra.data(), ja));
+    ASSERT_TRUE(analytic->Evaluate(params, rb.data(), jb));
+    EXPECT_LT((ra - rb).norm(), 1e-9 * std::max(1.0, ra.norm())) << trial;
+    // Ceres uses the ambient Jacobian only through the manifold's PlusJacobian.
+    PoseManifold manifold;
+    Eigen::Matrix<double, 7, 6, Eigen::RowMajor> P;
+    ASSERT_TRUE(manifold.PlusJacobian(block, P.data()));
+    EXPECT_LT((Jpa * P - Jpb * P).norm(), 1e-7 * std::max(1.0, (Jpa * P).norm())) << trial;
+    EXPECT_LT((Jxa - Jxb).norm(), 1e-7 * std::max(1.0, Jxa.norm())) << trial;
+    double* only_point[2] = {nullptr, Jxb.data()};
+    ASSERT_TRUE(analytic->Evaluate(params, rb.data(), only_point));
+    EXPECT_LT((Jxa - Jxb).norm(), 1e-7 * std::max(1.0, Jxa.norm())) << trial;
+  }
+}
+
 TEST(SphereCost, RangePriorIsDistanceFromTheCameraCentre) {
   std::mt19937_64 rng(5);
   const Eigen::Isometry3d T_world_rig = random_pose(rng, 3.0);
