@@ -168,6 +168,48 @@ struct MultiCentreSphereCost {
   double inv_sigma;
 };
 
+/// The multi-centre tangent residual and its analytic Jacobians, shared by
+/// the pose-only and the pose + point costs below. `x` is the pose block
+/// (quaternion x y z w, translation), X the world point; J_pose (2x7 ambient,
+/// row-major) and J_point (2x3, row-major) may be null.
+inline bool multi_centre_tangent(const Eigen::Vector3d& b_cam, const Eigen::Matrix<double, 3, 2>& E,
+                                 const Eigen::Matrix3d& R_cam_rig, const Eigen::Vector3d& t_cam_rig, double inv_sigma,
+                                 const double* x, const Eigen::Vector3d& X, double* residuals, double* J_pose,
+                                 double* J_point) {
+  const Eigen::Quaterniond q(x[3], x[0], x[1], x[2]);
+  const Eigen::Map<const Eigen::Vector3d> t(x + 4);
+  const Eigen::Vector3d RX = q * X;
+  const Eigen::Vector3d p = R_cam_rig * (RX + t) + t_cam_rig;
+  const double n = p.norm();
+  if (!(n > 0.0)) return false;
+  const Eigen::Vector3d u = p / n;
+  const double c = 1.0 + b_cam.dot(u);
+  if (!(c > 1e-12)) return false;
+  const double s = inv_sigma * std::sqrt(2.0 / c);
+  const Eigen::Vector2d Etu = E.transpose() * u;
+  Eigen::Map<Eigen::Vector2d> r_out(residuals);
+  r_out = s * Etu;
+  if (!J_pose && !J_point) return true;
+  const Eigen::Matrix<double, 2, 3> dr_du = s * E.transpose() - (s / (2.0 * c)) * Etu * b_cam.transpose();
+  const Eigen::Matrix<double, 2, 3> dr_dprig = dr_du * ((Eigen::Matrix3d::Identity() - u * u.transpose()) / n) * R_cam_rig;
+  if (J_pose) {
+    const Eigen::Matrix<double, 2, 3> J_alpha = -2.0 * dr_dprig * skew(RX);
+    // P_q (4x3, rows x y z w): d(delta (x) q)/d delta = [q_w I - [q_v]x ; -q_v^T].
+    const Eigen::Vector3d qv(x[0], x[1], x[2]);
+    Eigen::Matrix<double, 4, 3> P_q;
+    P_q.topRows<3>() = x[3] * Eigen::Matrix3d::Identity() - skew(qv);
+    P_q.row(3) = -qv.transpose();
+    Eigen::Map<Eigen::Matrix<double, 2, 7, Eigen::RowMajor>> J(J_pose);
+    J.leftCols<4>() = J_alpha * P_q.transpose();
+    J.rightCols<3>() = dr_dprig;
+  }
+  if (J_point) {
+    Eigen::Map<Eigen::Matrix<double, 2, 3, Eigen::RowMajor>> JX(J_point);
+    JX = dr_dprig * q.toRotationMatrix();
+  }
+  return true;
+}
+
 /// The default pose-only residual (multi-centre, tangent) with an analytic
 /// Jacobian (the optimiser's hot path; autodiff costs about twice as much).
 /// With p = p_cam, u = p/|p|, c = 1 + b.u, s = sqrt(2/c)/sigma:
@@ -195,35 +237,8 @@ class MultiCentreTangentCost final : public ceres::SizedCostFunction<2, 7> {
   }
 
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
-    const double* x = parameters[0];
-    const Eigen::Quaterniond q(x[3], x[0], x[1], x[2]);
-    const Eigen::Map<const Eigen::Vector3d> t(x + 4);
-    const Eigen::Vector3d RX = q * p_world_;
-    const Eigen::Vector3d p = R_cam_rig_ * (RX + t) + t_cam_rig_;
-    const double n = p.norm();
-    if (!(n > 0.0)) return false;
-    const Eigen::Vector3d u = p / n;
-    const double c = 1.0 + b_cam_.dot(u);
-    if (!(c > 1e-12)) return false;
-    const double s = inv_sigma_ * std::sqrt(2.0 / c);
-    const Eigen::Vector2d Etu = E_.transpose() * u;
-    Eigen::Map<Eigen::Vector2d> r_out(residuals);
-    r_out = s * Etu;
-    if (jacobians && jacobians[0]) {
-      const Eigen::Matrix<double, 2, 3> dr_du = s * E_.transpose() - (s / (2.0 * c)) * Etu * b_cam_.transpose();
-      const Eigen::Matrix<double, 2, 3> dr_dprig =
-          dr_du * ((Eigen::Matrix3d::Identity() - u * u.transpose()) / n) * R_cam_rig_;
-      const Eigen::Matrix<double, 2, 3> J_alpha = -2.0 * dr_dprig * skew(RX);
-      // P_q (4x3, rows x y z w): d(delta (x) q)/d delta = [q_w I - [q_v]x ; -q_v^T].
-      const Eigen::Vector3d qv(x[0], x[1], x[2]);
-      Eigen::Matrix<double, 4, 3> P_q;
-      P_q.topRows<3>() = x[3] * Eigen::Matrix3d::Identity() - skew(qv);
-      P_q.row(3) = -qv.transpose();
-      Eigen::Map<Eigen::Matrix<double, 2, 7, Eigen::RowMajor>> J(jacobians[0]);
-      J.leftCols<4>() = J_alpha * P_q.transpose();
-      J.rightCols<3>() = dr_dprig;
-    }
-    return true;
+    return multi_centre_tangent(b_cam_, E_, R_cam_rig_, t_cam_rig_, inv_sigma_, parameters[0], p_world_, residuals,
+                                jacobians ? jacobians[0] : nullptr, nullptr);
   }
 
  private:
@@ -253,42 +268,9 @@ class MultiCentreTangentPointCost final : public ceres::SizedCostFunction<2, 7, 
   }
 
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
-    const double* x = parameters[0];
-    const Eigen::Map<const Eigen::Vector3d> X(parameters[1]);
-    const Eigen::Quaterniond q(x[3], x[0], x[1], x[2]);
-    const Eigen::Map<const Eigen::Vector3d> t(x + 4);
-    const Eigen::Matrix3d R = q.toRotationMatrix();
-    const Eigen::Vector3d RX = R * X;
-    const Eigen::Vector3d p = R_cam_rig_ * (RX + t) + t_cam_rig_;
-    const double n = p.norm();
-    if (!(n > 0.0)) return false;
-    const Eigen::Vector3d u = p / n;
-    const double c = 1.0 + b_cam_.dot(u);
-    if (!(c > 1e-12)) return false;
-    const double s = inv_sigma_ * std::sqrt(2.0 / c);
-    const Eigen::Vector2d Etu = E_.transpose() * u;
-    Eigen::Map<Eigen::Vector2d> r_out(residuals);
-    r_out = s * Etu;
-    if (jacobians && (jacobians[0] || jacobians[1])) {
-      const Eigen::Matrix<double, 2, 3> dr_du = s * E_.transpose() - (s / (2.0 * c)) * Etu * b_cam_.transpose();
-      const Eigen::Matrix<double, 2, 3> dr_dprig =
-          dr_du * ((Eigen::Matrix3d::Identity() - u * u.transpose()) / n) * R_cam_rig_;
-      if (jacobians[0]) {
-        const Eigen::Matrix<double, 2, 3> J_alpha = -2.0 * dr_dprig * skew(RX);
-        const Eigen::Vector3d qv(x[0], x[1], x[2]);
-        Eigen::Matrix<double, 4, 3> P_q;
-        P_q.topRows<3>() = x[3] * Eigen::Matrix3d::Identity() - skew(qv);
-        P_q.row(3) = -qv.transpose();
-        Eigen::Map<Eigen::Matrix<double, 2, 7, Eigen::RowMajor>> J(jacobians[0]);
-        J.leftCols<4>() = J_alpha * P_q.transpose();
-        J.rightCols<3>() = dr_dprig;
-      }
-      if (jacobians[1]) {
-        Eigen::Map<Eigen::Matrix<double, 2, 3, Eigen::RowMajor>> JX(jacobians[1]);
-        JX = dr_dprig * R;
-      }
-    }
-    return true;
+    return multi_centre_tangent(b_cam_, E_, R_cam_rig_, t_cam_rig_, inv_sigma_, parameters[0],
+                                Eigen::Map<const Eigen::Vector3d>(parameters[1]), residuals,
+                                jacobians ? jacobians[0] : nullptr, jacobians ? jacobians[1] : nullptr);
   }
 
  private:
