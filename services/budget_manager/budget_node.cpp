@@ -98,6 +98,22 @@ void BudgetNode::check_depth(Pending& p, int c) {
   p.depths[c].reset();
 }
 
+bool BudgetNode::admit(std::uint32_t camera_index, TimeNs stamp, std::uint64_t frame_seq, const std::string& what) {
+  if (camera_index >= static_cast<std::uint32_t>(num_cameras())) {
+    count("malformed_inputs");
+    count("unknown_camera");
+    warn(fmt::format("{}: camera_index {} is not in the rig ({} cameras); dropped", what, camera_index, num_cameras()));
+    return false;
+  }
+  if (last_emitted_ && stamp <= *last_emitted_) {
+    count("late_inputs");
+    warn(fmt::format("{}: frame {} (exposure {} ns) is late: frame {} ns is already out; dropped", what, frame_seq,
+                     stamp, *last_emitted_));
+    return false;
+  }
+  return true;
+}
+
 std::vector<BudgetOutput> BudgetNode::on_features(const msg::FeatureSet& m, TimeNs steady_now_ns) {
   return on_features(msg::FeatureSet(m), steady_now_ns);
 }
@@ -114,19 +130,8 @@ std::vector<BudgetOutput> BudgetNode::on_features(msg::FeatureSet&& m, TimeNs st
   }
   const int c = static_cast<int>(m.camera_index());
   const std::string what = topics::camera_features(c);
-  if (m.camera_index() >= static_cast<std::uint32_t>(num_cameras())) {
-    count("malformed_inputs");
-    count("unknown_camera");
-    warn(fmt::format("{}: camera_index {} is not in the rig ({} cameras); dropped", what, m.camera_index(), num_cameras()));
-    return poll(steady_now_ns);
-  }
   const TimeNs stamp = m.trace().exposure_ns();
-  if (last_emitted_ && stamp <= *last_emitted_) {
-    count("late_inputs");
-    warn(fmt::format("{}: frame {} (exposure {} ns) is late: frame {} ns is already out; dropped", what,
-                     m.trace().frame_seq(), stamp, *last_emitted_));
-    return poll(steady_now_ns);
-  }
+  if (!admit(m.camera_index(), stamp, m.trace().frame_seq(), what)) return poll(steady_now_ns);
   Pending& p = frame(stamp, steady_now_ns);
   if (p.features[c]) {
     count("duplicate_inputs");
@@ -162,19 +167,8 @@ std::vector<BudgetOutput> BudgetNode::on_depth(msg::DepthSet&& m, TimeNs steady_
   }
   const int c = static_cast<int>(m.camera_index());
   const std::string what = topics::camera_depth(c);
-  if (m.camera_index() >= static_cast<std::uint32_t>(num_cameras())) {
-    count("malformed_inputs");
-    count("unknown_camera");
-    warn(fmt::format("{}: camera_index {} is not in the rig ({} cameras); dropped", what, m.camera_index(), num_cameras()));
-    return poll(steady_now_ns);
-  }
   const TimeNs stamp = m.trace().exposure_ns();
-  if (last_emitted_ && stamp <= *last_emitted_) {
-    count("late_inputs");
-    warn(fmt::format("{}: frame {} (exposure {} ns) is late: frame {} ns is already out; dropped", what,
-                     m.trace().frame_seq(), stamp, *last_emitted_));
-    return poll(steady_now_ns);
-  }
+  if (!admit(m.camera_index(), stamp, m.trace().frame_seq(), what)) return poll(steady_now_ns);
   std::string problem;
   if (auto s = msg::validate(m, what); !s) {
     problem = s.message();

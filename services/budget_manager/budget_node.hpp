@@ -98,6 +98,9 @@ class BudgetNode {
   void count(const std::string& name, std::uint64_t n = 1);
   void warn(const std::string& message) { sink_.warn(message); }
   bool expects_depth() const { return options_.expect_depth && has_lidar_; }
+  /// The checks every input passes: a rig camera, not older than the last
+  /// frame out. False: dropped (counted, warned naming `what`).
+  bool admit(std::uint32_t camera_index, TimeNs stamp, std::uint64_t frame_seq, const std::string& what);
   bool complete(const Pending& p) const;
   void check_depth(Pending& p, int camera);
   Pending& frame(TimeNs exposure_ns, TimeNs steady_now_ns);
