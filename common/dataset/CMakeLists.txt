@@ -9,9 +9,10 @@ add_library(omnislam_dataset STATIC
   kitti.cpp
   mcap_dataset.cpp
   contract_mcap.cpp
-  convert.cpp)
+  convert.cpp
+  prefetch.cpp)
 add_library(omnislam::dataset ALIAS omnislam_dataset)
 target_include_directories(omnislam_dataset PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(omnislam_dataset
   PUBLIC omnislam::camera omnislam::mcap omnislam::msg omnislam::msg_rig omnislam::msg_idl
-  PRIVATE yaml-cpp)
+  PRIVATE yaml-cpp Threads::Threads)

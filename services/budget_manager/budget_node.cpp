@@ -1,5 +1,6 @@
 #include "services/budget_manager/budget_node.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -66,12 +67,29 @@ BudgetNode::Pending& BudgetNode::frame(TimeNs exposure_ns, TimeNs steady_now_ns)
   p.depths.resize(n);
   p.depth_done.assign(n, false);
   p.first_ns = steady_now_ns;
+  p.last_ns = steady_now_ns;
   count("frames_in");
   return p;
 }
 
 void BudgetNode::mark(Pending& p, TimeNs steady_now_ns) {
+  p.last_ns = std::max(p.last_ns, steady_now_ns);
   if (!p.complete_ns && complete(p)) p.complete_ns = steady_now_ns;
+}
+
+void BudgetNode::record_assembly(TimeNs assembly_ns) {
+  assembly_ns_.push_back(std::max<TimeNs>(0, assembly_ns));
+  while (assembly_ns_.size() > kAssemblyWindow) assembly_ns_.pop_front();
+}
+
+std::int64_t BudgetNode::frame_wait_now_ns() const {
+  const std::int64_t floor_ns = options_.frame_wait_ns;
+  if (!options_.adaptive_wait) return floor_ns;
+  const std::int64_t cap_ns = std::max(floor_ns, options_.max_frame_wait_ns);
+  if (assembly_ns_.empty()) return cap_ns;
+  const TimeNs longest = *std::max_element(assembly_ns_.begin(), assembly_ns_.end());
+  const double want = options_.wait_margin * static_cast<double>(longest);
+  return std::clamp(static_cast<std::int64_t>(want), floor_ns, cap_ns);
 }
 
 // A DepthSet must answer its FeatureSet: same size, same ids in the same order.
@@ -98,7 +116,8 @@ void BudgetNode::check_depth(Pending& p, int c) {
   p.depths[c].reset();
 }
 
-bool BudgetNode::admit(std::uint32_t camera_index, TimeNs stamp, std::uint64_t frame_seq, const std::string& what) {
+bool BudgetNode::admit(std::uint32_t camera_index, TimeNs stamp, std::uint64_t frame_seq, const std::string& what,
+                       TimeNs steady_now_ns) {
   if (camera_index >= static_cast<std::uint32_t>(num_cameras())) {
     count("malformed_inputs");
     count("unknown_camera");
@@ -106,6 +125,9 @@ bool BudgetNode::admit(std::uint32_t camera_index, TimeNs stamp, std::uint64_t f
     return false;
   }
   if (last_emitted_ && stamp <= *last_emitted_) {
+    // How long that frame would have needed: the adaptive wait learns from it.
+    if (auto it = recent_first_ns_.find(stamp); it != recent_first_ns_.end())
+      record_assembly(steady_now_ns - it->second);
     count("late_inputs");
     warn(fmt::format("{}: frame {} (exposure {} ns) is late: frame {} ns is already out; dropped", what, frame_seq,
                      stamp, *last_emitted_));
@@ -131,7 +153,7 @@ std::vector<BudgetOutput> BudgetNode::on_features(msg::FeatureSet&& m, TimeNs st
   const int c = static_cast<int>(m.camera_index());
   const std::string what = topics::camera_features(c);
   const TimeNs stamp = m.trace().exposure_ns();
-  if (!admit(m.camera_index(), stamp, m.trace().frame_seq(), what)) return poll(steady_now_ns);
+  if (!admit(m.camera_index(), stamp, m.trace().frame_seq(), what, steady_now_ns)) return poll(steady_now_ns);
   Pending& p = frame(stamp, steady_now_ns);
   if (p.features[c]) {
     count("duplicate_inputs");
@@ -168,7 +190,7 @@ std::vector<BudgetOutput> BudgetNode::on_depth(msg::DepthSet&& m, TimeNs steady_
   const int c = static_cast<int>(m.camera_index());
   const std::string what = topics::camera_depth(c);
   const TimeNs stamp = m.trace().exposure_ns();
-  if (!admit(m.camera_index(), stamp, m.trace().frame_seq(), what)) return poll(steady_now_ns);
+  if (!admit(m.camera_index(), stamp, m.trace().frame_seq(), what, steady_now_ns)) return poll(steady_now_ns);
   std::string problem;
   if (auto s = msg::validate(m, what); !s) {
     problem = s.message();
@@ -247,16 +269,40 @@ std::vector<BudgetOutput> BudgetNode::poll(TimeNs steady_now_ns) {
         p.counted_feedback_wait = true;
         count("feedback_waits");
       }
-    } else if (!go && steady_now_ns - p.first_ns >= options_.frame_wait_ns) {
+    } else if (!go && steady_now_ns - p.first_ns >= frame_wait_now_ns()) {
       go = true;
     }
     if (!go) break;
-    if (!complete(p)) count("frames_incomplete");
+    if (!complete(p)) report_incomplete(it->first, p);
+    record_assembly(p.last_ns - p.first_ns);
+    recent_first_ns_[it->first] = p.first_ns;
+    while (recent_first_ns_.size() > 8) recent_first_ns_.erase(recent_first_ns_.begin());
     out.push_back(emit(it->first, p));
     last_emitted_ = it->first;
     pending_.erase(it);
   }
+  if (!out.empty() && options_.adaptive_wait)
+    sink_.gauge("frame_wait_ms", static_cast<std::uint64_t>(frame_wait_now_ns() / 1'000'000));
   return out;
+}
+
+void BudgetNode::report_incomplete(TimeNs exposure_ns, const Pending& p) {
+  count("frames_incomplete");
+  missing_.resize(p.features.size(), 0);
+  std::string cameras;
+  bool say = false;
+  for (std::size_t c = 0; c < p.features.size(); ++c) {
+    const bool no_features = !p.features[c];
+    const bool no_depth = expects_depth() && !p.depth_done[c];
+    if (!no_features && !no_depth) continue;
+    const std::uint64_t n = ++missing_[c];
+    say = say || (n & (n - 1)) == 0;  // the 1st, 2nd, 4th, 8th ... time for this camera
+    cameras += fmt::format("{}{} ({}, {} frames so far)", cameras.empty() ? "" : ", ", c,
+                           no_features ? "no FeatureSet" : "no DepthSet", n);
+  }
+  if (say)
+    warn(fmt::format("frame at {} ns emitted incomplete after waiting {} ms: camera {}", exposure_ns,
+                     frame_wait_now_ns() / 1'000'000, cameras));
 }
 
 BudgetOutput BudgetNode::emit(TimeNs exposure_ns, const Pending& p) {

@@ -9,11 +9,19 @@
 // complete when every rig camera's FeatureSet is in and, when the rig has a
 // LiDAR and expect_depth is on, every camera's DepthSet (a DepthSet rejected
 // as malformed counts as in: that camera goes on without depth). A frame is
-// emitted when complete, or frame_wait_ns (steady clock) after its first
-// input with what it has (frames_incomplete), or when more than
-// max_pending_frames frames wait (the oldest goes). Frames are emitted in
-// stamp order; inputs for a frame at or before the last emitted one are late
-// (dropped, late_inputs).
+// emitted when complete, or when its wait (steady clock, from its first
+// input) runs out with what it has (frames_incomplete, a warning naming the
+// missing cameras), or when more than max_pending_frames frames wait (the
+// oldest goes). Frames are emitted in stamp order; inputs for a frame at or
+// before the last emitted one are late (dropped, late_inputs).
+//
+// The wait adapts to the stages (adaptive_wait): it is wait_margin x the
+// longest assembly time (first to last input of a frame, late inputs
+// included) of the last kAssemblyWindow frames, clamped to [frame_wait_ns,
+// max_frame_wait_ns]; max_frame_wait_ns until a first frame was seen. So a
+// frame is not cut short because full-size trackers answer after a fixed
+// 150 ms, and a camera that is gone costs only about twice the others'
+// spread per frame. Gauge frame_wait_ms: the wait now.
 //
 // Feedback: once any TrackingFeedback has been seen and feedback_wait_ns >
 // 0, a complete frame waits (via poll) until feedback for the previously
@@ -25,6 +33,7 @@
 #pragma once
 
 #include <cstdint>
+#include <deque>
 #include <map>
 #include <optional>
 #include <string>
@@ -53,8 +62,16 @@ class BudgetNode {
     BudgetConfig budget;
     /// With a LiDAR in the rig, a frame is complete only with every camera's DepthSet.
     bool expect_depth = true;
-    /// An incomplete frame is emitted this long after its first input [ns, steady clock].
+    /// An incomplete frame is emitted this long after its first input [ns,
+    /// steady clock]; with adaptive_wait the least wait. >= 0.
     std::int64_t frame_wait_ns = 150'000'000;
+    /// The wait follows the measured assembly time (see above); false: always frame_wait_ns.
+    bool adaptive_wait = true;
+    /// adaptive_wait: the longest wait, and the wait before any frame was
+    /// seen [ns]; a value below frame_wait_ns means frame_wait_ns.
+    std::int64_t max_frame_wait_ns = 1'000'000'000;
+    /// adaptive_wait: wait = wait_margin x the longest recent assembly time. >= 1.
+    double wait_margin = 2.0;
     /// A complete frame waits at most this long for the feedback on the
     /// previously emitted frame (0 = never waits) [ns, steady clock].
     std::int64_t feedback_wait_ns = 0;
@@ -82,6 +99,10 @@ class BudgetNode {
   std::vector<BudgetOutput> poll(TimeNs steady_now_ns);
 
   std::size_t waiting() const { return pending_.size(); }
+  /// How long a frame waits now for its missing inputs [ns] (see adaptive_wait).
+  std::int64_t frame_wait_now_ns() const;
+  /// Frames whose assembly times the adaptive wait looks at.
+  static constexpr std::size_t kAssemblyWindow = 32;
   /// Every counter so far (the totals of what the sink was given with count()).
   const std::map<std::string, std::uint64_t>& counters() const { return counters_; }
   const BudgetManager* manager() const { return manager_ ? &*manager_ : nullptr; }
@@ -92,6 +113,7 @@ class BudgetNode {
     std::vector<std::optional<msg::DepthSet>> depths;      ///< per rig camera (accepted only)
     std::vector<bool> depth_done;                          ///< DepthSet in (accepted or rejected)
     TimeNs first_ns = 0;                                   ///< steady clock of the first input
+    TimeNs last_ns = 0;                                    ///< steady clock of the latest input
     std::optional<TimeNs> complete_ns;                     ///< when it became complete
     bool counted_feedback_wait = false;
   };
@@ -100,7 +122,11 @@ class BudgetNode {
   bool expects_depth() const { return options_.expect_depth && has_lidar_; }
   /// The checks every input passes: a rig camera, not older than the last
   /// frame out. False: dropped (counted, warned naming `what`).
-  bool admit(std::uint32_t camera_index, TimeNs stamp, std::uint64_t frame_seq, const std::string& what);
+  bool admit(std::uint32_t camera_index, TimeNs stamp, std::uint64_t frame_seq, const std::string& what,
+             TimeNs steady_now_ns);
+  void record_assembly(TimeNs assembly_ns);
+  /// Counts and (for each camera the 1st, 2nd, 4th ... time) warns which cameras a frame lacks.
+  void report_incomplete(TimeNs exposure_ns, const Pending& p);
   bool complete(const Pending& p) const;
   void check_depth(Pending& p, int camera);
   Pending& frame(TimeNs exposure_ns, TimeNs steady_now_ns);
@@ -113,6 +139,9 @@ class BudgetNode {
   bool has_lidar_ = false;
   std::map<TimeNs, Pending> pending_;
   std::optional<TimeNs> last_emitted_;
+  std::deque<TimeNs> assembly_ns_;                 ///< the last kAssemblyWindow assembly times
+  std::map<TimeNs, TimeNs> recent_first_ns_;       ///< exposure -> first input, of the last emitted frames
+  std::vector<std::uint64_t> missing_;             ///< per camera: frames emitted without its input
   std::optional<TimeNs> latest_feedback_;
   std::map<std::string, std::uint64_t> counters_;
   std::vector<CameraCandidates> frame_;  ///< scratch of emit()

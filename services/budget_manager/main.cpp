@@ -37,13 +37,23 @@ int main(int argc, char** argv) {
   transport::TransportCli tcli;
   transport::add_transport_options(app, tcli);
   std::string budget_config_file, log_level = "info";
-  double frame_wait_ms = 150, feedback_wait_ms = 0, calibration_timeout_s = 0;
+  double frame_wait_ms = 150, max_frame_wait_ms = 1000, wait_margin = 2.0, feedback_wait_ms = 0,
+         calibration_timeout_s = 0;
   int max_pending_frames = 8;
-  bool no_depth = false;
+  bool no_depth = false, fixed_wait = false;
   app.add_option("--budget-config", budget_config_file,
                  "YAML file with a budget: section (default: the budget: section of --config, else defaults)");
-  app.add_option("--frame-wait-ms", frame_wait_ms, "an incomplete frame is emitted this long after its first input [ms]")
+  app.add_option("--frame-wait-ms", frame_wait_ms,
+                 "an incomplete frame is emitted at the earliest this long after its first input [ms] "
+                 "(with --fixed-frame-wait: exactly this long)")
       ->capture_default_str();
+  app.add_option("--max-frame-wait-ms", max_frame_wait_ms,
+                 "the adaptive wait's upper bound, also the wait before a first frame was seen [ms]")
+      ->capture_default_str();
+  app.add_option("--wait-margin", wait_margin,
+                 "adaptive wait = this x the longest first-to-last-input time of the last 32 frames (>= 1)")
+      ->capture_default_str();
+  app.add_flag("--fixed-frame-wait", fixed_wait, "do not adapt the wait to the measured stage latency");
   app.add_option("--feedback-wait-ms", feedback_wait_ms,
                  "a complete frame waits at most this long for the optimiser's feedback on the previous one (0 = never) [ms]")
       ->capture_default_str();
@@ -68,11 +78,18 @@ int main(int argc, char** argv) {
     options.budget = *c;
   }
   options.frame_wait_ns = static_cast<std::int64_t>(frame_wait_ms * 1e6);
+  options.max_frame_wait_ns = static_cast<std::int64_t>(max_frame_wait_ms * 1e6);
+  options.wait_margin = wait_margin;
+  options.adaptive_wait = !fixed_wait;
   options.feedback_wait_ns = static_cast<std::int64_t>(feedback_wait_ms * 1e6);
   options.max_pending_frames = max_pending_frames;
   options.expect_depth = !no_depth;
-  if (options.frame_wait_ns < 0 || options.feedback_wait_ns < 0) {
-    log().error("--frame-wait-ms and --feedback-wait-ms must be >= 0");
+  if (options.frame_wait_ns < 0 || options.feedback_wait_ns < 0 || options.max_frame_wait_ns < 0) {
+    log().error("--frame-wait-ms, --max-frame-wait-ms and --feedback-wait-ms must be >= 0");
+    return 2;
+  }
+  if (!(wait_margin >= 1.0)) {
+    log().error("--wait-margin must be >= 1, got {}", wait_margin);
     return 2;
   }
   auto cfg = transport::resolve_transport(tcli);

@@ -2,12 +2,15 @@
 
 #include <chrono>
 #include <map>
+#include <memory>
+#include <mutex>
 
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
 #include "common/core/log.hpp"
 #include "common/dataset/convert.hpp"
+#include "common/dataset/prefetch.hpp"
 #include "common/msg/rig_calibration.hpp"
 #include "common/msg/trace.hpp"
 #include "fusion/budget/budget_config.hpp"
@@ -37,6 +40,10 @@ Result<std::unique_ptr<InProcessPipeline>> InProcessPipeline::create(PipelineOpt
     return fail("pipeline: image_encoding must be raw or png, not '" + options.image_encoding + "'");
   // The budget manager waits for DepthSets only when a depth stage runs.
   options.budget.expect_depth = options.use_lidar;
+  // Its virtual clock (one frame = 1 s, inputs all at once) gives the
+  // adaptive wait nothing to measure: the fixed wait, as a lockstep run's
+  // (deploy/launch/pipeline.yaml: 5 s, never reached) behaves.
+  options.budget.adaptive_wait = false;
   return std::unique_ptr<InProcessPipeline>(new InProcessPipeline(std::move(options), std::move(sink)));
 }
 
@@ -145,10 +152,25 @@ Result<std::optional<FrameResult>> InProcessPipeline::process_frame(const std::v
 
 Result<RunResult> run_dataset(const std::string& input, const PipelineOptions& options, const RunOptions& run) {
   dataset::DatasetOptions dopt;
-  dopt.on_warning = run.on_warning ? run.on_warning : [](const std::string& w) { log().warn("{}", w); };
+  // Called from the read-ahead thread (the reader's warnings) and from here:
+  // one at a time, so a caller's callback needs no lock of its own.
+  auto warning_mutex = std::make_shared<std::mutex>();
+  dopt.on_warning = [warning_mutex, f = run.on_warning](const std::string& w) {
+    std::lock_guard<std::mutex> lock(*warning_mutex);
+    if (f) f(w);
+    else log().warn("{}", w);
+  };
   auto reader = dataset::open_dataset(input, dopt);
   if (!reader) return reader.error();
-  auto& in = **reader;
+  // Images decoded ahead in worker threads (the same bytes as decoding here).
+  dataset::PrefetchOptions po;
+  po.prepare = [encoding = options.image_encoding](dataset::Event& e) -> Status {
+    if (auto* im = std::get_if<dataset::ImageEvent>(&e)) return replay::encode_for_wire(*im, encoding);
+    return {};
+  };
+  auto prefetch = dataset::PrefetchReader::create(std::move(*reader), std::move(po));
+  if (!prefetch) return prefetch.error();
+  auto& in = **prefetch;
   RunResult result;
   NodeSink sink;
   sink.warn = [](const std::string& m) { log().warn("{}", m); };
@@ -183,10 +205,11 @@ Result<RunResult> run_dataset(const std::string& input, const PipelineOptions& o
   };
 
   while (!done) {
-    auto e = in.next();
-    if (!e) return e.error();
-    if (!*e) break;
-    if (auto* c = std::get_if<dataset::CalibrationEvent>(&**e)) {
+    auto pe = in.next();
+    if (!pe) return pe.error();
+    if (!*pe) break;
+    dataset::Event* e = &(*pe)->event;
+    if (auto* c = std::get_if<dataset::CalibrationEvent>(e)) {
       if (auto s = close_frame(); !s) return s.error();
       if (auto s = (*pipe)->set_rig(c->rig); !s) return s.error();
       result.rig = *(*pipe)->rig();
@@ -194,11 +217,11 @@ Result<RunResult> run_dataset(const std::string& input, const PipelineOptions& o
       for (const auto& cam : c->rig.cameras) camera_names.push_back(cam.name);
       continue;
     }
-    const TimeNs stamp = dataset::event_stamp(**e);
+    const TimeNs stamp = dataset::event_stamp(*e);
     if (!t0) t0 = stamp;
     if (stamp < *t0 + s_to_ns(run.start_s)) continue;
     if (run.end_s > 0 && stamp > *t0 + s_to_ns(run.end_s)) break;
-    if (auto* im = std::get_if<dataset::ImageEvent>(&**e)) {
+    if (auto* im = std::get_if<dataset::ImageEvent>(e)) {
       if (!frame_open || stamp != frame_stamp) {
         if (auto s = close_frame(); !s) return s.error();
         if (done) break;
@@ -207,7 +230,7 @@ Result<RunResult> run_dataset(const std::string& input, const PipelineOptions& o
         frame_stamp = stamp;
         frame_open = true;
       }
-      if (auto s = replay::encode_for_wire(*im, options.image_encoding); !s) {
+      if (const Status& s = (*pe)->prepared; !s) {
         ++result.bad_images;
         dopt.on_warning(im->source + ": " + s.message());
         continue;
@@ -217,7 +240,7 @@ Result<RunResult> run_dataset(const std::string& input, const PipelineOptions& o
       msg::Image m = dataset::to_msg(*im, frame, image_seq[im->camera_index]++, name);
       msg::add_stage(m.trace(), "replayer");
       images.push_back(std::move(m));
-    } else if (auto* sc = std::get_if<dataset::ScanEvent>(&**e)) {
+    } else if (auto* sc = std::get_if<dataset::ScanEvent>(e)) {
       if (!options.use_lidar) continue;
       msg::PointCloud m = dataset::to_msg(*sc, frame, scan_seq++);
       msg::add_stage(m.trace(), "replayer");

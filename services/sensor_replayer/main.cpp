@@ -44,6 +44,13 @@ int main(int argc, char** argv) {
   app.add_option("--wait-readers", c.wait_readers, "readers per image topic to wait for before the first frame (default 1 with --lockstep, else 0)");
   app.add_option("--wait-timeout", c.wait_timeout_s, "seconds to wait for readers / acknowledgers at start")->capture_default_str();
   app.add_option("--progress", c.progress_period_s, "seconds between progress lines on stderr (0 = none)")->capture_default_str();
+  app.add_option("--read-ahead", c.read_ahead, "events read and decoded ahead of their publish time")->capture_default_str();
+  app.add_option("--decode-threads", c.decode_threads, "threads decoding images ahead")->capture_default_str();
+  app.add_option("--max-in-flight", c.max_in_flight,
+                 "real time: skip the next frame whole at the input when this many frames are published and not yet "
+                 "posed (RigPose); 0 = never skip")->capture_default_str();
+  app.add_option("--admission-timeout", c.admission_timeout_s,
+                 "real time: a newest pose older than this [s] does not hold frames back")->capture_default_str();
   bool start_paused = false;
   app.add_flag("--start-paused", start_paused,
                "publish the calibration, then wait paused for SIGUSR1 (or 'p') before the first frame "

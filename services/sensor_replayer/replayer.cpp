@@ -32,6 +32,10 @@ Status ReplayerConfig::validate() const {
   if (start_s < 0) return fail("start_s: must be >= 0");
   if (end_s < 0 || (end_s > 0 && end_s <= start_s)) return fail("end_s: must be 0 (to the end) or > start_s");
   if (wait_timeout_s < 0) return fail("wait_timeout_s: must be >= 0");
+  if (read_ahead < 1) return fail("read_ahead: must be >= 1, got " + std::to_string(read_ahead));
+  if (decode_threads < 1) return fail("decode_threads: must be >= 1, got " + std::to_string(decode_threads));
+  if (max_in_flight < 0) return fail("max_in_flight: must be >= 0 (0 = never skip), got " + std::to_string(max_in_flight));
+  if (!(admission_timeout_s > 0)) return fail("admission_timeout_s: must be > 0");
   return {};
 }
 
@@ -45,7 +49,24 @@ Result<std::unique_ptr<Replayer>> Replayer::create(transport::Participant& parti
   auto r = std::unique_ptr<Replayer>(new Replayer(participant, std::move(config), health));
   auto in = dataset::open_dataset(r->config_.input);
   if (!in) return in.error();
-  r->input_ = std::move(*in);
+  dataset::PrefetchOptions po;
+  po.max_events = r->config_.read_ahead;
+  po.workers = r->config_.decode_threads;
+  po.prepare = [encoding = r->config_.image_encoding](dataset::Event& e) -> Status {
+    if (auto* im = std::get_if<dataset::ImageEvent>(&e)) return encode_for_wire(*im, encoding);
+    return {};
+  };
+  auto pf = dataset::PrefetchReader::create(std::move(*in), std::move(po));
+  if (!pf) return pf.error();
+  r->input_ = std::move(*pf);
+  if (!r->config_.lockstep && r->config_.max_in_flight > 0) {
+    Replayer* self = r.get();
+    transport::Subscriber<msg::RigPose>::Options o;
+    o.on_message = [self](msg::RigPose&& p) { self->on_ack("pose", p.trace().frame_seq()); };
+    auto s = transport::Subscriber<msg::RigPose>::create(participant, topics::kRigPose, "state", o);
+    if (!s) return s.error();
+    r->pose_sub_ = std::move(*s);
+  }
   if (r->config_.lockstep) {
     Replayer* self = r.get();
     if (r->config_.ack_source == "ack") {
@@ -89,8 +110,44 @@ void Replayer::on_ack(const std::string& service, std::uint64_t frame) {
     std::lock_guard<std::mutex> lock(mutex_);
     auto it = acked_.find(service);
     if (it == acked_.end() || it->second < frame) acked_[service] = frame;
+    if (service == "pose" && (!posed_frame_ || *posed_frame_ < frame)) {
+      posed_frame_ = frame;
+      posed_steady_ns_ = steady_now_ns();
+    }
   }
   cv_.notify_all();
+}
+
+bool Replayer::admit_frame(std::uint64_t frame) {
+  if (config_.lockstep || config_.max_in_flight <= 0) return true;
+  std::unique_lock<std::mutex> lock(mutex_);
+  // No pose yet, or none lately: nothing to go by (the pipeline is starting,
+  // or the optimiser is gone) — publish.
+  if (!posed_frame_ || steady_now_ns() - posed_steady_ns_ > s_to_ns(config_.admission_timeout_s)) {
+    in_flight_.push_back(frame);
+    return true;
+  }
+  while (!in_flight_.empty() && in_flight_.front() <= *posed_frame_) in_flight_.pop_front();
+  const std::uint64_t in_flight = in_flight_.size();
+  if (in_flight < static_cast<std::uint64_t>(config_.max_in_flight)) {
+    in_flight_.push_back(frame);
+    return true;
+  }
+  const std::uint64_t skipped = ++stats_.frames_skipped;
+  const std::uint64_t posed = *posed_frame_;
+  lock.unlock();
+  const std::string m = "frame " + std::to_string(frame) + " skipped at the input: " + std::to_string(in_flight) +
+                        " frames published and not yet posed (max_in_flight " + std::to_string(config_.max_in_flight) +
+                        ", newest pose for frame " + std::to_string(posed) + "); the pipeline cannot keep up (" +
+                        std::to_string(skipped) + " skipped so far)";
+  if (health_) {
+    health_->add("frames_skipped");
+    // One warning per power of two: a machine that cannot keep up is said once, not 6 times a second.
+    if ((skipped & (skipped - 1)) == 0) health_->report_error(m);
+  } else if ((skipped & (skipped - 1)) == 0) {
+    log().warn("{}", m);
+  }
+  return false;
 }
 
 bool Replayer::wait_ack(std::uint64_t frame, TimeNs exposure_ns) {
@@ -182,7 +239,7 @@ Status Replayer::setup(const dataset::CalibrationEvent& cal) {
   return {};
 }
 
-Status Replayer::publish_image(dataset::ImageEvent& im, std::uint64_t frame) {
+Status Replayer::publish_image(dataset::ImageEvent& im, const Status& decoded, std::uint64_t frame) {
   auto bad = [&](const std::string& why) {
     std::lock_guard<std::mutex> lock(mutex_);
     ++stats_.bad_images;
@@ -194,7 +251,7 @@ Status Replayer::publish_image(dataset::ImageEvent& im, std::uint64_t frame) {
     }
     return Status{};
   };
-  if (auto s = encode_for_wire(im, config_.image_encoding); !s) return bad(s.message());
+  if (!decoded) return bad(decoded.message());
   auto it = image_pubs_.find(im.camera_index);
   if (it == image_pubs_.end()) return bad("camera " + std::to_string(im.camera_index) + " is not in the calibration; skipped");
   const std::string name = im.camera_index < static_cast<int>(camera_names_.size()) ? camera_names_[im.camera_index] : "";
@@ -250,20 +307,23 @@ void Replayer::progress(bool force) {
   last_progress_ = now;
   const auto s = stats();
   const double wall = ns_to_s(now - progress_start_);
-  std::fprintf(stderr, "replay: %llu frames, %llu images, %llu scans, data t=%.3f s, %.1f frames/s, ack timeouts %llu%s\n",
+  std::fprintf(stderr,
+               "replay: %llu frames, %llu images, %llu scans, data t=%.3f s, %.1f frames/s, ack timeouts %llu, "
+               "skipped %llu%s\n",
                static_cast<unsigned long long>(s.frames), static_cast<unsigned long long>(s.images),
                static_cast<unsigned long long>(s.scans), ns_to_s(current_stamp_ - data_start_),
                wall > 0 ? static_cast<double>(s.frames) / wall : 0.0,
-               static_cast<unsigned long long>(s.ack_timeouts), paused_ ? " (paused)" : "");
+               static_cast<unsigned long long>(s.ack_timeouts), static_cast<unsigned long long>(s.frames_skipped),
+               paused_ ? " (paused)" : "");
 }
 
 Status Replayer::run() {
   auto first = input_->next();
   if (!first) return first.error();
-  if (!*first || !std::holds_alternative<dataset::CalibrationEvent>(**first)) {
+  if (!*first || !std::holds_alternative<dataset::CalibrationEvent>((*first)->event)) {
     return fail(config_.input + ": no calibration at the start of the data (" + input_->description() + ")");
   }
-  if (auto s = setup(std::get<dataset::CalibrationEvent>(**first)); !s) return s;
+  if (auto s = setup(std::get<dataset::CalibrationEvent>((*first)->event)); !s) return s;
   if (health_) health_->set_state(msg::SERVICE_OK);
   log().info("replaying {}{}", input_->description(), config_.lockstep ? " in lockstep" : "");
   progress_start_ = last_progress_ = steady_now_ns();
@@ -275,11 +335,13 @@ Status Replayer::run() {
   TimeNs frame_stamp = 0;
   std::uint64_t frame = 0;
   bool frame_open = false;       // images of `frame` published, ack not yet awaited
-  std::optional<dataset::Event> pending;
+  bool frame_skipped = false;    // live admission: `frame` is not published
+  std::optional<dataset::PreparedEvent> pending;
 
   auto close_frame = [&]() {
     if (!frame_open) return;
     frame_open = false;
+    if (frame_skipped) return;
     {
       std::lock_guard<std::mutex> lock(mutex_);
       ++stats_.frames;
@@ -291,15 +353,16 @@ Status Replayer::run() {
 
   while (!transport::stop_requested()) {
     while (paused_ && !transport::stop_requested()) std::this_thread::sleep_for(20ms);
-    std::optional<dataset::Event> e;
+    std::optional<dataset::PreparedEvent> pe;
     if (pending) {
-      e = std::move(pending);
+      pe = std::move(pending);
       pending.reset();
     } else {
       auto n = input_->next();
       if (!n) return n.error();
-      e = std::move(*n);
+      pe = std::move(*n);
     }
+    dataset::Event* e = pe ? &pe->event : nullptr;
     bool at_end = !e;
     if (e && !std::holds_alternative<dataset::CalibrationEvent>(*e)) {
       const TimeNs raw = dataset::event_stamp(*e);
@@ -338,10 +401,12 @@ Status Replayer::run() {
         frame_stamp = stamp;
         frame_open = true;
         if (!config_.lockstep && !pace(stamp)) break;
+        frame_skipped = !admit_frame(frame);
       }
       current_stamp_ = stamp;
+      if (frame_skipped) continue;
       im->stamp_ns = stamp;
-      if (auto s = publish_image(*im, frame); !s) return s;
+      if (auto s = publish_image(*im, pe->prepared, frame); !s) return s;
     } else {
       auto& sc = std::get<dataset::ScanEvent>(*e);
       // In lockstep a scan belongs to the open frame (its stamp is at or after

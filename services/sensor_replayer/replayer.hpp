@@ -13,17 +13,33 @@
 // omnislam/rig/pose whose trace.frame_seq is k); a timeout is a warning, a
 // Health counter (ack_timeouts), and the replay goes on. Scans are published
 // as their stamp comes, without waiting.
+//
+// Read-ahead: events are read and images decoded (image_encoding "raw") by
+// a dataset::PrefetchReader ahead of their publish time, in decode_threads
+// threads, so decoding is not on the path from "exposure" to pose and frame
+// k+1 is decoded while the pipeline works on frame k.
+//
+// Live admission (real time, max_in_flight > 0): the replayer follows the
+// RigPose stream; when more than max_in_flight frames are published and not
+// yet posed, the next frame is skipped whole at the input (all its images;
+// scans still go out), counted in frames_skipped with a Health warning, so a
+// machine that cannot keep up drops whole frames here instead of half frames
+// downstream. Without any pose for admission_timeout_s (no optimiser yet, or
+// it died) frames are not held back.
 #pragma once
 
 #include <atomic>
 #include <condition_variable>
+#include <deque>
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <string>
 
 #include "common/dataset/dataset.hpp"
+#include "common/dataset/prefetch.hpp"
 #include "common/transport/health.hpp"
 #include "common/transport/typed.hpp"
 
@@ -45,6 +61,13 @@ struct ReplayerConfig {
   int wait_readers = -1;            ///< readers per image topic to wait for before the first frame; -1 = 1 in lockstep, 0 otherwise
   double wait_timeout_s = 30.0;     ///< [s]
   double progress_period_s = 1.0;   ///< progress line on stderr every ... [s]; 0 = none
+  int read_ahead = 16;              ///< events read (and decoded) ahead of publishing, >= 1
+  int decode_threads = 2;           ///< threads decoding images ahead, >= 1
+  /// Live: frames published but not yet posed (RigPose) above which the next
+  /// frame is skipped whole at the input; 0 = never skip. Ignored in lockstep.
+  int max_in_flight = 0;
+  /// Live admission: poses older than this do not hold frames back [s], > 0.
+  double admission_timeout_s = 2.0;
   /// Names the first bad key.
   Status validate() const;
 };
@@ -52,6 +75,7 @@ struct ReplayerConfig {
 struct ReplayerStats {
   std::uint64_t frames = 0, images = 0, scans = 0, calibrations = 0;
   std::uint64_t ack_timeouts = 0, bad_images = 0, loops = 0;
+  std::uint64_t frames_skipped = 0;  ///< live admission: whole frames not published
 };
 
 class Replayer {
@@ -70,7 +94,9 @@ class Replayer {
  private:
   Replayer(transport::Participant& p, ReplayerConfig c, transport::HealthReporter* h);
   Status setup(const dataset::CalibrationEvent& cal);
-  Status publish_image(dataset::ImageEvent& im, std::uint64_t frame);
+  Status publish_image(dataset::ImageEvent& im, const Status& decoded, std::uint64_t frame);
+  /// Live admission: false when frame `frame` is to be skipped whole.
+  bool admit_frame(std::uint64_t frame);
   Status publish_scan(const dataset::ScanEvent& sc, std::uint64_t frame);
   bool wait_ack(std::uint64_t frame, TimeNs exposure_ns);
   bool pace(TimeNs stamp_ns);  // real time; false when stopped
@@ -80,7 +106,7 @@ class Replayer {
   transport::Participant& participant_;
   ReplayerConfig config_;
   transport::HealthReporter* health_;
-  std::unique_ptr<dataset::DatasetReader> input_;
+  std::unique_ptr<dataset::PrefetchReader> input_;
   std::unique_ptr<transport::Publisher<msg::RigCalibration>> calibration_pub_;
   std::map<int, std::unique_ptr<transport::Publisher<msg::Image>>> image_pubs_;
   std::unique_ptr<transport::Publisher<msg::PointCloud>> scan_pub_;
@@ -92,6 +118,10 @@ class Replayer {
   mutable std::mutex mutex_;
   std::condition_variable cv_;
   std::map<std::string, std::uint64_t> acked_;  // service -> highest frame acknowledged
+  // Live admission: the newest frame posed and when (steady clock).
+  std::optional<std::uint64_t> posed_frame_;
+  TimeNs posed_steady_ns_ = 0;
+  std::deque<std::uint64_t> in_flight_;  // frames published (oldest first), up to the newest posed
   std::atomic<bool> paused_{false};
   ReplayerStats stats_;
   // Real-time pacing.

@@ -156,7 +156,9 @@ TEST(BudgetNode, RigWithoutLidarNeedsNoDepth) {
 
 TEST(BudgetNode, IncompleteFrameWaitsThenGoesOutInStampOrder) {
   RecordingSink rec;
-  BudgetNode node = make_node(rec, 3);
+  BudgetNode::Options fixed;
+  fixed.adaptive_wait = false;  // exactly frame_wait_ns (150 ms)
+  BudgetNode node = make_node(rec, 3, true, fixed);
   const Frame a = make_frame(3, 1), b = make_frame(3, 2);
   const TimeNs t = 1'000'000'000;
   // Frame a lacks camera 2's FeatureSet; frame b is complete but must wait for a.
@@ -180,6 +182,93 @@ TEST(BudgetNode, IncompleteFrameWaitsThenGoesOutInStampOrder) {
   EXPECT_EQ(rec["late_inputs"], 2u);
   EXPECT_TRUE(rec.warned("omnislam/cam/2/features: frame 1")) << rec.warnings.back();
   EXPECT_EQ(node.waiting(), 0u);
+}
+
+// Frame k's inputs from `cameras`, camera c arriving at t + delay_ms[c]
+// (no depth); polls every millisecond up to t + until_ms. Returns what was
+// emitted with the time it was emitted.
+std::vector<std::pair<TimeNs, BudgetOutput>> play(BudgetNode& node, const Frame& f, TimeNs t,
+                                                  const std::vector<int>& delay_ms, int until_ms) {
+  std::vector<std::pair<TimeNs, BudgetOutput>> out;
+  for (int ms = 0; ms <= until_ms; ++ms) {
+    const TimeNs now = t + ms * 1'000'000LL;
+    for (std::size_t c = 0; c < delay_ms.size(); ++c)
+      if (delay_ms[c] == ms)
+        for (auto& o : node.on_features(f.fs[c], now)) out.push_back({now, std::move(o)});
+    for (auto& o : node.poll(now)) out.push_back({now, std::move(o)});
+  }
+  return out;
+}
+
+TEST(BudgetNode, AdaptiveWaitFollowsTheSlowestCamera) {
+  // Full-size trackers on a loaded machine: camera 2 answers 300 ms after camera 0.
+  const std::vector<int> slow = {0, 100, 300};
+  const TimeNs t0 = 10'000'000'000;
+  RecordingSink rec, rec_fixed;
+  BudgetNode node = make_node(rec, 3, false);  // adaptive (the default)
+  BudgetNode::Options fixed;
+  fixed.adaptive_wait = false;
+  BudgetNode node_fixed = make_node(rec_fixed, 3, false, fixed);
+  for (int k = 0; k < 6; ++k) {
+    const Frame f = make_frame(3, k);
+    const TimeNs t = t0 + k * 400'000'000LL;
+    auto a = play(node, f, t, slow, 399);
+    ASSERT_EQ(a.size(), 1u) << "frame " << k;
+    EXPECT_EQ(a[0].second.selected.num_cameras_in_frame(), 3u) << "frame " << k;
+    EXPECT_EQ(a[0].first, t + 300'000'000) << "frame " << k;  // out when complete, not later
+    // The fixed 150 ms wait cuts every frame short: what the adaptive wait is for.
+    auto b = play(node_fixed, f, t, slow, 399);
+    ASSERT_EQ(b.size(), 1u);
+    EXPECT_EQ(b[0].second.selected.num_cameras_in_frame(), 2u);
+  }
+  EXPECT_EQ(rec["frames_incomplete"], 0u);
+  EXPECT_EQ(rec["late_inputs"], 0u);
+  EXPECT_EQ(rec_fixed["frames_incomplete"], 6u);
+  EXPECT_EQ(rec_fixed["late_inputs"], 6u);
+  // Wait = 2 x the longest assembly time (300 ms), within [150 ms, 1 s].
+  EXPECT_EQ(node.frame_wait_now_ns(), 600'000'000);
+  EXPECT_EQ(rec.gauges["frame_wait_ms"], 600u);
+
+  // Camera 2 is gone: each frame goes out 600 ms after its first input with
+  // cameras 0 and 1, and the warning names camera 2.
+  const Frame f6 = make_frame(3, 6);
+  const TimeNs t6 = t0 + 6 * 400'000'000LL;
+  auto c = play(node, f6, t6, {0, 100, -1}, 700);
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_EQ(c[0].first, t6 + 600'000'000);
+  EXPECT_EQ(c[0].second.selected.num_cameras_in_frame(), 2u);
+  EXPECT_EQ(rec["frames_incomplete"], 1u);
+  EXPECT_TRUE(rec.warned("camera 2 (no FeatureSet, 1 frames so far)")) << rec.warnings.back();
+
+  // Fast again: once the slow frames have left the window the wait is back at the floor.
+  for (int k = 7; k < 7 + static_cast<int>(BudgetNode::kAssemblyWindow); ++k) {
+    auto d = play(node, make_frame(3, k), t0 + k * 400'000'000LL, {0, 10, 20}, 399);
+    ASSERT_EQ(d.size(), 1u);
+  }
+  EXPECT_EQ(node.frame_wait_now_ns(), 150'000'000);
+}
+
+TEST(BudgetNode, AdaptiveWaitLearnsFromLateInputs) {
+  RecordingSink rec;
+  BudgetNode node = make_node(rec, 3, false);
+  const TimeNs t0 = 10'000'000'000;
+  for (int k = 0; k < 3; ++k) ASSERT_EQ(play(node, make_frame(3, k), t0 + k * 400'000'000LL, {0, 5, 10}, 399).size(), 1u);
+  ASSERT_EQ(node.frame_wait_now_ns(), 150'000'000);  // the floor
+  // Camera 2 suddenly needs 400 ms: this frame is cut at 150 ms, its input is late...
+  const TimeNs t3 = t0 + 3 * 400'000'000LL;
+  auto a = play(node, make_frame(3, 3), t3, {0, 5, 400}, 420);
+  ASSERT_EQ(a.size(), 1u);
+  EXPECT_EQ(a[0].first, t3 + 150'000'000);
+  EXPECT_EQ(rec["late_inputs"], 1u);
+  // ... and the next waits long enough (2 x 400 ms).
+  EXPECT_EQ(node.frame_wait_now_ns(), 800'000'000);
+  const TimeNs t4 = t0 + 4 * 400'000'000LL + 500'000'000;
+  auto b = play(node, make_frame(3, 4), t4, {0, 5, 400}, 820);
+  ASSERT_EQ(b.size(), 1u);
+  EXPECT_EQ(b[0].second.selected.num_cameras_in_frame(), 3u);
+  EXPECT_EQ(b[0].first, t4 + 400'000'000);
+  EXPECT_EQ(rec["late_inputs"], 1u);
+  EXPECT_EQ(rec["frames_incomplete"], 1u);
 }
 
 TEST(BudgetNode, TooManyWaitingFramesReleaseTheOldest) {

@@ -14,3 +14,12 @@ target_compile_definitions(test_dataset_tools PRIVATE
 target_link_libraries(test_dataset_tools PRIVATE omnislam::camera GTest::gtest_main ${OpenCV_LIBS})
 add_dependencies(test_dataset_tools omnislam-convert omnislam-mcap-info)
 gtest_discover_tests(test_dataset_tools PROPERTIES LABELS unit)
+
+# The read-ahead (dataset::PrefetchReader) with the replayer's image decode.
+if(TARGET omnislam::image_wire)
+  find_package(OpenCV REQUIRED COMPONENTS core imgcodecs imgproc)
+  add_executable(test_prefetch test_prefetch.cpp)
+  target_include_directories(test_prefetch PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(test_prefetch PRIVATE omnislam::dataset omnislam::image_wire GTest::gtest_main ${OpenCV_LIBS})
+  gtest_discover_tests(test_prefetch PROPERTIES LABELS unit)
+endif()

@@ -4,7 +4,12 @@
 // start/end window, a ROS 2 bag, and config errors that name the key.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
+#include <deque>
+#include <map>
+#include <mutex>
+#include <optional>
 #include <thread>
 
 #include "common/transport/service.hpp"
@@ -243,6 +248,105 @@ TEST(Replayer, LockstepPublishesAFramesScansBeforeWaitingForItsAcknowledgement) 
   EXPECT_EQ((*r)->stats().scans, 2u);
   std::lock_guard<std::mutex> lock(m);
   for (const auto& [frame, n] : scans_expected) EXPECT_EQ(scans_of[frame], n) << "frame " << frame;
+}
+
+// Live: a stand-in pipeline that poses each frame (once both cameras' images
+// are in) `pose_delay` after it arrived. Returns the frames each camera got
+// and the replayer's stats.
+struct LiveRun {
+  std::vector<std::uint64_t> cam0, cam1, posed;
+  replay::ReplayerStats stats;
+};
+LiveRun run_live(const std::filesystem::path& root, int domain, int max_in_flight, std::chrono::milliseconds pose_delay) {
+  auto p = participant("fastdds", domain);
+  LiveRun out;
+  std::mutex m;
+  std::map<std::uint64_t, int> images_of;  // frame -> images in
+  std::deque<std::pair<std::uint64_t, std::chrono::steady_clock::time_point>> to_pose;
+  auto pose_pub = transport::Publisher<msg::RigPose>::create(*p, topics::kRigPose, "state");
+  EXPECT_TRUE(pose_pub.ok());
+  auto on_image = [&](std::vector<std::uint64_t>* seen) {
+    return [&, seen](msg::Image&& im) {
+      std::lock_guard<std::mutex> lock(m);
+      const std::uint64_t f = im.trace().frame_seq();
+      seen->push_back(f);
+      if (++images_of[f] == 2) to_pose.push_back({f, std::chrono::steady_clock::now() + pose_delay});
+    };
+  };
+  transport::Subscriber<msg::Image>::Options o0, o1;
+  o0.queue_capacity = o1.queue_capacity = 100;
+  o0.on_message = on_image(&out.cam0);
+  o1.on_message = on_image(&out.cam1);
+  auto cam0 = transport::Subscriber<msg::Image>::create(*p, topics::camera_image(0), "stream", o0);
+  auto cam1 = transport::Subscriber<msg::Image>::create(*p, topics::camera_image(1), "stream", o1);
+  EXPECT_TRUE(cam0.ok() && cam1.ok());
+  std::atomic<bool> done{false};
+  std::thread pipeline([&] {  // one frame at a time, as a slow optimiser
+    while (!done) {
+      std::optional<std::uint64_t> f;
+      {
+        std::lock_guard<std::mutex> lock(m);
+        if (!to_pose.empty() && std::chrono::steady_clock::now() >= to_pose.front().second) {
+          f = to_pose.front().first;
+          to_pose.pop_front();
+          // The next frame's work starts now: it is posed pose_delay from here at the earliest.
+          if (!to_pose.empty())
+            to_pose.front().second = std::max(to_pose.front().second, std::chrono::steady_clock::now() + pose_delay);
+          out.posed.push_back(*f);
+        }
+      }
+      if (f) {
+        msg::RigPose pose;
+        pose.trace().frame_seq(*f);
+        (void)(*pose_pub)->publish(pose);
+      }
+      std::this_thread::sleep_for(1ms);
+    }
+  });
+  replay::ReplayerConfig c;
+  c.input = root.string();
+  c.speed = 1;
+  c.sensor_qos = "stream";
+  c.wait_readers = 1;
+  c.max_in_flight = max_in_flight;
+  c.progress_period_s = 0;
+  auto r = replay::Replayer::create(*p, c);
+  EXPECT_TRUE(r.ok()) << r.message();
+  if (r.ok()) {
+    EXPECT_TRUE((*r)->run().ok());
+    out.stats = (*r)->stats();
+  } else {
+    ADD_FAILURE() << r.message();
+  }
+  std::this_thread::sleep_for(pose_delay * 4);
+  done = true;
+  pipeline.join();
+  std::lock_guard<std::mutex> lock(m);
+  return out;
+}
+
+TEST(Replayer, LiveAdmissionSkipsWholeFramesAtTheInputWhenThePipelineFallsBehind) {
+  omnislam::testing::FolderSpec spec;
+  spec.frames = 24;
+  spec.scans = 0;
+  spec.frame_dt = 50'000'000;  // 20 Hz in, 8 Hz out (125 ms per pose): the pipeline cannot keep up
+  const auto root = folder("admission", spec);
+  const LiveRun a = run_live(root, 66, 1, 125ms);
+  // Frames are skipped at the input, whole: both cameras see the same frames,
+  // and every frame published is posed.
+  EXPECT_GT(a.stats.frames_skipped, 5u);
+  EXPECT_EQ(a.stats.frames + a.stats.frames_skipped, 24u);
+  EXPECT_EQ(a.cam0, a.cam1);
+  EXPECT_EQ(a.cam0.size(), a.stats.frames);
+  EXPECT_EQ(a.posed, a.cam0);
+  EXPECT_TRUE(std::is_sorted(a.cam0.begin(), a.cam0.end()));
+  EXPECT_EQ(a.cam0.front(), 0u);
+  // Without admission every frame goes out and the backlog grows instead.
+  const LiveRun b = run_live(root, 66, 0, 125ms);
+  EXPECT_EQ(b.stats.frames_skipped, 0u);
+  EXPECT_EQ(b.stats.frames, 24u);
+  EXPECT_EQ(b.cam0.size(), 24u);
+  EXPECT_LT(b.posed.size(), 24u);  // still working through the backlog when the replay ended + 0.5 s
 }
 
 TEST(Replayer, StartAndEndWindowAndPngPassThrough) {
