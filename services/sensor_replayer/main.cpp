@@ -49,6 +49,9 @@ int main(int argc, char** argv) {
   app.add_option("--max-in-flight", c.max_in_flight,
                  "real time: skip the next frame whole at the input when this many frames are published and not yet "
                  "posed (RigPose); 0 = never skip")->capture_default_str();
+  app.add_option("--match-settle", c.match_settle_s,
+                 "after the readers matched (lockstep or --wait-readers), wait this long [s] before the first frame "
+                 "(the readers' side of the match)")->capture_default_str();
   app.add_option("--admission-timeout", c.admission_timeout_s,
                  "real time: a newest pose older than this [s] does not hold frames back")->capture_default_str();
   bool start_paused = false;

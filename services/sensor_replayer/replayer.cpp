@@ -36,6 +36,7 @@ Status ReplayerConfig::validate() const {
   if (decode_threads < 1) return fail("decode_threads: must be >= 1, got " + std::to_string(decode_threads));
   if (max_in_flight < 0) return fail("max_in_flight: must be >= 0 (0 = never skip), got " + std::to_string(max_in_flight));
   if (!(admission_timeout_s > 0)) return fail("admission_timeout_s: must be > 0");
+  if (!(match_settle_s >= 0 && match_settle_s <= 10)) return fail("match_settle_s: must be in [0, 10] s");
   return {};
 }
 
@@ -236,6 +237,13 @@ Status Replayer::setup(const dataset::CalibrationEvent& cal) {
                  config_.wait_readers, config_.wait_timeout_s);
     }
   }
+  // Discovery is asymmetric: a writer may see a reader matched a few ms
+  // before the reader has matched the writer, and a volatile reader drops
+  // samples from a writer it has not matched yet (measured: with the images
+  // decoded ahead, frame 0 went out at once and a Fast DDS recorder lost it
+  // behind a Cyclone replayer, an ack timeout, in about half of the runs).
+  if ((config_.lockstep || config_.wait_readers > 0) && config_.match_settle_s > 0)
+    std::this_thread::sleep_for(std::chrono::nanoseconds(s_to_ns(config_.match_settle_s)));
   return {};
 }
 

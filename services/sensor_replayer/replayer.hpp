@@ -68,6 +68,9 @@ struct ReplayerConfig {
   int max_in_flight = 0;
   /// Live admission: poses older than this do not hold frames back [s], > 0.
   double admission_timeout_s = 2.0;
+  /// After the readers matched (lockstep or wait_readers > 0), this long
+  /// before the first frame, for the readers' side of the match [s], in [0, 10].
+  double match_settle_s = 0.2;
   /// Names the first bad key.
   Status validate() const;
 };
