@@ -1,5 +1,5 @@
 # omnislam-launch: the launcher / supervisor (docs/launch.md).
-add_library(omnislam_launch STATIC launch_file.cpp supervisor.cpp health_watch.cpp progress_watch.cpp)
+add_library(omnislam_launch STATIC launch_file.cpp supervisor.cpp health_watch.cpp progress_watch.cpp usage_report.cpp)
 target_include_directories(omnislam_launch PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(omnislam_launch PUBLIC omnislam::transport omnislam::core omnislam::eval omnislam::msg_rig yaml-cpp
   PRIVATE omnislam::mcap fmt::fmt)

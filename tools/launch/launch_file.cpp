@@ -193,7 +193,7 @@ Result<LaunchPlan> parse_launch_yaml(const std::string& text, const std::string&
     if (!name) return name.error();
     w += " ('" + *name + "')";
     if (auto st = check_keys(s, {"name", "exec", "args", "env", "restart", "ends_launch", "start_delay_s",
-                                 "start_when_ready", "resume_when_ready", "ready_timeout_s", "per_camera", "when", "pass_transport"}, w);
+                                 "end_delay_s", "start_when_ready", "resume_when_ready", "ready_timeout_s", "per_camera", "when", "pass_transport"}, w);
         !st)
       return st.error();
 
@@ -241,6 +241,22 @@ Result<LaunchPlan> parse_launch_yaml(const std::string& text, const std::string&
       if (!v) return v.error();
       if (!(*v >= 0)) return fail(w + ".start_delay_s: must be >= 0");
       base.start_delay_s = *v;
+    }
+    if (s["end_delay_s"]) {  // a number or "${var}"
+      auto text = scalar<std::string>(s["end_delay_s"], w + ".end_delay_s");
+      if (!text) return text.error();
+      auto sub = substitute(*text, context, -1, w + ".end_delay_s");
+      if (!sub) return sub.error();
+      std::size_t used = 0;
+      double v = -1;
+      try {
+        v = std::stod(*sub, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used == 0 || used != sub->size()) return fail(w + ".end_delay_s: cannot read '" + *sub + "' as a number");
+      if (!(v >= 0)) return fail(w + ".end_delay_s: must be >= 0");
+      base.end_delay_s = v;
     }
     if (s["ready_timeout_s"]) {
       auto v = scalar<double>(s["ready_timeout_s"], w + ".ready_timeout_s");

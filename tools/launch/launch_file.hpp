@@ -52,6 +52,10 @@ struct ServiceSpec {
   RestartPolicy restart;
   bool ends_launch = false;         ///< when it exits 0 the launch stops everything and exits 0
   double start_delay_s = 0.0;       ///< wait after launch start before starting it [s]
+  /// With ends_launch: after its clean exit the others keep running this
+  /// long before they are stopped [s] (a live replay's last frames are still
+  /// on their way to the pose and the recorder when the replayer ends).
+  double end_delay_s = 0.0;
   /// Start only once every other running service has reported Health state
   /// OK (its subscriptions are up: a lockstep replayer must not publish
   /// frame 0 into a pipeline that is still discovering), or after

@@ -2,7 +2,9 @@
 // service as its own process, logs prefixed by service, Health watched,
 // crashed services restarted with back-off, everything stopped cleanly on
 // Ctrl-C. See docs/launch.md.
+#include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 
 #include <CLI/CLI.hpp>
@@ -17,6 +19,7 @@
 #include "tools/launch/launch_file.hpp"
 #include "tools/launch/progress_watch.hpp"
 #include "tools/launch/supervisor.hpp"
+#include "tools/launch/usage_report.hpp"
 
 using namespace omnislam;
 
@@ -34,7 +37,10 @@ int main(int argc, char** argv) {
   bool no_health = false, dry_run = false;
   double progress_every_s = 2.0;
   std::string ground_truth;
+  std::string usage_json_path;
+  bool no_usage = false;
   transport::TransportCli tcli;
+  const auto launch_start = std::chrono::steady_clock::now();
 
   app.add_option("launch_file", launch_path, "launch YAML (e.g. deploy/launch/pipeline.yaml)")->required();
   app.add_option("--set", sets, "variable for ${name} in the launch file, as name=value (repeatable)");
@@ -55,6 +61,9 @@ int main(int argc, char** argv) {
   app.add_option("--ground-truth", ground_truth,
                  "reference trajectory (TUM/EuRoC) for the pose error on the progress line; default: "
                  "<dataset>/groundtruth_tum.txt when it exists");
+  app.add_option("--usage-json", usage_json_path,
+                 "write CPU seconds and peak RSS per service (wait4 rusage + VmHWM) as JSON to this file at the end");
+  app.add_flag("--no-usage", no_usage, "do not print the resource table (CPU s, peak RSS per service) at the end");
   app.add_flag("--no-health", no_health, "do not join DDS to watch Health (and print no progress)");
   app.add_flag("--dry-run", dry_run, "print the expanded services and exit");
   transport::add_transport_options(app, tcli);
@@ -192,6 +201,18 @@ int main(int argc, char** argv) {
   if (progress)
     if (auto l = progress->line(); !l.empty()) supervisor.say(l);
   if (watch) supervisor.say("final status\n" + watch->table(supervisor.status()));
+  launch::LauncherUsage self = launch::self_usage();
+  self.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - launch_start).count();
+  if (!no_usage) supervisor.say("resource usage (CPU from wait4 of each run, peak RSS)\n" +
+                                launch::usage_table(supervisor.status(), self));
+  if (!usage_json_path.empty()) {
+    std::ofstream f(usage_json_path);
+    nlohmann::json j = launch::usage_json(supervisor.status(), self);
+    j["launch_file"] = launch_path;
+    j["exit_code"] = code;
+    f << j.dump(2) << "\n";
+    if (!f) supervisor.say("warning: cannot write " + usage_json_path);
+  }
   supervisor.say("done, exit code " + std::to_string(code));
   return code;
 }

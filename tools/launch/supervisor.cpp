@@ -4,6 +4,7 @@
 #include <poll.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -13,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <thread>
 
 #include "common/transport/service.hpp"
@@ -45,7 +47,47 @@ struct Supervisor::Proc {
   Clock::time_point started_at;
   int consecutive_restarts = 0;
   bool resumed = false;  // resume_when_ready: SIGUSR1 sent for this run
+  std::int64_t launcher_hwm_kib = 0;  // the launcher's VmHWM when this run was spawned
+  Clock::time_point last_sample;      // of VmHWM
 };
+
+namespace {
+
+/// VmHWM (peak resident set) of a running process [KiB]; 0 when unreadable
+/// (gone, a zombie, no /proc). pid <= 0: this process.
+std::int64_t vm_hwm_kib(pid_t pid) {
+  std::ifstream f(pid > 0 ? "/proc/" + std::to_string(pid) + "/status" : std::string("/proc/self/status"));
+  std::string line;
+  while (std::getline(f, line))
+    if (line.rfind("VmHWM:", 0) == 0) return std::strtoll(line.c_str() + 6, nullptr, 10);
+  return 0;
+}
+
+double seconds(const timeval& t) { return static_cast<double>(t.tv_sec) + static_cast<double>(t.tv_usec) * 1e-6; }
+
+}  // namespace
+
+void Supervisor::sample_rss(Proc& p) {
+  if (p.status.pid <= 0) return;
+  p.last_sample = Clock::now();
+  p.status.usage.peak_rss_kib = std::max(p.status.usage.peak_rss_kib, vm_hwm_kib(p.status.pid));
+}
+
+bool Supervisor::reap(Proc& p, bool block, int& exit_code) {
+  int st = 0;
+  rusage ru{};
+  if (wait4(p.status.pid, &st, block ? 0 : WNOHANG, &ru) != p.status.pid) return false;
+  exit_code = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+  ServiceUsage& u = p.status.usage;
+  u.user_cpu_s += seconds(ru.ru_utime);
+  u.sys_cpu_s += seconds(ru.ru_stime);
+  // ru_maxrss [KiB] is at least the launcher's peak at the spawn (see ServiceUsage); the
+  // kernel's RSS counters are approximate, hence the margin.
+  constexpr std::int64_t kMarginKib = 16 * 1024;
+  if (ru.ru_maxrss > p.launcher_hwm_kib + kMarginKib) u.peak_rss_kib = std::max<std::int64_t>(u.peak_rss_kib, ru.ru_maxrss);
+  ++u.ended_runs;
+  return true;
+}
 
 Supervisor::Supervisor(LaunchPlan plan, SupervisorOptions options)
     : plan_(std::move(plan)), options_(std::move(options)),
@@ -66,7 +108,8 @@ Supervisor::~Supervisor() {
   for (auto& p : procs_) {
     if (p->status.pid > 0) {
       kill(-p->status.pid, SIGKILL);
-      waitpid(p->status.pid, nullptr, 0);
+      int code = 0;
+      reap(*p, true, code);
     }
     if (p->fd >= 0) close(p->fd);
   }
@@ -164,6 +207,7 @@ void Supervisor::start(Proc& p) {
   sigaddset(&defaults, SIGTERM);
   sigaddset(&defaults, SIGPIPE);
   posix_spawnattr_setsigdefault(&attr, &defaults);
+  p.launcher_hwm_kib = vm_hwm_kib(0);
   pid_t pid = -1;
   const int rc = posix_spawn(&pid, p.path.c_str(), &fa, &attr, args.data(), env.data());
   posix_spawn_file_actions_destroy(&fa);
@@ -180,6 +224,8 @@ void Supervisor::start(Proc& p) {
   p.status.pid = pid;
   p.status.state = ServiceStatus::State::running;
   p.started_at = Clock::now();
+  ++p.status.usage.runs;
+  sample_rss(p);
   if (!options_.log_dir.empty() && !p.log.is_open())
     p.log.open(std::filesystem::path(options_.log_dir) / (p.spec.name + ".log"), std::ios::app);
   std::string cmd;
@@ -225,6 +271,7 @@ void Supervisor::on_exit(Proc& p, int exit_code, Clock::time_point now) {
   p.status.pid = -1;
   p.status.last_exit = exit_code;
   const double ran_s = std::chrono::duration<double>(now - p.started_at).count();
+  p.status.usage.wall_s += ran_s;
   const std::string how = exit_code >= 128 ? "was killed by signal " + std::to_string(exit_code - 128)
                                            : "exited with code " + std::to_string(exit_code);
   if (stop_) {
@@ -260,6 +307,7 @@ void Supervisor::on_exit(Proc& p, int exit_code, Clock::time_point now) {
 void Supervisor::stop_all() {
   stop_ = true;
   for (auto& p : procs_) {
+    sample_rss(*p);  // the last look at a peak that may still grow during shutdown
     if (p->status.pid > 0) kill(-p->status.pid, SIGTERM);
     if (p->status.state == ServiceStatus::State::waiting ||
         p->status.state == ServiceStatus::State::restarting)
@@ -272,10 +320,11 @@ void Supervisor::stop_all() {
     for (auto& p : procs_) {
       if (p->status.pid <= 0) continue;
       pump_output(*p, false);
-      int st = 0;
-      if (waitpid(p->status.pid, &st, WNOHANG) == p->status.pid) {
-        on_exit(*p, WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st), Clock::now());
+      int code = 0;
+      if (reap(*p, false, code)) {
+        on_exit(*p, code, Clock::now());
       } else {
+        sample_rss(*p);
         any = true;
       }
     }
@@ -285,8 +334,8 @@ void Supervisor::stop_all() {
         if (p->status.pid <= 0) continue;
         say(p->spec.name + " did not stop within " + std::to_string(plan_.stop_grace_s) + " s: SIGKILL");
         kill(-p->status.pid, SIGKILL);
-        int st = 0;
-        waitpid(p->status.pid, &st, 0);
+        int code = 0;
+        reap(*p, true, code);
         on_exit(*p, 128 + SIGKILL, Clock::now());
       }
       break;
@@ -310,6 +359,7 @@ std::vector<std::string> Supervisor::others_not_ready(const Proc& p) const {
 
 int Supervisor::run(const std::function<void()>& tick) {
   bool ended_by_service = false;
+  std::optional<Clock::time_point> end_at;  // an ends_launch service ended: stop everything then
   auto last_tick = Clock::now();
   while (true) {
     if (transport::stop_requested()) {
@@ -372,16 +422,29 @@ int Supervisor::run(const std::function<void()>& tick) {
     }
     for (auto& p : procs_) {
       if (p->status.pid <= 0) continue;
-      int st = 0;
-      if (waitpid(p->status.pid, &st, WNOHANG) != p->status.pid) continue;
-      const int code = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+      int code = 0;
+      if (!reap(*p, false, code)) {
+        if (Clock::now() - p->last_sample >= std::chrono::milliseconds(250)) sample_rss(*p);
+        continue;
+      }
       on_exit(*p, code, Clock::now());
       if (p->spec.ends_launch) {
-        say(p->spec.name + " ended the launch: stopping every service");
         ended_by_service = true;
-        stop_all();
-        break;
+        if (code == 0 && p->spec.end_delay_s > 0) {
+          char buf[32];
+          std::snprintf(buf, sizeof buf, "%g", p->spec.end_delay_s);
+          say(p->spec.name + " ended the launch: stopping every service in " + buf + " s (end_delay_s)");
+          end_at = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                      std::chrono::duration<double>(p->spec.end_delay_s));
+        } else {
+          say(p->spec.name + " ended the launch: stopping every service");
+          end_at = Clock::now();
+        }
       }
+    }
+    if (end_at && Clock::now() >= *end_at) {
+      stop_all();
+      break;
     }
     if (tick && Clock::now() - last_tick >= std::chrono::milliseconds(100)) {
       tick();
@@ -392,7 +455,10 @@ int Supervisor::run(const std::function<void()>& tick) {
       return s == ServiceStatus::State::waiting || s == ServiceStatus::State::running ||
              s == ServiceStatus::State::restarting;
     });
-    if (ended_by_service || !anything_left) break;
+    if (!anything_left) {
+      if (end_at) stop_all();
+      break;
+    }
   }
   // 0 only when every service that ended, ended well.
   for (const auto& p : procs_) {
@@ -404,7 +470,11 @@ int Supervisor::run(const std::function<void()>& tick) {
 
 std::vector<ServiceStatus> Supervisor::status() const {
   std::vector<ServiceStatus> out;
-  for (const auto& p : procs_) out.push_back(p->status);
+  const auto now = Clock::now();
+  for (const auto& p : procs_) {
+    out.push_back(p->status);
+    if (p->status.pid > 0) out.back().usage.wall_s += std::chrono::duration<double>(now - p->started_at).count();
+  }
   return out;
 }
 

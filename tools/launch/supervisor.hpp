@@ -11,6 +11,7 @@
 #include <sys/types.h>
 
 #include <chrono>
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <ostream>
@@ -31,6 +32,26 @@ struct SupervisorOptions {
   std::function<bool(const struct ServiceStatus&)> is_ready;
 };
 
+/// CPU time and memory of one service, summed over its runs (restarts
+/// included). CPU times come from wait4() of each ended run (a run still
+/// going has none yet). Peak RSS: Linux hands a child started with
+/// posix_spawn (vfork semantics) the launcher's own high-water mark at exec,
+/// so ru_maxrss alone can overstate a small child; the supervisor therefore
+/// also samples VmHWM of /proc/PID/status (the exec'd image's own peak)
+/// every 250 ms while the child runs (and once more before a stop), and uses
+/// ru_maxrss only when it exceeds the launcher's peak at the spawn by more
+/// than 16 MiB. A peak reached in the last 250 ms of a small child's life can
+/// therefore be missed.
+struct ServiceUsage {
+  double user_cpu_s = 0;            ///< user CPU of the ended runs [s]
+  double sys_cpu_s = 0;             ///< system CPU of the ended runs [s]
+  std::int64_t peak_rss_kib = 0;    ///< largest resident set of any run [KiB]
+  double wall_s = 0;                ///< time the runs were alive [s] (ended runs + the current one)
+  int runs = 0;                     ///< started runs
+  int ended_runs = 0;               ///< runs reaped with wait4 (their CPU is counted)
+  double cpu_s() const { return user_cpu_s + sys_cpu_s; }
+};
+
 struct ServiceStatus {
   enum class State { waiting, running, restarting, exited, failed };
   std::string name;
@@ -38,6 +59,7 @@ struct ServiceStatus {
   State state = State::waiting;
   int restarts = 0;     ///< total restarts so far
   int last_exit = 0;    ///< exit code of the last run (128+N when killed by signal N)
+  ServiceUsage usage;
 };
 const char* to_string(ServiceStatus::State s);
 
@@ -65,6 +87,9 @@ class Supervisor {
   void start(Proc& p);
   void pump_output(Proc& p, bool flush_partial);
   void on_exit(Proc& p, int exit_code, std::chrono::steady_clock::time_point now);
+  /// wait4(): true when the run ended (its rusage is added to the usage).
+  bool reap(Proc& p, bool block, int& exit_code);
+  void sample_rss(Proc& p);
   void stop_all();
 
   LaunchPlan plan_;
