@@ -8,3 +8,11 @@ target_link_libraries(test_evaluate_depth PRIVATE omnislam::dataset opencv_core 
   nlohmann_json::nlohmann_json GTest::gtest_main)
 add_dependencies(test_evaluate_depth omnislam-evaluate-depth)
 gtest_discover_tests(test_evaluate_depth PROPERTIES LABELS multiprocess TIMEOUT 60)
+
+# omnislam-trace-stats on a hand-made recording with known Trace stamps (exact percentiles and stages).
+add_executable(test_trace_stats test_trace_stats.cpp)
+target_include_directories(test_trace_stats PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(test_trace_stats PRIVATE OMNISLAM_TRACE_STATS="$<TARGET_FILE:omnislam-trace-stats>")
+target_link_libraries(test_trace_stats PRIVATE omnislam::dataset omnislam::msg nlohmann_json::nlohmann_json GTest::gtest_main)
+add_dependencies(test_trace_stats omnislam-trace-stats)
+gtest_discover_tests(test_trace_stats PROPERTIES LABELS multiprocess TIMEOUT 60)
