@@ -21,6 +21,7 @@
 #include "common/msg/rig_calibration.hpp"
 #include "common/transport/topics.hpp"
 #include "tools/launch/supervisor.hpp"
+#include "tools/launch/usage_report.hpp"
 
 using namespace omnislam;
 using namespace omnislam::launch;
@@ -28,6 +29,28 @@ using namespace std::chrono_literals;
 namespace fs = std::filesystem;
 
 namespace {
+
+// This test executable doubles as a child with a known cost: with
+// OMNISLAM_TEST_BURN_CPU_MS set it touches OMNISLAM_TEST_ALLOC_MIB MiB, burns
+// that much CPU time (its own clock, so a busy machine only makes it slower)
+// and exits 0 before any test runs.
+[[maybe_unused]] const bool burn_child = [] {
+  const char* burn = std::getenv("OMNISLAM_TEST_BURN_CPU_MS");
+  if (!burn) return false;
+  const char* alloc = std::getenv("OMNISLAM_TEST_ALLOC_MIB");
+  const std::size_t bytes = static_cast<std::size_t>(alloc ? std::atol(alloc) : 0) << 20;
+  std::vector<char> block(bytes);
+  for (std::size_t i = 0; i < block.size(); i += 4096) block[i] = static_cast<char>(i);
+  const std::int64_t target_ns = std::atoll(burn) * 1000000LL;
+  volatile std::uint64_t x = 0;
+  while (true) {
+    timespec t{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    if (t.tv_sec * 1000000000LL + t.tv_nsec >= target_ns) break;
+    for (int i = 0; i < 100000; ++i) x = x + static_cast<std::uint64_t>(i) * 2654435761u;
+  }
+  std::_Exit(block.empty() || block[4096 % block.size()] >= 0 ? 0 : 1);
+}();
 
 fs::path temp_dir(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / ("omnislam_test_launch_" + name + "_" + std::to_string(getpid()));
@@ -485,4 +508,108 @@ TEST(ProgressWatch, CountsPosesAgainstTheTotalAndShowsTheStartAlignedError) {
   EXPECT_NE(line.find("4/10 frames (40 %)"), std::string::npos) << line;
   EXPECT_NE(line.find("pose error 0.750 m"), std::string::npos) << line;
   EXPECT_NE(line.find("METRIC"), std::string::npos) << line;
+}
+
+TEST(SupervisorUsage, CpuSecondsAndPeakRssOfEachChildAreReported) {
+  // The launcher (this process) holds a large peak of its own: a child must
+  // not inherit it in its report (ru_maxrss after a vfork'd exec, see ServiceUsage).
+  std::vector<char> own(160u << 20);
+  for (std::size_t i = 0; i < own.size(); i += 4096) own[i] = 1;
+  const std::string self = fs::read_symlink("/proc/self/exe").string();
+  LaunchPlan p = plan_of("services:\n"
+                         "  - name: burner\n    exec: " + self + "\n    restart: never\n"
+                         "    env: {OMNISLAM_TEST_BURN_CPU_MS: \"800\", OMNISLAM_TEST_ALLOC_MIB: \"96\"}\n"
+                         "  - name: idle\n    exec: /bin/sh\n    args: [-c, \"sleep 0.6\"]\n    restart: never\n");
+  const RunResult r = run_plan(p);
+  EXPECT_EQ(r.code, 0) << r.out;
+  ASSERT_EQ(r.status.size(), 2u);
+  const ServiceUsage& burner = r.status[0].usage;
+  EXPECT_EQ(burner.runs, 1);
+  EXPECT_EQ(burner.ended_runs, 1);
+  EXPECT_GT(burner.cpu_s(), 0.7) << r.out;  // 0.8 s burnt, plus start-up
+  EXPECT_LT(burner.cpu_s(), 5.0) << r.out;
+  EXPECT_GT(burner.user_cpu_s, 0.3);
+  EXPECT_GE(burner.peak_rss_kib, 96 * 1024) << r.out;
+  EXPECT_LT(burner.peak_rss_kib, 150 * 1024) << "the launcher's own 160 MiB peak leaked into the child's";
+  EXPECT_GT(burner.wall_s, 0.0);
+  const ServiceUsage& idle = r.status[1].usage;
+  EXPECT_EQ(idle.ended_runs, 1);
+  EXPECT_GE(idle.cpu_s(), 0.0);
+  EXPECT_LT(idle.cpu_s(), 0.5);
+  EXPECT_GT(idle.peak_rss_kib, 0);
+  EXPECT_LT(idle.peak_rss_kib, 64 * 1024);
+
+  LauncherUsage launcher = self_usage();
+  launcher.wall_s = 1;
+  const std::string table = usage_table(r.status, launcher);
+  EXPECT_NE(table.find("burner"), std::string::npos) << table;
+  EXPECT_NE(table.find("services total"), std::string::npos) << table;
+  EXPECT_NE(table.find("peak_rss_mib"), std::string::npos) << table;
+  const auto j = usage_json(r.status, launcher);
+  ASSERT_EQ(j.at("services").size(), 2u);
+  EXPECT_EQ(j.at("services")[0].at("name"), "burner");
+  EXPECT_NEAR(j.at("services")[0].at("cpu_s").get<double>(), burner.cpu_s(), 1e-9);
+  EXPECT_NEAR(j.at("total").at("cpu_s").get<double>(), burner.cpu_s() + idle.cpu_s(), 1e-9);
+  EXPECT_GE(j.at("launcher").at("peak_rss_mib").get<double>(), 160.0);
+}
+
+TEST(SupervisorUsage, RestartedRunsAreSummed) {
+  const fs::path dir = temp_dir("usage_restarts");
+  const std::string counter = (dir / "n").string();
+  const std::string self = fs::read_symlink("/proc/self/exe").string();
+  // Burns 200 ms per run; the first two runs fail, the third succeeds.
+  LaunchPlan p = plan_of("services:\n  - name: flaky\n    exec: /bin/sh\n    args: [-c, \"n=$(cat " + counter +
+                         " 2>/dev/null || echo 0); echo $((n+1)) > " + counter + "; " + self +
+                         "; [ $n -ge 2 ]\"]\n"
+                         "    env: {OMNISLAM_TEST_BURN_CPU_MS: \"200\"}\n"
+                         "    restart: {mode: on-failure, max_restarts: 5, backoff_initial_s: 0.05}\n");
+  const RunResult r = run_plan(p);
+  EXPECT_EQ(r.code, 0) << r.out;
+  const ServiceUsage& u = r.status[0].usage;
+  EXPECT_EQ(u.runs, 3) << r.out;
+  EXPECT_EQ(u.ended_runs, 3);
+  EXPECT_GT(u.cpu_s(), 0.5) << "3 runs x 0.2 s, each child's waited-for children included";
+  EXPECT_LT(u.cpu_s(), 6.0);
+  fs::remove_all(dir);
+}
+
+TEST(LaunchTool, UsageJsonIsWrittenAtTheEnd) {
+  const fs::path dir = temp_dir("usage_json");
+  const std::string self = fs::read_symlink("/proc/self/exe").string();
+  std::ofstream(dir / "l.yaml") << "services:\n  - name: burner\n    exec: " << self
+                                << "\n    restart: never\n    ends_launch: true\n"
+                                   "    env: {OMNISLAM_TEST_BURN_CPU_MS: \"300\"}\n";
+  Child c({OMNISLAM_LAUNCH_EXE, (dir / "l.yaml").string(), "--no-health", "--usage-json", (dir / "u.json").string()},
+          {}, (dir / "out.txt").string());
+  ASSERT_EQ(c.wait(30s), 0) << c.output();
+  EXPECT_NE(c.output().find("resource usage"), std::string::npos) << c.output();
+  std::ifstream f(dir / "u.json");
+  const auto j = nlohmann::json::parse(f);
+  ASSERT_EQ(j.at("services").size(), 1u);
+  EXPECT_EQ(j.at("services")[0].at("name"), "burner");
+  EXPECT_GT(j.at("services")[0].at("cpu_s").get<double>(), 0.25);
+  EXPECT_EQ(j.at("exit_code").get<int>(), 0);
+  fs::remove_all(dir);
+}
+
+TEST(Supervisor, EndDelayLetsTheOthersDrainBeforeTheStop) {
+  LaunchPlan p = plan_of(R"(
+services:
+  - {name: source, exec: /bin/sh, args: [-c, "exit 0"], ends_launch: true, restart: never, end_delay_s: 1.5}
+  - {name: sink, exec: /bin/sh, args: [-c, "sleep 0.3; echo drained; exec sleep 30"]}
+)");
+  ASSERT_EQ(p.services[0].end_delay_s, 1.5);
+  const RunResult r = run_plan(p);
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("stopping every service in 1.5 s (end_delay_s)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("[  sink] drained"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("sink was killed by signal 15"), std::string::npos) << r.out;
+  auto bad = parse_launch_yaml("services:\n  - {name: a, exec: /bin/true, end_delay_s: -1}\n", "t.yaml", {});
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.message().find("end_delay_s: must be >= 0"), std::string::npos) << bad.message();
+  LaunchContext ctx;
+  ctx.vars["drain"] = "2.5";
+  auto var = parse_launch_yaml("services:\n  - {name: a, exec: /bin/true, end_delay_s: \"${drain}\"}\n", "t.yaml", ctx);
+  ASSERT_TRUE(var.ok()) << var.message();
+  EXPECT_EQ(var->services[0].end_delay_s, 2.5);
 }
