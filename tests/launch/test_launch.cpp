@@ -1,12 +1,18 @@
 // The launcher: launch-file expansion and errors, and the supervisor driving
 // real child processes (/bin/sh scripts): prefixed logs, restarts with
-// back-off, giving up, ends_launch, stop with SIGTERM then SIGKILL.
+// back-off, giving up, ends_launch (and its end_delay_s), stop with SIGTERM
+// then SIGKILL, CPU seconds and peak RSS per child (wait4 + VmHWM).
 #include <gtest/gtest.h>
 
+#include <time.h>
+
+#include <cstdint>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <thread>
+#include <vector>
 
 #include "common/camera/default_cameras.hpp"
 #include "common/camera/pinhole_radtan.hpp"

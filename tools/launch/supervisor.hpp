@@ -34,9 +34,11 @@ struct SupervisorOptions {
 
 /// CPU time and memory of one service, summed over its runs (restarts
 /// included). CPU times come from wait4() of each ended run (a run still
-/// going has none yet). Peak RSS: Linux hands a child started with
-/// posix_spawn (vfork semantics) the launcher's own high-water mark at exec,
-/// so ru_maxrss alone can overstate a small child; the supervisor therefore
+/// going has none yet). Peak RSS: Linux keeps the high-water mark of the
+/// memory image a process had before its exec (with posix_spawn or fork:
+/// the launcher's) in ru_maxrss (measured: /bin/true spawned by a process
+/// holding 300 MiB reports 313 MiB), so ru_maxrss alone can overstate a
+/// small child; the supervisor therefore
 /// also samples VmHWM of /proc/PID/status (the exec'd image's own peak)
 /// every 250 ms while the child runs (and once more before a stop), and uses
 /// ru_maxrss only when it exceeds the launcher's peak at the spawn by more

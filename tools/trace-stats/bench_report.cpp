@@ -106,10 +106,13 @@ std::string lat(const json& s) {  // "p50 / p90 / p99 / max" [ms]
 int main(int argc, char** argv) {
   CLI::App app{"omnislam-bench-report: table and combined JSON of a tools/bench-pipeline run"};
   std::string lockstep_trace, lockstep_usage, live_trace, live_usage, tracker_ref, transport_text, json_path;
+  std::string lockstep_warm, live_warm;
   std::vector<std::string> params;
   app.add_option("--lockstep-trace", lockstep_trace, "omnislam-trace-stats JSON of the lockstep run");
   app.add_option("--lockstep-usage", lockstep_usage, "omnislam-launch --usage-json of the lockstep run");
+  app.add_option("--lockstep-trace-warm", lockstep_warm, "omnislam-trace-stats --warmup N JSON of the lockstep run");
   app.add_option("--live-trace", live_trace, "omnislam-trace-stats JSON of the live run");
+  app.add_option("--live-trace-warm", live_warm, "omnislam-trace-stats --warmup N JSON of the live run");
   app.add_option("--live-usage", live_usage, "omnislam-launch --usage-json of the live run");
   app.add_option("--tracker-ref", tracker_ref, "omnislam-tracker-reference JSON");
   app.add_option("--transport-text", transport_text, "omnislam-bench-transport output");
@@ -128,14 +131,17 @@ int main(int argc, char** argv) {
     all["params"][p.substr(0, eq)] = p.substr(eq + 1);
   }
   std::string error;
-  json lt, lu, vt, vu, tr;
-  if (!read_json(lockstep_trace, lt, error) || !read_json(lockstep_usage, lu, error) ||
+  json lt, lu, vt, vu, tr, lw, vw;
+  if (!read_json(lockstep_warm, lw, error) || !read_json(live_warm, vw, error) ||
+      !read_json(lockstep_trace, lt, error) || !read_json(lockstep_usage, lu, error) ||
       !read_json(live_trace, vt, error) || !read_json(live_usage, vu, error) || !read_json(tracker_ref, tr, error)) {
     std::cerr << "omnislam-bench-report: " << error << "\n";
     return 1;
   }
   if (!lt.is_null()) all["lockstep"] = {{"trace", lt}, {"usage", lu}};
   if (!vt.is_null()) all["live"] = {{"trace", vt}, {"usage", vu}};
+  if (!lw.is_null()) all["lockstep"]["trace_after_warmup"] = lw;
+  if (!vw.is_null()) all["live"]["trace_after_warmup"] = vw;
   if (!tr.is_null()) all["tracker_reference"] = tr;
   if (!transport_text.empty()) all["transport_reference"] = parse_transport(transport_text);
 
@@ -160,8 +166,15 @@ int main(int argc, char** argv) {
     std::printf("%-9s %6.0f %6.0f %9.2f | %-34s | %s\n", name, num(t, "frames_published"), num(t, "poses_delivered"),
                 num(t, "sustained_hz"), lat(t["end_to_end"]).c_str(), stages.c_str());
   };
+  const std::string warm_tag =
+      "  >=" + std::to_string(lw.is_null() ? (vw.is_null() ? 0 : vw.value("warmup_frames", 0)) : lw.value("warmup_frames", 0));
   mode_row("lockstep", lt);
+  if (!lw.is_null()) mode_row(warm_tag.c_str(), lw);
   mode_row("live", vt);
+  if (!vw.is_null()) mode_row(warm_tag.c_str(), vw);
+  if (!lw.is_null() || !vw.is_null())
+    std::printf("(rows '%s': latency without frame_seq below that (start-up); counts and rate as the row above)\n",
+                warm_tag.c_str() + 2);
   if (!lt.is_null()) std::printf("lockstep between frames (pose k -> publish k+1): %s ms\n", lat(lt["between_frames"]).c_str());
   if (!lt.is_null()) std::printf("lockstep publish spread (first -> last camera's image): %s ms\n", lat(lt["publish_spread"]).c_str());
   if (!vt.is_null()) std::printf("live publish spread (first -> last camera's image): %s ms\n", lat(vt["publish_spread"]).c_str());
@@ -247,8 +260,12 @@ int main(int argc, char** argv) {
     const double p99 = num(vt["end_to_end"], "p99_ms");
     const bool has = num(vt["end_to_end"], "n") > 0;
     goal("live: every frame posed", true, p >= f && f > 0, fmt("%.0f", p) + " of " + fmt("%.0f", f));
-    goal("live p99 <= 100 ms", has, p99 <= 100, fmt("%.1f ms", p99));
-    goal("live p99 <= 50 ms", has, p99 <= 50, fmt("%.1f ms", p99));
+    std::string warm;
+    if (!vw.is_null())
+      warm = " (" + fmt("%.1f ms", num(vw["end_to_end"], "p99_ms")) + " from frame " +
+             std::to_string(vw.value("warmup_frames", 0)) + ")";
+    goal("live p99 <= 100 ms", has, p99 <= 100, fmt("%.1f ms", p99) + warm);
+    goal("live p99 <= 50 ms", has, p99 <= 50, fmt("%.1f ms", p99) + warm);
   }
   for (const auto& u : {&lu, &vu}) {
     if (u->is_null()) continue;
