@@ -16,3 +16,9 @@ target_compile_definitions(test_trace_stats PRIVATE OMNISLAM_TRACE_STATS="$<TARG
 target_link_libraries(test_trace_stats PRIVATE omnislam::dataset omnislam::msg nlohmann_json::nlohmann_json GTest::gtest_main)
 add_dependencies(test_trace_stats omnislam-trace-stats)
 gtest_discover_tests(test_trace_stats PROPERTIES LABELS multiprocess TIMEOUT 60)
+
+# tools/bench-pipeline's options (nothing heavy runs) and omnislam-bench-report on hand-made pieces.
+add_test(NAME bench_pipeline_options
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench_pipeline_options.sh ${PROJECT_SOURCE_DIR}/tools/bench-pipeline
+          $<TARGET_FILE:omnislam-bench-report>)
+set_tests_properties(bench_pipeline_options PROPERTIES LABELS unit TIMEOUT 60)
