@@ -73,7 +73,7 @@ TEST(TraceStats, PercentilesStagesAndCountsAreExact) {
   auto ms_jitter = [&](std::int64_t lo_us, std::int64_t hi_us) {
     return std::uniform_int_distribution<std::int64_t>(lo_us, hi_us)(rng) * 1000 + static_cast<std::int64_t>(rng() % 1000);
   };
-  std::vector<std::int64_t> e2e, tracker, depth, budget, optimiser, spread, between, pose_ns;
+  std::vector<std::int64_t> e2e, tracker, depth, budget, optimiser, spread, between, pose_ns, first_pub;
   std::vector<std::vector<std::int64_t>> cam_tracker(kCameras), cam_depth(kCameras);
   {
     auto w = dataset::ContractMcapWriter::open(rec.string());
@@ -102,6 +102,7 @@ TEST(TraceStats, PercentilesStagesAndCountsAreExact) {
         im.trace(trace(k, {{"replayer", pub[c]}}));
         ASSERT_TRUE((*w)->write(topics::camera_image(c), im, static_cast<std::uint64_t>(pub[c])).ok());
       }
+      first_pub.push_back(std::min(pub[0], pub[1]));  // every frame has FeatureSets, also the one without a pose
       const std::int64_t last_trk = std::max(trk[0], trk[1]), last_dep = std::max(dep[0], dep[1]);
       const std::int64_t bud = last_dep + ms_jitter(100, 3'000);
       const std::int64_t pose = bud + ms_jitter(1'000, 40'000);
@@ -147,6 +148,9 @@ TEST(TraceStats, PercentilesStagesAndCountsAreExact) {
   EXPECT_EQ(j.at("poses_by_state").at("metric").get<int>(), kFrames - 3);
   const double span_s = static_cast<double>(pose_ns.back() - pose_ns.front()) * 1e-9;
   EXPECT_NEAR(j.at("sustained_hz").get<double>(), static_cast<double>(pose_ns.size() - 1) / span_s, 1e-9);
+
+  const double pub_span_s = static_cast<double>(first_pub.back() - first_pub.front()) * 1e-9;
+  EXPECT_NEAR(j.at("publish_hz").get<double>(), static_cast<double>(kFrames - 1) / pub_span_s, 1e-9);
 
   expect_stats(j.at("end_to_end"), e2e, "end to end");
   expect_stats(j.at("stages").at("tracker"), tracker, "tracker");

@@ -106,7 +106,7 @@ std::string lat(const json& s) {  // "p50 / p90 / p99 / max" [ms]
 int main(int argc, char** argv) {
   CLI::App app{"omnislam-bench-report: table and combined JSON of a tools/bench-pipeline run"};
   std::string lockstep_trace, lockstep_usage, live_trace, live_usage, tracker_ref, transport_text, json_path;
-  std::string lockstep_warm, live_warm;
+  std::string lockstep_warm, live_warm, lockstep_ate, live_ate;
   std::vector<std::string> params;
   app.add_option("--lockstep-trace", lockstep_trace, "omnislam-trace-stats JSON of the lockstep run");
   app.add_option("--lockstep-usage", lockstep_usage, "omnislam-launch --usage-json of the lockstep run");
@@ -115,6 +115,8 @@ int main(int argc, char** argv) {
   app.add_option("--live-trace-warm", live_warm, "omnislam-trace-stats --warmup N JSON of the live run");
   app.add_option("--live-usage", live_usage, "omnislam-launch --usage-json of the live run");
   app.add_option("--tracker-ref", tracker_ref, "omnislam-tracker-reference JSON");
+  app.add_option("--lockstep-ate", lockstep_ate, "omnislam-evaluate ape --json of the lockstep poses");
+  app.add_option("--live-ate", live_ate, "omnislam-evaluate ape --json of the live poses");
   app.add_option("--transport-text", transport_text, "omnislam-bench-transport output");
   app.add_option("--param", params, "key=value recorded with the results (repeatable)");
   app.add_option("--json", json_path, "write the combined JSON here");
@@ -131,8 +133,9 @@ int main(int argc, char** argv) {
     all["params"][p.substr(0, eq)] = p.substr(eq + 1);
   }
   std::string error;
-  json lt, lu, vt, vu, tr, lw, vw;
-  if (!read_json(lockstep_warm, lw, error) || !read_json(live_warm, vw, error) ||
+  json lt, lu, vt, vu, tr, lw, vw, la, va;
+  if (!read_json(lockstep_warm, lw, error) || !read_json(live_warm, vw, error) || !read_json(lockstep_ate, la, error) ||
+      !read_json(live_ate, va, error) ||
       !read_json(lockstep_trace, lt, error) || !read_json(lockstep_usage, lu, error) ||
       !read_json(live_trace, vt, error) || !read_json(live_usage, vu, error) || !read_json(tracker_ref, tr, error)) {
     std::cerr << "omnislam-bench-report: " << error << "\n";
@@ -140,6 +143,17 @@ int main(int argc, char** argv) {
   }
   if (!lt.is_null()) all["lockstep"] = {{"trace", lt}, {"usage", lu}};
   if (!vt.is_null()) all["live"] = {{"trace", vt}, {"usage", vu}};
+  // ATE: the figures only (the per-pose errors stay in <mode>-ate.json).
+  auto ate_summary = [](const json& a) {
+    if (!a.is_object() || !a.contains("stats") || !a.contains("alignment")) return json();
+    json s = {{"rmse_m", a["stats"].value("rmse", 0.0)},
+              {"max_m", a["stats"].value("max", 0.0)},
+              {"poses", a["stats"].value("count", 0)},
+              {"align", a["alignment"].value("mode", std::string("?"))}};
+    return s;
+  };
+  if (!la.is_null() && !lt.is_null() && !ate_summary(la).is_null()) all["lockstep"]["ate"] = ate_summary(la);
+  if (!va.is_null() && !vt.is_null() && !ate_summary(va).is_null()) all["live"]["ate"] = ate_summary(va);
   if (!lw.is_null()) all["lockstep"]["trace_after_warmup"] = lw;
   if (!vw.is_null()) all["live"]["trace_after_warmup"] = vw;
   if (!tr.is_null()) all["tracker_reference"] = tr;
@@ -154,8 +168,8 @@ int main(int argc, char** argv) {
   std::printf("   machine: %s, %s cores, load average (1/5/15 min) %s at start, %s at end\n\n", param("host").c_str(),
               param("cores").c_str(), param("loadavg_start").c_str(), param("loadavg_end").c_str());
 
-  std::printf("%-9s %6s %6s %9s | %-34s | %s\n", "mode", "frames", "poses", "rate_hz", "publish->pose p50/p90/p99/max ms",
-              "per stage p50 / p99 ms");
+  std::printf("%-9s %6s %6s %9s %9s | %-34s | %s\n", "mode", "frames", "poses", "rate_hz", "source_hz",
+              "publish->pose p50/p90/p99/max ms", "per stage p50 / p99 ms");
   auto mode_row = [&](const char* name, const json& t) {
     if (t.is_null()) return;
     std::string stages;
@@ -163,8 +177,9 @@ int main(int argc, char** argv) {
       if (num(s, "n") == 0) continue;
       stages += (stages.empty() ? "" : ", ") + k + " " + fmt("%.1f", num(s, "p50_ms")) + "/" + fmt("%.1f", num(s, "p99_ms"));
     }
-    std::printf("%-9s %6.0f %6.0f %9.2f | %-34s | %s\n", name, num(t, "frames_published"), num(t, "poses_delivered"),
-                num(t, "sustained_hz"), lat(t["end_to_end"]).c_str(), stages.c_str());
+    std::printf("%-9s %6.0f %6.0f %9.2f %9.2f | %-34s | %s\n", name, num(t, "frames_published"),
+                num(t, "poses_delivered"), num(t, "sustained_hz"), num(t, "publish_hz"), lat(t["end_to_end"]).c_str(),
+                stages.c_str());
   };
   const std::string warm_tag =
       "  >=" + std::to_string(lw.is_null() ? (vw.is_null() ? 0 : vw.value("warmup_frames", 0)) : lw.value("warmup_frames", 0));
@@ -185,6 +200,14 @@ int main(int argc, char** argv) {
       cams += "  cam" + std::to_string(c["camera"].get<int>()) + " " + std::to_string(c["feature_sets"].get<int>()) +
               " sets, " + fmt("%.1f", num(c["tracker"], "p50_ms")) + "/" + fmt("%.1f", num(c["tracker"], "p99_ms"));
     if (!cams.empty()) std::printf("%s trackers (image publish -> features p50/p99 ms):%s\n", name, cams.c_str());
+  }
+
+  for (const auto& [name, key] : {std::pair<const char*, const char*>{"lockstep", "lockstep"}, {"live", "live"}}) {
+    if (!all.contains(key) || !all[key].contains("ate")) continue;
+    const json& a = all[key]["ate"];
+    std::printf("%s ATE vs ground truth: rmse %.3f m, max %.3f m over %d poses (align %s)\n", name,
+                a["rmse_m"].get<double>(), a["max_m"].get<double>(), a["poses"].get<int>(),
+                a["align"].get<std::string>().c_str());
   }
 
   // Per service.
@@ -218,6 +241,13 @@ int main(int argc, char** argv) {
       return fmt("%.0f ms", 1000 * num(u["total"], "cpu_s") / num(t, "frames_published"));
     };
     std::printf("%-20s | %-22s | %-22s\n", "cpu per frame", per_frame(lu, lt).c_str(), per_frame(vu, vt).c_str());
+    try {
+      const double cores = std::stod(param("cores")), rate = std::stod(param("camera_rate_hz"));
+      std::printf("(CPU available per frame at the capture rate: %s cores / %s Hz = %.0f ms)\n", param("cores").c_str(),
+                  param("camera_rate_hz").c_str(), 1000 * cores / rate);
+      all["cpu_budget_per_frame_ms"] = 1000 * cores / rate;
+    } catch (const std::exception&) {
+    }
   }
 
   // References.
@@ -254,12 +284,23 @@ int main(int argc, char** argv) {
     const double hz = num(lt, "sustained_hz");
     goal("lockstep >= 6 Hz", true, hz >= 6, fmt("%.2f Hz", hz));
     goal("lockstep >= 20 Hz", true, hz >= 20, fmt("%.2f Hz", hz));
+    if (param("preset") == "theta_dual") goal("theta_dual lockstep >= 60 Hz", true, hz >= 60, fmt("%.2f Hz", hz));
   }
   if (!vt.is_null()) {
     const double f = num(vt, "frames_published"), p = num(vt, "poses_delivered");
     const double p99 = num(vt["end_to_end"], "p99_ms");
     const bool has = num(vt["end_to_end"], "n") > 0;
     goal("live: every frame posed", true, p >= f && f > 0, fmt("%.0f", p) + " of " + fmt("%.0f", f));
+    if (P.contains("camera_rate_hz") && P.contains("speed")) {
+      double want = 0;
+      try {
+        want = std::stod(P["camera_rate_hz"].get<std::string>()) * std::stod(P["speed"].get<std::string>());
+      } catch (const std::exception&) {
+      }
+      const double got = num(vt, "publish_hz");
+      goal("live: the source kept the capture rate (within 5 %)", got > 0, got >= 0.95 * want,
+           fmt("%.2f", got) + " of " + fmt("%.2f Hz", want));
+    }
     std::string warm;
     if (!vw.is_null())
       warm = " (" + fmt("%.1f ms", num(vw["end_to_end"], "p99_ms")) + " from frame " +

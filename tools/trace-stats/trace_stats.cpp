@@ -163,6 +163,27 @@ Result<Report> analyse(const std::string& path, const Options& options) {
     r.notes.push_back("fewer than 2 poses with an optimiser stamp: no sustained rate");
   }
 
+  // Source rate: each frame's earliest replayer stamp.
+  std::map<std::uint64_t, std::int64_t> published;
+  auto note_published = [&](std::uint64_t k, std::int64_t t) {
+    auto [it, fresh] = published.emplace(k, t);
+    if (!fresh) it->second = std::min(it->second, t);
+  };
+  for (const auto& [k, p] : poses)
+    if (p.source) note_published(k, *p.source);
+  for (const auto& [k, cams] : frames)
+    for (const auto& [c, row] : cams)
+      if (row.published) note_published(k, *row.published);
+  if (published.size() >= 2) {
+    std::int64_t lo = published.begin()->second, hi = lo;
+    for (const auto& [k, t] : published) {
+      lo = std::min(lo, t);
+      hi = std::max(hi, t);
+    }
+    r.publish_span_s = static_cast<double>(hi - lo) * 1e-9;
+    if (hi > lo) r.publish_hz = static_cast<double>(published.size() - 1) / r.publish_span_s;
+  }
+
   // Latencies.
   std::vector<std::int64_t> e2e, tracker, depth, budget, optimiser, spread, between;
   std::map<int, std::vector<std::int64_t>> cam_tracker, cam_depth;
@@ -296,6 +317,8 @@ nlohmann::json to_json(const Report& r) {
   j["sustained_hz"] = r.sustained_hz;
   j["pose_span_s"] = r.pose_span_s;
   j["warmup_frames"] = r.warmup;
+  j["publish_hz"] = r.publish_hz;
+  j["publish_span_s"] = r.publish_span_s;
   j["end_to_end"] = json_of(r.end_to_end);
   j["stages"] = nlohmann::json::object();
   for (const auto& [name, s] : r.stages) j["stages"][name] = json_of(s);

@@ -22,7 +22,8 @@
 // between_frames = source of frame k+1 - pose of frame k (consecutive
 // frame_seq; in lockstep this is the acknowledgement round trip plus the
 // replayer's read and decode of the next frame).
-// sustained_hz = (poses - 1) / (last pose_ns - first pose_ns).
+// sustained_hz = (poses - 1) / (last pose_ns - first pose_ns); publish_hz the
+// same over each frame's earliest replayer stamp.
 // Percentiles are nearest-rank: the value at sorted index ceil(p/100 * n) - 1.
 #pragma once
 
@@ -63,6 +64,12 @@ struct Report {
   std::vector<std::uint64_t> missing_frames;  ///< frame_seq in [0, frames_published) without a pose
   double sustained_hz = 0;
   double pose_span_s = 0;             ///< last - first pose_ns [s]
+  /// (frames - 1) / (last - first publish) over the frames with a known
+  /// publish stamp (earliest replayer stamp of its RigPose and FeatureSets):
+  /// the rate the source achieved (live: below the capture rate when the
+  /// replayer cannot keep up).
+  double publish_hz = 0;
+  double publish_span_s = 0;
   Stats end_to_end;
   std::vector<std::pair<std::string, Stats>> stages;  ///< tracker, depth (with DepthSets), budget, optimiser
   std::vector<CameraStats> cameras;
