@@ -202,6 +202,7 @@ TEST(TraceStats, WithoutFeatureSetsOnlyEndToEndAndTheOptionCount) {
   const auto j = nlohmann::json::parse(slurp(json));
   EXPECT_EQ(j.at("frames_published").get<int>(), 8);
   EXPECT_EQ(j.at("missing_frames"), nlohmann::json::array({5, 6, 7}));
+  EXPECT_NEAR(j.at("publish_hz").get<double>(), 1.0, 1e-12);  // frames 0..4 published 1 s apart
   expect_stats(j.at("end_to_end"), e2e, "end to end");
   EXPECT_EQ(j.at("stages").at("tracker").at("n").get<int>(), 0);
   EXPECT_FALSE(j.at("stages").contains("depth"));

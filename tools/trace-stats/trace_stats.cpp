@@ -175,13 +175,11 @@ Result<Report> analyse(const std::string& path, const Options& options) {
     for (const auto& [c, row] : cams)
       if (row.published) note_published(k, *row.published);
   if (published.size() >= 2) {
-    std::int64_t lo = published.begin()->second, hi = lo;
-    for (const auto& [k, t] : published) {
-      lo = std::min(lo, t);
-      hi = std::max(hi, t);
-    }
-    r.publish_span_s = static_cast<double>(hi - lo) * 1e-9;
-    if (hi > lo) r.publish_hz = static_cast<double>(published.size() - 1) / r.publish_span_s;
+    // frame_seq counts the source's frames, so frames that left no trace still count.
+    const auto& [k0, t0] = *published.begin();
+    const auto& [k1, t1] = *published.rbegin();
+    r.publish_span_s = static_cast<double>(t1 - t0) * 1e-9;
+    if (t1 > t0) r.publish_hz = static_cast<double>(k1 - k0) / r.publish_span_s;
   }
 
   // Latencies.

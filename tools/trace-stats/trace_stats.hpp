@@ -22,8 +22,8 @@
 // between_frames = source of frame k+1 - pose of frame k (consecutive
 // frame_seq; in lockstep this is the acknowledgement round trip plus the
 // replayer's read and decode of the next frame).
-// sustained_hz = (poses - 1) / (last pose_ns - first pose_ns); publish_hz the
-// same over each frame's earliest replayer stamp.
+// sustained_hz = (poses - 1) / (last pose_ns - first pose_ns); publish_hz =
+// (last - first frame_seq) / (their earliest replayer stamps' difference).
 // Percentiles are nearest-rank: the value at sorted index ceil(p/100 * n) - 1.
 #pragma once
 
@@ -64,8 +64,9 @@ struct Report {
   std::vector<std::uint64_t> missing_frames;  ///< frame_seq in [0, frames_published) without a pose
   double sustained_hz = 0;
   double pose_span_s = 0;             ///< last - first pose_ns [s]
-  /// (frames - 1) / (last - first publish) over the frames with a known
-  /// publish stamp (earliest replayer stamp of its RigPose and FeatureSets):
+  /// (last - first frame_seq) / (their publish stamps' difference), a
+  /// frame's publish stamp being the earliest replayer stamp of its RigPose
+  /// and FeatureSets (frames that left no trace in between still count):
   /// the rate the source achieved (live: below the capture rate when the
   /// replayer cannot keep up).
   double publish_hz = 0;
