@@ -13,9 +13,14 @@
 #   recorded rate with the "sensor" QoS (best effort, newest wins), and no
 #   service acknowledges frames;
 # - the budget manager and depth registration keep their real-time defaults
-#   (a frame is emitted 150 ms after its first input even when incomplete,
-#   no wait for the previous frame's feedback; a FeatureSet waits at most
-#   120 ms for its covering scan), so a slow stage costs frames, not time;
+#   (a frame waits for its missing inputs 2 x the longest recent assembly
+#   time, within [150 ms, 1 s] (docs/budget.md), no wait for the previous
+#   frame's feedback; a FeatureSet waits at most 120 ms for its covering
+#   scan);
+# - admission at the input: when max_in_flight frames are published and not
+#   yet posed, the replayer skips the next frame whole (frames_skipped,
+#   Health warning), so a machine that cannot keep up loses whole frames at
+#   the source, never half frames downstream, and the latency stays bounded;
 # - the recorder records poses, feedback, features, depths, the budget's
 #   selections and Health, but no images and no scans (a vehicle does not
 #   store 6 MB frames; the features and depths carry the Trace stamps that
@@ -27,10 +32,11 @@
 # pose and the recorder.
 #
 # Variables: dataset, recording, speed (real-time factor, default 1),
-# drain_s (default 3).
+# drain_s (default 3), max_in_flight (default 2; 0 = never skip).
 vars:
   speed: "1"
   drain_s: "3"
+  max_in_flight: "2"
 launch:
   transport_config: ${launch_dir}/../transport-loopback-fastdds.yaml
   stop_grace_s: 10
@@ -65,7 +71,8 @@ services:
   - name: replayer
     exec: omnislam-sensor-replayer
     # one reader per image topic (its tracker; the recorder does not take images)
-    args: ["${dataset}", --speed, "${speed}", --start-paused, --wait-readers, "1", --wait-timeout, "60"]
+    args: ["${dataset}", --speed, "${speed}", --max-in-flight, "${max_in_flight}", --start-paused,
+           --wait-readers, "1", --wait-timeout, "60"]
     ends_launch: true
     end_delay_s: ${drain_s}
     restart: never

@@ -118,7 +118,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   const auto st = (*replayer)->stats();
-  log().info("done: {} frames, {} images, {} scans, {} ack timeouts, {} bad images", st.frames, st.images,
-             st.scans, st.ack_timeouts, st.bad_images);
+  log().info("done: {} frames, {} images, {} scans, {} ack timeouts, {} bad images, {} frames skipped at the input",
+             st.frames, st.images, st.scans, st.ack_timeouts, st.bad_images, st.frames_skipped);
   return 0;
 }
