@@ -10,8 +10,17 @@ add_library(omnislam_estimation STATIC
   p3p.cpp
   ransac_pose.cpp
   triangulation.cpp
-  panoramic_odometry.cpp
   local_ba.cpp
+  motion_model.cpp
+  # PanoramicOdometry: process() in panoramic_odometry.cpp, one file per step.
+  panoramic_odometry.cpp
+  odometry_options.cpp
+  odometry_initialiser.cpp
+  odometry_association.cpp
+  odometry_solve.cpp
+  odometry_recovery.cpp
+  odometry_local_map.cpp
+  odometry_keyframes.cpp
 )
 add_library(omnislam::estimation ALIAS omnislam_estimation)
 target_include_directories(omnislam_estimation PUBLIC ${PROJECT_SOURCE_DIR})

@@ -103,15 +103,6 @@ Status OptimiserNode::set_rig(const Rig& rig) {
   return {};
 }
 
-Eigen::Isometry3d OptimiserNode::predict(TimeNs stamp) const {
-  if (!tracked_last_) return last_T_world_rig_;
-  if (!tracked_prev_ || tracked_last_->first <= tracked_prev_->first) return tracked_last_->second;
-  const double dt_prev = ns_to_s(tracked_last_->first - tracked_prev_->first);
-  const double dt = ns_to_s(stamp - tracked_last_->first);
-  const estimation::Vector6d v = estimation::se3_log(tracked_prev_->second.inverse() * tracked_last_->second) / dt_prev;
-  return tracked_last_->second * estimation::se3_exp(v * dt);
-}
-
 void OptimiserNode::update_descriptors(const std::vector<estimation::FrameFeature>& features) {
   const auto& map = odometry_->map();
   for (const auto& f : features) {
@@ -309,15 +300,13 @@ std::optional<OptimiserOutput> OptimiserNode::on_selected(const msg::SelectedFea
   if (anchor_pending_ && res) {
     // The new odometry reports its world = its rig now (identity) until and
     // at its initialising frame: that frame is anchored at the prediction.
-    T_world_odom_ = predict(stamp) * out.T_world_rig.inverse();
+    const Eigen::Isometry3d T_world_rig_pred = tracked_.empty() ? last_T_world_rig_ : tracked_.predict(stamp);
+    T_world_odom_ = T_world_rig_pred * out.T_world_rig.inverse();
     if (out.status != estimation::TrackingStatus::initialising) anchor_pending_ = false;
   }
   const Eigen::Isometry3d T_world_rig = T_world_odom_ * out.T_world_rig;
   last_T_world_rig_ = T_world_rig;
-  if (tracking(state)) {
-    tracked_prev_ = tracked_last_;
-    tracked_last_ = {stamp, T_world_rig};
-  }
+  if (tracking(state)) tracked_.push(stamp, T_world_rig);
 
   // TrackingFeedback.
   msg::Trace trace = m.trace();

@@ -34,6 +34,7 @@
 #include "common/core/result.hpp"
 #include "common/core/time.hpp"
 #include "common/msg/messages.hpp"
+#include "fusion/estimation/motion_model.hpp"
 #include "fusion/estimation/panoramic_odometry.hpp"
 
 namespace omnislam::optimiser {
@@ -114,9 +115,9 @@ class OptimiserNode {
   Eigen::Isometry3d T_world_odom_ = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d last_T_world_rig_ = Eigen::Isometry3d::Identity();
   bool anchor_pending_ = false;  // after a restart, until the new odometry initialises
-  // The last two tracked published poses: the constant-velocity prediction for the anchor.
-  std::optional<std::pair<TimeNs, Eigen::Isometry3d>> tracked_prev_, tracked_last_;
-  Eigen::Isometry3d predict(TimeNs stamp) const;
+  // The last two tracked published poses: the constant-velocity prediction
+  // for the anchor (the estimator's one motion model).
+  estimation::MotionModel tracked_;
   std::uint64_t map_version_offset_ = 0;   // published version = offset + odometry version
   std::uint64_t odom_map_version_ = 0;     // the odometry's version last seen
   std::uint64_t next_keyframe_id_ = 1;
