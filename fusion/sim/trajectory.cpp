@@ -84,10 +84,18 @@ Result<Trajectory> Trajectory::from_control_points(std::string kind,
 Result<Trajectory> Trajectory::make_loop(double length_m, double speed_mps,
                                          const TrajectoryOptions& options) {
   if (auto s = check_common(length_m, speed_mps, options); !s) return s.error();
-  // Rounded rectangle, width a = 2 b, corner radius R = b / 4:
-  // perimeter = 2 (a + b) - (8 - 2 pi) R.
-  const double b = length_m / (6.0 - (8.0 - 2.0 * M_PI) / 4.0);
-  const double a = 2.0 * b, R = b / 4.0;
+  // Rounded rectangle, width a = 2 b, corner radius R (default b / 4):
+  // perimeter = 2 (a + b) - (8 - 2 pi) R = 6 b - (8 - 2 pi) R.
+  const double R_opt = options.corner_radius_m;
+  double b = length_m / (6.0 - (8.0 - 2.0 * M_PI) / 4.0), R = b / 4.0;
+  if (R_opt != 0.0) {
+    b = (length_m + (8.0 - 2.0 * M_PI) * R_opt) / 6.0;
+    if (!(R_opt >= 2.0 && R_opt <= b / 2.0))
+      return fail(fmt::format("trajectory corner_radius_m: must be 0 or in [2, {:.1f}] m for a {} m loop, got {}",
+                              b / 2.0, length_m, R_opt));
+    R = R_opt;
+  }
+  const double a = 2.0 * b;
   std::vector<Eigen::Vector2d> dense;
   const double hx = a / 2 - R, hy = b / 2 - R;
   // Counter-clockwise from the middle of the bottom side.

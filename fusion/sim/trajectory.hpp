@@ -30,13 +30,18 @@ struct TrajectoryOptions {
   TimeNs start_ns = kDefaultStartNs;  ///< time of the first pose
   double height_m = 1.8;              ///< rig origin above the ground
   double wobble_deg = 0.5;            ///< amplitude of the roll and pitch wobble
+  /// Loop only: corner radius [m]; 0 = a quarter of the short side (the
+  /// default shape). Smaller corners give sharper turn entries (yaw rate
+  /// 0 -> speed / radius within the 4 m control spacing). 0 or in
+  /// [2, short side / 2].
+  double corner_radius_m = 0.0;
 };
 
 class Trajectory {
  public:
   /// Closed loop: a rounded 2:1 rectangle of about `length_m` (four 90-degree
-  /// turns), driven counter-clockwise at mean `speed_mps`, starting on the
-  /// middle of the bottom side heading +x.
+  /// turns of options.corner_radius_m), driven counter-clockwise at mean
+  /// `speed_mps`, starting on the middle of the bottom side heading +x.
   static Result<Trajectory> make_loop(double length_m = 300.0, double speed_mps = 7.0,
                                       const TrajectoryOptions& options = {});
   /// Straight road along +x from the origin, `length_m` long.

@@ -30,6 +30,7 @@ struct Arguments {
   std::string trajectory = "loop";
   double length_m = 300.0;
   double speed_mps = 7.0;
+  double corner_radius_m = 0.0;  // [S] loop corner radius (0 = default shape)
   std::uint64_t seed = 1;
   std::string out;
   int lidar_beams = 32;
@@ -75,6 +76,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--length", a.length_m, "loop / figure-eight length, m")->capture_default_str();
   app.add_option("--speed", a.speed_mps, "mean speed, m/s")->capture_default_str();
+  app.add_option("--corner-radius", a.corner_radius_m, "loop corner radius, m (0 = a quarter of the short side)");
   app.add_option("--height", a.height_m, "rig height above the ground, m")->capture_default_str();
   app.add_option("--seed", a.seed, "seed of the world, noise and LiDAR")->capture_default_str();
   app.add_option("--out", a.out, "output folder (created; must be empty unless --force)")
@@ -137,6 +139,7 @@ int main(int argc, char** argv) {
         {"trajectory length", "--length"},
         {"trajectory speed", "--speed"},
         {"trajectory height_m", "--height"},
+        {"trajectory corner_radius_m", "--corner-radius"},
         {"sequence.duration_s", "--duration"},
         {"sequence.camera_rate_hz", "--camera-rate"},
         {"sequence.lidar_rate_hz", "--camera-rate"},
@@ -179,6 +182,7 @@ int main(int argc, char** argv) {
   so.speed_mps = a.speed_mps;
   so.trajectory_options.start_ns = a.start_ns;
   so.trajectory_options.height_m = a.height_m;
+  so.trajectory_options.corner_radius_m = a.corner_radius_m;
   so.duration_s = a.duration_s;
   so.camera_rate_hz = a.camera_rate_hz;
   so.lidar_rate_hz = a.camera_rate_hz;
