@@ -24,6 +24,7 @@ inline const char* name(TrackingState s) {
     case TRACKING_UP_TO_SCALE: return "UP_TO_SCALE";
     case TRACKING_LOST: return "LOST";
     case TRACKING_RELOCALISED: return "RELOCALISED";
+    case TRACKING_DEGRADED: return "DEGRADED";
   }
   return "?";
 }

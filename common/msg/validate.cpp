@@ -133,7 +133,7 @@ Status validate(const DepthSet& m, std::string_view what) {
 
 Status validate(const RigPose& m, std::string_view what) {
   if (auto s = validate(m.T_world_rig(), std::string(what) + ": T_world_rig"); !s) return s;
-  if (static_cast<std::uint32_t>(m.state()) > static_cast<std::uint32_t>(TRACKING_RELOCALISED))
+  if (static_cast<std::uint32_t>(m.state()) > static_cast<std::uint32_t>(TRACKING_DEGRADED))
     return fail(at(what, "state " + std::to_string(static_cast<std::uint32_t>(m.state())) +
                              " is not a TrackingState"));
   for (double c : m.covariance())

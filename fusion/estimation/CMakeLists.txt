@@ -18,6 +18,7 @@ add_library(omnislam_estimation STATIC
   odometry_initialiser.cpp
   odometry_association.cpp
   odometry_solve.cpp
+  pose_guard.cpp
   odometry_recovery.cpp
   odometry_local_map.cpp
   odometry_keyframes.cpp

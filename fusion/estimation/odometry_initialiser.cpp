@@ -62,7 +62,7 @@ void PanoramicOdometry::initialise(const std::vector<FrameFeature>& features, Ti
   kf_stamp_ = stamp;
   kf_T_world_rig_ = out->T_world_rig;
   kf_inliers_ = ranged;
-  last_inliers_ = ranged;
+  last_inliers_ = 0;  // a new map: no previous inlier count to compare with
   // Unranged features start tracks for triangulation.
   for (const FrameFeature& f : features)
     if (!f.range_m) add_track_view(f, T_rig_cam_[f.camera_index]);
@@ -189,7 +189,7 @@ bool PanoramicOdometry::try_two_view_init(const std::vector<FrameFeature>& featu
   kf_stamp_ = stamp;
   kf_T_world_rig_ = T_world_rig;
   kf_inliers_ = out->num_inliers > 0 ? out->num_inliers : map_.size();
-  last_inliers_ = kf_inliers_;
+  last_inliers_ = 0;  // a new map: no previous inlier count to compare with
   for (const FrameFeature& f : features)
     if (!map_.count(f.feature_id)) add_track_view(f, T_world_rig * T_rig_cam_[f.camera_index]);
   init_ref_.reset();

@@ -40,7 +40,7 @@ void PanoramicOdometry::on_lost(const std::vector<FrameFeature>& features, TimeN
     kf_stamp_ = stamp;
     kf_T_world_rig_ = T_extrapolated;
     kf_inliers_ = ranged;
-    last_inliers_ = ranged;
+    last_inliers_ = 0;  // a new map: no previous inlier count to compare with
     return;
   }
   out->status = TrackingStatus::lost;

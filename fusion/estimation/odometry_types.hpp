@@ -36,7 +36,7 @@ struct OdometryFrame {
 /// confirm (inlier collapse or a jump against the motion model that a
 /// re-solve did not resolve): published with an inflated covariance, not
 /// used for mapping, never reported as tracking (docs/estimation.md).
-enum class TrackingStatus { initialising, tracking_metric, tracking_up_to_scale, lost, relocalised };
+enum class TrackingStatus { initialising, tracking_metric, tracking_up_to_scale, lost, relocalised, degraded };
 const char* to_string(TrackingStatus status);
 
 /// Mirrors msg::CameraResidual.

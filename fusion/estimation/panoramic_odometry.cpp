@@ -14,6 +14,7 @@ const char* to_string(TrackingStatus status) {
     case TrackingStatus::tracking_up_to_scale: return "tracking_up_to_scale";
     case TrackingStatus::lost: return "lost";
     case TrackingStatus::relocalised: return "relocalised";
+    case TrackingStatus::degraded: return "degraded";
   }
   return "?";
 }
@@ -74,6 +75,10 @@ Result<OdometryOutput> PanoramicOdometry::process(const OdometryFrame& frame) {
   accept_pose(*solved, was_lost, &out);
   const PoseEstimate& est = solved->est;
   update_point_statistics(assoc, est, !solved->degraded, &out);
+  if (solved->degraded) {  // published, but neither mapped nor extrapolated from
+    finish_degraded(est, &out);
+    return out;
+  }
 
   // Map: descriptors, refinement, fusion, new points.
   update_descriptors(features, assoc, est);
@@ -94,6 +99,12 @@ Result<OdometryOutput> PanoramicOdometry::process(const OdometryFrame& frame) {
   motion_.push(frame.stamp, T_world_rig_final);
   last_inliers_ = est.num_inliers;
   return out;
+}
+
+void PanoramicOdometry::finish_degraded(const PoseEstimate& est, OdometryOutput* out) {
+  out->map_version = map_version_;
+  out->num_map_points = map_.size();
+  last_inliers_ = est.num_inliers;  // the inlier-drop test compares with this frame once
 }
 
 std::vector<FrameFeature> PanoramicOdometry::check_input(const OdometryFrame& frame, OdometryOutput* out) const {

@@ -118,6 +118,9 @@ class PanoramicOdometry {
   /// (degraded: status degraded, inflated covariance).
   void accept_pose(const SolvedPose& solved, bool was_lost, OdometryOutput* out);
 
+  /// A degraded frame: the map and the motion model stay as they were.
+  void finish_degraded(const PoseEstimate& est, OdometryOutput* out);
+
   // ---- Recovery (odometry_recovery.cpp).
   /// A frame that could not be tracked: lost at the extrapolated pose, or a
   /// re-initialisation from its LiDAR ranges after reinit_lost_frames.
@@ -183,7 +186,7 @@ class PanoramicOdometry {
   std::int64_t frame_index_ = -1;
   std::optional<TimeNs> last_stamp_;
   MotionModel motion_;                // the last two tracked poses
-  std::size_t last_inliers_ = 0;      // the previous tracked frame's (the guard's inlier drop)
+  std::size_t last_inliers_ = 0;      // the previous tracked frame's (the guard's inlier drop; 0: none)
   // Last keyframe.
   TimeNs kf_stamp_ = 0;
   Eigen::Isometry3d kf_T_world_rig_ = Eigen::Isometry3d::Identity();

@@ -48,9 +48,11 @@ struct GuardCheck {
 };
 
 /// Checks est (solved on num_associations associations) against the
-/// previous frame's inliers and, when T_pred is given, the prediction dt_s ahead.
+/// previous frame's inliers and, when T_pred is given, the prediction dt_s
+/// ahead (the translation only when metric: up to scale, metres mean nothing).
 GuardCheck check_pose(const PoseEstimate& est, std::size_t num_associations, std::size_t prev_inliers,
-                      const std::optional<Eigen::Isometry3d>& T_pred, double dt_s, const OdometryOptions& options);
+                      const std::optional<Eigen::Isometry3d>& T_pred, double dt_s, bool metric,
+                      const OdometryOptions& options);
 
 /// A start for the re-solve.
 struct PoseStart {

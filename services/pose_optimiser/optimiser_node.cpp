@@ -29,6 +29,7 @@ const char* state_name(msg::TrackingState s) {
     case msg::TRACKING_UP_TO_SCALE: return "UP_TO_SCALE";
     case msg::TRACKING_LOST: return "LOST";
     case msg::TRACKING_RELOCALISED: return "RELOCALISED";
+    case msg::TRACKING_DEGRADED: return "DEGRADED";
   }
   return "?";
 }
@@ -50,6 +51,7 @@ msg::TrackingState to_msg_state(estimation::TrackingStatus status, bool metric) 
     case S::tracking_up_to_scale: return msg::TRACKING_UP_TO_SCALE;
     case S::lost: return msg::TRACKING_LOST;
     case S::relocalised: return msg::TRACKING_RELOCALISED;
+    case S::degraded: return msg::TRACKING_DEGRADED;
   }
   return msg::TRACKING_LOST;
 }
@@ -361,6 +363,7 @@ std::optional<OptimiserOutput> OptimiserNode::on_selected(const msg::SelectedFea
 
   // State changes (the recovery is reported, the trajectory stays continuous).
   if (state == msg::TRACKING_LOST) bump("lost_frames");
+  if (state == msg::TRACKING_DEGRADED) bump("degraded_frames");
   if (!state_ || *state_ != state) {
     o.state_changed = true;
     o.note = fmt::format("frame {} (exposure {} ns): tracking {} -> {}{}{}", m.trace().frame_seq(), stamp,
@@ -373,6 +376,8 @@ std::optional<OptimiserOutput> OptimiserNode::on_selected(const msg::SelectedFea
     } else if (state_ == msg::TRACKING_LOST && tracking(state)) {
       bump("recoveries");
       o.note += fmt::format(" after {} lost frames", frames_ - lost_since_frame_);
+    } else if (state == msg::TRACKING_DEGRADED) {
+      sink_.warn(std::string(topics::kRigPose) + ": " + o.note);  // a pose the guard could not confirm
     } else if (state == msg::TRACKING_INITIALISING && !out.message.empty()) {
       sink_.warn(std::string(topics::kRigPose) + ": " + o.note);
     }

@@ -8,6 +8,8 @@ add_executable(test_estimation
   test_triangulation.cpp
   test_odometry.cpp
   test_local_ba.cpp
+  test_pose_guard.cpp
+  test_motion_model.cpp
 )
 target_include_directories(test_estimation PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(test_estimation PRIVATE omnislam::estimation omnislam::camera omnislam::eval

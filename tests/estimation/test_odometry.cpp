@@ -143,6 +143,7 @@ std::vector<Eigen::Isometry3d> run_metric_sequence(const OdometryOptions& option
     if (!r) return {};
     EXPECT_TRUE(r->status == TrackingStatus::tracking_metric) << "frame " << k << ": " << to_string(r->status)
                                                               << " " << r->message;
+    EXPECT_FALSE(r->guard_fired) << "frame " << k << ": the guard must not fire on a smooth drive: " << r->message;
     if (r->status != TrackingStatus::tracking_metric) return {};
     ba_started += r->ba_started;
     ba_applied += r->ba_applied;
@@ -345,6 +346,9 @@ TEST(PanoramicOdometry, APoorPredictionTriggersRansacAndABlackoutRecovers) {
     }
     if (k == 30) {
       EXPECT_TRUE(r->used_ransac) << "the jump must trigger RANSAC";
+      // A real jump seen by most associations: the guard checks and accepts it.
+      EXPECT_TRUE(r->guard_fired);
+      EXPECT_EQ(r->status, TrackingStatus::tracking_metric) << r->message;
     }
     ASSERT_NE(r->status, TrackingStatus::lost) << "frame " << k << ": " << r->message;
     EXPECT_LT(translation_error_m(r->T_world_rig, s.T_world_rig[k]), 0.05) << "frame " << k;
@@ -475,6 +479,100 @@ TEST(PanoramicOdometry, MapPointsAreRefoundByDescriptorWhenIdsChange) {
   }
 }
 
+// The pose guard on a frame where most associations are wrong (80 % of the
+// bearings replaced by random directions, ids kept): the guard fires, and
+// the frame is either published degraded (inflated covariance, not
+// tracking) or, if the re-solve confirmed it, right. Without the guard the
+// same frame is accepted as tracking_metric (the test can fail). The
+// frames after track again.
+TEST(PanoramicOdometry, TheGuardCatchesAFrameOfMostlyWrongAssociations) {
+  SequenceConfig cfg;
+  cfg.frames = 30;
+  Sequence s = make_sequence(cfg);
+  const int bad = 20;
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  for (auto& f : s.frames[bad].features)
+    if (u01(rng) < 0.8) f.bearing_cam = Eigen::Vector3d(n01(rng), n01(rng), n01(rng)).normalized();
+  for (const bool guard : {true, false}) {
+    OdometryOptions o;
+    o.guard = guard;
+    auto odo = PanoramicOdometry::create(s.rig, o);
+    ASSERT_TRUE(odo.ok());
+    for (int k = 0; k < cfg.frames; ++k) {
+      auto r = odo->process(s.frames[k]);
+      ASSERT_TRUE(r.ok());
+      const double err = translation_error_m(r->T_world_rig, s.T_world_rig[k]);
+      if (k == bad) {
+        std::printf("guard %s: frame %d: %s, %zu of %zu inliers, error %.3f m; %s\n", guard ? "on" : "off", k,
+                    to_string(r->status), r->num_inliers, r->num_observations, err, r->message.c_str());
+        if (!guard) {
+          EXPECT_EQ(r->status, TrackingStatus::tracking_metric) << "without the guard the frame is accepted";
+          break;
+        }
+        EXPECT_TRUE(r->guard_fired);
+        EXPECT_EQ(r->status, TrackingStatus::degraded) << "20 % inliers must not be published as tracking";
+        EXPECT_GT(r->covariance(0, 0), 100.0 * 1e-6);
+        EXPECT_FALSE(r->is_keyframe);
+        EXPECT_EQ(r->new_points_lidar + r->new_points_triangulated, 0u) << "a degraded pose is not mapped";
+        continue;
+      }
+      ASSERT_EQ(r->status, TrackingStatus::tracking_metric) << "frame " << k << ": " << r->message;
+      EXPECT_LT(err, 0.05) << "frame " << k;
+    }
+  }
+}
+
+// A one-frame false pose: 40 % of the bearings of frame 20 agree with a pose
+// 1 m to the side and 0.25 rad off, 45 % are random, 15 % agree with the
+// truth. The solver follows the consistent 40 %; the jump gate catches it
+// (1 m in 0.1 s) and, with less than guard_jump_min_inlier_ratio support,
+// the frame is degraded (or right).
+TEST(PanoramicOdometry, TheGuardCatchesAJumpAgainstTheMotionModel) {
+  SequenceConfig cfg;
+  cfg.frames = 30;
+  Sequence s = make_sequence(cfg);
+  const int bad = 20;
+  Eigen::Isometry3d J = Eigen::Isometry3d::Identity();
+  J.linear() = Eigen::AngleAxisd(0.25, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  J.translation() = Eigen::Vector3d(0.0, 1.0, 0.0);
+  const Eigen::Isometry3d T_false = s.T_world_rig[bad] * J;
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  std::size_t moved = 0;
+  for (auto& f : s.frames[bad].features) {
+    const std::uint64_t i = f.feature_id & ((1ULL << 56) - 1);
+    const Eigen::Isometry3d T_cam_world = (T_false * s.rig.cameras[f.camera_index].T_rig_cam).inverse();
+    const Eigen::Vector3d b = (T_cam_world * s.points[i]).normalized();
+    const double x = u01(rng);
+    if (x < 0.4) {
+      f.bearing_cam = b;
+      ++moved;
+    } else if (x < 0.85) {
+      f.bearing_cam = Eigen::Vector3d(u01(rng) - 0.5, u01(rng) - 0.5, u01(rng) - 0.5).normalized();
+    }
+    if (x < 0.85) f.range_m.reset();
+  }
+  auto odo = PanoramicOdometry::create(s.rig);
+  ASSERT_TRUE(odo.ok());
+  for (int k = 0; k <= bad + 3; ++k) {
+    auto r = odo->process(s.frames[k]);
+    ASSERT_TRUE(r.ok());
+    const double err = translation_error_m(r->T_world_rig, s.T_world_rig[k]);
+    if (k == bad) {
+      std::printf("false majority (%zu of %zu bearings): %s, %zu of %zu inliers, error %.3f m; %s\n", moved,
+                  s.frames[bad].features.size(), to_string(r->status), r->num_inliers, r->num_observations, err,
+                  r->message.c_str());
+      EXPECT_TRUE(r->guard_fired);
+      EXPECT_TRUE(r->status == TrackingStatus::degraded || err < 0.05) << to_string(r->status) << ", error " << err;
+      continue;
+    }
+    ASSERT_EQ(r->status, TrackingStatus::tracking_metric) << "frame " << k << ": " << r->message;
+    EXPECT_LT(err, 0.05) << "frame " << k;
+  }
+}
+
 TEST(PanoramicOdometry, BadInputIsCountedAndDuplicateStampsRejected) {
   SequenceConfig cfg;
   cfg.frames = 3;
@@ -527,6 +625,13 @@ TEST(PanoramicOdometry, BadInputIsCountedAndDuplicateStampsRejected) {
   OdometryOptions bad;
   bad.keyframe_inlier_ratio = 0.0;
   EXPECT_NE(PanoramicOdometry::create(s.rig, bad).message().find("odometry.keyframe_inlier_ratio"), std::string::npos);
+  bad = {};
+  bad.guard_min_inlier_ratio = 1.0;
+  EXPECT_NE(PanoramicOdometry::create(s.rig, bad).message().find("odometry.guard_min_inlier_ratio"), std::string::npos);
+  bad = {};
+  bad.guard_covariance_inflation = 0.5;
+  EXPECT_NE(PanoramicOdometry::create(s.rig, bad).message().find("odometry.guard_covariance_inflation"),
+            std::string::npos);
   bad = {};
   bad.pose.bearing_sigma_rad = -1.0;
   EXPECT_NE(PanoramicOdometry::create(s.rig, bad).message().find("odometry.pose_optimizer.bearing_sigma_rad"),
