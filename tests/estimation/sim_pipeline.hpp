@@ -4,6 +4,7 @@
 // gets the odometry's own poses (as it gets RigPose in the running system).
 #pragma once
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -28,6 +29,8 @@ struct SimPipelineOptions {
   double duration_s = 3.0;
   double path_length_m = 300.0;  // the loop
   double speed_mps = 7.0;
+  double corner_radius_m = 0.0;  // the loop's corners (0 = the default shape); small: sharp turn entries
+  double camera_rate_hz = 10.0;  // = the LiDAR's rate (scan k goes with frame k)
   bool lidar = true;             // depth registration on; false: bearings only
   int quota_per_camera = 100;    // tracker quota (no budget manager): 6 x 100 = 600
   std::uint64_t seed = 1;
@@ -38,7 +41,8 @@ struct SimPipelineResult {
   std::vector<Eigen::Isometry3d> T_world_rig_gt;   // simulator world
   std::vector<Eigen::Isometry3d> T_world_rig_est;  // odometry world
   std::vector<TrackingStatus> status;
-  std::vector<std::size_t> num_inliers;
+  std::vector<std::size_t> num_inliers, num_observations;
+  std::size_t guard_fired = 0, degraded = 0;
   double path_length_m = 0.0;
   std::size_t frames = 0, tracked = 0, lost = 0, keyframes = 0, with_range = 0, features = 0;
   double odometry_ms = 0.0;  // wall time in PanoramicOdometry::process, total
@@ -66,6 +70,9 @@ inline SimPipelineResult run_sim_pipeline(const SimPipelineOptions& po) {
   so.duration_s = po.duration_s;
   so.path_length_m = po.path_length_m;
   so.speed_mps = po.speed_mps;
+  so.trajectory_options.corner_radius_m = po.corner_radius_m;
+  so.camera_rate_hz = po.camera_rate_hz;
+  so.lidar_rate_hz = po.camera_rate_hz;
   so.seed = po.seed;
   auto seq = sim::Sequence::create(so);
   if (!seq) return res.error = seq.message(), res;
@@ -135,6 +142,9 @@ inline SimPipelineResult run_sim_pipeline(const SimPipelineOptions& po) {
     res.T_world_rig_est.push_back(out->T_world_rig);
     res.status.push_back(out->status);
     res.num_inliers.push_back(out->num_inliers);
+    res.num_observations.push_back(out->num_observations);
+    res.guard_fired += out->guard_fired;
+    res.degraded += out->status == TrackingStatus::degraded;
     ++res.frames;
     res.tracked += out->status == TrackingStatus::tracking_metric ||
                    out->status == TrackingStatus::tracking_up_to_scale || out->status == TrackingStatus::relocalised;
@@ -145,18 +155,43 @@ inline SimPipelineResult run_sim_pipeline(const SimPipelineOptions& po) {
   return res;
 }
 
-/// ATE RMSE [m] of the frames with a pose estimate (not initialising),
-/// after aligning (Umeyama; with_scale: Sim(3), else SE(3)). A short
-/// segment is nearly straight (positions on a line: the roll about it is
-/// not fixed by positions), so each pose also contributes the tips of its
-/// axes at 1 m (estimate: 1 m / the path-length ratio, the scale guess);
-/// the RMSE is over the positions only.
-inline double ate_rmse(const SimPipelineResult& r, bool with_scale, double* scale = nullptr) {
+/// Per-frame position errors [m] of the frames with a pose estimate (not
+/// initialising; frame index in `frame`), after aligning (Umeyama;
+/// with_scale: Sim(3), else SE(3)). A short segment is nearly straight
+/// (positions on a line: the roll about it is not fixed by positions), so
+/// each pose also contributes the tips of its axes at 1 m (estimate: 1 m /
+/// the path-length ratio, the scale guess); the errors are of the positions only.
+struct AlignedErrors {
+  std::vector<std::size_t> frame;
+  std::vector<double> error_m;
+  double scale = 1.0;
+  double rmse() const;
+  double max() const { return error_m.empty() ? 1e9 : *std::max_element(error_m.begin(), error_m.end()); }
+  double median() const;
+};
+
+inline double AlignedErrors::rmse() const {
+  if (error_m.empty()) return 1e9;
+  double sq = 0.0;
+  for (double e : error_m) sq += e * e;
+  return std::sqrt(sq / static_cast<double>(error_m.size()));
+}
+
+inline double AlignedErrors::median() const {
+  if (error_m.empty()) return 1e9;
+  std::vector<double> e = error_m;
+  std::nth_element(e.begin(), e.begin() + e.size() / 2, e.end());
+  return e[e.size() / 2];
+}
+
+inline AlignedErrors aligned_errors(const SimPipelineResult& r, bool with_scale) {
+  AlignedErrors out;
   std::vector<Eigen::Isometry3d> ref, est;
   for (std::size_t k = 0; k < r.frames; ++k) {
     if (r.status[k] == TrackingStatus::initialising && k > 0) continue;
     ref.push_back(r.T_world_rig_gt[k]);
     est.push_back(r.T_world_rig_est[k]);
+    out.frame.push_back(k);
   }
   double len_ref = 0, len_est = 0;
   for (std::size_t k = 1; k < ref.size(); ++k) {
@@ -174,11 +209,18 @@ inline double ate_rmse(const SimPipelineResult& r, bool with_scale, double* scal
     }
   }
   const auto al = eval::umeyama(p_est, p_ref, with_scale);
-  if (!al) return 1e9;
-  if (scale) *scale = al->scale;
-  double sq = 0.0;
-  for (std::size_t k = 0; k < ref.size(); ++k) sq += (al->apply(est[k].translation()) - ref[k].translation()).squaredNorm();
-  return std::sqrt(sq / static_cast<double>(ref.size()));
+  if (!al) return AlignedErrors{};
+  out.scale = al->scale;
+  for (std::size_t k = 0; k < ref.size(); ++k)
+    out.error_m.push_back((al->apply(est[k].translation()) - ref[k].translation()).norm());
+  return out;
+}
+
+/// ATE RMSE [m] after aligning (aligned_errors).
+inline double ate_rmse(const SimPipelineResult& r, bool with_scale, double* scale = nullptr) {
+  const AlignedErrors e = aligned_errors(r, with_scale);
+  if (scale) *scale = e.scale;
+  return e.rmse();
 }
 
 }  // namespace omnislam::estimation::test

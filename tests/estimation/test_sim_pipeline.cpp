@@ -1,10 +1,17 @@
 // The whole fusion chain on the rig simulator ([C]) against its ground
 // truth: sim -> tracker per camera -> LiDAR depth -> PanoramicOdometry
 // (sim_pipeline.hpp). CI: a few seconds of the ladybug5 loop at 1/4
-// resolution; OMNISLAM_LONG: the whole 300 m loop (label `long`).
+// resolution on two seeds, at 10 Hz and 6 Hz, and a sharp turn entry at
+// 6 Hz; OMNISLAM_LONG: the whole 300 m loop (label `long`).
+//
+// Bounds are about twice what was measured (numbers next to each; commands
+// in docs/estimation.md, "Accuracy on the simulator"), so a regression of
+// 2x fails. No wall-clock asserts.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <vector>
 
 #include "sim_pipeline.hpp"
 
@@ -15,66 +22,155 @@
 namespace omnislam::estimation {
 namespace {
 
-constexpr double kDuration = OMNISLAM_LONG ? 300.0 / 7.0 : 3.0;  // the loop at 7 m/s, or 21 m of it
-// Bounds: the issue's, 0.3 m ATE after SE(3) with LiDAR, 0.5 % of the path
-// after Sim(3) without, on the CI segment and on the whole loop. Measured
-// over the loop (2026-12-13): 0.264 m with LiDAR, 0.478 % without, 0.274 m
-// with the asynchronous BA, 0.240 m single-centre; narrow margins (before
-// the descriptor re-finding it was 0.280 m, 0.69 %, 0.305 m: the
-// re-found points keep the map older and the scale steadier).
-constexpr double kNoLidarFraction = 0.005;
-constexpr double kBaBoundM = 0.3;
+bool is_tracking(TrackingStatus s) {
+  return s == TrackingStatus::tracking_metric || s == TrackingStatus::tracking_up_to_scale ||
+         s == TrackingStatus::relocalised;
+}
 
-test::SimPipelineResult run(const char* label, bool lidar, CentreModel model = CentreModel::multi_centre,
-                            int local_ba_keyframes = 0) {
+struct SimRun {
+  test::SimPipelineResult r;
+  test::AlignedErrors err;  // SE(3) with LiDAR, Sim(3) without
+};
+
+SimRun run(const char* label, test::SimPipelineOptions po) {
+  SimRun out;
+  out.r = test::run_sim_pipeline(po);
+  EXPECT_TRUE(out.r.ok) << out.r.error;
+  if (!out.r.ok) return out;
+  const auto& r = out.r;
+  out.err = test::aligned_errors(r, !po.lidar);
+  std::printf("sim pipeline (%s, seed %llu, %.0f Hz): %zu frames, %.1f m, %.0f features/frame (%.0f with range), "
+              "tracked %zu, lost %zu, degraded %zu, guard fired %zu, keyframes %zu; ATE %s RMSE %.4f m, max %.4f m, "
+              "median %.4f m (%.3f %% of the path, scale %.4f); odometry %.1f ms/frame\n",
+              label, static_cast<unsigned long long>(po.seed), po.camera_rate_hz, r.frames, r.path_length_m,
+              double(r.features) / r.frames, double(r.with_range) / r.frames, r.tracked, r.lost, r.degraded,
+              r.guard_fired, r.keyframes, po.lidar ? "SE(3)" : "Sim(3)", out.err.rmse(), out.err.max(),
+              out.err.median(), 100.0 * out.err.rmse() / r.path_length_m, out.err.scale, r.odometry_ms / r.frames);
+  for (std::size_t i = 0; i < out.err.frame.size(); ++i)
+    if (out.err.error_m[i] > 3.0 * out.err.median())
+      std::printf("  frame %zu: error %.3f m (> 3x median), %s, %zu of %zu inliers\n", out.err.frame[i],
+                  out.err.error_m[i], to_string(r.status[out.err.frame[i]]), r.num_inliers[out.err.frame[i]],
+                  r.num_observations[out.err.frame[i]]);
+  return out;
+}
+
+/// No pose published as tracking with an error above bound_m.
+void expect_no_wrong_tracking_pose(const SimRun& x, double bound_m) {
+  for (std::size_t i = 0; i < x.err.frame.size(); ++i) {
+    const std::size_t k = x.err.frame[i];
+    if (is_tracking(x.r.status[k])) {
+      EXPECT_LE(x.err.error_m[i], bound_m) << "frame " << k << " published as " << to_string(x.r.status[k])
+                                           << " with " << x.r.num_inliers[k] << " inliers";
+    }
+  }
+}
+
+test::SimPipelineOptions ladybug(std::uint64_t seed, double rate_hz, bool lidar = true) {
   test::SimPipelineOptions po;
-  po.duration_s = kDuration;
+  po.duration_s = OMNISLAM_LONG ? 300.0 / 7.0 : 3.0;  // the loop at 7 m/s, or 21 m of it
+  po.seed = seed;
+  po.camera_rate_hz = rate_hz;
   po.lidar = lidar;
-  po.odometry.pose.centre_model = model;
-  po.odometry.local_ba_keyframes = local_ba_keyframes;
-  const auto r = test::run_sim_pipeline(po);
-  EXPECT_TRUE(r.ok) << r.error;
-  if (!r.ok) return r;
-  double scale = 1.0;
-  const double se3 = test::ate_rmse(r, false);
-  const double sim3 = test::ate_rmse(r, true, &scale);
-  std::printf("sim pipeline (%s): %zu frames, %.1f m, %.0f features/frame (%.0f with range), tracked %zu, lost %zu, "
-              "keyframes %zu; ATE SE(3) %.3f m, Sim(3) %.3f m (%.3f %% of the path, scale %.4f); odometry %.1f ms/frame\n",
-              label, r.frames, r.path_length_m, double(r.features) / r.frames, double(r.with_range) / r.frames,
-              r.tracked, r.lost, r.keyframes, se3, sim3, 100.0 * sim3 / r.path_length_m, scale,
-              r.odometry_ms / r.frames);
-  return r;
+  return po;
 }
 
-TEST(SimPipeline, Ladybug5WithLidarIsMetric) {
-  const auto r = run("ladybug5 + LiDAR, multi-centre", true);
-  ASSERT_TRUE(r.ok);
-  EXPECT_GE(r.tracked + 1, r.frames);  // frame 0 initialises
-  EXPECT_EQ(r.lost, 0u);
-  EXPECT_LE(test::ate_rmse(r, false), 0.3);  // the issue's bound, SE(3) alignment, no scale
+// Measured (2026-12-17, 3 s, ~20 m, SE(3) ATE; seeds 1 / 2): 10 Hz RMSE
+// 0.0148 / 0.0101 m, max 0.0288 / 0.0203 m; 6 Hz RMSE 0.0122 / 0.0127 m,
+// max 0.0278 / 0.0220 m; async BA 0.0152 / max 0.0326 m (seed 1). Long: the
+// issue's 0.3 m (measured 0.264 m before this change, seed 1).
+constexpr double kRmseBoundM = OMNISLAM_LONG ? 0.3 : 0.03;
+constexpr double kMaxBoundM = OMNISLAM_LONG ? 0.8 : 0.06;  // long: not re-measured (2026-12-17), the RMSE bound x ~2.7
+
+void expect_metric_on_two_seeds(double rate_hz) {
+  // The whole loop (label long): seed 1 only (~9 min a run under load).
+  const std::vector<std::uint64_t> seeds = OMNISLAM_LONG ? std::vector<std::uint64_t>{1} : std::vector<std::uint64_t>{1, 2};
+  for (const std::uint64_t seed : seeds) {
+    const SimRun x = run("ladybug5 + LiDAR, multi-centre", ladybug(seed, rate_hz));
+    ASSERT_TRUE(x.r.ok);
+    EXPECT_GE(x.r.tracked + 1, x.r.frames) << "seed " << seed << ", " << rate_hz << " Hz";  // frame 0 initialises
+    EXPECT_EQ(x.r.lost, 0u);
+    EXPECT_EQ(x.r.degraded, 0u) << "the guard must not degrade a smooth drive";
+    EXPECT_LE(x.err.rmse(), kRmseBoundM) << "seed " << seed << ", " << rate_hz << " Hz";
+    EXPECT_LE(x.err.max(), kMaxBoundM) << "seed " << seed << ", " << rate_hz << " Hz";
+  }
 }
+
+TEST(SimPipeline, Ladybug5WithLidarIsMetric) { expect_metric_on_two_seeds(10.0); }
+TEST(SimPipeline, Ladybug5WithLidarIsMetricAt6Hz) { expect_metric_on_two_seeds(6.0); }
 
 TEST(SimPipeline, Ladybug5WithoutLidarIsGoodUpToScale) {
-  const auto r = run("ladybug5 without LiDAR", false);
-  ASSERT_TRUE(r.ok);
-  EXPECT_EQ(r.lost, 0u);
-  EXPECT_GT(r.tracked, r.frames * 8 / 10);
-  EXPECT_LE(test::ate_rmse(r, true), kNoLidarFraction * r.path_length_m);  // Sim(3); see kNoLidarFraction
+  const SimRun x = run("ladybug5 without LiDAR", ladybug(1, 10.0, false));
+  ASSERT_TRUE(x.r.ok);
+  EXPECT_EQ(x.r.lost, 0u);
+  EXPECT_GT(x.r.tracked, x.r.frames * 8 / 10);
+  // Sim(3); measured 0.0126 m RMSE (0.062 % of the path), max 0.0276 m.
+  // Long: the issue's 0.5 % of the path (0.478 % measured before).
+  EXPECT_LE(x.err.rmse(), OMNISLAM_LONG ? 0.005 * x.r.path_length_m : 0.025);
+  EXPECT_LE(x.err.max(), OMNISLAM_LONG ? 0.02 * x.r.path_length_m : 0.055);
 }
 
-// The comparison the issue asks for; both must meet the metric bound, the
-// numbers are printed (docs/estimation.md, closing note).
+// Multi-centre (one ray origin per camera) against the single panoramic
+// centre on the same frames: the lever arms (4 cm on the ladybug) must make
+// a difference in the poses, and the rigorous model must not be worse.
 TEST(SimPipeline, SingleVersusMultiCentre) {
-  const auto single = run("ladybug5 + LiDAR, single-centre", true, CentreModel::single_centre);
-  ASSERT_TRUE(single.ok);
-  EXPECT_LE(test::ate_rmse(single, false), 0.3);
+  test::SimPipelineOptions po = ladybug(1, 10.0);
+  const SimRun multi = run("ladybug5 + LiDAR, multi-centre", po);
+  po.odometry.pose.centre_model = CentreModel::single_centre;
+  const SimRun single = run("ladybug5 + LiDAR, single-centre", po);
+  ASSERT_TRUE(multi.r.ok && single.r.ok);
+  ASSERT_EQ(multi.r.frames, single.r.frames);
+  double max_diff_m = 0.0;
+  for (std::size_t k = 0; k < multi.r.frames; ++k)
+    max_diff_m = std::max(max_diff_m, translation_error_m(multi.r.T_world_rig_est[k], single.r.T_world_rig_est[k]));
+  std::printf("single vs multi-centre: largest pose difference %.4f m; RMSE %.4f vs %.4f m, max %.4f vs %.4f m\n",
+              max_diff_m, single.err.rmse(), multi.err.rmse(), single.err.max(), multi.err.max());
+  // Measured (seed 1): poses up to 0.088 m apart; RMSE 0.0148 (multi) vs
+  // 0.0304 m (single), max 0.0288 vs 0.0491 m: the lever arms halve the error.
+  EXPECT_GT(max_diff_m, 0.01) << "the centre model made no difference";
+  if (!OMNISLAM_LONG) {  // over the loop drift dominates (0.264 vs 0.240 m, docs/estimation.md)
+    EXPECT_LE(multi.err.rmse(), single.err.rmse()) << "the rigorous model must not be worse";
+    EXPECT_LE(single.err.rmse(), 0.06);
+    EXPECT_LE(single.err.max(), 0.1);
+  }
 }
 
 TEST(SimPipeline, WithLocalBundleAdjustment) {
-  const auto r = run("ladybug5 + LiDAR, async local BA over 5 keyframes", true, CentreModel::multi_centre, 5);
-  ASSERT_TRUE(r.ok);
-  EXPECT_LE(test::ate_rmse(r, false), kBaBoundM);
+  test::SimPipelineOptions po = ladybug(1, 10.0);
+  po.odometry.local_ba_keyframes = 5;
+  const SimRun x = run("ladybug5 + LiDAR, async local BA over 5 keyframes", po);
+  ASSERT_TRUE(x.r.ok);
+  EXPECT_LE(x.err.rmse(), kRmseBoundM);
+  EXPECT_LE(x.err.max(), kMaxBoundM);
 }
+
+#if !OMNISLAM_LONG
+// A sharp turn entry at 6 Hz: a 120 m loop with 8 m corners at 6 m/s (yaw
+// rate 0 -> 0.75 rad/s within the 4 m spline spacing, ~4 frames), from the
+// start through the first corner (it begins at 14 m). No frame may be far
+// off while published as tracking, none > 3x the median error. Measured
+// (seeds 1 / 2): RMSE 0.066 / 0.024 m, max 0.101 / 0.032 m, max / median
+// 1.6 / 1.3; the guard did not fire (the ladybug's 360 deg view keeps
+// enough inliers through the turn).
+constexpr double kTurnRmseBoundM = 0.12, kTurnMaxBoundM = 0.2;
+TEST(SimPipeline, TurnEntryAt6HzTracksOrDegrades) {
+  for (const std::uint64_t seed : {1u, 2u}) {
+    test::SimPipelineOptions po;
+    po.path_length_m = 120.0;
+    po.corner_radius_m = 8.0;
+    po.speed_mps = 6.0;
+    po.camera_rate_hz = 6.0;
+    po.duration_s = 4.5;
+    po.seed = seed;
+    const SimRun x = run("ladybug5 + LiDAR, turn entry", po);
+    ASSERT_TRUE(x.r.ok);
+    EXPECT_EQ(x.r.lost, 0u) << "seed " << seed;
+    EXPECT_LE(x.err.max(), 3.0 * x.err.median()) << "seed " << seed;
+    EXPECT_LE(x.err.rmse(), kTurnRmseBoundM) << "seed " << seed;
+    EXPECT_LE(x.err.max(), kTurnMaxBoundM) << "seed " << seed;
+    expect_no_wrong_tracking_pose(x, kTurnMaxBoundM);
+  }
+}
+#endif
 
 }  // namespace
 }  // namespace omnislam::estimation
