@@ -96,7 +96,7 @@ Status OptimiserNode::set_rig(const Rig& rig) {
     sink_.warn(fmt::format("{}: new calibration with {} cameras and other extrinsics: the map restarts "
                            "(trajectory anchored at the last pose, map_version from {})",
                            topics::kRigCalibration, rig.cameras.size(), last_published_version_ + 1));
-    anchor_pending_ = true;
+    anchor_.restart();
     map_version_offset_ = std::max(last_published_version_, map_version_offset_ + odom_map_version_);
     odom_map_version_ = 0;
     need_full_snapshot_ = true;
@@ -127,7 +127,7 @@ void OptimiserNode::update_descriptors(const std::vector<estimation::FrameFeatur
 msg::MapPoint OptimiserNode::to_msg_point(const estimation::OdometryMapPoint& mp) const {
   msg::MapPoint p;
   p.id(map_point_id(mp.feature_id));
-  const Eigen::Vector3d x = T_world_odom_ * mp.p_world;
+  const Eigen::Vector3d x = anchor_.T_world_odom() * mp.p_world;
   p.p_world().x(x.x());
   p.p_world().y(x.y());
   p.p_world().z(x.z());
@@ -291,7 +291,7 @@ std::optional<OptimiserOutput> OptimiserNode::on_selected(const msg::SelectedFea
     out.status = estimation::TrackingStatus::lost;
     out.metric = state_ != msg::TRACKING_UP_TO_SCALE;
     out.message = res.message();
-    out.T_world_rig = T_world_odom_.inverse() * last_T_world_rig_;
+    out.T_world_rig = anchor_.last_T_odom_rig();
     out.map_version = odom_map_version_;
   }
   odom_map_version_ = out.map_version;
@@ -299,16 +299,10 @@ std::optional<OptimiserOutput> OptimiserNode::on_selected(const msg::SelectedFea
 
   OptimiserOutput o;
   const msg::TrackingState state = to_msg_state(out.status, out.metric);
-  if (anchor_pending_ && res) {
-    // The new odometry reports its world = its rig now (identity) until and
-    // at its initialising frame: that frame is anchored at the prediction.
-    const Eigen::Isometry3d T_world_rig_pred = tracked_.empty() ? last_T_world_rig_ : tracked_.predict(stamp);
-    T_world_odom_ = T_world_rig_pred * out.T_world_rig.inverse();
-    if (out.status != estimation::TrackingStatus::initialising) anchor_pending_ = false;
-  }
-  const Eigen::Isometry3d T_world_rig = T_world_odom_ * out.T_world_rig;
-  last_T_world_rig_ = T_world_rig;
-  if (tracking(state)) tracked_.push(stamp, T_world_rig);
+  // The new odometry reports its world = its rig now (identity) until and
+  // at its initialising frame: after a restart that frame is anchored at the prediction.
+  if (res) anchor_.anchor(stamp, out.T_world_rig, out.status == estimation::TrackingStatus::initialising);
+  const Eigen::Isometry3d T_world_rig = anchor_.publish(stamp, out.T_world_rig, tracking(state));
 
   // TrackingFeedback.
   msg::Trace trace = m.trace();

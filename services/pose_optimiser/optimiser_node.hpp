@@ -34,8 +34,8 @@
 #include "common/core/result.hpp"
 #include "common/core/time.hpp"
 #include "common/msg/messages.hpp"
-#include "fusion/estimation/motion_model.hpp"
 #include "fusion/estimation/panoramic_odometry.hpp"
+#include "fusion/estimation/world_anchor.hpp"
 
 namespace omnislam::optimiser {
 
@@ -92,7 +92,7 @@ class OptimiserNode {
   /// What a full MapPoints snapshot of the current map would hold (sorted by id; does not publish).
   std::vector<msg::MapPoint> map_snapshot() const;
   /// T_world_odom: the anchor of the current odometry's world in the published world.
-  const Eigen::Isometry3d& anchor() const { return T_world_odom_; }
+  const Eigen::Isometry3d& anchor() const { return anchor_.T_world_odom(); }
   /// Counter totals and gauge values as reported to the sink.
   const std::map<std::string, std::uint64_t>& counters() const { return counters_; }
   const estimation::PanoramicOdometry* odometry() const { return odometry_ ? &*odometry_ : nullptr; }
@@ -112,12 +112,7 @@ class OptimiserNode {
   std::optional<TimeNs> last_stamp_;
   std::int64_t frames_ = 0;
   // Continuity across map restarts.
-  Eigen::Isometry3d T_world_odom_ = Eigen::Isometry3d::Identity();
-  Eigen::Isometry3d last_T_world_rig_ = Eigen::Isometry3d::Identity();
-  bool anchor_pending_ = false;  // after a restart, until the new odometry initialises
-  // The last two tracked published poses: the constant-velocity prediction
-  // for the anchor (the estimator's one motion model).
-  estimation::MotionModel tracked_;
+  estimation::WorldAnchor anchor_;  // T_world_odom and the prediction it is anchored at
   std::uint64_t map_version_offset_ = 0;   // published version = offset + odometry version
   std::uint64_t odom_map_version_ = 0;     // the odometry's version last seen
   std::uint64_t next_keyframe_id_ = 1;

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "fusion/estimation/motion_model.hpp"
+#include "fusion/estimation/world_anchor.hpp"
 
 namespace omnislam::estimation {
 namespace {
@@ -45,6 +46,23 @@ TEST(MotionModel, ANonPositiveIntervalHoldsAndACorrectionMovesBothPoses) {
   m.correct(C);
   EXPECT_TRUE(m.prev()->second.isApprox(C * on_screw(0.1)));
   EXPECT_TRUE(m.last()->second.isApprox(C * on_screw(0.2)));
+}
+
+// After a restart the new odometry's world (its rig at its first frame) is
+// anchored at the prediction: the published trajectory goes on.
+TEST(WorldAnchor, ARestartIsAnchoredAtThePrediction) {
+  WorldAnchor a;
+  for (int k = 0; k < 3; ++k) a.publish(s_to_ns(0.1 * k), on_screw(0.1 * k), true);
+  a.restart();
+  // The new odometry: initialising at identity, then its first tracked pose.
+  a.anchor(s_to_ns(0.3), Eigen::Isometry3d::Identity(), true);
+  EXPECT_LT(translation_error_m(a.publish(s_to_ns(0.3), Eigen::Isometry3d::Identity(), false), on_screw(0.3)), 1e-9);
+  a.anchor(s_to_ns(0.4), Eigen::Isometry3d::Identity(), false);  // initialised at this frame: anchored, then fixed
+  const Eigen::Isometry3d T_odom_rig = on_screw(0.4).inverse() * on_screw(0.5);
+  EXPECT_LT(translation_error_m(a.publish(s_to_ns(0.4), Eigen::Isometry3d::Identity(), true), on_screw(0.4)), 1e-9);
+  a.anchor(s_to_ns(0.5), T_odom_rig, false);  // no longer pending: no effect
+  EXPECT_LT(translation_error_m(a.publish(s_to_ns(0.5), T_odom_rig, true), on_screw(0.5)), 1e-9);
+  EXPECT_LT(translation_error_m(a.last_T_odom_rig(), T_odom_rig), 1e-12);
 }
 
 }  // namespace
