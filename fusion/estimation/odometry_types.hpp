@@ -17,6 +17,12 @@
 namespace omnislam::estimation {
 
 /// One feature of one camera in one frame (cf. msg::Observation).
+///
+/// Preconditions (the caller validates; the pose optimiser node does it
+/// once, where SelectedFeatures enters it, and drops what fails;
+/// PanoramicOdometry only asserts): camera_index a camera of the rig,
+/// bearing_cam finite with |norm - 1| <= 1e-3, feature_id unique in the
+/// frame, range_m (when set) finite and > 0 with range_sigma_m finite and > 0.
 struct FrameFeature {
   std::uint64_t feature_id = 0;   ///< stable while tracked; the map point's key
   std::uint32_t camera_index = 0;
@@ -70,11 +76,9 @@ struct OdometryOutput {
   std::size_t new_points_lidar = 0;
   std::size_t new_points_triangulated = 0;
   std::size_t culled_points = 0;
-  std::size_t rejected_features = 0;  ///< invalid input (unknown camera, NaN, bad range, duplicate id): the sum of the four below
-  std::size_t rejected_unknown_camera = 0;  ///< camera_index not a camera of the rig (feature dropped)
-  std::size_t rejected_bad_bearing = 0;     ///< non-finite or non-unit bearing_cam (feature dropped)
-  std::size_t rejected_bad_range = 0;       ///< range not finite / <= 0 / > max_range_m or sigma <= 0 (range dropped, bearing kept)
-  std::size_t rejected_duplicate_id = 0;    ///< feature id seen earlier in the same frame (later copies dropped)
+  /// Ranges above max_range_m (a setting, not a validity check): the range
+  /// is dropped, the bearing kept.
+  std::size_t ranges_beyond_max = 0;
   std::uint64_t map_version = 0;      ///< increments whenever the map changes
   /// Features not associated by id that were matched by ORB descriptor to a
   /// map point (which then takes the feature's id).

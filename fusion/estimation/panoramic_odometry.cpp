@@ -1,5 +1,6 @@
 #include "fusion/estimation/panoramic_odometry.hpp"
 
+#include <cassert>
 #include <cmath>
 #include <unordered_set>
 
@@ -53,9 +54,7 @@ Result<OdometryOutput> PanoramicOdometry::process(const OdometryFrame& frame) {
   out.cameras.resize(T_rig_cam_.size());
   for (std::size_t c = 0; c < T_rig_cam_.size(); ++c) out.cameras[c].camera_index = static_cast<std::uint32_t>(c);
 
-  std::vector<FrameFeature> features = check_input(frame, &out);
-  if (initialised_ && !metric_)  // up to scale (two-view initialisation): metric ranges do not fit the map
-    for (FrameFeature& f : features) f.range_m.reset();
+  const std::vector<FrameFeature> features = prepare_features(frame, &out);
   if (!initialised_) {
     initialise(features, frame.stamp, &out);
     return out;
@@ -107,33 +106,26 @@ void PanoramicOdometry::finish_degraded(const PoseEstimate& est, OdometryOutput*
   last_inliers_ = est.num_inliers;  // the inlier-drop test compares with this frame once
 }
 
-std::vector<FrameFeature> PanoramicOdometry::check_input(const OdometryFrame& frame, OdometryOutput* out) const {
-  std::vector<FrameFeature> features;
-  features.reserve(frame.features.size());
+std::vector<FrameFeature> PanoramicOdometry::prepare_features(const OdometryFrame& frame, OdometryOutput* out) const {
+#ifndef NDEBUG  // the preconditions of FrameFeature: validated by the caller (the node), asserted here
   std::unordered_set<std::uint64_t> seen;
-  for (FrameFeature f : frame.features) {
-    if (f.camera_index >= T_rig_cam_.size()) {
-      ++out->rejected_unknown_camera;
-      continue;
-    }
-    if (!f.bearing_cam.allFinite() || std::abs(f.bearing_cam.norm() - 1.0) > 1e-3) {
-      ++out->rejected_bad_bearing;
-      continue;
-    }
-    if (!seen.insert(f.feature_id).second) {
-      ++out->rejected_duplicate_id;
-      continue;
-    }
+  for (const FrameFeature& f : frame.features) {
+    assert(f.camera_index < T_rig_cam_.size() && "FrameFeature.camera_index: not a camera of the rig");
+    assert(f.bearing_cam.allFinite() && std::abs(f.bearing_cam.norm() - 1.0) <= 1e-3 && "FrameFeature.bearing_cam: not unit");
+    assert(seen.insert(f.feature_id).second && "FrameFeature.feature_id: twice in one frame");
+    assert((!f.range_m || (std::isfinite(*f.range_m) && *f.range_m > 0.0 && std::isfinite(f.range_sigma_m) &&
+                           f.range_sigma_m > 0.0)) && "FrameFeature.range_m / range_sigma_m: not finite > 0");
+  }
+#endif
+  std::vector<FrameFeature> features = frame.features;
+  for (FrameFeature& f : features) {
     f.bearing_cam.normalize();
-    if (f.range_m && !(std::isfinite(*f.range_m) && *f.range_m > 0.0 && *f.range_m <= options_.max_range_m &&
-                       std::isfinite(f.range_sigma_m) && f.range_sigma_m > 0.0)) {
-      ++out->rejected_bad_range;  // the bearing stays usable, the range does not
+    if (f.range_m && *f.range_m > options_.max_range_m) {
+      ++out->ranges_beyond_max;
       f.range_m.reset();
     }
-    features.push_back(f);
+    if (initialised_ && !metric_) f.range_m.reset();  // up to scale: metric ranges do not fit the map
   }
-  out->rejected_features =
-      out->rejected_unknown_camera + out->rejected_bad_bearing + out->rejected_duplicate_id + out->rejected_bad_range;
   return features;
 }
 

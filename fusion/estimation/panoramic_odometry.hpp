@@ -54,9 +54,10 @@ class PanoramicOdometry {
   PanoramicOdometry& operator=(PanoramicOdometry&&) noexcept;
   ~PanoramicOdometry();  ///< joins a running BA worker
 
-  /// One frame. Errors only for a frame that cannot be used at all
-  /// (stamp not after the previous frame's); bad features are dropped and
-  /// counted in rejected_features.
+  /// One frame. Errors only for a frame that cannot be used at all (stamp
+  /// not after the previous frame's). The features must meet the
+  /// FrameFeature preconditions (asserted, not re-checked: the node
+  /// validates each message once).
   ///
   /// Without ranges the map cannot be initialised metrically: with
   /// two_view_init it initialises from two views once the parallax suffices
@@ -73,9 +74,10 @@ class PanoramicOdometry {
   PanoramicOdometry(RigExtrinsics T_rig_cam, OdometryOptions options);
 
   // ---- Input (panoramic_odometry.cpp).
-  /// Drops (and counts in out) what cannot be used: unknown camera, bad
-  /// bearing, duplicate id; a bad range is dropped, its bearing kept.
-  std::vector<FrameFeature> check_input(const OdometryFrame& frame, OdometryOutput* out) const;
+  /// The frame's features as the steps use them: asserts the FrameFeature
+  /// preconditions (the caller validated), normalises the bearings, drops
+  /// ranges beyond max_range_m (counted) and, up to scale, every range.
+  std::vector<FrameFeature> prepare_features(const OdometryFrame& frame, OdometryOutput* out) const;
 
   // ---- Initialisation (odometry_initialiser.cpp). Both fill out.
   /// The first frame with min_init_points ranges: its ranged features become

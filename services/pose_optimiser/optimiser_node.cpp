@@ -281,7 +281,7 @@ std::optional<OptimiserOutput> OptimiserNode::on_selected(const msg::SelectedFea
   estimation::OdometryOutput out;
   if (res) {
     out = std::move(*res);
-    if (out.rejected_features > 0) bump("rejected_by_odometry", out.rejected_features);
+    if (out.ranges_beyond_max > 0) bump("ranges_beyond_max", out.ranges_beyond_max);
   } else {
     // Never stop publishing: hold the last pose, state LOST.
     bump("odometry_errors");

@@ -396,7 +396,9 @@ TEST(PanoramicOdometry, ATwoSecondBlackoutRecovers) {
                     k - b1, r->message.c_str());
       }
       if (recovered_at < 0) continue;
-      if (k > recovered_at) EXPECT_EQ(r->status, TrackingStatus::tracking_metric) << "frame " << k << " " << r->message;
+      if (k > recovered_at) {
+        EXPECT_EQ(r->status, TrackingStatus::tracking_metric) << "frame " << k << " " << r->message;
+      }
       err_max = std::max(err_max, translation_error_m(r->T_world_rig, s.T_world_rig[k]));
       rot_max = std::max(rot_max, rotation_error_rad(r->T_world_rig, s.T_world_rig[k]));
     }
@@ -573,48 +575,31 @@ TEST(PanoramicOdometry, TheGuardCatchesAJumpAgainstTheMotionModel) {
   }
 }
 
-TEST(PanoramicOdometry, BadInputIsCountedAndDuplicateStampsRejected) {
+// The odometry does not re-check its input (the node validates each
+// message once; FrameFeature's preconditions are asserted): what it drops
+// by setting is a range beyond max_range_m, counted. A frame whose stamp is
+// not after the previous one is an error.
+TEST(PanoramicOdometry, FarRangesAreDroppedAndDuplicateStampsRejected) {
   SequenceConfig cfg;
   cfg.frames = 3;
   Sequence s = make_sequence(cfg);
-  auto& f1 = s.frames[1].features;
-  ASSERT_GT(f1.size(), 10u);
-  f1[0].camera_index = 77;                 // unknown camera
-  f1[1].bearing_cam.x() = std::nan("");    // NaN bearing
-  f1[2].range_m = 5.0;                      // range with sigma 0
-  f1[2].range_sigma_m = 0.0;
-  f1.push_back(f1[5]);                      // duplicate feature id
   auto odo = PanoramicOdometry::create(s.rig);
   ASSERT_TRUE(odo.ok());
   ASSERT_TRUE(odo->process(s.frames[0]).ok());
-  auto r = odo->process(s.frames[1]);
-  ASSERT_TRUE(r.ok());
-  EXPECT_EQ(r->rejected_features, 4u);
-  EXPECT_EQ(r->rejected_unknown_camera, 1u);
-  EXPECT_EQ(r->rejected_bad_bearing, 1u);
-  EXPECT_EQ(r->rejected_bad_range, 1u);
-  EXPECT_EQ(r->rejected_duplicate_id, 1u);
-  EXPECT_EQ(r->status, TrackingStatus::tracking_metric);
-  // Each reason alone, and the ones the first frame did not have: a
-  // non-unit bearing, a negative range, an infinite sigma, a range beyond
-  // max_range_m; all on frame 2.
   {
     auto odo2 = PanoramicOdometry::create(s.rig);
     ASSERT_TRUE(odo2.ok());
     ASSERT_TRUE(odo2->process(s.frames[0]).ok());
-    auto f = s.frames[2];
-    f.features[0].bearing_cam *= 1.1;                                  // not unit
-    f.features[1].range_m = -2.0, f.features[1].range_sigma_m = 0.1;   // negative range
-    f.features[2].range_m = 4.0, f.features[2].range_sigma_m = INFINITY;
-    f.features[3].range_m = 1e4, f.features[3].range_sigma_m = 0.1;    // > max_range_m
+    auto f = s.frames[1];
+    ASSERT_GT(f.features.size(), 10u);
+    f.features[3].range_m = 1e4, f.features[3].range_sigma_m = 0.1;  // > max_range_m (200 m)
+    f.features[4].range_m = 250.0, f.features[4].range_sigma_m = 0.1;
     auto r2 = odo2->process(f);
     ASSERT_TRUE(r2.ok());
-    EXPECT_EQ(r2->rejected_bad_bearing, 1u);
-    EXPECT_EQ(r2->rejected_bad_range, 3u);
-    EXPECT_EQ(r2->rejected_unknown_camera + r2->rejected_duplicate_id, 0u);
-    EXPECT_EQ(r2->rejected_features, 4u);
+    EXPECT_EQ(r2->ranges_beyond_max, 2u);
     EXPECT_EQ(r2->status, TrackingStatus::tracking_metric);
   }
+  ASSERT_TRUE(odo->process(s.frames[1]).ok());
   auto dup = s.frames[2];
   dup.stamp = s.frames[1].stamp;
   auto e = odo->process(dup);

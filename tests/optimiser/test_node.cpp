@@ -232,7 +232,7 @@ TEST(OptimiserNode, BadInputIsDroppedCountedAndWarnedAndLaterFramesGoOn) {
   EXPECT_EQ(r["rejected_non_unit_bearing"], 1u);
   EXPECT_EQ(r["rejected_bad_depth"], 2u);
   EXPECT_EQ(r["rejected_duplicate_feature"], 1u);
-  EXPECT_EQ(r["rejected_by_odometry"], 0u);  // the node caught everything first
+  EXPECT_EQ(r["ranges_beyond_max"], 0u);  // the node is the one check; the odometry only drops far ranges
   ASSERT_EQ(r.warnings.size(), 1u) << "one warning per frame";
   const std::string& w = r.warnings[0];
   EXPECT_NE(w.find("omnislam/budget/selected"), std::string::npos) << w;
