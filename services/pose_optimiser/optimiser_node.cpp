@@ -29,6 +29,7 @@ const char* state_name(msg::TrackingState s) {
     case msg::TRACKING_UP_TO_SCALE: return "UP_TO_SCALE";
     case msg::TRACKING_LOST: return "LOST";
     case msg::TRACKING_RELOCALISED: return "RELOCALISED";
+    case msg::TRACKING_DEGRADED: return "DEGRADED";
   }
   return "?";
 }
@@ -50,6 +51,7 @@ msg::TrackingState to_msg_state(estimation::TrackingStatus status, bool metric) 
     case S::tracking_up_to_scale: return msg::TRACKING_UP_TO_SCALE;
     case S::lost: return msg::TRACKING_LOST;
     case S::relocalised: return msg::TRACKING_RELOCALISED;
+    case S::degraded: return msg::TRACKING_DEGRADED;
   }
   return msg::TRACKING_LOST;
 }
@@ -94,22 +96,13 @@ Status OptimiserNode::set_rig(const Rig& rig) {
     sink_.warn(fmt::format("{}: new calibration with {} cameras and other extrinsics: the map restarts "
                            "(trajectory anchored at the last pose, map_version from {})",
                            topics::kRigCalibration, rig.cameras.size(), last_published_version_ + 1));
-    anchor_pending_ = true;
+    anchor_.restart();
     map_version_offset_ = std::max(last_published_version_, map_version_offset_ + odom_map_version_);
     odom_map_version_ = 0;
     need_full_snapshot_ = true;
     descriptors_.clear();
   }
   return {};
-}
-
-Eigen::Isometry3d OptimiserNode::predict(TimeNs stamp) const {
-  if (!tracked_last_) return last_T_world_rig_;
-  if (!tracked_prev_ || tracked_last_->first <= tracked_prev_->first) return tracked_last_->second;
-  const double dt_prev = ns_to_s(tracked_last_->first - tracked_prev_->first);
-  const double dt = ns_to_s(stamp - tracked_last_->first);
-  const estimation::Vector6d v = estimation::se3_log(tracked_prev_->second.inverse() * tracked_last_->second) / dt_prev;
-  return tracked_last_->second * estimation::se3_exp(v * dt);
 }
 
 void OptimiserNode::update_descriptors(const std::vector<estimation::FrameFeature>& features) {
@@ -134,7 +127,7 @@ void OptimiserNode::update_descriptors(const std::vector<estimation::FrameFeatur
 msg::MapPoint OptimiserNode::to_msg_point(const estimation::OdometryMapPoint& mp) const {
   msg::MapPoint p;
   p.id(map_point_id(mp.feature_id));
-  const Eigen::Vector3d x = T_world_odom_ * mp.p_world;
+  const Eigen::Vector3d x = anchor_.T_world_odom() * mp.p_world;
   p.p_world().x(x.x());
   p.p_world().y(x.y());
   p.p_world().z(x.z());
@@ -288,7 +281,7 @@ std::optional<OptimiserOutput> OptimiserNode::on_selected(const msg::SelectedFea
   estimation::OdometryOutput out;
   if (res) {
     out = std::move(*res);
-    if (out.rejected_features > 0) bump("rejected_by_odometry", out.rejected_features);
+    if (out.ranges_beyond_max > 0) bump("ranges_beyond_max", out.ranges_beyond_max);
   } else {
     // Never stop publishing: hold the last pose, state LOST.
     bump("odometry_errors");
@@ -298,7 +291,7 @@ std::optional<OptimiserOutput> OptimiserNode::on_selected(const msg::SelectedFea
     out.status = estimation::TrackingStatus::lost;
     out.metric = state_ != msg::TRACKING_UP_TO_SCALE;
     out.message = res.message();
-    out.T_world_rig = T_world_odom_.inverse() * last_T_world_rig_;
+    out.T_world_rig = anchor_.last_T_odom_rig();
     out.map_version = odom_map_version_;
   }
   odom_map_version_ = out.map_version;
@@ -306,18 +299,10 @@ std::optional<OptimiserOutput> OptimiserNode::on_selected(const msg::SelectedFea
 
   OptimiserOutput o;
   const msg::TrackingState state = to_msg_state(out.status, out.metric);
-  if (anchor_pending_ && res) {
-    // The new odometry reports its world = its rig now (identity) until and
-    // at its initialising frame: that frame is anchored at the prediction.
-    T_world_odom_ = predict(stamp) * out.T_world_rig.inverse();
-    if (out.status != estimation::TrackingStatus::initialising) anchor_pending_ = false;
-  }
-  const Eigen::Isometry3d T_world_rig = T_world_odom_ * out.T_world_rig;
-  last_T_world_rig_ = T_world_rig;
-  if (tracking(state)) {
-    tracked_prev_ = tracked_last_;
-    tracked_last_ = {stamp, T_world_rig};
-  }
+  // The new odometry reports its world = its rig now (identity) until and
+  // at its initialising frame: after a restart that frame is anchored at the prediction.
+  if (res) anchor_.anchor(stamp, out.T_world_rig, out.status == estimation::TrackingStatus::initialising);
+  const Eigen::Isometry3d T_world_rig = anchor_.publish(stamp, out.T_world_rig, tracking(state));
 
   // TrackingFeedback.
   msg::Trace trace = m.trace();
@@ -372,6 +357,7 @@ std::optional<OptimiserOutput> OptimiserNode::on_selected(const msg::SelectedFea
 
   // State changes (the recovery is reported, the trajectory stays continuous).
   if (state == msg::TRACKING_LOST) bump("lost_frames");
+  if (state == msg::TRACKING_DEGRADED) bump("degraded_frames");
   if (!state_ || *state_ != state) {
     o.state_changed = true;
     o.note = fmt::format("frame {} (exposure {} ns): tracking {} -> {}{}{}", m.trace().frame_seq(), stamp,
@@ -384,6 +370,8 @@ std::optional<OptimiserOutput> OptimiserNode::on_selected(const msg::SelectedFea
     } else if (state_ == msg::TRACKING_LOST && tracking(state)) {
       bump("recoveries");
       o.note += fmt::format(" after {} lost frames", frames_ - lost_since_frame_);
+    } else if (state == msg::TRACKING_DEGRADED) {
+      sink_.warn(std::string(topics::kRigPose) + ": " + o.note);  // a pose the guard could not confirm
     } else if (state == msg::TRACKING_INITIALISING && !out.message.empty()) {
       sink_.warn(std::string(topics::kRigPose) + ": " + o.note);
     }
