@@ -47,7 +47,8 @@ std::uint64_t FrameCounter::on_image(TimeNs stamp_ns) {
   return frame_;
 }
 
-Result<ConvertStats> dataset_to_mcap(DatasetReader& in, ContractMcapWriter& out) {
+Result<ConvertStats> dataset_to_mcap(DatasetReader& in, ContractMcapWriter& out,
+                                     const std::function<Status(ImageEvent&)>& prepare) {
   ConvertStats st;
   FrameCounter frames;
   std::map<int, std::uint64_t> image_seq;
@@ -72,6 +73,8 @@ Result<ConvertStats> dataset_to_mcap(DatasetReader& in, ContractMcapWriter& out)
       ++st.calibrations;
     }
     if (auto* im = std::get_if<ImageEvent>(&**e)) {
+      if (prepare)
+        if (auto s = prepare(*im); !s) return s.error().context(im->source);
       const std::string name = im->camera_index < static_cast<int>(names.size())
                                    ? names[im->camera_index]
                                    : "cam" + std::to_string(im->camera_index);

@@ -39,7 +39,11 @@ struct ConvertStats {
 /// Every event to MCAP on the omnislam topics (topics.hpp), log time =
 /// sensor stamp (the calibration: the first data stamp). Images keep their
 /// encoding (png/jpeg bytes pass through unchanged).
-Result<ConvertStats> dataset_to_mcap(DatasetReader& in, ContractMcapWriter& out);
+/// `prepare` (optional) runs on every image before it is written, e.g. a
+/// decode to raw pixels (omnislam-convert --image-encoding raw); its error
+/// names the problem, the image's source is added here.
+Result<ConvertStats> dataset_to_mcap(DatasetReader& in, ContractMcapWriter& out,
+                                     const std::function<Status(ImageEvent&)>& prepare = {});
 
 /// Turns a raw image into PNG bytes (the caller brings the codec).
 using PngEncoder = std::function<Result<std::vector<std::uint8_t>>(const ImageEvent&)>;

@@ -83,22 +83,28 @@ int main(int argc, char** argv) {
   if (transport::stop_requested()) return 0;
 
   std::uint64_t version = 0;
-  (*health)->set_state(msg::SERVICE_OK);
+  // A calibration is applied when it comes, not with the next image: setting
+  // up a full-size camera (its unprojection) costs ~1 s of CPU, and a
+  // tracker that reported OK before that answered its first images seconds
+  // late (measured: frame 0 reached the budget manager 2.4-7.7 s after the
+  // replay started, and a live run lost its first 19 frames).
+  auto apply_rig = [&](const transport::RigSnapshot& snap) {
+    version = snap.version;
+    if (auto s = node.set_rig(snap.rig); !s) {
+      (*health)->set_state(msg::SERVICE_ERROR);
+      (*health)->report_error(s.message());
+      return;
+    }
+    (*health)->set_state(msg::SERVICE_OK);
+    log().info("tracking camera {} ({}), calibration version {}", camera, snap.rig.cameras[camera].name, version);
+  };
+  apply_rig(**snapshot);
   while (!transport::stop_requested()) {
+    if (const auto snap = (*rig)->latest(); snap && snap->version != version) apply_rig(*snap);  // a new calibration: start afresh
     auto image = (*images)->wait_take(100ms);
     (*health)->set("frames_dropped", (*images)->counters().dropped);
     (*health)->set("decode_errors", (*images)->counters().decode_errors);
     if (!image) continue;
-    const auto snap = (*rig)->latest();
-    if (snap->version != version) {  // first calibration, or a new one: start afresh
-      version = snap->version;
-      if (auto s = node.set_rig(snap->rig); !s) {
-        (*health)->set_state(msg::SERVICE_ERROR);
-        (*health)->report_error(s.message());
-      } else {
-        log().info("tracking camera {} ({}), calibration version {}", camera, snap->rig.cameras[camera].name, version);
-      }
-    }
     {
       std::lock_guard<std::mutex> lock(quota_mutex);
       if (latest_quota) node.on_quota(*latest_quota);

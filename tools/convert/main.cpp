@@ -13,6 +13,7 @@
 #include "common/core/log.hpp"
 #include "common/dataset/convert.hpp"
 #include "common/mcap/reader.hpp"
+#include "services/sensor_replayer/image_wire.hpp"
 
 using namespace omnislam;
 
@@ -88,7 +89,7 @@ Result<std::size_t> restore_folder_files(const std::string& mcap_path, const std
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string input, output, compression = "zstd";
+  std::string input, output, compression = "zstd", image_encoding = "keep";
   double chunk_mb = 4.0;
   CLI::App app{"omnislam-convert: EuRoC/KITTI folder <-> MCAP"};
   app.add_option("input", input, "EuRoC/ASL folder, KITTI raw drive folder or MCAP file")->required();
@@ -96,6 +97,10 @@ int main(int argc, char** argv) {
   app.add_option("--compression", compression, "MCAP chunk compression: zstd | lz4 | none")
       ->check(CLI::IsMember({"zstd", "lz4", "none"}))->capture_default_str();
   app.add_option("--chunk-size", chunk_mb, "MB of uncompressed data per MCAP chunk")->capture_default_str();
+  app.add_option("--image-encoding", image_encoding,
+                 "to MCAP: keep (PNG/JPEG bytes as they are) | raw (decoded to mono8/rgb8/mono16 pixels, as a "
+                 "camera driver delivers them: replay then costs no decode)")
+      ->check(CLI::IsMember({"keep", "raw"}))->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   init_logging("convert", "info");
 
@@ -115,7 +120,9 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "error: %s\n", w.message().c_str());
       return 2;
     }
-    st = dataset::dataset_to_mcap(**in, **w);
+    std::function<Status(dataset::ImageEvent&)> prepare;
+    if (image_encoding == "raw") prepare = [](dataset::ImageEvent& im) { return replay::encode_for_wire(im, "raw"); };
+    st = dataset::dataset_to_mcap(**in, **w, prepare);
     if (st && std::filesystem::is_directory(input)) {
       auto n = attach_folder_files(input, (*w)->raw());
       if (!n) st = n.error();
