@@ -10,6 +10,7 @@ add_library(omnislam_sim STATIC
   lidar.cpp
   presets.cpp
   sequence.cpp
+  sensor_effects.cpp
   dataset_writer.cpp
 )
 add_library(omnislam::sim ALIAS omnislam_sim)

@@ -137,6 +137,23 @@ std::string simulation_yaml(const Sequence& seq, const DatasetWriteOptions& w) {
   s += fmt::format("camera_rate_hz: {}\n", num(o.camera_rate_hz));
   s += fmt::format("lidar_rate_hz: {}\n", num(o.lidar_rate_hz));
   s += fmt::format("lidar_offset_ns: {}\n", o.lidar_offset_ns);
+  // Real-sensor effects: written only when on (the file of a sequence
+  // without them is unchanged).
+  if (o.lidar_clock_offset_ns != 0) s += fmt::format("lidar_clock_offset_ns: {}\n", o.lidar_clock_offset_ns);
+  if (o.exposure_steps.enabled()) {
+    s += "exposure_steps:\n";
+    s += fmt::format("  mean_interval_s: {}\n  min_gain: {}\n  max_gain: {}\n  min_change: {}\n",
+                     num(o.exposure_steps.mean_interval_s), num(o.exposure_steps.min_gain),
+                     num(o.exposure_steps.max_gain), num(o.exposure_steps.min_change));
+  }
+  if (o.calibration_error.enabled()) {
+    const CalibrationError& e = o.calibration_error;
+    s += "calibration_error:\n";
+    s += fmt::format("  camera_rotation_deg: {}\n  camera_translation_m: {}\n", num(e.camera_rotation_deg),
+                     num(e.camera_translation_m));
+    s += fmt::format("  lidar_rotation_deg: {}\n  lidar_translation_m: {}\n", num(e.lidar_rotation_deg),
+                     num(e.lidar_translation_m));
+  }
   s += fmt::format("frames: {}\nscans: {}\n", seq.frame_count(), seq.scan_count());
   s += "render:\n";
   s += fmt::format("  noise_sigma: {}\n", num(o.render.noise_sigma));
@@ -289,10 +306,13 @@ Status write_dataset(const Sequence& seq, const std::string& out_dir,
   const fs::path out(out_dir);
   const fs::path mav0 = out / "mav0";
   if (auto s = make_dir(mav0); !s) return s;
-  const Rig& rig = seq.rig().rig;
+  // What the pipeline reads is the calibration (perturbed with
+  // calibration_error); rig_true.yaml holds the truth the images follow.
+  const Rig& rig = seq.calibration_rig();
   const SequenceOptions& o = seq.options();
 
   if (auto s = write_rig_yaml(rig, (out / "rig.yaml").string()); !s) return s;
+  if (auto s = write_rig_yaml(seq.rig().rig, (out / "rig_true.yaml").string()); !s) return s;
   std::string camchain_note = "written";
   if (!rig.cameras.empty()) {
     auto camchain = format_kalibr_camchain(rig);
@@ -330,7 +350,8 @@ Status write_dataset(const Sequence& seq, const std::string& out_dir,
   }
 
   // Per-sensor folders and incremental data.csv files.
-  std::vector<CsvAppender> cam_csv(rig.cameras.size()), cam_gt(rig.cameras.size());
+  std::vector<CsvAppender> cam_csv(rig.cameras.size()), cam_gt(rig.cameras.size()),
+      cam_gain(rig.cameras.size());
   for (std::size_t i = 0; i < rig.cameras.size(); ++i) {
     const fs::path dir = mav0 / fmt::format("cam{}", i);
     if (auto s = make_dir(dir / "data"); !s) return s;
@@ -343,6 +364,12 @@ Status write_dataset(const Sequence& seq, const std::string& out_dir,
       return s;
     }
     if (auto s = cam_csv[i].open(dir / "data.csv", "#timestamp [ns],filename\n"); !s) return s;
+    if (o.exposure_steps.enabled()) {
+      if (auto s = cam_gain[i].open(dir / "exposure_gain.csv", "#timestamp [ns],gain (auto-exposure, 1 = nominal)\n");
+          !s) {
+        return s;
+      }
+    }
     if (auto s = cam_gt[i].open(out / fmt::format("groundtruth_cam{}.csv", i),
                                 "#timestamp [ns],p_x [m],p_y [m],p_z [m],q_w,q_x,q_y,q_z  "
                                 "(T_world_cam at the image stamp)\n");
@@ -380,6 +407,9 @@ Status write_dataset(const Sequence& seq, const std::string& out_dir,
           if (auto s = write_range_png_mm(f.ranges[i], (dir / "depth" / name).string()); !s) return s;
         }
         if (auto s = cam_csv[i].line(fmt::format("{},{}\n", f.stamp_ns, name)); !s) return s;
+        if (o.exposure_steps.enabled()) {
+          if (auto s = cam_gain[i].line(fmt::format("{},{}\n", f.stamp_ns, num(f.exposure_gain[i]))); !s) return s;
+        }
         const Eigen::Quaterniond q(f.T_world_cam[i].linear());
         const Eigen::Vector3d p = f.T_world_cam[i].translation();
         if (auto s = cam_gt[i].line(fmt::format("{},{:.9f},{:.9f},{:.9f},{:.12f},{:.12f},{:.12f},{:.12f}\n",

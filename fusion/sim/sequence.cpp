@@ -37,6 +37,16 @@ Status SequenceOptions::validate() const {
   if (std::llabs(lidar_offset_ns) > 1'000'000'000LL) {
     return fail(fmt::format("sequence.lidar_offset_ns: must be within +-1 s, got {}", lidar_offset_ns));
   }
+  if (std::llabs(lidar_clock_offset_ns) > 1'000'000'000LL) {
+    return fail(fmt::format("sequence.lidar_clock_offset_ns: must be within +-1 s, got {}",
+                            lidar_clock_offset_ns));
+  }
+  if (auto s = exposure_steps.validate(); !s) return fail("sequence." + s.message());
+  if (exposure_steps.enabled() && render.exposure * exposure_steps.max_gain > 4.0) {
+    return fail(fmt::format("sequence.exposure_steps.max_gain: render.exposure x max_gain must be <= 4, got {}",
+                            render.exposure * exposure_steps.max_gain));
+  }
+  if (auto s = calibration_error.validate(); !s) return fail("sequence." + s.message());
   if (rig.rig.lidar) {
     LidarModel m = rig.lidar;
     m.rate_hz = lidar_rate_hz;
@@ -67,6 +77,13 @@ Result<Sequence> Sequence::create(const SequenceOptions& options) {
   for (const auto& c : options.rig.rig.cameras) {
     seq.rays_.emplace_back(c.camera, options.render.threads);
   }
+  seq.calibration_rig_ = perturb_calibration(options.rig.rig, options.calibration_error, options.seed);
+  const TimeNs t0 = seq.trajectory_.start_ns();
+  const TimeNs t_end = t0 + static_cast<TimeNs>(std::llround(options.duration_s * 1e9));
+  for (std::size_t i = 0; i < options.rig.rig.cameras.size(); ++i) {
+    seq.exposure_steps_.push_back(
+        make_exposure_steps(options.exposure_steps, options.seed, static_cast<int>(i), t0, t_end));
+  }
   seq.frame_count_ = options.rig.rig.cameras.empty()
                          ? 0
                          : static_cast<std::int64_t>(std::floor(options.duration_s * options.camera_rate_hz + 1e-9));
@@ -82,6 +99,10 @@ TimeNs Sequence::frame_stamp_ns(std::int64_t k) const {
 }
 
 TimeNs Sequence::scan_stamp_ns(std::int64_t k) const {
+  return scan_true_start_ns(k) + options_.lidar_clock_offset_ns;
+}
+
+TimeNs Sequence::scan_true_start_ns(std::int64_t k) const {
   return trajectory_.start_ns() + options_.lidar_offset_ns +
          static_cast<TimeNs>(std::llround(static_cast<double>(k) * 1e9 / options_.lidar_rate_hz));
 }
@@ -99,6 +120,9 @@ Frame Sequence::frame(std::int64_t k, bool with_range) const {
     ro.seed = options_.seed;
     ro.camera_index = static_cast<int>(i);
     ro.frame_index = k;
+    const double gain = exposure_gain_at(exposure_steps_[i], f.stamp_ns);
+    if (gain != 1.0) ro.exposure *= gain;
+    f.exposure_gain.push_back(gain);
     f.T_world_cam.push_back(T_world_cam);
     if (with_range) {
       f.ranges.emplace_back();
@@ -114,14 +138,18 @@ LidarScan Sequence::exact_scan(std::int64_t k) const {
   assert(k >= 0 && k < scan_count_ && options_.rig.rig.lidar);
   LidarModel m = options_.rig.lidar;
   m.range_noise_m = 0.0;
-  return simulate_scan(world_, m, trajectory_, options_.rig.rig.lidar->T_rig_lidar, scan_stamp_ns(k),
-                       options_.seed, options_.render.threads);
+  LidarScan s = simulate_scan(world_, m, trajectory_, options_.rig.rig.lidar->T_rig_lidar,
+                              scan_true_start_ns(k), options_.seed, options_.render.threads);
+  s.stamp_ns += options_.lidar_clock_offset_ns;
+  return s;
 }
 
 LidarScan Sequence::scan(std::int64_t k) const {
   assert(k >= 0 && k < scan_count_ && options_.rig.rig.lidar);
-  return simulate_scan(world_, options_.rig.lidar, trajectory_, options_.rig.rig.lidar->T_rig_lidar,
-                       scan_stamp_ns(k), options_.seed, options_.render.threads);
+  LidarScan s = simulate_scan(world_, options_.rig.lidar, trajectory_, options_.rig.rig.lidar->T_rig_lidar,
+                              scan_true_start_ns(k), options_.seed, options_.render.threads);
+  s.stamp_ns += options_.lidar_clock_offset_ns;
+  return s;
 }
 
 }  // namespace omnislam::sim

@@ -9,6 +9,7 @@ add_executable(test_sim
   test_sequence.cpp
   test_trackable.cpp
   test_dataset.cpp
+  test_sensor_effects.cpp
 )
 target_include_directories(test_sim PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(test_sim PRIVATE omnislam::sim omnislam::eval GTest::gtest_main fmt::fmt yaml-cpp ${OpenCV_LIBS})

@@ -54,4 +54,34 @@ expect_failure("trajectory" --trajectory spiral --scale 0.1 --out "${WORK}/f")
 expect_failure("--threads" --threads -2 --out "${WORK}/g")
 file(WRITE "${WORK}/bad_rig.yaml" "omnislam_rig_version: 1\ncameras: []\n")
 expect_failure("bad_rig.yaml" --rig "${WORK}/bad_rig.yaml" --out "${WORK}/h")
+
+# Real-sensor effects: a tiny run with every effect on; rig_true.yaml and
+# exposure_gain.csv are written, the LiDAR at its own rate with shifted stamps.
+execute_process(COMMAND "${SIMULATE}" --preset stereo_pinhole --scale 0.1 --duration 0.5 --camera-rate 6
+                        --lidar-rate 10 --lidar-clock-offset-ms 30 --exposure-steps 0.2 --calib-error
+                        --seed 3 --lidar-beams 8 --lidar-columns 128 --threads 2 --out "${WORK}/fx"
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "omnislam-simulate with effects failed (${rc}): ${out}${err}")
+endif()
+foreach(f rig.yaml rig_true.yaml mav0/cam0/exposure_gain.csv mav0/lidar0/data/1700000000030000000.bin
+          mav0/lidar0/data/1700000000430000000.bin)
+  if(NOT EXISTS "${WORK}/fx/${f}")
+    message(FATAL_ERROR "omnislam-simulate with effects did not write ${f}")
+  endif()
+endforeach()
+file(STRINGS "${WORK}/fx/mav0/lidar0/data.csv" rows)
+list(LENGTH rows n)
+if(NOT n EQUAL 6)
+  message(FATAL_ERROR "lidar0/data.csv has ${n} lines, expected header + 5 sweeps at 10 Hz")
+endif()
+file(READ "${WORK}/fx/rig.yaml" calib)
+file(READ "${WORK}/fx/rig_true.yaml" truth)
+if(calib STREQUAL truth)
+  message(FATAL_ERROR "--calib-error: rig.yaml equals rig_true.yaml")
+endif()
+expect_failure("--exposure-min" --exposure-steps 1 --exposure-min 0 --out "${WORK}/i")
+expect_failure("--calib-error-camera-deg" --calib-error-camera-deg -1 --out "${WORK}/j")
+expect_failure("--lidar-clock-offset-ms" --lidar-clock-offset-ms 5000 --scale 0.1 --out "${WORK}/k")
+expect_failure("--lidar-rate" --lidar-rate 500 --scale 0.1 --out "${WORK}/l")
 file(REMOVE_RECURSE "${WORK}")

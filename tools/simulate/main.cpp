@@ -2,6 +2,7 @@
 // rig (preset or rig YAML), a trajectory and a procedural world, renders
 // every frame and LiDAR sweep and writes an EuRoC/Kalibr dataset folder.
 // See docs/simulator.md.
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -51,6 +52,13 @@ struct Arguments {
   std::string contact_sheet;
   long long contact_frame = 0;
   int contact_width = 1200;
+  // --- real-sensor effects ([S]; all off by default) ---
+  double lidar_rate_hz = 0.0;  // 0 = the camera rate
+  double lidar_clock_offset_ms = 0.0;
+  double exposure_steps_s = 0.0;
+  double exposure_min = 0.6, exposure_max = 1.4;
+  bool calib_error = false;
+  double calib_camera_deg = 0.15, calib_camera_m = 0.005, calib_lidar_deg = 0.15, calib_lidar_m = 0.01;
 };
 
 }  // namespace
@@ -80,10 +88,10 @@ int main(int argc, char** argv) {
   app.add_option("--out", a.out, "output folder (created; must be empty unless --force)")
       ->required();
   app.add_flag("--force", a.force, "write into a non-empty output folder");
-  app.add_option("--camera-rate", a.camera_rate_hz, "camera (= LiDAR) rate, Hz")
+  app.add_option("--camera-rate", a.camera_rate_hz, "camera rate, Hz (also the LiDAR's unless --lidar-rate)")
       ->capture_default_str();
   app.add_option("--lidar-offset-ms", a.lidar_offset_ms,
-                 "LiDAR sweep start minus camera exposure stamp, ms")
+                 "phase of the LiDAR: sweep 0 starts this long after frame 0, ms")
       ->capture_default_str();
   app.add_option("--lidar-beams", a.lidar_beams, "LiDAR beams")->capture_default_str();
   app.add_option("--lidar-min-elevation", a.lidar_min_deg, "lowest beam elevation, deg")
@@ -117,7 +125,36 @@ int main(int argc, char** argv) {
   app.add_option("--contact-width", a.contact_width, "width of the contact sheet, px")
       ->check(CLI::Range(64, 8192))
       ->capture_default_str();
+  // --- real-sensor effects ([S]) ---
+  app.add_option("--lidar-rate", a.lidar_rate_hz,
+                 "LiDAR sweep (spin) rate, Hz, independent of the cameras (default: the camera rate)");
+  app.add_option("--lidar-clock-offset-ms", a.lidar_clock_offset_ms,
+                 "LiDAR clock error: its stamps = true sweep start + this, ms (points keep their true times)")
+      ->capture_default_str();
+  app.add_option("--exposure-steps", a.exposure_steps_s,
+                 "per-camera auto-exposure steps: mean interval between a camera's gain steps, s (0 = off)")
+      ->capture_default_str();
+  app.add_option("--exposure-min", a.exposure_min, "smallest gain after an exposure step")
+      ->capture_default_str();
+  app.add_option("--exposure-max", a.exposure_max, "largest gain after an exposure step")
+      ->capture_default_str();
+  app.add_flag("--calib-error", a.calib_error,
+               "write rig.yaml with a seeded calibration error (magnitudes below; the truth in rig_true.yaml)");
+  auto* calib_cd = app.add_option("--calib-error-camera-deg", a.calib_camera_deg,
+                                  "calibration error: rotation of each camera, deg (implies --calib-error)")
+                       ->capture_default_str();
+  auto* calib_cm = app.add_option("--calib-error-camera-m", a.calib_camera_m,
+                                  "calibration error: translation of each camera, m (implies --calib-error)")
+                       ->capture_default_str();
+  auto* calib_ld = app.add_option("--calib-error-lidar-deg", a.calib_lidar_deg,
+                                  "calibration error: rotation of the LiDAR, deg (implies --calib-error)")
+                       ->capture_default_str();
+  auto* calib_lm = app.add_option("--calib-error-lidar-m", a.calib_lidar_m,
+                                  "calibration error: translation of the LiDAR, m (implies --calib-error)")
+                       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  a.calib_error = a.calib_error || calib_cd->count() || calib_cm->count() || calib_ld->count() ||
+                  calib_lm->count();
 
   auto error = [](const std::string& m) {
     std::fprintf(stderr, "omnislam-simulate: %s\n", m.c_str());
@@ -129,7 +166,7 @@ int main(int argc, char** argv) {
         {"lidar.beams", "--lidar-beams"},
         {"lidar.min_elevation_deg", "--lidar-min-elevation / --lidar-max-elevation"},
         {"lidar.azimuth_steps", "--lidar-columns"},
-        {"lidar.rate_hz", "--camera-rate"},
+        {"lidar.rate_hz", "--lidar-rate / --camera-rate"},
         {"lidar.range_noise_m", "--lidar-noise"},
         {"lidar.dropout_prob", "--lidar-dropout"},
         {"lidar.min_range_m", "--lidar-max-range"},
@@ -139,8 +176,17 @@ int main(int argc, char** argv) {
         {"trajectory height_m", "--height"},
         {"sequence.duration_s", "--duration"},
         {"sequence.camera_rate_hz", "--camera-rate"},
-        {"sequence.lidar_rate_hz", "--camera-rate"},
+        {"sequence.lidar_rate_hz", "--lidar-rate / --camera-rate"},
         {"sequence.lidar_offset_ns", "--lidar-offset-ms"},
+        {"sequence.lidar_clock_offset_ns", "--lidar-clock-offset-ms"},
+        {"exposure_steps.mean_interval_s", "--exposure-steps"},
+        {"exposure_steps.min_gain", "--exposure-min"},
+        {"exposure_steps.max_gain", "--exposure-max"},
+        {"exposure_steps.min_change", "--exposure-min / --exposure-max"},
+        {"calibration_error.camera_rotation_deg", "--calib-error-camera-deg"},
+        {"calibration_error.camera_translation_m", "--calib-error-camera-m"},
+        {"calibration_error.lidar_rotation_deg", "--calib-error-lidar-deg"},
+        {"calibration_error.lidar_translation_m", "--calib-error-lidar-m"},
         {"render.noise_sigma", "--noise"},
     };
     for (const auto& [key, option] : keys) {
@@ -183,6 +229,16 @@ int main(int argc, char** argv) {
   so.camera_rate_hz = a.camera_rate_hz;
   so.lidar_rate_hz = a.camera_rate_hz;
   so.lidar_offset_ns = static_cast<TimeNs>(std::llround(a.lidar_offset_ms * 1e6));
+  // --- real-sensor effects ([S]) ---
+  if (a.lidar_rate_hz != 0.0) so.lidar_rate_hz = a.lidar_rate_hz;
+  so.lidar_clock_offset_ns = static_cast<TimeNs>(std::llround(a.lidar_clock_offset_ms * 1e6));
+  so.exposure_steps.mean_interval_s = a.exposure_steps_s;
+  so.exposure_steps.min_gain = a.exposure_min;
+  so.exposure_steps.max_gain = a.exposure_max;
+  so.exposure_steps.min_change = std::min(so.exposure_steps.min_change, 0.5 * (a.exposure_max - a.exposure_min));
+  if (a.calib_error) {
+    so.calibration_error = {a.calib_camera_deg, a.calib_camera_m, a.calib_lidar_deg, a.calib_lidar_m};
+  }
   so.seed = a.seed;
   so.render.noise_sigma = a.noise;
   so.render.vignetting = a.vignetting;
