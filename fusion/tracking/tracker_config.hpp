@@ -58,6 +58,20 @@ struct TrackerConfig {
   /// <= 0 disables the check.
   double fb_threshold_px = 0.5;
 
+  // --- photometric compensation (auto-exposure steps; KLT assumes constant brightness) ---
+  /// Before KLT, fit the brightness change between the previous and the
+  /// current image, cur = gain x prev + bias, to matched intensity quantiles
+  /// (5 %, 10 %, ..., 95 %) of the valid area (every 4th pixel, saturated and
+  /// black quantiles left out, one robust refit); when it is larger than
+  /// gain_compensation_min_change, KLT tracks from the previous image mapped
+  /// through it. Without it an exposure step of x0.6 / x1.4 loses most tracks.
+  bool gain_compensation = true;
+  /// Smallest change that is compensated: the fitted map moves the darkest or
+  /// the brightest used quantile by more than this [grey levels]. Below it
+  /// the previous image is used as it is (scene changes move the quantiles
+  /// by ~1 grey level between frames).
+  double gain_compensation_min_change = 4.0;
+
   // --- outlier rejection (RANSAC on bearing vectors) ---
   /// Largest angle between a bearing and its epipolar plane for an inlier [rad].
   double ransac_threshold_rad = 0.003;

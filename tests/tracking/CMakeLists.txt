@@ -7,7 +7,8 @@ add_executable(test_tracking
   test_bearing_ransac.cpp
   test_config_select.cpp
   test_tracker.cpp
-  test_sim_sequences.cpp)
+  test_sim_sequences.cpp
+  test_exposure.cpp)
 target_include_directories(test_tracking PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(test_tracking PRIVATE OMNISLAM_SHARED_DATA_DIR="${OMNISLAM_SHARED_DATA_DIR}"
                            OMNISLAM_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")

@@ -81,6 +81,9 @@ Stats run(const sim::SequenceOptions& o, int camera, int num_frames, double edge
     EXPECT_TRUE(out) << out.message();
     if (!out) return st;
     ++st.frames;
+    // Constant exposure: the photometric compensation must not kick in.
+    EXPECT_FALSE(out->photometric.compensated) << "frame " << k << ": fitted gain " << out->photometric.gain
+                                               << " bias " << out->photometric.bias;
     if (std::getenv("OMNISLAM_TRACK_DEBUG"))
       std::printf("frame %d: in %d klt %d fb %d ransac %d crowded %d tracked %d new %d\n", k, out->counts.tracked_in,
                   out->counts.lost_klt, out->counts.lost_fb, out->counts.lost_ransac, out->counts.lost_crowded,
