@@ -32,9 +32,10 @@ if(OMNISLAM_WITH_DDS)
   gtest_discover_tests(test_depth_service PROPERTIES LABELS multiprocess RUN_SERIAL TRUE TIMEOUT 180)
 endif()
 
-# test_depth_sim: ground truth from the simulator (ladybug5 x 0.25, 3 frames);
-# test_depth_sim_long: the same at full resolution, 10 frames (label long).
-add_executable(test_depth_sim test_sim.cpp)
+# test_depth_sim: ground truth from the simulator (ladybug5 x 0.25, 3 frames;
+# a 10 Hz LiDAR unsynchronised with 6 Hz cameras, with a clock offset);
+# test_depth_sim_long: the first at full resolution, 10 frames (label long).
+add_executable(test_depth_sim test_sim.cpp test_sim_unsync.cpp)
 target_include_directories(test_depth_sim PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(test_depth_sim PRIVATE omnislam::depth omnislam::sim GTest::gtest_main ${OpenCV_LIBS})
 gtest_discover_tests(test_depth_sim PROPERTIES LABELS unit TIMEOUT 300)
