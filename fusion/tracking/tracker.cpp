@@ -235,9 +235,13 @@ void Tracker::track(const std::vector<cv::Mat>& prev_pyr, const std::vector<cv::
   cv::calcOpticalFlowPyrLK(prev_pyr, pyr, prev_pts, cur_pts, status, err, win,
                            config_.pyramid_levels, crit, 0, 1e-4);
   const bool fb = config_.fb_threshold_px > 0;
-  if (fb) {
+  if (fb && config_.fb_levels < 0) {
     cv::calcOpticalFlowPyrLK(pyr, prev_pyr, cur_pts, back_pts, back_status, err, win,
                              config_.pyramid_levels, crit, 0, 1e-4);
+  } else if (fb) {
+    back_pts = prev_pts;  // a consistent track lands where it started
+    cv::calcOpticalFlowPyrLK(pyr, prev_pyr, cur_pts, back_pts, back_status, err, win, config_.fb_levels, crit,
+                             cv::OPTFLOW_USE_INITIAL_FLOW, 1e-4);
   }
   out->timings.klt_ms = now_ms(clock_) - t0;
 

@@ -41,6 +41,7 @@ const Setters& setters() {
       {"klt_iterations", field<int>(&TrackerConfig::klt_iterations)},
       {"klt_epsilon_px", field<double>(&TrackerConfig::klt_epsilon_px)},
       {"fb_threshold_px", field<double>(&TrackerConfig::fb_threshold_px)},
+      {"fb_levels", field<int>(&TrackerConfig::fb_levels)},
       {"gain_compensation", field<bool>(&TrackerConfig::gain_compensation)},
       {"gain_compensation_min_change", field<double>(&TrackerConfig::gain_compensation_min_change)},
       {"ransac_threshold_rad", field<double>(&TrackerConfig::ransac_threshold_rad)},
@@ -83,6 +84,9 @@ Status TrackerConfig::validate() const {
     return bad("klt_epsilon_px", fmt::format("must be > 0 px, got {}", klt_epsilon_px));
   if (!std::isfinite(fb_threshold_px))
     return bad("fb_threshold_px", "must be finite (<= 0 disables the check)");
+  if (fb_levels < -1 || fb_levels > pyramid_levels)
+    return bad("fb_levels", fmt::format("must be -1 (a full track back) or in [0, pyramid_levels = {}], got {}",
+                                        pyramid_levels, fb_levels));
   if (!(gain_compensation_min_change >= 0.0 && gain_compensation_min_change <= 255.0))
     return bad("gain_compensation_min_change",
                fmt::format("must be in [0, 255] grey levels, got {}", gain_compensation_min_change));

@@ -57,6 +57,12 @@ struct TrackerConfig {
   /// the previous image lands farther than this from where it started [px].
   /// <= 0 disables the check.
   double fb_threshold_px = 0.5;
+  /// Pyramid levels of the backward pass of the forward-backward check:
+  /// -1 = a full pyramidal track back from scratch; 0 .. pyramid_levels =
+  /// start the backward track at the feature's previous position (where a
+  /// consistent track must land) and refine only on this many levels above
+  /// the full image (cheaper: the coarse levels are skipped).
+  int fb_levels = -1;
 
   // --- photometric compensation (auto-exposure steps; KLT assumes constant brightness) ---
   /// Before KLT, fit the brightness change between the previous and the

@@ -139,7 +139,9 @@ TEST(ExposureStep, CompensationKeepsTracksAndTheirPositions) {
     for (int k = 0; k < kFrames; ++k) {
       EXPECT_FALSE(ref.frames[k].photometric.compensated) << "seed " << seed << " frame " << k;
       EXPECT_EQ(ref.frames[k].counts.tracked, ref_off.frames[k].counts.tracked);
-      if (k > 0) EXPECT_NEAR(ref.frames[k].photometric.gain, 1.0, 0.03);
+      if (k > 0) {
+        EXPECT_NEAR(ref.frames[k].photometric.gain, 1.0, 0.03);
+      }
     }
     const Errors e_ref = gt_errors(cam, plain, ref);
     for (double gain : {0.6, 1.4}) {
@@ -194,6 +196,21 @@ TEST(ExposureStep, CompensationKeepsTracksAndTheirPositions) {
       EXPECT_LE(e_on.max, e_ref.max + 0.5);
     }
   }
+}
+
+TEST(ExposureStep, ConfigKeysAreReadAndValidated) {
+  auto c = TrackerConfig::from_yaml("tracker: {gain_compensation: false, gain_compensation_min_change: 2.5, fb_levels: 1}",
+                                    "test");
+  ASSERT_TRUE(c) << c.message();
+  EXPECT_FALSE(c->gain_compensation);
+  EXPECT_EQ(c->gain_compensation_min_change, 2.5);
+  EXPECT_EQ(c->fb_levels, 1);
+  TrackerConfig bad;
+  bad.gain_compensation_min_change = -1;
+  EXPECT_NE(bad.validate().message().find("tracker.gain_compensation_min_change"), std::string::npos);
+  bad = TrackerConfig{};
+  bad.fb_levels = bad.pyramid_levels + 1;
+  EXPECT_NE(bad.validate().message().find("tracker.fb_levels"), std::string::npos);
 }
 
 }  // namespace
