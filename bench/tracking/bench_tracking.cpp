@@ -438,6 +438,9 @@ int main(int argc, char** argv) {
     for (int k = static_cast<int>(frames.size()) - 2; k > 0; --k) frames.push_back(frames[k]);
     rows.push_back(run("640x640 Theta S fisheye (default)", cam, frames, n, TrackerConfig{}, repeats));
     TrackerConfig cfg;
+    cfg.gain_compensation = false;
+    rows.push_back(run("640x640 Theta S without gain_compensation", cam, frames, n, cfg, repeats));
+    cfg = TrackerConfig{};
     cfg.klt_iterations = 30;
     cfg.klt_epsilon_px = 0.01;
     rows.push_back(run("640x640 30 iterations, eps 0.01 px", cam, frames, n, cfg, repeats));

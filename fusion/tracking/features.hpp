@@ -41,7 +41,7 @@ enum class TimingClock { Wall, ThreadCpu };
 
 /// Cost of one frame per stage [ms] (see TimingClock).
 struct StageTimings {
-  double pyramid_ms = 0;  ///< grey pyramid (+ Scharr derivatives for KLT), photometric fit and compensation
+  double pyramid_ms = 0;  ///< grey pyramid (+ Scharr derivatives for KLT), gain estimate and compensation
   double klt_ms = 0;      ///< forward and backward pyramidal Lucas-Kanade
   double ransac_ms = 0;   ///< bearings of the tracks + essential-matrix RANSAC
   double detect_ms = 0;   ///< FAST in cells that need features + bearings of new corners
@@ -60,13 +60,13 @@ struct TrackerCounts {
   int detected = 0;         ///< new corners added in this frame
 };
 
-/// Brightness change fitted between the previous and this image
-/// (TrackerConfig::gain_compensation): this = gain x previous + bias.
+/// Brightness change estimated between the previous and this image
+/// (TrackerConfig::gain_compensation): this = gain x previous.
 struct PhotometricChange {
   double gain = 1.0;
-  double bias = 0.0;       ///< [grey levels]
-  bool fitted = false;     ///< a fit was possible (enough unsaturated quantiles)
-  bool compensated = false;  ///< KLT tracked from the previous image mapped through it
+  double bias = 0.0;         ///< [grey levels]; 0 (the model is a gain: exposure / sensor gain)
+  bool fitted = false;       ///< an estimate was possible (enough unsaturated boxes)
+  bool compensated = false;  ///< KLT tracked from the previous image times the gain
 };
 
 /// Result of Tracker::process for one image.

@@ -1,7 +1,6 @@
 #include "fusion/tracking/tracker.hpp"
 
 #include <algorithm>
-#include <array>
 #include <ctime>
 #include <cmath>
 #include <numeric>
@@ -137,7 +136,6 @@ Status Tracker::check_image(const cv::Mat& gray) const {
 }
 
 void Tracker::reset() {
-  prev_quantiles_.clear();
   prev_pyramid_.clear();
   pyramid_.clear();
   live_.clear();
@@ -145,72 +143,41 @@ void Tracker::reset() {
   cell_scan_age_.assign(cell_usable_.size(), 0);
 }
 
-std::vector<double> Tracker::intensity_quantiles(const cv::Mat& gray) const {
-  std::array<std::uint32_t, 256> hist{};
-  std::uint32_t n = 0;
-  for (int y = 0; y < gray.rows; y += 4) {
-    const auto* g = gray.ptr<std::uint8_t>(y);
-    const auto* m = mask_.ptr<std::uint8_t>(y);
-    for (int x = 0; x < gray.cols; x += 4) {
-      if (!m[x]) continue;
-      ++hist[g[x]];
-      ++n;
+const std::vector<cv::Mat>& Tracker::photometric_reference(const std::vector<cv::Mat>& pyr, TrackerFrame* out) {
+  if (prev_pyramid_.empty() || live_.empty()) return prev_pyramid_;
+  // Box means around every live feature's previous position on the coarsest
+  // level (a flow of tens of px is a few px there, so the boxes mostly see
+  // the same surface), in the previous and the current image; the gain is
+  // the median ratio (features on moving or changing content are a minority).
+  const int level = config_.pyramid_levels;
+  const cv::Mat& a = prev_pyramid_[2 * level];
+  const cv::Mat& b = pyr[2 * level];
+  const double scale = 1.0 / (1 << level);
+  constexpr int r = 2;  // 5 x 5 box
+  std::vector<double> log_ratio;
+  log_ratio.reserve(live_.size());
+  for (const auto& f : live_) {
+    const int x = static_cast<int>(std::lround(f.u * scale)), y = static_cast<int>(std::lround(f.v * scale));
+    if (x < r || y < r || x + r >= a.cols || y + r >= a.rows) continue;
+    int sa = 0, sb = 0;
+    for (int dy = -r; dy <= r; ++dy) {
+      const auto* pa = a.ptr<std::uint8_t>(y + dy);
+      const auto* pb = b.ptr<std::uint8_t>(y + dy);
+      for (int dx = -r; dx <= r; ++dx) sa += pa[x + dx], sb += pb[x + dx];
     }
+    constexpr int n = (2 * r + 1) * (2 * r + 1);
+    // Away from black and saturation, where brightness is not proportional.
+    if (sa < 16 * n || sa > 240 * n || sb < 8 * n || sb > 247 * n) continue;
+    log_ratio.push_back(std::log(static_cast<double>(sb) / sa));
   }
-  std::vector<double> q;
-  if (n < 1000) return q;  // too few samples to tell
-  // Quantile k x 5 %, interpolated inside its bin (grey level v covers [v - 0.5, v + 0.5)).
-  std::uint32_t cum = 0;
-  int v = 0;
-  for (int k = 1; k <= 19; ++k) {
-    const double target = k * 0.05 * n;
-    while (v < 255 && cum + hist[v] < target) cum += hist[v++];
-    q.push_back(v - 0.5 + (hist[v] ? (target - cum) / hist[v] : 0.5));
-  }
-  return q;
-}
-
-const std::vector<cv::Mat>& Tracker::photometric_reference(const std::vector<double>& cur,
-                                                           TrackerFrame* out) {
-  if (cur.empty() || prev_quantiles_.size() != cur.size() || prev_pyramid_.empty()) return prev_pyramid_;
-  // Matched quantiles away from black and saturation (where the map is not linear).
-  auto usable_level = [](double x) { return x > kBlackLevel + 2 && x < kSaturatedLevel - 2; };
-  std::vector<int> use;
-  for (std::size_t i = 0; i < cur.size(); ++i)
-    if (usable_level(cur[i]) && usable_level(prev_quantiles_[i])) use.push_back(static_cast<int>(i));
-  double a = 1.0, b = 0.0;
-  for (int pass = 0; pass < 2; ++pass) {
-    if (use.size() < 4) return prev_pyramid_;
-    double sx = 0, sy = 0, sxx = 0, sxy = 0;
-    for (int i : use) {
-      const double x = prev_quantiles_[i], y = cur[i];
-      sx += x, sy += y, sxx += x * x, sxy += x * y;
-    }
-    const double m = static_cast<double>(use.size());
-    const double det = m * sxx - sx * sx;
-    if (!(det > 1e-9 * m * m)) return prev_pyramid_;  // quantiles (almost) all equal: flat image
-    a = (m * sxy - sx * sy) / det;
-    b = (sy - a * sx) / m;
-    if (pass == 1) break;
-    // One robust refit without the quantiles far off the line (scene changes).
-    std::vector<double> r;
-    for (int i : use) r.push_back(std::fabs(cur[i] - (a * prev_quantiles_[i] + b)));
-    std::vector<double> sorted = r;
-    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-    const double limit = std::max(1.0, 3.0 * sorted[sorted.size() / 2]);
-    std::vector<int> kept;
-    for (std::size_t j = 0; j < use.size(); ++j)
-      if (r[j] <= limit) kept.push_back(use[j]);
-    use.swap(kept);
-  }
-  if (!(a > 0.2 && a < 5.0) || !std::isfinite(b)) return prev_pyramid_;
-  out->photometric.gain = a;
-  out->photometric.bias = b;
+  if (log_ratio.size() < 10) return prev_pyramid_;
+  const auto mid = log_ratio.begin() + static_cast<std::ptrdiff_t>(log_ratio.size() / 2);
+  std::nth_element(log_ratio.begin(), mid, log_ratio.end());
+  const double gain = std::exp(*mid);
+  out->photometric.gain = gain;
   out->photometric.fitted = true;
-  const double lo = prev_quantiles_[use.front()], hi = prev_quantiles_[use.back()];
-  const double change = std::max(std::fabs(a * lo + b - lo), std::fabs(a * hi + b - hi));
-  if (change <= config_.gain_compensation_min_change) return prev_pyramid_;
-  prev_pyramid_[0].convertTo(compensated_, CV_8U, a, b);
+  if (std::fabs(gain - 1.0) <= config_.gain_compensation_min_change) return prev_pyramid_;
+  prev_pyramid_[0].convertTo(compensated_, CV_8U, gain, 0.0);
   const cv::Size win(config_.klt_window_px, config_.klt_window_px);
   cv::buildOpticalFlowPyramid(compensated_, compensated_pyramid_, win, config_.pyramid_levels, true,
                               cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT, false);
@@ -425,10 +392,8 @@ Result<TrackerFrame> Tracker::process(const cv::Mat& gray, TimeNs stamp_ns,
   const cv::Size win(config_.klt_window_px, config_.klt_window_px);
   cv::buildOpticalFlowPyramid(gray, pyr, win, config_.pyramid_levels, true, cv::BORDER_REFLECT_101,
                               cv::BORDER_CONSTANT, false);
-  std::vector<double> quantiles;
-  if (config_.gain_compensation) quantiles = intensity_quantiles(gray);
   const std::vector<cv::Mat>& prev_pyr =
-      config_.gain_compensation && !live_.empty() ? photometric_reference(quantiles, &out) : prev_pyramid_;
+      config_.gain_compensation ? photometric_reference(pyr, &out) : prev_pyramid_;
   out.timings.pyramid_ms = now_ms(clock_) - t0;
 
   if (occupancy_.size() != gray.size()) occupancy_.create(gray.size(), CV_8UC1);
@@ -457,7 +422,6 @@ Result<TrackerFrame> Tracker::process(const cv::Mat& gray, TimeNs stamp_ns,
   out.timings.select_ms = now_ms(clock_) - t0;
 
   live_ = std::move(live);
-  prev_quantiles_ = std::move(quantiles);
   std::swap(prev_pyramid_, pyramid_);
   out.timings.total_ms = now_ms(clock_) - t_start;
   return out;

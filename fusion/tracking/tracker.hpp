@@ -69,11 +69,9 @@ class Tracker {
   Tracker() = default;
   void track(const std::vector<cv::Mat>& prev_pyr, const std::vector<cv::Mat>& pyr, TrackerFrame* out,
              std::vector<Feature>* kept);
-  /// Intensity quantiles of the valid area (config gain_compensation).
-  std::vector<double> intensity_quantiles(const cv::Mat& gray) const;
-  /// The previous pyramid to track from: prev_pyramid_, or the previous image
-  /// mapped through the fitted brightness change (compensated_pyramid_).
-  const std::vector<cv::Mat>& photometric_reference(const std::vector<double>& quantiles, TrackerFrame* out);
+  /// The previous pyramid to track from into `pyr`: prev_pyramid_, or the
+  /// previous image times the fitted gain (compensated_pyramid_).
+  const std::vector<cv::Mat>& photometric_reference(const std::vector<cv::Mat>& pyr, TrackerFrame* out);
   void detect(const cv::Mat& image, std::vector<Feature>* live, TrackerFrame* out,
               std::vector<int>* new_indices);
   void describe(const cv::Mat& image, std::vector<Feature>* live, const std::vector<int>& which);
@@ -89,7 +87,6 @@ class Tracker {
   cv::Ptr<cv::ORB> orb_;
   std::vector<cv::Mat> prev_pyramid_;
   std::vector<cv::Mat> pyramid_;  ///< this frame's; swapped with prev_pyramid_ so buffers are reused
-  std::vector<double> prev_quantiles_;          ///< of the previous image (empty: none / off)
   cv::Mat compensated_;                         ///< scratch: previous image mapped to this one's brightness
   std::vector<cv::Mat> compensated_pyramid_;    ///< scratch: its pyramid
   std::vector<Feature> live_;

@@ -87,9 +87,9 @@ Status TrackerConfig::validate() const {
   if (fb_levels < -1 || fb_levels > pyramid_levels)
     return bad("fb_levels", fmt::format("must be -1 (a full track back) or in [0, pyramid_levels = {}], got {}",
                                         pyramid_levels, fb_levels));
-  if (!(gain_compensation_min_change >= 0.0 && gain_compensation_min_change <= 255.0))
+  if (!(gain_compensation_min_change >= 0.0 && gain_compensation_min_change <= 1.0))
     return bad("gain_compensation_min_change",
-               fmt::format("must be in [0, 255] grey levels, got {}", gain_compensation_min_change));
+               fmt::format("must be in [0, 1] (relative gain change), got {}", gain_compensation_min_change));
   if (!(ransac_threshold_rad > 0.0 && ransac_threshold_rad < 0.5))
     return bad("ransac_threshold_rad",
                fmt::format("must be in (0, 0.5) rad, got {}", ransac_threshold_rad));

@@ -65,18 +65,16 @@ struct TrackerConfig {
   int fb_levels = -1;
 
   // --- photometric compensation (auto-exposure steps; KLT assumes constant brightness) ---
-  /// Before KLT, fit the brightness change between the previous and the
-  /// current image, cur = gain x prev + bias, to matched intensity quantiles
-  /// (5 %, 10 %, ..., 95 %) of the valid area (every 4th pixel, saturated and
-  /// black quantiles left out, one robust refit); when it is larger than
-  /// gain_compensation_min_change, KLT tracks from the previous image mapped
-  /// through it. Without it an exposure step of x0.6 / x1.4 loses most tracks.
+  /// Before KLT, estimate the gain between the previous and the current
+  /// image: the median ratio of 5x5 box means around every live feature's
+  /// previous position on the coarsest pyramid level, in both images (boxes
+  /// near black or saturation left out); when it differs from 1 by more than
+  /// gain_compensation_min_change, KLT tracks from the previous image times
+  /// that gain. Without it an exposure step of x0.6 / x1.4 loses most tracks.
   bool gain_compensation = true;
-  /// Smallest change that is compensated: the fitted map moves the darkest or
-  /// the brightest used quantile by more than this [grey levels]. Below it
-  /// the previous image is used as it is (scene changes move the quantiles
-  /// by ~1 grey level between frames).
-  double gain_compensation_min_change = 4.0;
+  /// Smallest relative gain change that is compensated, |gain - 1| [-].
+  /// Below it the previous image is used as it is (KLT tolerates a few %).
+  double gain_compensation_min_change = 0.08;
 
   // --- outlier rejection (RANSAC on bearing vectors) ---
   /// Largest angle between a bearing and its epipolar plane for an inlier [rad].

@@ -179,18 +179,18 @@ TEST(ExposureStep, CompensationKeepsTracksAndTheirPositions) {
                   c_off.lost_klt, c_off.lost_fb, c_off.lost_ransac, ref_tracked, later_on, later_ref, n, rmse_ref,
                   max_d, e_on.rmse, e_on.max, e_on.n, e_ref.rmse, e_ref.max, e_ref.n);
       EXPECT_TRUE(ph.compensated);
-      EXPECT_NEAR(ph.gain, gain, 0.05);
+      EXPECT_NEAR(ph.gain, gain, 0.03);
       // Measured (seeds 11-13, x0.6 / x1.4): kept 59-80 of 59-79 (>= 99 %) with
       // compensation, 0-13 (<= 17 %) without; next frame's share kept
-      // 0.54-0.63 vs 0.53-0.57 (6 Hz: many tracks leave the view); vs the reference RMSE 0.04-0.11 px, max
-      // 0.10-0.70 px (x1.4 saturates the sky: patches at the skyline
-      // change); vs GT as the reference within 0.04 px RMSE.
+      // 0.55-0.63 vs 0.53-0.57 (6 Hz: many tracks leave the view); vs the
+      // reference RMSE 0.03-0.09 px, max 0.08-0.22 px; vs GT as the
+      // reference within 0.04 px RMSE; estimated gain within 0.015.
       EXPECT_GE(c_on.tracked, 0.9 * ref_tracked) << "seed " << seed << " gain " << gain;
       EXPECT_GE(later_on, 0.9 * later_ref) << "seed " << seed << " gain " << gain;
       EXPECT_LE(c_off.tracked, 0.35 * ref_tracked) << "seed " << seed << " gain " << gain;
       EXPECT_GE(n, 0.9 * ref_tracked);
-      EXPECT_LE(rmse_ref, 0.25);
-      EXPECT_LE(max_d, 1.5);
+      EXPECT_LE(rmse_ref, 0.2);
+      EXPECT_LE(max_d, 0.5);
       ASSERT_GT(e_on.n, 30);
       EXPECT_LE(e_on.rmse, 1.2 * e_ref.rmse + 0.05);
       EXPECT_LE(e_on.max, e_ref.max + 0.5);
@@ -199,11 +199,11 @@ TEST(ExposureStep, CompensationKeepsTracksAndTheirPositions) {
 }
 
 TEST(ExposureStep, ConfigKeysAreReadAndValidated) {
-  auto c = TrackerConfig::from_yaml("tracker: {gain_compensation: false, gain_compensation_min_change: 2.5, fb_levels: 1}",
+  auto c = TrackerConfig::from_yaml("tracker: {gain_compensation: false, gain_compensation_min_change: 0.2, fb_levels: 1}",
                                     "test");
   ASSERT_TRUE(c) << c.message();
   EXPECT_FALSE(c->gain_compensation);
-  EXPECT_EQ(c->gain_compensation_min_change, 2.5);
+  EXPECT_EQ(c->gain_compensation_min_change, 0.2);
   EXPECT_EQ(c->fb_levels, 1);
   TrackerConfig bad;
   bad.gain_compensation_min_change = -1;
