@@ -198,6 +198,63 @@ TEST(ExposureStep, CompensationKeepsTracksAndTheirPositions) {
   }
 }
 
+// The simulator's own auto-exposure steps (sim::ExposureStepOptions) on three
+// ladybug5 cameras x 0.25 at 6 Hz: every step frame is compensated with the
+// ratio of the true gains, no other frame is, and the same sequence without
+// steps is never compensated (its estimates stay near 1).
+TEST(ExposureStep, SimulatorStepsAreFoundAndNothingElse) {
+  sim::SequenceOptions o;
+  o.rig = *sim::make_preset("ladybug5", 0.25);
+  o.rig.rig.cameras.resize(3);
+  o.rig.rig.lidar.reset();
+  o.duration_s = 3.0;
+  o.camera_rate_hz = 6.0;
+  o.speed_mps = 6.0;
+  o.seed = 17;
+  o.render.noise_sigma = 2.0;
+  for (bool steps : {false, true}) {
+    o.exposure_steps.mean_interval_s = steps ? 0.8 : 0.0;
+    auto seq = sim::Sequence::create(o);
+    ASSERT_TRUE(seq) << seq.message();
+    std::vector<Tracker> trackers;
+    for (int c = 0; c < 3; ++c) trackers.push_back(*Tracker::create(seq->rig().rig.cameras[c].camera, c, TrackerConfig{}));
+    std::vector<double> prev_gain(3, 1.0);
+    int step_frames = 0, compensated = 0;
+    double worst_estimate = 0, worst_still = 0;
+    for (std::int64_t k = 0; k < seq->frame_count(); ++k) {
+      const sim::Frame f = seq->frame(k);
+      for (int c = 0; c < 3; ++c) {
+        auto out = trackers[c].process(as_mat(f.images[c]), f.stamp_ns);
+        ASSERT_TRUE(out) << out.message();
+        const double ratio = f.exposure_gain[c] / prev_gain[c];
+        prev_gain[c] = f.exposure_gain[c];
+        if (k == 0) continue;
+        const bool step = std::fabs(ratio - 1.0) > 1e-9;
+        step_frames += step;
+        compensated += out->photometric.compensated;
+        if (step && std::fabs(ratio - 1.0) > 0.1) {
+          EXPECT_TRUE(out->photometric.compensated) << "frame " << k << " camera " << c << " step x" << ratio;
+          worst_estimate = std::max(worst_estimate, std::fabs(out->photometric.gain / ratio - 1.0));
+        }
+        if (!step) {
+          EXPECT_FALSE(out->photometric.compensated) << "frame " << k << " camera " << c;
+          if (out->photometric.fitted) worst_still = std::max(worst_still, std::fabs(out->photometric.gain - 1.0));
+        }
+      }
+    }
+    std::printf("%s: %d step frames, %d compensated; worst relative gain error at a step %.4f, "
+                "worst |gain - 1| without a step %.4f\n",
+                steps ? "with steps" : "without steps", step_frames, compensated, worst_estimate, worst_still);
+    if (steps) {
+      EXPECT_GE(step_frames, 5);
+      EXPECT_LE(worst_estimate, 0.03);  // measured 0.016 (10 step frames)
+    } else {
+      EXPECT_EQ(compensated, 0);
+    }
+    EXPECT_LE(worst_still, 0.05);  // measured 0.026 / 0.024; the threshold is 0.08
+  }
+}
+
 TEST(ExposureStep, ConfigKeysAreReadAndValidated) {
   auto c = TrackerConfig::from_yaml("tracker: {gain_compensation: false, gain_compensation_min_change: 0.2, fb_levels: 1}",
                                     "test");
