@@ -143,10 +143,53 @@ void Tracker::reset() {
   cell_scan_age_.assign(cell_usable_.size(), 0);
 }
 
-void Tracker::track(const std::vector<cv::Mat>& pyr, TrackerFrame* out, std::vector<Feature>* kept) {
+const std::vector<cv::Mat>& Tracker::photometric_reference(const std::vector<cv::Mat>& pyr, TrackerFrame* out) {
+  if (prev_pyramid_.empty() || live_.empty()) return prev_pyramid_;
+  // Box means around every live feature's previous position on the coarsest
+  // level (a flow of tens of px is a few px there, so the boxes mostly see
+  // the same surface), in the previous and the current image; the gain is
+  // the median ratio (features on moving or changing content are a minority).
+  const int level = config_.pyramid_levels;
+  const cv::Mat& a = prev_pyramid_[2 * level];
+  const cv::Mat& b = pyr[2 * level];
+  const double scale = 1.0 / (1 << level);
+  constexpr int r = 2;  // 5 x 5 box
+  std::vector<double> log_ratio;
+  log_ratio.reserve(live_.size());
+  for (const auto& f : live_) {
+    const int x = static_cast<int>(std::lround(f.u * scale)), y = static_cast<int>(std::lround(f.v * scale));
+    if (x < r || y < r || x + r >= a.cols || y + r >= a.rows) continue;
+    int sa = 0, sb = 0;
+    for (int dy = -r; dy <= r; ++dy) {
+      const auto* pa = a.ptr<std::uint8_t>(y + dy);
+      const auto* pb = b.ptr<std::uint8_t>(y + dy);
+      for (int dx = -r; dx <= r; ++dx) sa += pa[x + dx], sb += pb[x + dx];
+    }
+    constexpr int n = (2 * r + 1) * (2 * r + 1);
+    // Away from black and saturation, where brightness is not proportional.
+    if (sa < 16 * n || sa > 240 * n || sb < 8 * n || sb > 247 * n) continue;
+    log_ratio.push_back(std::log(static_cast<double>(sb) / sa));
+  }
+  if (log_ratio.size() < 10) return prev_pyramid_;
+  const auto mid = log_ratio.begin() + static_cast<std::ptrdiff_t>(log_ratio.size() / 2);
+  std::nth_element(log_ratio.begin(), mid, log_ratio.end());
+  const double gain = std::exp(*mid);
+  out->photometric.gain = gain;
+  out->photometric.fitted = true;
+  if (std::fabs(gain - 1.0) <= config_.gain_compensation_min_change) return prev_pyramid_;
+  prev_pyramid_[0].convertTo(compensated_, CV_8U, gain, 0.0);
+  const cv::Size win(config_.klt_window_px, config_.klt_window_px);
+  cv::buildOpticalFlowPyramid(compensated_, compensated_pyramid_, win, config_.pyramid_levels, true,
+                              cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT, false);
+  out->photometric.compensated = true;
+  return compensated_pyramid_;
+}
+
+void Tracker::track(const std::vector<cv::Mat>& prev_pyr, const std::vector<cv::Mat>& pyr, TrackerFrame* out,
+                    std::vector<Feature>* kept) {
   auto& counts = out->counts;
   counts.tracked_in = static_cast<int>(live_.size());
-  if (live_.empty() || prev_pyramid_.empty()) return;
+  if (live_.empty() || prev_pyr.empty()) return;
   double t0 = now_ms(clock_);
   const cv::Size win(config_.klt_window_px, config_.klt_window_px);
   const cv::TermCriteria crit(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
@@ -156,12 +199,16 @@ void Tracker::track(const std::vector<cv::Mat>& pyr, TrackerFrame* out, std::vec
   for (const auto& f : live_) prev_pts.emplace_back(f.u, f.v);
   std::vector<std::uint8_t> status, back_status;
   std::vector<float> err;
-  cv::calcOpticalFlowPyrLK(prev_pyramid_, pyr, prev_pts, cur_pts, status, err, win,
+  cv::calcOpticalFlowPyrLK(prev_pyr, pyr, prev_pts, cur_pts, status, err, win,
                            config_.pyramid_levels, crit, 0, 1e-4);
   const bool fb = config_.fb_threshold_px > 0;
-  if (fb) {
-    cv::calcOpticalFlowPyrLK(pyr, prev_pyramid_, cur_pts, back_pts, back_status, err, win,
+  if (fb && config_.fb_levels < 0) {
+    cv::calcOpticalFlowPyrLK(pyr, prev_pyr, cur_pts, back_pts, back_status, err, win,
                              config_.pyramid_levels, crit, 0, 1e-4);
+  } else if (fb) {
+    back_pts = prev_pts;  // a consistent track lands where it started
+    cv::calcOpticalFlowPyrLK(pyr, prev_pyr, cur_pts, back_pts, back_status, err, win, config_.fb_levels, crit,
+                             cv::OPTFLOW_USE_INITIAL_FLOW, 1e-4);
   }
   out->timings.klt_ms = now_ms(clock_) - t0;
 
@@ -345,12 +392,14 @@ Result<TrackerFrame> Tracker::process(const cv::Mat& gray, TimeNs stamp_ns,
   const cv::Size win(config_.klt_window_px, config_.klt_window_px);
   cv::buildOpticalFlowPyramid(gray, pyr, win, config_.pyramid_levels, true, cv::BORDER_REFLECT_101,
                               cv::BORDER_CONSTANT, false);
+  const std::vector<cv::Mat>& prev_pyr =
+      config_.gain_compensation ? photometric_reference(pyr, &out) : prev_pyramid_;
   out.timings.pyramid_ms = now_ms(clock_) - t0;
 
   if (occupancy_.size() != gray.size()) occupancy_.create(gray.size(), CV_8UC1);
   occupancy_.setTo(0);
   std::vector<Feature> live;
-  track(pyr, &out, &live);
+  track(prev_pyr, pyr, &out, &live);
 
   t0 = now_ms(clock_);
   std::vector<int> fresh;

@@ -67,7 +67,11 @@ class Tracker {
 
  private:
   Tracker() = default;
-  void track(const std::vector<cv::Mat>& pyr, TrackerFrame* out, std::vector<Feature>* kept);
+  void track(const std::vector<cv::Mat>& prev_pyr, const std::vector<cv::Mat>& pyr, TrackerFrame* out,
+             std::vector<Feature>* kept);
+  /// The previous pyramid to track from into `pyr`: prev_pyramid_, or the
+  /// previous image times the fitted gain (compensated_pyramid_).
+  const std::vector<cv::Mat>& photometric_reference(const std::vector<cv::Mat>& pyr, TrackerFrame* out);
   void detect(const cv::Mat& image, std::vector<Feature>* live, TrackerFrame* out,
               std::vector<int>* new_indices);
   void describe(const cv::Mat& image, std::vector<Feature>* live, const std::vector<int>& which);
@@ -83,6 +87,8 @@ class Tracker {
   cv::Ptr<cv::ORB> orb_;
   std::vector<cv::Mat> prev_pyramid_;
   std::vector<cv::Mat> pyramid_;  ///< this frame's; swapped with prev_pyramid_ so buffers are reused
+  cv::Mat compensated_;                         ///< scratch: previous image mapped to this one's brightness
+  std::vector<cv::Mat> compensated_pyramid_;    ///< scratch: its pyramid
   std::vector<Feature> live_;
   std::uint64_t next_id_ = 0;
   TimingClock clock_ = TimingClock::Wall;

@@ -57,6 +57,24 @@ struct TrackerConfig {
   /// the previous image lands farther than this from where it started [px].
   /// <= 0 disables the check.
   double fb_threshold_px = 0.5;
+  /// Pyramid levels of the backward pass of the forward-backward check:
+  /// -1 = a full pyramidal track back from scratch; 0 .. pyramid_levels =
+  /// start the backward track at the feature's previous position (where a
+  /// consistent track must land) and refine only on this many levels above
+  /// the full image (cheaper: the coarse levels are skipped).
+  int fb_levels = -1;
+
+  // --- photometric compensation (auto-exposure steps; KLT assumes constant brightness) ---
+  /// Before KLT, estimate the gain between the previous and the current
+  /// image: the median ratio of 5x5 box means around every live feature's
+  /// previous position on the coarsest pyramid level, in both images (boxes
+  /// near black or saturation left out); when it differs from 1 by more than
+  /// gain_compensation_min_change, KLT tracks from the previous image times
+  /// that gain. Without it an exposure step of x0.6 / x1.4 loses most tracks.
+  bool gain_compensation = true;
+  /// Smallest relative gain change that is compensated, |gain - 1| [-].
+  /// Below it the previous image is used as it is (KLT tolerates a few %).
+  double gain_compensation_min_change = 0.08;
 
   // --- outlier rejection (RANSAC on bearing vectors) ---
   /// Largest angle between a bearing and its epipolar plane for an inlier [rad].
