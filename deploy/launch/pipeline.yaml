@@ -38,8 +38,9 @@ services:
   - name: depth_registration
     exec: omnislam-depth-registration
     when: lidar
-    # lockstep: a frame's covering scan is on its way; wait for it rather than answer from an older one
-    args: [--wait-for-scan-ms, "1000"]
+    # lockstep: a frame's covering scan is on its way; wait for it rather than answer from an older one,
+    # and for the previous frame's pose (motion compensation as in-process, whatever the delivery order)
+    args: [--wait-for-scan-ms, "1000", --pose-wait-ms, "1000"]
     restart: {mode: on-failure, max_restarts: 3, backoff_initial_s: 0.5}
   # Lockstep: a frame waits (at most 0.1 s) for the previous frame's feedback,
   # and up to 5 s for every camera's features and depths (a loaded machine

@@ -19,8 +19,9 @@ services:
   - name: depth_registration
     exec: omnislam-depth-registration
     when: lidar
-    # lockstep: a frame's covering scan is on its way; wait for it rather than answer from an older one
-    args: [--wait-for-scan-ms, "1000"]
+    # lockstep: a frame's covering scan is on its way; wait for it rather than answer from an older one,
+    # and for the previous frame's pose (motion compensation as in-process, whatever the delivery order)
+    args: [--wait-for-scan-ms, "1000", --pose-wait-ms, "1000"]
     restart: {mode: on-failure, max_restarts: 3, backoff_initial_s: 0.5}
   - name: replayer
     exec: omnislam-sensor-replayer

@@ -93,6 +93,7 @@ void DepthNode::on_scan(const msg::PointCloud& m) {
 void DepthNode::on_pose(const msg::RigPose& m) {
   sink_.count("poses_in", 1);
   if (!registrar_ || !options_.use_poses) return;
+  if (!latest_pose_ns_ || m.trace().exposure_ns() > *latest_pose_ns_) latest_pose_ns_ = m.trace().exposure_ns();
   if (auto s = msg::validate(m, topics::kRigPose); !s) {
     sink_.count("bad_poses", 1);
     sink_.warn(s.message());
@@ -130,7 +131,26 @@ msg::DepthSet DepthNode::answer(const msg::FeatureSet& m) {
   sink_.count("features_in", bearings.size());
   sink_.count("features_with_depth", ok);
   sink_.count("depth_sets_out", 1);
+  const TimeNs e = m.trace().exposure_ns();
+  if (answered_.empty() || answered_.back() < e) answered_.push_back(e);
+  while (answered_.size() > 4) answered_.pop_front();
   return depth_set_to_msg(m, d, options_.stage, now_ns());
+}
+
+bool DepthNode::needs_pose(const msg::FeatureSet& set, TimeNs arrived_ns, TimeNs steady_now_ns) {
+  if (options_.pose_wait_ns <= 0 || !options_.use_poses || !latest_pose_ns_) return false;
+  const TimeNs e = set.trace().exposure_ns();
+  std::optional<TimeNs> previous;  // the newest frame answered before this one
+  for (TimeNs a : answered_)
+    if (a < e) previous = a;
+  if (!previous || *latest_pose_ns_ >= *previous) return false;
+  if (steady_now_ns - arrived_ns < options_.pose_wait_ns) return true;
+  sink_.count("pose_wait_timeouts", 1);
+  sink_.warn(fmt::format("{}: frame {} (exposure {} ns): no pose for the frame at {} ns within {} ms; "
+                         "depth without it",
+                         topics::camera_features(set.camera_index()), set.trace().frame_seq(), e, *previous,
+                         options_.pose_wait_ns / 1'000'000));
+  return false;
 }
 
 std::vector<msg::DepthSet> DepthNode::on_features(const msg::FeatureSet& m, TimeNs steady_now_ns) {
@@ -157,6 +177,11 @@ std::vector<msg::DepthSet> DepthNode::on_features(const msg::FeatureSet& m, Time
     sink_.count("waited_for_scan", 1);
     return poll(steady_now_ns);
   }
+  if (needs_pose(m, steady_now_ns, steady_now_ns)) {
+    sink_.count("waited_for_pose", 1);
+    pending_.push_back({m, steady_now_ns});
+    return poll(steady_now_ns);
+  }
   out = poll(steady_now_ns);
   out.push_back(answer(m));
   return out;
@@ -171,6 +196,7 @@ std::vector<msg::DepthSet> DepthNode::poll(TimeNs steady_now_ns) {
     if (!registrar_->has_scan_covering(p.set.trace().exposure_ns()) &&
         steady_now_ns - p.arrived_ns < options_.wait_for_scan_ns)
       break;
+    if (needs_pose(p.set, p.arrived_ns, steady_now_ns)) break;
     out.push_back(answer(p.set));
     pending_.pop_front();
   }

@@ -7,6 +7,14 @@
 // every kept sweep waits (at most wait_for_scan_ns, steady clock) for the
 // scan that covers it; when that time passes, it is answered with the
 // closest scan there is (or STALE_SCAN). All other sets are answered at once.
+//
+// Pose wait (pose_wait_ns > 0, lockstep): once any RigPose has been seen, a
+// FeatureSet also waits (at most pose_wait_ns) until the pose of the frame
+// before it (the newest frame answered earlier) is in, so that the motion
+// compensation uses the same poses as in-process whatever the order in which
+// DDS delivers the pose and the next frame's features (measured: with the
+// replayer's read-ahead the features of frame k came before the pose of
+// frame k-1 now and then, and a lockstep run differed from the in-process one).
 #pragma once
 
 #include <cstdint>
@@ -43,6 +51,8 @@ class DepthNode {
     DepthConfig depth;
     std::int64_t wait_for_scan_ns = 120'000'000;
     bool use_poses = true;          ///< feed RigPose messages to the pose history
+    /// Wait this long at most for the previous frame's pose (see above) [ns]; 0 = never wait.
+    std::int64_t pose_wait_ns = 0;
     std::string stage = "depth";    ///< Trace stage name
   };
 
@@ -67,11 +77,15 @@ class DepthNode {
     TimeNs arrived_ns;
   };
   msg::DepthSet answer(const msg::FeatureSet& m);
+  /// The set still waits for the pose of the frame before it.
+  bool needs_pose(const msg::FeatureSet& set, TimeNs arrived_ns, TimeNs steady_now_ns);
 
   Options options_;
   NodeSink sink_;
   std::unique_ptr<DepthRegistrar> registrar_;
   std::deque<Pending> pending_;
+  std::optional<TimeNs> latest_pose_ns_;   ///< exposure of the newest pose seen
+  std::deque<TimeNs> answered_;            ///< exposures answered lately (ascending, a few)
 };
 
 }  // namespace omnislam::depth

@@ -34,7 +34,7 @@ int main(int argc, char** argv) {
   CLI::App app{"omnislam-depth-registration: LiDAR depth (with sigma and reason codes) for visual features"};
   transport::TransportCli tcli;
   transport::add_transport_options(app, tcli);
-  double wait_for_scan_ms = 120;
+  double wait_for_scan_ms = 120, pose_wait_ms = 0;
   double calibration_timeout_s = 0;
   bool no_poses = false;
   std::string log_level = "info";
@@ -43,6 +43,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--calibration-timeout-s", calibration_timeout_s, "give up waiting for the calibration (0 = never) [s]");
   app.add_flag("--no-poses", no_poses, "ignore omnislam/rig/pose (no motion compensation)");
+  app.add_option("--pose-wait-ms", pose_wait_ms,
+                 "lockstep: a FeatureSet waits at most this long for the pose of the frame before it, so that the "
+                 "motion compensation does not depend on delivery order (0 = never waits) [ms]")
+      ->capture_default_str();
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   init_logging("depth_registration", log_level);
@@ -58,6 +62,11 @@ int main(int argc, char** argv) {
     options.depth = *c;
   }
   options.wait_for_scan_ns = static_cast<std::int64_t>(wait_for_scan_ms * 1e6);
+  options.pose_wait_ns = static_cast<std::int64_t>(pose_wait_ms * 1e6);
+  if (options.pose_wait_ns < 0) {
+    log().error("--pose-wait-ms must be >= 0, got {}", pose_wait_ms);
+    return 2;
+  }
   options.use_poses = !no_poses;
   auto cfg = transport::resolve_transport(tcli);
   if (!cfg) {

@@ -2,6 +2,7 @@
 // counters and warnings for bad input; the status enum matches the IDL.
 #include <gtest/gtest.h>
 
+#include "common/msg/rig_calibration.hpp"
 #include "common/msg/validate.hpp"
 #include "tests/depth/service_fixture.hpp"
 
@@ -119,6 +120,64 @@ TEST_F(Node, EarlyFeatureSetWaitsForItsScan) {
   for (const auto& d : out[0].depths()) ok += d.status() == msg::DEPTH_OK;
   EXPECT_GT(ok, 0);
   EXPECT_EQ(node_->waiting(), 0u);
+}
+
+msg::RigPose pose_at(TimeNs exposure_ns) {
+  msg::RigPose p;
+  p.trace().exposure_ns(exposure_ns);
+  p.T_world_rig(msg::to_msg(Eigen::Isometry3d::Identity()));
+  p.state(msg::TRACKING_METRIC);
+  return p;
+}
+
+msg::FeatureSet at(const msg::FeatureSet& fs, TimeNs exposure_ns) {
+  msg::FeatureSet m = fs;
+  m.trace().exposure_ns(exposure_ns);
+  return m;
+}
+
+TEST(DepthNodePoseWait, AFeatureSetWaitsForThePoseOfTheFrameBeforeIt) {
+  const testing::Frame frame = testing::make_frame();
+  auto rig = msg::from_msg(frame.calibration, "calibration");
+  ASSERT_TRUE(rig.ok());
+  for (const bool wait : {true, false}) {
+    SCOPED_TRACE(wait ? "pose_wait_ns 50 ms" : "pose_wait_ns 0");
+    testing::RecordingSink rec;
+    DepthNode::Options o;
+    o.wait_for_scan_ns = 0;  // only the pose wait here
+    o.pose_wait_ns = wait ? 50'000'000 : 0;
+    DepthNode node(o, rec.sink());
+    ASSERT_TRUE(node.set_rig(*rig).ok());
+    node.on_scan(frame.scan);
+    const TimeNs a = kFrameStamp + 40'000'000, b = a + 10'000'000, c = b + 10'000'000;
+    // No pose seen yet: nothing to wait for (start-up, or a pipeline without an optimiser).
+    EXPECT_EQ(node.on_features(at(frame.feature_sets[0], a), 0).size(), 1u);
+    node.on_pose(pose_at(kFrameStamp));  // a pose, older than frame a
+    // Frame b's set while frame a's pose is not in: it waits (with the wait on) ...
+    auto out = node.on_features(at(frame.feature_sets[0], b), 1'000'000);
+    if (!wait) {
+      EXPECT_EQ(out.size(), 1u);
+      EXPECT_EQ(node.waiting(), 0u);
+      continue;
+    }
+    EXPECT_TRUE(out.empty());
+    EXPECT_EQ(node.waiting(), 1u);
+    EXPECT_TRUE(node.poll(40'000'000).empty());
+    // ... until the pose of frame a arrives.
+    node.on_pose(pose_at(a));
+    out = node.poll(41'000'000);
+    ASSERT_EQ(out.size(), 1u);
+    EXPECT_EQ(out[0].trace().exposure_ns(), b);
+    EXPECT_EQ(rec.counters["waited_for_pose"], 1u);
+    // Frame c's set: frame b's pose never comes; answered when the wait runs out, with a warning.
+    EXPECT_TRUE(node.on_features(at(frame.feature_sets[0], c), 100'000'000).empty());
+    EXPECT_TRUE(node.poll(149'000'000).empty());
+    out = node.poll(150'000'000);
+    ASSERT_EQ(out.size(), 1u);
+    EXPECT_EQ(rec.counters["pose_wait_timeouts"], 1u);
+    ASSERT_FALSE(rec.warnings.empty());
+    EXPECT_NE(rec.warnings.back().find("no pose for the frame at"), std::string::npos) << rec.warnings.back();
+  }
 }
 
 }  // namespace
