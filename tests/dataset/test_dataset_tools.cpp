@@ -104,3 +104,35 @@ TEST(Tools, ConvertRoundTripAndMcapInfoOnCompleteAndTruncatedFiles) {
   EXPECT_EQ(bad.rc, 2);
   EXPECT_NE(bad.out.find((dir / "nothing").string() + ": does not exist"), std::string::npos) << bad.out;
 }
+
+TEST(Tools, ConvertToRawPixelsIntoTheInputFolderAttachesNotItself) {
+  // --image-encoding raw: the images as pixels (the replayer's decode), and an
+  // output written inside the input folder is not attached to itself
+  // (it was: every reader of the file then loaded half of it at open).
+  const fs::path dir = fs::path(::testing::TempDir()) / "omnislam_tools_raw";
+  fs::remove_all(dir);
+  omnislam::testing::FolderSpec spec;
+  spec.frames = 4;
+  omnislam::testing::write_euroc_folder(dir, spec);
+  const std::string mcap = (dir / "raw.mcap").string();
+  auto r = run({OMNISLAM_CONVERT, dir.string(), mcap, "--image-encoding", "raw", "--compression", "lz4"},
+               (fs::path(::testing::TempDir()) / "omnislam_convert_raw.log").string());
+  ASSERT_EQ(r.rc, 0) << r.out;
+  auto info = run({OMNISLAM_MCAP_INFO, mcap}, (fs::path(::testing::TempDir()) / "omnislam_info_raw.log").string());
+  ASSERT_EQ(info.rc, 0) << info.out;
+  EXPECT_NE(info.out.find("attachments: 2"), std::string::npos) << info.out;  // rig.yaml, camchain.yaml: not raw.mcap
+  // Back to a folder: the images come back as the same pixels (PNG-encoded
+  // again, so compare decoded pixels, not bytes).
+  auto back = run({OMNISLAM_CONVERT, mcap, (dir.parent_path() / "omnislam_tools_raw_back").string()},
+                  (fs::path(::testing::TempDir()) / "omnislam_convert_raw_back.log").string());
+  ASSERT_EQ(back.rc, 0) << back.out;
+  for (int k = 0; k < spec.frames; ++k) {
+    const std::string name = std::to_string(spec.t0 + k * spec.frame_dt) + ".png";
+    const cv::Mat a = cv::imread((dir / "mav0" / "cam0" / "data" / name).string(), cv::IMREAD_UNCHANGED);
+    const cv::Mat b = cv::imread((dir.parent_path() / "omnislam_tools_raw_back" / "mav0" / "cam0" / "data" / name).string(),
+                                 cv::IMREAD_UNCHANGED);
+    ASSERT_FALSE(a.empty());
+    ASSERT_FALSE(b.empty()) << name;
+    EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0.0) << name;
+  }
+}

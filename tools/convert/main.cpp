@@ -45,12 +45,18 @@ bool is_sensor_data(const std::filesystem::path& rel) {
   return (parts.size() == 3 && parts[2] == "data.csv") || (parts.size() == 4 && parts[2] == "data");
 }
 
-Result<std::size_t> attach_folder_files(const std::filesystem::path& root, mcap::Writer& w) {
+Result<std::size_t> attach_folder_files(const std::filesystem::path& root, const std::filesystem::path& output,
+                                        mcap::Writer& w) {
   std::size_t n = 0;
+  std::error_code ec;
   for (const auto& e : std::filesystem::recursive_directory_iterator(root)) {
     if (!e.is_regular_file()) continue;
     const auto rel = std::filesystem::relative(e.path(), root);
     if (is_sensor_data(rel)) continue;
+    // The output itself when it is written into the input folder (measured: a
+    // 1.7 GB MCAP carried an 881 MB attachment of its own first half, which
+    // every reader then loaded at open).
+    if (std::filesystem::equivalent(e.path(), output, ec)) continue;
     std::ifstream in(e.path(), std::ios::binary);
     mcap::Attachment a;
     a.name = rel.generic_string();
@@ -124,7 +130,7 @@ int main(int argc, char** argv) {
     if (image_encoding == "raw") prepare = [](dataset::ImageEvent& im) { return replay::encode_for_wire(im, "raw"); };
     st = dataset::dataset_to_mcap(**in, **w, prepare);
     if (st && std::filesystem::is_directory(input)) {
-      auto n = attach_folder_files(input, (*w)->raw());
+      auto n = attach_folder_files(input, output, (*w)->raw());
       if (!n) st = n.error();
       else std::printf("%zu other file(s) of the folder attached\n", *n);
     }
