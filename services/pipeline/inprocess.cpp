@@ -10,7 +10,6 @@
 
 #include "common/core/log.hpp"
 #include "common/dataset/convert.hpp"
-#include "common/dataset/prefetch.hpp"
 #include "common/msg/rig_calibration.hpp"
 #include "common/msg/trace.hpp"
 #include "fusion/budget/budget_config.hpp"
@@ -163,12 +162,7 @@ Result<RunResult> run_dataset(const std::string& input, const PipelineOptions& o
   auto reader = dataset::open_dataset(input, dopt);
   if (!reader) return reader.error();
   // Images decoded ahead in worker threads (the same bytes as decoding here).
-  dataset::PrefetchOptions po;
-  po.prepare = [encoding = options.image_encoding](dataset::Event& e) -> Status {
-    if (auto* im = std::get_if<dataset::ImageEvent>(&e)) return replay::encode_for_wire(*im, encoding);
-    return {};
-  };
-  auto prefetch = dataset::PrefetchReader::create(std::move(*reader), std::move(po));
+  auto prefetch = dataset::PrefetchReader::create(std::move(*reader), replay::wire_prefetch_options(options.image_encoding));
   if (!prefetch) return prefetch.error();
   auto& in = **prefetch;
   RunResult result;

@@ -42,4 +42,15 @@ Status encode_for_wire(dataset::ImageEvent& im, const std::string& encoding) {
   return {};
 }
 
+dataset::PrefetchOptions wire_prefetch_options(const std::string& encoding, int max_events, int workers) {
+  dataset::PrefetchOptions o;
+  o.max_events = max_events;
+  o.workers = workers;
+  o.prepare = [encoding](dataset::Event& e) -> Status {
+    if (auto* im = std::get_if<dataset::ImageEvent>(&e)) return encode_for_wire(*im, encoding);
+    return {};
+  };
+  return o;
+}
+
 }  // namespace omnislam::replay

@@ -8,11 +8,16 @@
 
 #include "common/core/result.hpp"
 #include "common/dataset/dataset.hpp"
+#include "common/dataset/prefetch.hpp"
 
 namespace omnislam::replay {
 
 /// Converts `im` in place to `encoding` ("raw" | "png"). An error names the
 /// problem (the caller names the source); the image is then unusable.
 Status encode_for_wire(dataset::ImageEvent& im, const std::string& encoding);
+
+/// Read-ahead that runs encode_for_wire on every image in `workers` threads
+/// (the replayer and the in-process pipeline: the same bytes either way).
+dataset::PrefetchOptions wire_prefetch_options(const std::string& encoding, int max_events = 16, int workers = 2);
 
 }  // namespace omnislam::replay

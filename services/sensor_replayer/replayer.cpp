@@ -50,14 +50,8 @@ Result<std::unique_ptr<Replayer>> Replayer::create(transport::Participant& parti
   auto r = std::unique_ptr<Replayer>(new Replayer(participant, std::move(config), health));
   auto in = dataset::open_dataset(r->config_.input);
   if (!in) return in.error();
-  dataset::PrefetchOptions po;
-  po.max_events = r->config_.read_ahead;
-  po.workers = r->config_.decode_threads;
-  po.prepare = [encoding = r->config_.image_encoding](dataset::Event& e) -> Status {
-    if (auto* im = std::get_if<dataset::ImageEvent>(&e)) return encode_for_wire(*im, encoding);
-    return {};
-  };
-  auto pf = dataset::PrefetchReader::create(std::move(*in), std::move(po));
+  auto pf = dataset::PrefetchReader::create(
+      std::move(*in), wire_prefetch_options(r->config_.image_encoding, r->config_.read_ahead, r->config_.decode_threads));
   if (!pf) return pf.error();
   r->input_ = std::move(*pf);
   if (!r->config_.lockstep && r->config_.max_in_flight > 0) {
@@ -110,10 +104,9 @@ void Replayer::on_ack(const std::string& service, std::uint64_t frame) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     auto it = acked_.find(service);
-    if (it == acked_.end() || it->second < frame) acked_[service] = frame;
-    if (service == "pose" && (!posed_frame_ || *posed_frame_ < frame)) {
-      posed_frame_ = frame;
-      posed_steady_ns_ = steady_now_ns();
+    if (it == acked_.end() || it->second < frame) {
+      acked_[service] = frame;
+      if (service == "pose") posed_steady_ns_ = steady_now_ns();  // live admission: when the newest pose came
     }
   }
   cv_.notify_all();
@@ -124,18 +117,19 @@ bool Replayer::admit_frame(std::uint64_t frame) {
   std::unique_lock<std::mutex> lock(mutex_);
   // No pose yet, or none lately: nothing to go by (the pipeline is starting,
   // or the optimiser is gone) — publish.
-  if (!posed_frame_ || steady_now_ns() - posed_steady_ns_ > s_to_ns(config_.admission_timeout_s)) {
+  const auto posed_it = acked_.find("pose");
+  if (posed_it == acked_.end() || steady_now_ns() - posed_steady_ns_ > s_to_ns(config_.admission_timeout_s)) {
     in_flight_.push_back(frame);
     return true;
   }
-  while (!in_flight_.empty() && in_flight_.front() <= *posed_frame_) in_flight_.pop_front();
+  const std::uint64_t posed = posed_it->second;  // the newest frame posed
+  while (!in_flight_.empty() && in_flight_.front() <= posed) in_flight_.pop_front();
   const std::uint64_t in_flight = in_flight_.size();
   if (in_flight < static_cast<std::uint64_t>(config_.max_in_flight)) {
     in_flight_.push_back(frame);
     return true;
   }
   const std::uint64_t skipped = ++stats_.frames_skipped;
-  const std::uint64_t posed = *posed_frame_;
   lock.unlock();
   const std::string m = "frame " + std::to_string(frame) + " skipped at the input: " + std::to_string(in_flight) +
                         " frames published and not yet posed (max_in_flight " + std::to_string(config_.max_in_flight) +
@@ -344,7 +338,6 @@ Status Replayer::run() {
   std::uint64_t frame = 0;
   bool frame_open = false;       // images of `frame` published, ack not yet awaited
   bool frame_skipped = false;    // live admission: `frame` is not published
-  std::optional<dataset::PreparedEvent> pending;
 
   auto close_frame = [&]() {
     if (!frame_open) return;
@@ -361,15 +354,9 @@ Status Replayer::run() {
 
   while (!transport::stop_requested()) {
     while (paused_ && !transport::stop_requested()) std::this_thread::sleep_for(20ms);
-    std::optional<dataset::PreparedEvent> pe;
-    if (pending) {
-      pe = std::move(pending);
-      pending.reset();
-    } else {
-      auto n = input_->next();
-      if (!n) return n.error();
-      pe = std::move(*n);
-    }
+    auto n = input_->next();
+    if (!n) return n.error();
+    std::optional<dataset::PreparedEvent> pe = std::move(*n);
     dataset::Event* e = pe ? &pe->event : nullptr;
     bool at_end = !e;
     if (e && !std::holds_alternative<dataset::CalibrationEvent>(*e)) {

@@ -121,8 +121,7 @@ class Replayer {
   mutable std::mutex mutex_;
   std::condition_variable cv_;
   std::map<std::string, std::uint64_t> acked_;  // service -> highest frame acknowledged
-  // Live admission: the newest frame posed and when (steady clock).
-  std::optional<std::uint64_t> posed_frame_;
+  // Live admission: when the newest pose (acked_["pose"]) came (steady clock).
   TimeNs posed_steady_ns_ = 0;
   std::deque<std::uint64_t> in_flight_;  // frames published (oldest first), up to the newest posed
   std::atomic<bool> paused_{false};
