@@ -61,6 +61,8 @@ Status DepthConfig::validate() const {
     return bad("range_noise_floor_m", fmt::format("must be >= 0, got {}", range_noise_floor_m));
   if (!finite_non_negative(bearing_sigma_rad))
     return bad("bearing_sigma_rad", fmt::format("must be >= 0, got {}", bearing_sigma_rad));
+  if (lidar_clock_offset_ns < -10'000'000'000LL || lidar_clock_offset_ns > 10'000'000'000LL)
+    return bad("lidar_clock_offset_ns", fmt::format("must be within +-10 s (1e10 ns), got {}", lidar_clock_offset_ns));
   if (deskew_bin_ns < 0)
     return bad("deskew_bin_ns", fmt::format("must be >= 0, got {}", deskew_bin_ns));
   if (max_extrapolation_ns < 0)
@@ -106,6 +108,7 @@ Result<DepthConfig> parse_depth_config(const std::string& text, const std::strin
       {"min_range_m", [&](const YAML::Node& n) { c.min_range_m = n.as<double>(); }},
       {"max_range_m", [&](const YAML::Node& n) { c.max_range_m = n.as<double>(); }},
       {"max_scan_age_ns", [&](const YAML::Node& n) { c.max_scan_age_ns = n.as<std::int64_t>(); }},
+      {"lidar_clock_offset_ns", [&](const YAML::Node& n) { c.lidar_clock_offset_ns = n.as<std::int64_t>(); }},
       {"range_noise_floor_m", [&](const YAML::Node& n) { c.range_noise_floor_m = n.as<double>(); }},
       {"bearing_sigma_rad", [&](const YAML::Node& n) { c.bearing_sigma_rad = n.as<double>(); }},
       {"deskew_bin_ns", [&](const YAML::Node& n) { c.deskew_bin_ns = n.as<std::int64_t>(); }},

@@ -64,6 +64,11 @@ struct DepthConfig {
   /// max_scan_age_ns: a scan whose sweep interval is farther than this from
   /// the camera exposure is stale (STALE_SCAN) [ns].
   std::int64_t max_scan_age_ns = 100'000'000;
+  /// The LiDAR's clock minus the cameras' [ns]: a scan stamped t started
+  /// at t - lidar_clock_offset_ns on the cameras' clock (add_scan corrects
+  /// the stamp; per-point offsets are relative to it and unchanged). E.g.
+  /// -30'000'000 for a LiDAR whose stamps are 30 ms early. |.| <= 10 s.
+  std::int64_t lidar_clock_offset_ns = 0;
 
   // --- uncertainty (sigma_m) --------------------------------------------
   /// Floor of the LiDAR range noise added to the fit's own estimate [m].

@@ -182,6 +182,7 @@ Status DepthRegistrar::add_pose(TimeNs t, const Eigen::Isometry3d& T_world_rig) 
 }
 
 Result<DepthRegistrar::ScanReport> DepthRegistrar::add_scan(LidarScan in) {
+  in.stamp_ns -= config_.lidar_clock_offset_ns;  // onto the cameras' clock
   ScanReport rep;
   const std::size_t n = in.p_lidar.size();
   rep.points_in = n;

@@ -76,6 +76,8 @@ const std::map<std::string, Section>& sections() {
            {"refind_ratio", OMNI_FIELD(double, refind_ratio)},
            {"reinit_lost_frames", OMNI_FIELD(int, reinit_lost_frames)},
            {"max_extrapolation_s", OMNI_FIELD(double, max_extrapolation_s)},
+           {"reinit_accel_sigma_mps2", OMNI_FIELD(double, reinit_accel_sigma_mps2)},
+           {"reinit_angular_accel_sigma_radps2", OMNI_FIELD(double, reinit_angular_accel_sigma_radps2)},
            {"cull_min_checks", OMNI_FIELD(int, cull_min_checks)},
            {"cull_max_outlier_ratio", OMNI_FIELD(double, cull_max_outlier_ratio)},
            {"cull_unseen_frames", OMNI_FIELD(int, cull_unseen_frames)},

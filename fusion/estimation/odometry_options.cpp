@@ -36,6 +36,9 @@ Status OdometryOptions::validate() const {
   if (!(refind_ratio > 0.0 && refind_ratio <= 1.0)) return fail(p + "refind_ratio: must be in (0, 1]");
   if (reinit_lost_frames < 0) return fail(p + "reinit_lost_frames: must be >= 0 (0 = never)");
   if (!non_neg(max_extrapolation_s)) return fail(p + "max_extrapolation_s: must be finite and >= 0");
+  if (!pos(reinit_accel_sigma_mps2)) return fail(p + "reinit_accel_sigma_mps2: must be finite and > 0");
+  if (!pos(reinit_angular_accel_sigma_radps2))
+    return fail(p + "reinit_angular_accel_sigma_radps2: must be finite and > 0");
   if (cull_min_checks < 1) return fail(p + "cull_min_checks: must be >= 1");
   if (!(cull_max_outlier_ratio > 0.0 && cull_max_outlier_ratio <= 1.0))
     return fail(p + "cull_max_outlier_ratio: must be in (0, 1]");

@@ -81,6 +81,15 @@ struct OdometryOptions {
   /// While lost, the pose is extrapolated with the last velocity for at most
   /// this long, then held [s]. >= 0.
   double max_extrapolation_s = 3.0;
+  /// A re-initialised map inherits the extrapolation's error: its pose
+  /// sigma after dt lost is 1/2 a dt^2 per axis with this a [m/s^2] (an
+  /// unknown constant acceleration while lost), > 0 ...
+  double reinit_accel_sigma_mps2 = 1.0;
+  /// ... and 1/2 alpha dt^2 on the rotation with this alpha [rad/s^2], > 0.
+  /// Every later pose on that map carries this covariance (propagated: a
+  /// heading error grows into a position error with the distance) and is
+  /// published degraded while it exceeds guard_min_jump_m / guard_min_jump_rad.
+  double reinit_angular_accel_sigma_radps2 = 0.3;
   int cull_min_checks = 4;           ///< culling looks at points checked this often, >= 1
   double cull_max_outlier_ratio = 0.5;  ///< cull when outliers / checks exceed it, in (0, 1]
   int cull_unseen_frames = 50;       ///< cull points not observed for this many frames, >= 1

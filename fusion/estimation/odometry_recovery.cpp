@@ -1,10 +1,15 @@
 // Recovery: a frame that could not be tracked. The pose is extrapolated
 // (constant velocity, at most max_extrapolation_s, then held); after
 // reinit_lost_frames lost frames in a row, a frame with enough LiDAR ranges
-// starts a new map at the extrapolated pose, in the old world frame. While
-// lost, solve_pose starts from RANSAC (odometry_solve.cpp).
+// starts a new map at the extrapolated pose, in the old world frame; that
+// pose is only as good as the extrapolation, so it and every later pose on
+// the new map carry its covariance (apply_reanchor) and are published
+// degraded while it is beyond the noise gates. While lost, solve_pose
+// starts from RANSAC (odometry_solve.cpp).
 #include "fusion/estimation/panoramic_odometry.hpp"
 #include "fusion/estimation/odometry_ba_job.hpp"
+
+#include <fmt/format.h>
 
 namespace omnislam::estimation {
 
@@ -18,6 +23,11 @@ void PanoramicOdometry::on_lost(const std::vector<FrameFeature>& features, TimeN
       ranged >= static_cast<std::size_t>(options_.min_init_points)) {
     // Re-initialise: a new map from this frame's ranges at the
     // extrapolated pose, in the old world frame (the trajectory goes on).
+    const double lost_s = motion_.dt_s(stamp);
+    // Extrapolated from poses that may already carry an earlier re-anchoring's error.
+    Matrix6d cov = extrapolation_covariance(lost_s, options_);
+    if (reanchor_) cov += propagate_anchor_covariance(reanchor_->covariance, reanchor_->T_world_rig, T_extrapolated);
+    reanchor_ = Reanchor{T_extrapolated, cov, lost_s};
     ba_job_.reset();  // joins; its result belongs to the old map
     keyframes_.clear();
     out->culled_points = map_.size();
@@ -37,6 +47,8 @@ void PanoramicOdometry::on_lost(const std::vector<FrameFeature>& features, TimeN
     out->num_map_points = map_.size();
     out->map_version = ++map_version_;
     motion_.push(stamp, T_extrapolated);
+    out->covariance = Matrix6d::Zero();  // the new map's own frame: exact; apply_reanchor adds the anchor's
+    apply_reanchor(out);
     kf_stamp_ = stamp;
     kf_T_world_rig_ = T_extrapolated;
     kf_inliers_ = ranged;
@@ -48,6 +60,21 @@ void PanoramicOdometry::on_lost(const std::vector<FrameFeature>& features, TimeN
   out->T_world_rig = T_extrapolated;
   out->num_map_points = map_.size();
   out->map_version = map_version_;  // the motion model keeps the last tracked poses
+}
+
+void PanoramicOdometry::apply_reanchor(OdometryOutput* out) const {
+  if (!reanchor_) return;
+  out->covariance += propagate_anchor_covariance(reanchor_->covariance, reanchor_->T_world_rig, out->T_world_rig);
+  double sigma_m = 0, sigma_rad = 0;
+  if (!beyond_noise_gates(out->covariance, options_, &sigma_m, &sigma_rad)) return;
+  const bool good = out->status == TrackingStatus::tracking_metric || out->status == TrackingStatus::relocalised ||
+                    out->status == TrackingStatus::tracking_up_to_scale;
+  if (good) out->status = TrackingStatus::degraded;
+  const std::string why = fmt::format(
+      "on a map re-initialised at a pose extrapolated over {:.2f} s lost: global pose uncertain "
+      "(sigma {:.2f} m / {:.1f} deg)",
+      reanchor_->lost_s, sigma_m, sigma_rad * 180.0 / M_PI);
+  out->message = out->message.empty() ? why : out->message + "; " + why;
 }
 
 }  // namespace omnislam::estimation

@@ -76,6 +76,7 @@ Result<OdometryOutput> PanoramicOdometry::process(const OdometryFrame& frame) {
   update_point_statistics(assoc, est, !solved->degraded, &out);
   if (solved->degraded) {  // published, but neither mapped nor extrapolated from
     finish_degraded(est, &out);
+    apply_reanchor(&out);
     return out;
   }
 
@@ -97,6 +98,7 @@ Result<OdometryOutput> PanoramicOdometry::process(const OdometryFrame& frame) {
   out.num_map_points = map_.size();
   motion_.push(frame.stamp, T_world_rig_final);
   last_inliers_ = est.num_inliers;
+  apply_reanchor(&out);
   return out;
 }
 

@@ -120,6 +120,9 @@ class PanoramicOdometry {
   /// (degraded: status degraded, inflated covariance).
   void accept_pose(const SolvedPose& solved, bool was_lost, OdometryOutput* out);
 
+  /// A pose on a re-initialised map: adds the re-anchoring's covariance and
+  /// publishes it degraded while that exceeds the noise gates.
+  void apply_reanchor(OdometryOutput* out) const;
   /// A degraded frame: the map and the motion model stay as they were.
   void finish_degraded(const PoseEstimate& est, OdometryOutput* out);
 
@@ -188,6 +191,15 @@ class PanoramicOdometry {
   std::int64_t frame_index_ = -1;
   std::optional<TimeNs> last_stamp_;
   MotionModel motion_;                // the last two tracked poses
+  /// Set when the map was re-initialised at an extrapolated pose
+  /// (odometry_recovery.cpp): that pose and its covariance, carried to every
+  /// later pose on this map (apply_reanchor).
+  struct Reanchor {
+    Eigen::Isometry3d T_world_rig;
+    Matrix6d covariance;
+    double lost_s = 0.0;
+  };
+  std::optional<Reanchor> reanchor_;
   std::size_t last_inliers_ = 0;      // the previous tracked frame's (the guard's inlier drop; 0: none)
   // Last keyframe.
   TimeNs kf_stamp_ = 0;

@@ -70,4 +70,25 @@ Matrix6d degraded_covariance(const Matrix6d& covariance, const GuardCheck& check
   return c;
 }
 
+Matrix6d extrapolation_covariance(double dt_s, const OdometryOptions& o) {
+  const double dt2 = dt_s * dt_s;
+  const double s_m = 0.5 * o.reinit_accel_sigma_mps2 * dt2, s_rad = 0.5 * o.reinit_angular_accel_sigma_radps2 * dt2;
+  Matrix6d c = Matrix6d::Zero();
+  for (int i = 0; i < 3; ++i) c(i, i) = s_m * s_m;
+  for (int i = 3; i < 6; ++i) c(i, i) = s_rad * s_rad;
+  return c;
+}
+
+Matrix6d propagate_anchor_covariance(const Matrix6d& cov_anchor, const Eigen::Isometry3d& T_world_anchor,
+                                     const Eigen::Isometry3d& T_world_rig) {
+  const Matrix6d Ad = se3_adjoint(T_world_rig.inverse() * T_world_anchor);
+  return Ad * cov_anchor * Ad.transpose();
+}
+
+bool beyond_noise_gates(const Matrix6d& c, const OdometryOptions& o, double* sigma_m, double* sigma_rad) {
+  *sigma_m = std::sqrt(std::max({c(0, 0), c(1, 1), c(2, 2), 0.0}));
+  *sigma_rad = std::sqrt(std::max({c(3, 3), c(4, 4), c(5, 5), 0.0}));
+  return *sigma_m > o.guard_min_jump_m || *sigma_rad > o.guard_min_jump_rad;
+}
+
 }  // namespace omnislam::estimation

@@ -78,4 +78,25 @@ std::optional<ResolvedPose> resolve_pose(const std::vector<BearingObservation>& 
 /// with at least the squared gates (and the deviation) on the diagonal.
 Matrix6d degraded_covariance(const Matrix6d& covariance, const GuardCheck& check, const OdometryOptions& options);
 
+/// A map re-initialised at a constant-velocity extrapolation dt_s after the
+/// last tracked pose (odometry_recovery.cpp) inherits the extrapolation's
+/// unknown error. Its covariance (right perturbation at the extrapolated
+/// pose): an unknown constant acceleration over dt, per axis
+///   sigma_m   = 1/2 reinit_accel_sigma_mps2 dt^2,
+///   sigma_rad = 1/2 reinit_angular_accel_sigma_radps2 dt^2.
+Matrix6d extrapolation_covariance(double dt_s, const OdometryOptions& options);
+
+/// The covariance cov_anchor of the pose T_world_anchor (right perturbation)
+/// carried to T_world_rig, a pose placed relative to it (a rigid error of
+/// the whole new map): Ad S Ad^T with Ad = Ad(T_world_rig^-1 T_world_anchor).
+/// A heading error becomes a position error growing with the distance.
+Matrix6d propagate_anchor_covariance(const Matrix6d& cov_anchor, const Eigen::Isometry3d& T_world_anchor,
+                                     const Eigen::Isometry3d& T_world_rig);
+
+/// Whether a covariance is beyond what a good pose has: a position sigma
+/// above guard_min_jump_m or a rotation sigma above guard_min_jump_rad (the
+/// guard's noise gates). Largest sigmas in *sigma_m / *sigma_rad.
+bool beyond_noise_gates(const Matrix6d& covariance, const OdometryOptions& options, double* sigma_m,
+                        double* sigma_rad);
+
 }  // namespace omnislam::estimation

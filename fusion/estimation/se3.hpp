@@ -65,6 +65,18 @@ inline Vector6d se3_log(const Eigen::Isometry3d& T) {
   return d;
 }
 
+/// The adjoint of T for delta = (rho, phi): T Exp(delta) T^-1 = Exp(Ad_T delta),
+/// Ad_T = [R, [t]x R; 0, R]. A right perturbation of T_a seen at T_b = T_a T_ab
+/// is delta_b = Ad_{T_ab^-1} delta_a (covariance Ad S Ad^T).
+inline Matrix6d se3_adjoint(const Eigen::Isometry3d& T) {
+  Matrix6d A = Matrix6d::Zero();
+  const Eigen::Matrix3d R = T.linear();
+  A.topLeftCorner<3, 3>() = R;
+  A.topRightCorner<3, 3>() = skew(T.translation()) * R;
+  A.bottomRightCorner<3, 3>() = R;
+  return A;
+}
+
 /// T * Exp(delta): the right perturbation of the covariance convention.
 inline Eigen::Isometry3d plus_right(const Eigen::Isometry3d& T, const Vector6d& delta) {
   return T * se3_exp(delta);

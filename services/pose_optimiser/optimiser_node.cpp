@@ -367,9 +367,10 @@ std::optional<OptimiserOutput> OptimiserNode::on_selected(const msg::SelectedFea
     if (state == msg::TRACKING_LOST) {
       lost_since_frame_ = frames_;
       sink_.warn(std::string(topics::kRigPose) + ": " + o.note);
-    } else if (state_ == msg::TRACKING_LOST && tracking(state)) {
-      bump("recoveries");
+    } else if (state_ == msg::TRACKING_LOST && (tracking(state) || state == msg::TRACKING_DEGRADED)) {
+      bump("recoveries");  // degraded: e.g. re-initialised at an extrapolated pose (the message says)
       o.note += fmt::format(" after {} lost frames", frames_ - lost_since_frame_);
+      if (state == msg::TRACKING_DEGRADED) sink_.warn(std::string(topics::kRigPose) + ": " + o.note);
     } else if (state == msg::TRACKING_DEGRADED) {
       sink_.warn(std::string(topics::kRigPose) + ": " + o.note);  // a pose the guard could not confirm
     } else if (state == msg::TRACKING_INITIALISING && !out.message.empty()) {

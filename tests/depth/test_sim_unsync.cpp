@@ -7,9 +7,8 @@
 //  - unsync:    the sequence's own 10 Hz sweeps;
 //  - offset:    the same with the LiDAR's clock 30 ms behind (its stamps = true
 //               start - 30 ms), the offset not corrected: visibly worse;
-//  - corrected: the same stamps plus the known 30 ms before add_scan (the
-//               depth registrar has no setting for a clock offset, so the
-//               caller corrects): identical to `unsync`.
+//  - corrected: the same stamps with the known offset set in
+//               DepthConfig::lidar_clock_offset_ns: identical to `unsync`.
 // Several seeds; max error as well as the median / RMSE.
 #include <gtest/gtest.h>
 
@@ -28,9 +27,9 @@ namespace {
 
 constexpr TimeNs kClockOffsetNs = -30'000'000;
 
-LidarScan to_scan(const sim::LidarScan& s, std::uint64_t seq, TimeNs stamp_correction_ns = 0) {
+LidarScan to_scan(const sim::LidarScan& s, std::uint64_t seq) {
   LidarScan out;
-  out.stamp_ns = s.stamp_ns + stamp_correction_ns;
+  out.stamp_ns = s.stamp_ns;
   out.seq = seq;
   out.p_lidar = s.p_lidar;
   out.ring = s.ring;
@@ -98,7 +97,9 @@ std::vector<Feature> features_of(const sim::Sequence& seq, const sim::Frame& f) 
 Errors run(const sim::Sequence& seq, const std::vector<sim::Frame>& frames,
            const std::vector<std::vector<Feature>>& feats, Case which) {
   Errors e;
-  auto reg = DepthRegistrar::create(DepthConfig{}, seq.rig().rig);
+  DepthConfig config;
+  if (which == Case::kCorrected) config.lidar_clock_offset_ns = kClockOffsetNs;
+  auto reg = DepthRegistrar::create(config, seq.rig().rig);
   EXPECT_TRUE(reg) << reg.message();
   if (!reg) return e;
   const auto& traj = seq.trajectory();
@@ -114,9 +115,8 @@ Errors run(const sim::Sequence& seq, const std::vector<sim::Frame>& frames,
     } else {
       // Every sweep that starts before the exposure's sweep ends (what the
       // service has by then), in order.
-      const TimeNs correction = which == Case::kCorrected ? -kClockOffsetNs : 0;
       while (next_scan < seq.scan_count() && seq.scan_true_start_ns(next_scan) <= t_exp + 100'000'000) {
-        EXPECT_TRUE((*reg)->add_scan(to_scan(seq.scan(next_scan), next_scan, correction)));
+        EXPECT_TRUE((*reg)->add_scan(to_scan(seq.scan(next_scan), next_scan)));
         ++next_scan;
       }
     }

@@ -388,19 +388,38 @@ TEST(PanoramicOdometry, ATwoSecondBlackoutRecovers) {
         continue;
       }
       if (k < b0) continue;
-      if (recovered_at < 0 && r->status == TrackingStatus::relocalised) {
+      const bool recovered = new_ids ? r->status == TrackingStatus::degraded : r->status == TrackingStatus::relocalised;
+      if (recovered_at < 0 && recovered) {
         recovered_at = k;
         err_first = translation_error_m(r->T_world_rig, s.T_world_rig[k]);
         rot_first = rotation_error_rad(r->T_world_rig, s.T_world_rig[k]);
-        std::printf("black-out 2 s (%s ids): relocalised at frame %d (%d after): %s\n", new_ids ? "new" : "same", k,
+        std::printf("black-out 2 s (%s ids): recovered at frame %d (%d after): %s\n", new_ids ? "new" : "same", k,
                     k - b1, r->message.c_str());
       }
       if (recovered_at < 0) continue;
-      if (k > recovered_at) {
+      const double err = translation_error_m(r->T_world_rig, s.T_world_rig[k]);
+      const double rot = rotation_error_rad(r->T_world_rig, s.T_world_rig[k]);
+      if (!new_ids && k > recovered_at) {
         EXPECT_EQ(r->status, TrackingStatus::tracking_metric) << "frame " << k << " " << r->message;
       }
-      err_max = std::max(err_max, translation_error_m(r->T_world_rig, s.T_world_rig[k]));
-      rot_max = std::max(rot_max, rotation_error_rad(r->T_world_rig, s.T_world_rig[k]));
+      if (new_ids) {
+        // On the re-initialised map every pose is degraded (never published
+        // as good while metres off), and its covariance covers the error:
+        // the error within 3 sigma of the position / rotation block.
+        EXPECT_EQ(r->status, TrackingStatus::degraded) << "frame " << k << " " << r->message;
+        EXPECT_NE(r->message.find("re-initialised"), std::string::npos) << r->message;
+        const double sigma_m = std::sqrt(r->covariance.topLeftCorner<3, 3>().trace());
+        const double sigma_rad = std::sqrt(r->covariance.bottomRightCorner<3, 3>().trace());
+        EXPECT_LT(err, 3.0 * sigma_m) << "frame " << k;
+        EXPECT_LT(rot, 3.0 * sigma_rad) << "frame " << k;
+        // ... and not absurdly: within 10x of the error it stands for.
+        EXPECT_LT(sigma_m, 10.0 * std::max(err, 0.1)) << "frame " << k;
+        if (k == recovered_at)
+          std::printf("  at recovery: sigma %.2f m / %.1f deg for an error of %.2f m / %.1f deg\n", sigma_m,
+                      sigma_rad / kDeg, err, rot / kDeg);
+      }
+      err_max = std::max(err_max, err);
+      rot_max = std::max(rot_max, rot);
     }
     std::printf("  after recovery: error at recovery %.3f m / %.3f deg, max after %.3f m / %.3f deg\n", err_first,
                 rot_first / kDeg, err_max, rot_max / kDeg);

@@ -121,5 +121,58 @@ TEST(PoseGuard, ResolveFindsTheTruePoseAmongWrongAssociations) {
   EXPECT_FALSE(g.inlier_collapse) << g.describe();
 }
 
+// The adjoint against its definition T Exp(d) T^-1 = Exp(Ad_T d), on
+// random poses and perturbations (the closed form vs the exponential).
+TEST(PoseGuard, AdjointMatchesItsDefinition) {
+  std::mt19937 rng(3);
+  std::normal_distribution<double> n(0.0, 1.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    Vector6d xi, d;
+    for (int i = 0; i < 6; ++i) xi[i] = 2.0 * n(rng), d[i] = 0.3 * n(rng);
+    const Eigen::Isometry3d T = se3_exp(xi);
+    const Eigen::Isometry3d lhs = T * se3_exp(d) * T.inverse();
+    const Eigen::Isometry3d rhs = se3_exp(se3_adjoint(T) * d);
+    EXPECT_LT((lhs.matrix() - rhs.matrix()).cwiseAbs().maxCoeff(), 1e-9) << "trial " << trial;
+  }
+}
+
+// A re-anchored map: a rigid error of the anchor, sampled, moves a pose
+// 30 m ahead by what the propagated covariance says (Monte Carlo: the
+// sample covariance of the pose error matches Ad S Ad^T within 10 %), and
+// the heading sigma becomes ~30 m x sigma_yaw of lateral position.
+TEST(PoseGuard, AnchorCovarianceIsCarriedToLaterPoses) {
+  OdometryOptions o;
+  const double lost_s = 2.0;
+  const Matrix6d S = extrapolation_covariance(lost_s, o);
+  EXPECT_NEAR(std::sqrt(S(0, 0)), 0.5 * o.reinit_accel_sigma_mps2 * 4.0, 1e-12);
+  EXPECT_NEAR(std::sqrt(S(5, 5)), 0.5 * o.reinit_angular_accel_sigma_radps2 * 4.0, 1e-12);
+  const Eigen::Isometry3d T_anchor = se3_exp((Vector6d() << 5, -2, 0.3, 0.01, -0.02, 0.7).finished());
+  Eigen::Isometry3d T_rel = Eigen::Isometry3d::Identity();
+  T_rel.translation() = Eigen::Vector3d(30.0, 0.0, 0.0);  // 30 m ahead of the anchor, in its frame
+  const Eigen::Isometry3d T_rig = T_anchor * T_rel;
+  const Matrix6d C = propagate_anchor_covariance(S, T_anchor, T_rig);
+  std::mt19937 rng(5);
+  std::normal_distribution<double> n(0.0, 1.0);
+  const Eigen::LLT<Matrix6d> llt(S);
+  Matrix6d sample = Matrix6d::Zero();
+  const int N = 20000;
+  for (int i = 0; i < N; ++i) {
+    Vector6d z;
+    for (int k = 0; k < 6; ++k) z[k] = n(rng);
+    const Vector6d da = llt.matrixL() * z;
+    // The whole map (and so the rig) placed relative to a perturbed anchor.
+    const Eigen::Isometry3d T_rig_true = plus_right(T_anchor, da) * T_rel;
+    const Vector6d e = minus_right(T_rig_true, T_rig);
+    sample += e * e.transpose() / N;
+  }
+  // Small-angle model vs the exact samples: same within 10 % on the diagonal.
+  for (int k = 0; k < 6; ++k) EXPECT_NEAR(sample(k, k), C(k, k), 0.1 * C(k, k)) << "axis " << k;
+  const double sigma_yaw = std::sqrt(S(5, 5));
+  EXPECT_NEAR(std::sqrt(C(1, 1)), std::hypot(std::sqrt(S(1, 1)), 30.0 * sigma_yaw), 1e-6);
+  double sm = 0, sr = 0;
+  EXPECT_TRUE(beyond_noise_gates(C, o, &sm, &sr));
+  EXPECT_FALSE(beyond_noise_gates(extrapolation_covariance(0.3, o), o, &sm, &sr)) << sm << " m, " << sr << " rad";
+}
+
 }  // namespace
 }  // namespace omnislam::estimation
