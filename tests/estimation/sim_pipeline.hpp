@@ -34,6 +34,7 @@ struct SimPipelineOptions {
   bool lidar = true;             // depth registration on; false: bearings only
   int quota_per_camera = 100;    // tracker quota (no budget manager): 6 x 100 = 600
   std::uint64_t seed = 1;
+  sim::CalibrationError calibration_error;  // the estimator gets the perturbed calibration (off by default)
   OdometryOptions odometry;
 };
 
@@ -74,9 +75,11 @@ inline SimPipelineResult run_sim_pipeline(const SimPipelineOptions& po) {
   so.camera_rate_hz = po.camera_rate_hz;
   so.lidar_rate_hz = po.camera_rate_hz;
   so.seed = po.seed;
+  so.calibration_error = po.calibration_error;
   auto seq = sim::Sequence::create(so);
   if (!seq) return res.error = seq.message(), res;
-  const Rig& rig = seq->rig().rig;
+  // What the estimator knows: the calibration (the truth unless calibration_error).
+  const Rig& rig = seq->calibration_rig();
   std::vector<tracking::Tracker> trackers;
   for (std::size_t c = 0; c < rig.cameras.size(); ++c) {
     tracking::TrackerConfig tc;

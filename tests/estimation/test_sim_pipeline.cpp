@@ -22,6 +22,7 @@
 namespace omnislam::estimation {
 namespace {
 
+
 bool is_tracking(TrackingStatus s) {
   return s == TrackingStatus::tracking_metric || s == TrackingStatus::tracking_up_to_scale ||
          s == TrackingStatus::relocalised;
@@ -171,6 +172,33 @@ TEST(SimPipeline, TurnEntryAt6HzTracksOrDegrades) {
   }
 }
 #endif
+
+// Calibration error ([S] real sensors): every camera's calibration off by
+// 0.3 deg / 1 cm (twice a good calibration's), the LiDAR's true; the
+// estimator (and the depth stage) get the perturbed calibration. Measured
+// (8 s, 55 m at 6 Hz, default options; seeds 1 / 2): ATE RMSE 0.0401 /
+// 0.0286 m with the true calibration, 0.0442 / 0.0370 m with the error
+// (x1.10 / x1.29), max 0.071 / 0.052 -> 0.103 / 0.062 m (x1.45 / x1.20).
+// Bounds: RMSE 1.6x and max 2x the true calibration's. (An online
+// refinement of the extrinsics in the local BA was tried and made them
+// worse, 0.3 -> 0.46-0.77 deg: docs/estimation.md.)
+TEST(SimPipeline, ACalibrationErrorCostsLittle) {
+  for (const std::uint64_t seed : {1u, 2u}) {
+    test::SimPipelineOptions po = ladybug(seed, 6.0);
+    po.duration_s = 8.0;
+    const SimRun truth = run("true calibration", po);
+    po.calibration_error.camera_rotation_deg = 0.3;
+    po.calibration_error.camera_translation_m = 0.01;
+    const SimRun off = run("calibration off 0.3 deg / 1 cm", po);
+    ASSERT_TRUE(truth.r.ok && off.r.ok);
+    EXPECT_EQ(off.r.lost, 0u) << "seed " << seed;
+    EXPECT_EQ(off.r.degraded, 0u) << "seed " << seed;
+    EXPECT_LE(off.err.rmse(), 1.6 * truth.err.rmse()) << "seed " << seed;
+    EXPECT_LE(off.err.max(), 2.0 * truth.err.max()) << "seed " << seed;
+    EXPECT_LE(truth.err.rmse(), 0.08) << "seed " << seed;  // measured 0.040 / 0.029 m
+    EXPECT_LE(truth.err.max(), 0.14) << "seed " << seed;   // measured 0.071 / 0.052 m
+  }
+}
 
 }  // namespace
 }  // namespace omnislam::estimation
