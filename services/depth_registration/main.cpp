@@ -10,6 +10,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "common/core/cli.hpp"
+
 #include "common/core/log.hpp"
 #include "common/transport/cli_options.hpp"
 #include "common/transport/health.hpp"
@@ -47,8 +49,8 @@ int main(int argc, char** argv) {
                  "lockstep: a FeatureSet waits at most this long for the pose of the frame before it, so that the "
                  "motion compensation does not depend on delivery order (0 = never waits) [ms]")
       ->capture_default_str();
-  app.add_option("--log-level", log_level, "trace|debug|info|warn|error")->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  omnislam::cli::add_log_level(app, log_level);
+  if (auto rc = omnislam::cli::parse(app, argc, argv)) return *rc;
   init_logging("depth_registration", log_level);
   transport::install_stop_handlers();
 

@@ -8,6 +8,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "common/core/cli.hpp"
 #include "common/core/log.hpp"
 #include "common/transport/cli_options.hpp"
 #include "common/transport/health.hpp"
@@ -28,7 +29,8 @@ int main(int argc, char** argv) {
   bool stdin_control = false;
   CLI::App app{"omnislam-sensor-replayer: publish a dataset (EuRoC/KITTI folder, MCAP file) on the omnislam topics"};
   app.add_option("input", c.input, "dataset folder (EuRoC/ASL, KITTI raw drive) or MCAP file")->required();
-  app.add_option("--speed", c.speed, "real-time factor (2 = twice as fast); ignored with --lockstep")->capture_default_str();
+  app.add_option("--speed", c.speed, "real-time factor (2 = twice as fast); ignored with --lockstep")
+      ->check(cli::above(0))->capture_default_str();
   app.add_flag("--lockstep", c.lockstep, "publish frame k+1 only after frame k was acknowledged");
   app.add_option("--ack-count", c.ack_count, "lockstep: services that must acknowledge each frame")->capture_default_str();
   app.add_option("--ack-source", c.ack_source, "lockstep: ack (FrameAck on --ack-topic) | pose (RigPose frame_seq)")
@@ -37,13 +39,15 @@ int main(int argc, char** argv) {
   app.add_option("--ack-timeout", c.ack_timeout_s, "lockstep: seconds to wait for a frame's acknowledgements")->capture_default_str();
   app.add_option("--image-encoding", c.image_encoding, "raw (decode to mono8/rgb8) | png (pass the file bytes)")
       ->check(CLI::IsMember({"raw", "png"}))->capture_default_str();
-  app.add_option("--start", c.start_s, "skip the first ... seconds of data")->capture_default_str();
-  app.add_option("--end", c.end_s, "stop ... seconds after the first stamp (0 = at the end)")->capture_default_str();
+  app.add_option("--start", c.start_s, "skip the first ... seconds of data")->check(cli::at_least(0))->capture_default_str();
+  app.add_option("--end", c.end_s, "stop ... seconds after the first stamp (0 = at the end)")
+      ->check(cli::at_least(0))->capture_default_str();
   app.add_flag("--loop", c.loop, "start again at the end (stamps shifted, frame_seq continues)");
   app.add_option("--sensor-qos", c.sensor_qos, "QoS profile of images and scans (default: stream with --lockstep, else sensor)");
   app.add_option("--wait-readers", c.wait_readers, "readers per image topic to wait for before the first frame (default 1 with --lockstep, else 0)");
   app.add_option("--wait-timeout", c.wait_timeout_s, "seconds to wait for readers / acknowledgers at start")->capture_default_str();
-  app.add_option("--progress", c.progress_period_s, "seconds between progress lines on stderr (0 = none)")->capture_default_str();
+  app.add_option("--progress", c.progress_period_s, "seconds between progress lines on stderr (0 = none)")
+      ->check(cli::at_least(0))->capture_default_str();
   app.add_option("--read-ahead", c.read_ahead, "events read and decoded ahead of their publish time")->capture_default_str();
   app.add_option("--decode-threads", c.decode_threads, "threads decoding images ahead")->capture_default_str();
   app.add_option("--max-in-flight", c.max_in_flight,
@@ -59,9 +63,9 @@ int main(int argc, char** argv) {
                "publish the calibration, then wait paused for SIGUSR1 (or 'p') before the first frame "
                "(omnislam-launch resume_when_ready sends it once every other service is ready)");
   app.add_flag("--stdin-control", stdin_control, "read commands from stdin: 'p' pause/resume, 'q' quit");
-  app.add_option("--log-level", log_level, "trace | debug | info | warn | error")->capture_default_str();
+  cli::add_log_level(app, log_level);
   transport::add_transport_options(app, tcli);
-  CLI11_PARSE(app, argc, argv);
+  if (auto rc = cli::parse(app, argc, argv)) return *rc;
 
   init_logging("sensor_replayer", log_level);
   transport::install_stop_handlers();
@@ -111,6 +115,7 @@ int main(int argc, char** argv) {
     input.detach();  // getline cannot be interrupted; the process exits with it blocked
   }
   const Status s = (*replayer)->run();
+  const bool stopped = transport::stop_requested();  // by a signal or 'q', not by the end of the data
   transport::request_stop();
   control.join();
   if (!s) {
@@ -118,6 +123,11 @@ int main(int argc, char** argv) {
     return 1;
   }
   const auto st = (*replayer)->stats();
+  if (st.frames == 0 && !stopped) {  // said, not a silent exit 0
+    log().error("{}: no frame published{}", c.input,
+                c.start_s > 0 ? " (--start " + std::to_string(c.start_s) + " s is past the end of the data?)" : "");
+    return 1;
+  }
   log().info("done: {} frames, {} images, {} scans, {} ack timeouts, {} bad images, {} frames skipped at the input",
              st.frames, st.images, st.scans, st.ack_timeouts, st.bad_images, st.frames_skipped);
   return 0;

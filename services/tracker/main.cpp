@@ -10,6 +10,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "common/core/cli.hpp"
+
 #include "common/core/log.hpp"
 #include "common/msg/trace.hpp"
 #include "common/msg/validate.hpp"
@@ -35,9 +37,9 @@ int main(int argc, char** argv) {
   app.add_option("--mask", mask_file, "mask image (non-zero = usable), overrides tracker.mask_file");
   app.add_option("--calibration-timeout", calibration_timeout_s,
                  "give up (exit 1) when no calibration arrives within this many seconds; 0 = wait forever");
-  app.add_option("--log-level", log_level, "trace | debug | info | warn | error | off");
+  omnislam::cli::add_log_level(app, log_level);
   transport::add_transport_options(app, transport_cli);
-  CLI11_PARSE(app, argc, argv);
+  if (auto rc = omnislam::cli::parse(app, argc, argv)) return *rc;
 
   const std::string name = tracker_service::service_name(camera);
   init_logging(name, log_level);

@@ -23,6 +23,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "common/core/cli.hpp"
+
 #include "common/core/subprocess.hpp"
 #include "common/core/time.hpp"
 #include "common/transport/participant.hpp"
@@ -348,7 +350,7 @@ int main(int argc, char** argv) {
   app.add_option("--domain", o.domain, "DDS domain (ddsperf uses the next two)");
   app.add_option("--deploy", o.deploy, "deploy/ folder with the loopback profiles");
   app.add_flag("!--no-ddsperf", o.ddsperf, "skip the ddsperf reference runs");
-  CLI11_PARSE(app, argc, argv);
+  if (auto rc = omnislam::cli::parse(app, argc, argv)) return *rc;
   // Only the child roles stop on a signal flag; the main role keeps the
   // default handlers so that Ctrl-C or `timeout` end it (and its children).
   if (o.role == "pong" || o.role == "sink") {

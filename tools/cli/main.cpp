@@ -14,7 +14,7 @@
 #include <mutex>
 #include <thread>
 
-#include <CLI/CLI.hpp>
+#include "common/core/cli.hpp"
 #include <fmt/format.h>
 
 #include "common/core/log.hpp"
@@ -265,7 +265,7 @@ int main(int argc, char** argv) {
   topic->require_subcommand(1);
   double list_wait = 2.0;
   auto* list = topic->add_subcommand("list", "topics discovered on the network, with types and endpoint counts");
-  list->add_option("--wait", list_wait, "discovery time before listing [s]")->check(CLI::NonNegativeNumber);
+  list->add_option("--wait", list_wait, "discovery time before listing [s]")->check(cli::at_least(0));
 
   std::string echo_topic;
   int echo_count = 0;
@@ -274,7 +274,7 @@ int main(int argc, char** argv) {
   auto* echo = topic->add_subcommand("echo", "print messages of a topic in readable form");
   echo->add_option("topic", echo_topic, "topic name, e.g. omnislam/rig/pose")->required();
   echo->add_option("--count,-n", echo_count, "stop after N messages (0 = until Ctrl-C)");
-  echo->add_option("--timeout", echo_timeout, "stop after S seconds (0 = no limit)")->check(CLI::NonNegativeNumber);
+  echo->add_option("--timeout", echo_timeout, "stop after S seconds (0 = no limit)")->check(cli::at_least(0));
   echo->add_flag("--full", echo_full, "print every element of lists (features, points, ...)");
 
   std::string hz_topic;
@@ -282,13 +282,13 @@ int main(int argc, char** argv) {
   int hz_reports = 0;
   auto* hz = topic->add_subcommand("hz", "message rate, interval statistics and bandwidth of a topic");
   hz->add_option("topic", hz_topic, "topic name")->required();
-  hz->add_option("--window", hz_window, "report period [s]")->check(CLI::PositiveNumber);
+  hz->add_option("--window", hz_window, "report period [s]")->check(cli::above(0));
   hz->add_option("--reports", hz_reports, "stop after N reports (0 = until Ctrl-C)");
 
   double status_wait = 2.0;
   bool status_follow = false;
   auto* st = app.add_subcommand("status", "every service's Health in a table");
-  st->add_option("--wait", status_wait, "listen this long before the first table [s]")->check(CLI::NonNegativeNumber);
+  st->add_option("--wait", status_wait, "listen this long before the first table [s]")->check(cli::at_least(0));
   st->add_flag("--follow,-f", status_follow, "refresh every second until Ctrl-C");
 
   std::string pose_topic = topics::kRigPose;
@@ -299,9 +299,9 @@ int main(int argc, char** argv) {
   ps->add_option("--topic", pose_topic, "pose topic");
   ps->add_flag("--follow,-f", pose_follow, "keep printing until Ctrl-C (or --count)");
   ps->add_option("--count,-n", pose_count, "stop after N poses");
-  ps->add_option("--timeout", pose_timeout, "stop after S seconds (0 = no limit)")->check(CLI::NonNegativeNumber);
+  ps->add_option("--timeout", pose_timeout, "stop after S seconds (0 = no limit)")->check(cli::at_least(0));
 
-  CLI11_PARSE(app, argc, argv);
+  if (auto rc = cli::parse(app, argc, argv)) return *rc;
   init_logging("omnislam");
   transport::install_stop_handlers();
   auto p = join(tcli);

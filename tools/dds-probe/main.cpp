@@ -9,6 +9,7 @@
 #include <thread>
 
 
+#include "common/core/cli.hpp"
 #include "common/transport/cli_options.hpp"
 #include "common/transport/participant.hpp"
 #include "common/transport/typed.hpp"
@@ -139,7 +140,7 @@ int main(int argc, char** argv) {
   app.add_option("--prefix", o.prefix, "topic name prefix (type name is appended)");
   app.add_option("--types", o.types, "only these types (e.g. RigPose Image); default all");
   app.add_option("--image-bytes", o.image_bytes, "pixel bytes per Image sample");
-  CLI11_PARSE(app, argc, argv);
+  if (auto rc = omnislam::cli::parse(app, argc, argv)) return *rc;
   std::signal(SIGTERM, on_signal);
   std::signal(SIGINT, on_signal);
 

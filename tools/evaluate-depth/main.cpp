@@ -18,6 +18,8 @@
 #include <regex>
 
 #include <CLI/CLI.hpp>
+
+#include "common/core/cli.hpp"
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -66,7 +68,7 @@ int main(int argc, char** argv) {
   app.add_option("--recording", recording, "MCAP recording with omnislam/cam/<i>/features and .../depth")->required();
   app.add_option("--dataset", dataset, "simulator folder written with --depth-maps")->required();
   app.add_option("--json", json_out, "also write the numbers as JSON");
-  CLI11_PARSE(app, argc, argv);
+  if (auto rc = omnislam::cli::parse(app, argc, argv)) return *rc;
   init_logging("evaluate-depth");
 
   auto reader = mcap::Reader::open(recording);

@@ -7,6 +7,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "common/core/cli.hpp"
+
 #include "common/eval/evaluate.hpp"
 #include "common/eval/plot.hpp"
 #include "common/eval/report.hpp"
@@ -153,7 +155,7 @@ int main(int argc, char** argv) {
   add_common_options(*ape, args);
   add_common_options(*rpe, args);
   add_rpe_options(*rpe, args);
-  CLI11_PARSE(app, argc, argv);
+  if (auto rc = omnislam::cli::parse(app, argc, argv)) return *rc;
 
   const Status status = run(ape->parsed() ? Metric::ape : Metric::rpe, args);
   if (!status) {

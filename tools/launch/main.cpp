@@ -9,6 +9,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "common/core/cli.hpp"
+
 #include "common/camera/rig_io.hpp"
 #include "common/dataset/dataset.hpp"
 #include "common/core/log.hpp"
@@ -67,7 +69,7 @@ int main(int argc, char** argv) {
   app.add_flag("--no-health", no_health, "do not join DDS to watch Health (and print no progress)");
   app.add_flag("--dry-run", dry_run, "print the expanded services and exit");
   transport::add_transport_options(app, tcli);
-  CLI11_PARSE(app, argc, argv);
+  if (auto rc = omnislam::cli::parse(app, argc, argv)) return *rc;
   init_logging("launch");
 
   launch::LaunchContext ctx;

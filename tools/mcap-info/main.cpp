@@ -8,6 +8,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "common/core/cli.hpp"
+
 #include "common/mcap/reader.hpp"
 
 using namespace omnislam;
@@ -19,7 +21,7 @@ int main(int argc, char** argv) {
   app.add_option("file", path, "MCAP file")->required();
   app.add_flag("--verify", verify, "read every record and check every CRC (ignores the summary)");
   app.add_flag("--no-warnings", quiet_warnings, "do not print the reader's warnings");
-  CLI11_PARSE(app, argc, argv);
+  if (auto rc = omnislam::cli::parse(app, argc, argv)) return *rc;
 
   std::vector<std::string> warnings;
   mcap::ReaderOptions o;

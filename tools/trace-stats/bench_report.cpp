@@ -12,6 +12,8 @@
 #include <vector>
 
 #include <CLI/CLI.hpp>
+
+#include "common/core/cli.hpp"
 #include <nlohmann/json.hpp>
 
 using nlohmann::json;
@@ -120,7 +122,7 @@ int main(int argc, char** argv) {
   app.add_option("--transport-text", transport_text, "omnislam-bench-transport output");
   app.add_option("--param", params, "key=value recorded with the results (repeatable)");
   app.add_option("--json", json_path, "write the combined JSON here");
-  CLI11_PARSE(app, argc, argv);
+  if (auto rc = omnislam::cli::parse(app, argc, argv)) return *rc;
 
   json all;
   all["params"] = json::object();

@@ -7,6 +7,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "common/core/cli.hpp"
+
 #include "tools/trace-stats/trace_stats.hpp"
 
 using namespace omnislam;
@@ -29,7 +31,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--json", json_path, "also write the figures as JSON to this file ('-' = stdout, no table)");
   app.add_flag("--quiet", quiet, "no table");
-  CLI11_PARSE(app, argc, argv);
+  if (auto rc = omnislam::cli::parse(app, argc, argv)) return *rc;
   if (fo->count()) options.frames_published = frames;
   auto r = trace_stats::analyse(recording, options);
   if (!r) {

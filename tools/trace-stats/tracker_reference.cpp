@@ -26,6 +26,8 @@
 #include <sstream>
 
 #include <CLI/CLI.hpp>
+
+#include "common/core/cli.hpp"
 #include <nlohmann/json.hpp>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/features2d.hpp>
@@ -66,7 +68,7 @@ int main(int argc, char** argv) {
   app.add_option("--frames", frames, "images to use (the first one only detects and is not counted)")
       ->check(CLI::Range(2, 100000))->capture_default_str();
   app.add_option("--json", json_path, "also write the figures as JSON to this file");
-  CLI11_PARSE(app, argc, argv);
+  if (auto rc = omnislam::cli::parse(app, argc, argv)) return *rc;
   cv::setNumThreads(1);
 
   auto rig = read_rig_yaml((fs::path(dataset) / "rig.yaml").string());
