@@ -2,6 +2,7 @@
 
 #include <filesystem>
 
+#include "common/core/limits.hpp"
 #include "common/core/log.hpp"
 
 namespace omnislam::dataset {
@@ -32,11 +33,65 @@ std::optional<std::pair<std::uint32_t, std::uint32_t>> png_size(std::span<const 
   return std::make_pair(be32(16), be32(20));
 }
 
+std::optional<std::pair<std::uint32_t, std::uint32_t>> jpeg_size(std::span<const std::uint8_t> b) {
+  if (b.size() < 4 || b[0] != 0xFF || b[1] != 0xD8) return std::nullopt;
+  std::size_t at = 2;
+  while (at + 4 <= b.size()) {
+    if (b[at] != 0xFF) return std::nullopt;
+    const std::uint8_t m = b[at + 1];
+    if (m == 0xFF) {  // fill byte
+      ++at;
+      continue;
+    }
+    if (m == 0x01 || (m >= 0xD0 && m <= 0xD7)) {  // no length
+      at += 2;
+      continue;
+    }
+    if (m == 0xD9 || m == 0xDA) return std::nullopt;  // end of image / start of scan before any frame header
+    const std::size_t len = std::size_t(b[at + 2]) << 8 | b[at + 3];
+    if (len < 2) return std::nullopt;
+    const bool sof = m >= 0xC0 && m <= 0xCF && m != 0xC4 && m != 0xC8 && m != 0xCC;
+    if (sof) {
+      if (at + 9 > b.size() || len < 7) return std::nullopt;
+      const std::uint32_t h = std::uint32_t(b[at + 5]) << 8 | b[at + 6];
+      const std::uint32_t w = std::uint32_t(b[at + 7]) << 8 | b[at + 8];
+      return std::make_pair(w, h);
+    }
+    at += 2 + len;
+  }
+  return std::nullopt;
+}
+
+Status check_image_header(std::span<const std::uint8_t> bytes, const std::string& encoding) {
+  std::optional<std::pair<std::uint32_t, std::uint32_t>> size;
+  if (encoding == "png") {
+    size = png_size(bytes);
+    if (!size) return fail("not a PNG file (no PNG signature and IHDR header in its " +
+                           std::to_string(bytes.size()) + " bytes)");
+  } else if (encoding == "jpeg") {
+    size = jpeg_size(bytes);
+    if (!size) return fail("not a JPEG file (no frame header in its " + std::to_string(bytes.size()) + " bytes)");
+  } else {
+    return fail("'" + encoding + "' is not a compressed image encoding (png, jpeg)");
+  }
+  const auto [w, h] = *size;
+  if (w == 0 || h == 0 || w > limits::kMaxImageSide || h > limits::kMaxImageSide) {
+    return fail(std::string(encoding == "png" ? "PNG" : "JPEG") + " header claims " + std::to_string(w) + "x" +
+                std::to_string(h) + " px: each side must be 1.." + std::to_string(limits::kMaxImageSide) +
+                " (damaged or not a camera image); not decoded");
+  }
+  return {};
+}
+
 Result<std::unique_ptr<DatasetReader>> open_dataset(const std::string& path, DatasetOptions options) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (!fs::exists(path, ec)) return fail(path + ": does not exist");
   if (fs::is_regular_file(path, ec)) return open_mcap(path, std::move(options));
+  if (fs::is_directory(path, ec)) {  // an unreadable folder is said so, not "not a dataset"
+    fs::directory_iterator probe(path, ec);
+    if (ec) return fail(path + ": cannot read the folder: " + ec.message());
+  }
   if (fs::is_directory(fs::path(path) / "mav0", ec)) return open_euroc(path, std::move(options));
   if (fs::is_directory(fs::path(path) / "velodyne_points", ec) ||
       fs::is_directory(fs::path(path) / "image_00", ec)) {

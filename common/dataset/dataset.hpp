@@ -103,5 +103,15 @@ Result<std::unique_ptr<DatasetReader>> open_dataset(const std::string& path, Dat
 
 /// Width and height from a PNG file's IHDR (nullopt when not a PNG).
 std::optional<std::pair<std::uint32_t, std::uint32_t>> png_size(std::span<const std::uint8_t> bytes);
+/// Width and height from a JPEG file's frame header (SOFn; nullopt when none).
+std::optional<std::pair<std::uint32_t, std::uint32_t>> jpeg_size(std::span<const std::uint8_t> bytes);
+
+/// The guard every decode of PNG / JPEG bytes runs first (the replayer, the
+/// in-process pipeline, the tracker): the size the header claims must be
+/// within limits::kMaxImageSide per side, so a damaged or hostile header is
+/// an error ("PNG header claims 60000x60000 px, more than ...") and not an
+/// OpenCV exception or a multi-GB allocation. `encoding` is "png" or "jpeg";
+/// the caller names the source.
+Status check_image_header(std::span<const std::uint8_t> bytes, const std::string& encoding);
 
 }  // namespace omnislam::dataset

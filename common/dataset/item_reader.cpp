@@ -5,6 +5,7 @@
 #include <cstring>
 #include <map>
 
+#include "common/core/limits.hpp"
 #include "common/dataset/files.hpp"
 
 namespace omnislam::dataset::detail {
@@ -67,7 +68,10 @@ std::optional<Event> ItemReader::load(const Item& item) {
       return std::nullopt;
     }
     const auto& cam = cams[item.camera_index];
-    if (im.width != 0 && (static_cast<int>(im.width) != cam.camera.width() ||
+    // A size beyond the limits is not a calibration mismatch: the decode
+    // guard (dataset::check_image_header) names and skips that image.
+    const bool plausible = im.width <= limits::kMaxImageSide && im.height <= limits::kMaxImageSide;
+    if (im.width != 0 && plausible && (static_cast<int>(im.width) != cam.camera.width() ||
                           static_cast<int>(im.height) != cam.camera.height())) {
       warn(item.path + ": image is " + std::to_string(im.width) + "x" + std::to_string(im.height) +
            " but the calibration of " + cam.name + " says " + std::to_string(cam.camera.width()) +
@@ -87,6 +91,11 @@ std::optional<Event> ItemReader::load(const Item& item) {
          std::to_string(rec) + "-byte points (truncated?); the " + std::to_string(n) +
          " complete points are delivered, the partial one at offset " + std::to_string(n * rec) +
          " is dropped");
+  }
+  if (n > limits::kMaxScanPoints) {
+    warn(item.path + ": " + std::to_string(n) + " points, more than the " + std::to_string(limits::kMaxScanPoints) +
+         " a scan may have (limits::kMaxScanPoints); skipped");
+    return std::nullopt;
   }
   sc.xyz.resize(3 * n);
   sc.intensity.resize(n);

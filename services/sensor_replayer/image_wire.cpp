@@ -12,7 +12,15 @@ namespace omnislam::replay {
 Status encode_for_wire(dataset::ImageEvent& im, const std::string& encoding) {
   const bool compressed = im.encoding == "png" || im.encoding == "jpeg";
   if (encoding == "raw" && compressed) {
-    cv::Mat m = cv::imdecode(im.data, cv::IMREAD_UNCHANGED);
+    // The header first (a 60000x60000 claim made OpenCV throw in a read-ahead
+    // worker: the process aborted), then no exception out of the decode.
+    if (auto s = dataset::check_image_header(im.data, im.encoding); !s) return fail(s.message() + "; skipped");
+    cv::Mat m;
+    try {
+      m = cv::imdecode(im.data, cv::IMREAD_UNCHANGED);
+    } catch (const cv::Exception& e) {
+      return fail("cannot decode the " + im.encoding + " image (" + e.err + "); skipped");
+    }
     if (m.empty()) return fail("cannot decode the " + im.encoding + " image; skipped");
     if (m.channels() == 3) cv::cvtColor(m, m, cv::COLOR_BGR2RGB);
     if (m.channels() == 4) cv::cvtColor(m, m, cv::COLOR_BGRA2RGB);

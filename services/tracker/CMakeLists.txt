@@ -7,7 +7,7 @@ add_library(omnislam_tracker_shell STATIC image_decode.cpp feature_msg.cpp track
 add_library(omnislam::tracker_shell ALIAS omnislam_tracker_shell)
 target_include_directories(omnislam_tracker_shell PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(omnislam_tracker_shell PUBLIC omnislam::tracking omnislam::msg ${OpenCV_LIBS}
-                      PRIVATE fmt::fmt)
+                      PRIVATE omnislam::dataset fmt::fmt)
 
 add_executable(omnislam-tracker main.cpp)
 target_link_libraries(omnislam-tracker PRIVATE omnislam::tracker_shell omnislam::transport CLI11::CLI11)

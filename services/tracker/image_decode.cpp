@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "common/dataset/dataset.hpp"
 #include "common/msg/validate.hpp"
 
 namespace omnislam::tracker_service {
@@ -30,6 +31,7 @@ Result<cv::Mat> decode_gray(const msg::Image& image, std::string_view what) {
     return gray;
   }
   if (enc == "png" || enc == "jpeg") {
+    if (auto s = dataset::check_image_header(image.data(), enc); !s) return fail(fmt::format("{}: {}", what, s.message()));
     cv::Mat gray;
     try {
       gray = cv::imdecode(cv::Mat(1, static_cast<int>(image.data().size()), CV_8UC1, data),

@@ -1,0 +1,24 @@
+// Upper bounds on sizes that come from input (file headers, YAML values, record
+// lengths): every reader checks what the input claims against these before it
+// allocates, so a damaged or hostile file gives an error naming the file and
+// the value instead of std::length_error / std::bad_alloc / an OpenCV abort.
+// One place for all of them; docs/robustness.md lists them.
+#pragma once
+
+#include <cstdint>
+
+namespace omnislam::limits {
+
+/// Largest image width or height [px] a camera, a rig file or an image file
+/// may have (16384 = 2.7x a 6K sensor side; a 16384 x 16384 mono8 image is 256 MB).
+inline constexpr std::int64_t kMaxImageSide = 16384;
+
+/// Largest uncompressed MCAP chunk [bytes] a reader allocates (and the largest
+/// chunk size the recorder and the converter accept): 1 GiB.
+inline constexpr std::uint64_t kMaxMcapChunkBytes = 1ull << 30;
+
+/// Largest LiDAR scan [points] a reader delivers (a 128-beam sensor at 4096
+/// columns is 0.5 M points; 16 M is 32 of those).
+inline constexpr std::uint64_t kMaxScanPoints = 16ull << 20;
+
+}  // namespace omnislam::limits
