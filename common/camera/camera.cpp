@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "common/camera/unprojection_table.hpp"
+#include "common/core/limits.hpp"
 
 namespace omnislam {
 
@@ -18,6 +19,10 @@ Camera::Camera(CameraModel model, int width, int height, ValidArea area)
 Status Camera::validate() const {
   if (width_ <= 0 || height_ <= 0) {
     return fail(fmt::format("image size must be > 0, got {}x{}", width_, height_));
+  }
+  if (width_ > limits::kMaxImageSide || height_ > limits::kMaxImageSide) {
+    return fail(fmt::format("image size {}x{}: each side must be at most {} (limits::kMaxImageSide)", width_,
+                            height_, limits::kMaxImageSide));
   }
   if (!(area_.max_angle_rad > 0.0 && area_.max_angle_rad <= M_PI)) {
     return fail(fmt::format("max angle from the axis must be in (0, 180] deg, got {} deg",

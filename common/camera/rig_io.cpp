@@ -8,6 +8,8 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include "common/core/limits.hpp"
+
 namespace omnislam {
 namespace {
 
@@ -99,6 +101,10 @@ Result<std::array<int, 2>> get_resolution(const YAML::Node& parent, const std::s
   const double wd = (*v)[0], ht = (*v)[1];
   if (wd < 1 || ht < 1 || wd != std::floor(wd) || ht != std::floor(ht)) {
     return w.key(k).error(fmt::format("width and height must be positive integers, got {} {}", wd, ht));
+  }
+  if (wd > limits::kMaxImageSide || ht > limits::kMaxImageSide) {
+    return w.key(k).error(fmt::format("{}x{} px: each side must be at most {} (limits::kMaxImageSide)", wd, ht,
+                                      limits::kMaxImageSide));
   }
   return std::array<int, 2>{static_cast<int>(wd), static_cast<int>(ht)};
 }

@@ -1,5 +1,7 @@
 #include "common/mcap/compression.hpp"
 
+#include "common/core/limits.hpp"
+
 #include <lz4frame.h>
 #include <zstd.h>
 
@@ -43,6 +45,10 @@ Status decompress(Compression c, std::span<const std::uint8_t> in, std::uint64_t
   }
   // A corrupted size field must not make us allocate terabytes: no codec
   // expands more than ~ 1:65000 (zstd's theoretical maximum is below that).
+  if (uncompressed_size > limits::kMaxMcapChunkBytes) {
+    return fail("uncompressed_size " + std::to_string(uncompressed_size) + " is more than the " +
+                std::to_string(limits::kMaxMcapChunkBytes) + " bytes a chunk may hold (limits::kMaxMcapChunkBytes)");
+  }
   if (uncompressed_size > 65536ull * (in.size() + 64)) {
     return fail("uncompressed_size " + std::to_string(uncompressed_size) +
                 " is impossible for " + std::to_string(in.size()) + " compressed bytes");

@@ -49,9 +49,14 @@ Result<std::unique_ptr<Reader>> Reader::open(const std::string& path, ReaderOpti
   std::uint64_t len = 0;
   hin.u8(op);
   hin.u64(len);
-  if (op != static_cast<std::uint8_t>(Opcode::Header) || len > size - 8 - kRecordHeader) {
-    return fail(path + ": offset 8: expected a Header record, found " + op_str(op) + " of " +
-                std::to_string(len) + " bytes");
+  if (op != static_cast<std::uint8_t>(Opcode::Header)) {
+    return fail(path + ": offset 8: expected a Header record (0x01) after the magic, found " + op_str(op) +
+                ": damaged file");
+  }
+  if (len > size - 8 - kRecordHeader) {
+    return fail(path + ": offset 8: the Header record says it is " + std::to_string(len) +
+                " bytes long, more than the " + std::to_string(size - 8 - kRecordHeader) +
+                " bytes after it in the file: damaged header");
   }
   std::vector<std::uint8_t> content;
   if (auto s = r->read_at(8 + kRecordHeader, len, content); !s) return s.error();
