@@ -2,7 +2,8 @@
 // on SIGINT/SIGTERM; a killed recorder still leaves every complete chunk.
 #include <thread>
 
-#include <CLI/CLI.hpp>
+#include "common/core/cli.hpp"
+#include "common/core/limits.hpp"
 
 #include "common/transport/health.hpp"
 
@@ -23,7 +24,8 @@ int main(int argc, char** argv) {
   app.add_option("output", c.output, "MCAP file to write")->required();
   app.add_option("--topics", c.topics, "topics to record (default: every omnislam topic)");
   app.add_option("--exclude", c.exclude, "topics or patterns not to record, e.g. 'omnislam/cam/<i>/image'");
-  app.add_option("--cameras", c.cameras, "camera indices 0..N-1 for per-camera topics when recording all")->capture_default_str();
+  app.add_option("--cameras", c.cameras, "camera indices 0..N-1 for per-camera topics when recording all")
+      ->check(cli::range(1, 64))->capture_default_str();
   app.add_option("--qos", c.qos, "QoS profile for the data topics instead of each topic's own (e.g. stream)");
   app.add_flag("--ack", c.ack, "publish a FrameAck for every complete frame (lockstep replay -> record)");
   app.add_option("--ack-service", c.ack_service, "service name in the FrameAck")->capture_default_str();
@@ -34,12 +36,15 @@ int main(int argc, char** argv) {
   app.add_option("--ack-topic", c.ack_topic, "FrameAck topic")->capture_default_str();
   app.add_option("--compression", compression, "chunk compression: zstd | lz4 | none")
       ->check(CLI::IsMember({"zstd", "lz4", "none"}))->capture_default_str();
-  app.add_option("--chunk-size", chunk_mb, "MB of uncompressed data per chunk")->capture_default_str();
-  app.add_option("--chunk-duration", chunk_s, "seconds of log time per chunk (0 = no limit)")->capture_default_str();
-  app.add_option("--duration", duration_s, "stop after ... seconds (0 = until SIGINT/SIGTERM)")->capture_default_str();
-  app.add_option("--log-level", log_level, "trace | debug | info | warn | error")->capture_default_str();
+  app.add_option("--chunk-size", chunk_mb, "MB of uncompressed data per chunk")
+      ->check(cli::range(0.001, static_cast<double>(limits::kMaxMcapChunkBytes >> 20)))->capture_default_str();
+  app.add_option("--chunk-duration", chunk_s, "seconds of log time per chunk (0 = no limit)")
+      ->check(cli::at_least(0))->capture_default_str();
+  app.add_option("--duration", duration_s, "stop after ... seconds (0 = until SIGINT/SIGTERM)")
+      ->check(cli::at_least(0))->capture_default_str();
+  cli::add_log_level(app, log_level);
   transport::add_transport_options(app, tcli);
-  CLI11_PARSE(app, argc, argv);
+  if (auto rc = cli::parse(app, argc, argv)) return *rc;
 
   init_logging("record", log_level);
   transport::install_stop_handlers();
@@ -88,6 +93,10 @@ int main(int argc, char** argv) {
   std::fprintf(stdout, "recorded %llu messages (%llu bytes), %llu acks, to %s\n",
                static_cast<unsigned long long>(st.messages), static_cast<unsigned long long>(st.bytes),
                static_cast<unsigned long long>(st.acks), c.output.c_str());
+  if (st.write_errors) {
+    log().error("{} message(s) could not be written to {} (first: {}); the file keeps the {} written before",
+                st.write_errors, c.output, st.first_write_error, st.messages);
+  }
   if (!s) {
     log().error("{}", s.message());
     return 1;

@@ -85,8 +85,13 @@ void Recorder::on_sample(const std::string& topic, const std::string& type, tran
   const auto publish = s.source_timestamp_ns > 0 ? static_cast<std::uint64_t>(s.source_timestamp_ns)
                                                  : static_cast<std::uint64_t>(now);
   if (auto st = writer_->write_cdr(topic, type, s.cdr, static_cast<std::uint64_t>(now), publish); !st) {
-    ++stats_.write_errors;
-    log().error("{}", st.message());
+    // The first failure is reported (a full disk would otherwise log every
+    // sample); the file keeps every chunk written before it.
+    if (stats_.write_errors++ == 0) {
+      stats_.first_write_error = st.message();
+      log().error("{}; the file keeps what was written before; further write errors are only counted",
+                  st.message());
+    }
     return;
   }
   ++stats_.messages;
@@ -147,6 +152,7 @@ Status Recorder::close() {
   std::lock_guard<std::mutex> lock(mutex_);
   if (closed_) return {};
   closed_ = true;
+  if (!writer_) return {};  // create() failed before the file was open (measured: a segfault here)
   return writer_->close();
 }
 

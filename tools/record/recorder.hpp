@@ -41,6 +41,7 @@ struct RecorderConfig {
 struct RecorderStats {
   std::uint64_t messages = 0, bytes = 0, acks = 0, write_errors = 0;
   std::map<std::string, std::uint64_t> per_topic;
+  std::string first_write_error;  ///< the message of the first failed write ("" = none)
 };
 
 class Recorder {
