@@ -1,15 +1,19 @@
 // omnislam-convert: EuRoC/KITTI folder (or MCAP) -> MCAP, and MCAP (or a
 // folder) -> EuRoC folder. PNG/JPEG bytes pass through unchanged, so folder
 // -> MCAP -> folder gives the same image and scan files.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 
-#include <CLI/CLI.hpp>
+#include <unistd.h>
+
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "common/core/cli.hpp"
+#include "common/core/limits.hpp"
 #include "common/core/log.hpp"
 #include "common/dataset/convert.hpp"
 #include "common/mcap/reader.hpp"
@@ -45,8 +49,8 @@ bool is_sensor_data(const std::filesystem::path& rel) {
   return (parts.size() == 3 && parts[2] == "data.csv") || (parts.size() == 4 && parts[2] == "data");
 }
 
-Result<std::size_t> attach_folder_files(const std::filesystem::path& root, const std::filesystem::path& output,
-                                        mcap::Writer& w) {
+Result<std::size_t> attach_folder_files(const std::filesystem::path& root,
+                                        const std::vector<std::filesystem::path>& outputs, mcap::Writer& w) {
   std::size_t n = 0;
   std::error_code ec;
   for (const auto& e : std::filesystem::recursive_directory_iterator(root)) {
@@ -55,8 +59,11 @@ Result<std::size_t> attach_folder_files(const std::filesystem::path& root, const
     if (is_sensor_data(rel)) continue;
     // The output itself when it is written into the input folder (measured: a
     // 1.7 GB MCAP carried an 881 MB attachment of its own first half, which
-    // every reader then loaded at open).
-    if (std::filesystem::equivalent(e.path(), output, ec)) continue;
+    // every reader then loaded at open). Both the file being written and the
+    // output it will replace.
+    if (std::any_of(outputs.begin(), outputs.end(),
+                    [&](const std::filesystem::path& o) { return std::filesystem::equivalent(e.path(), o, ec); }))
+      continue;
     std::ifstream in(e.path(), std::ios::binary);
     mcap::Attachment a;
     a.name = rel.generic_string();
@@ -102,13 +109,26 @@ int main(int argc, char** argv) {
   app.add_option("output", output, "output: a name ending in .mcap writes MCAP, anything else an EuRoC folder")->required();
   app.add_option("--compression", compression, "MCAP chunk compression: zstd | lz4 | none")
       ->check(CLI::IsMember({"zstd", "lz4", "none"}))->capture_default_str();
-  app.add_option("--chunk-size", chunk_mb, "MB of uncompressed data per MCAP chunk")->capture_default_str();
+  app.add_option("--chunk-size", chunk_mb, "MB of uncompressed data per MCAP chunk")
+      ->check(cli::range(0.001, static_cast<double>(limits::kMaxMcapChunkBytes >> 20)))->capture_default_str();
   app.add_option("--image-encoding", image_encoding,
                  "to MCAP: keep (PNG/JPEG bytes as they are) | raw (decoded to mono8/rgb8/mono16 pixels, as a "
                  "camera driver delivers them: replay then costs no decode)")
       ->check(CLI::IsMember({"keep", "raw"}))->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  if (auto rc = cli::parse(app, argc, argv)) return *rc;
   init_logging("convert", "info");
+  namespace fs = std::filesystem;
+  // The output must not be the input (measured: `convert x.mcap x.mcap` left
+  // 23 KB of an 18 MB recording, exit 0): the same file by any name, a
+  // symlink or a hard link included.
+  {
+    std::error_code ec;
+    if (fs::exists(output, ec) && fs::equivalent(input, output, ec)) {
+      std::fprintf(stderr, "error: output %s is the input %s (the same file); nothing written\n", output.c_str(),
+                   input.c_str());
+      return 2;
+    }
+  }
 
   auto in = dataset::open_dataset(input);
   if (!in) {
@@ -121,7 +141,10 @@ int main(int argc, char** argv) {
     o.compression = *mcap::parse_compression(compression);
     o.chunk_size = static_cast<std::uint64_t>(chunk_mb * 1024 * 1024);
     o.chunk_duration_ns = 0;
-    auto w = dataset::ContractMcapWriter::open(output, o);
+    // Written to a temporary file beside the output and renamed over it only
+    // when complete: a failed convert leaves an existing output as it was.
+    const std::string partial = output + ".partial-" + std::to_string(::getpid());
+    auto w = dataset::ContractMcapWriter::open(partial, o);
     if (!w) {
       std::fprintf(stderr, "error: %s\n", w.message().c_str());
       return 2;
@@ -130,11 +153,20 @@ int main(int argc, char** argv) {
     if (image_encoding == "raw") prepare = [](dataset::ImageEvent& im) { return replay::encode_for_wire(im, "raw"); };
     st = dataset::dataset_to_mcap(**in, **w, prepare);
     if (st && std::filesystem::is_directory(input)) {
-      auto n = attach_folder_files(input, output, (*w)->raw());
+      auto n = attach_folder_files(input, {output, partial}, (*w)->raw());
       if (!n) st = n.error();
       else std::printf("%zu other file(s) of the folder attached\n", *n);
     }
     if (auto s = (*w)->close(); st && !s) st = s.error();
+    std::error_code ec;
+    if (st) {
+      fs::rename(partial, output, ec);
+      if (ec) st = fail(output + ": cannot rename " + partial + " to it: " + ec.message());
+    }
+    if (!st) {
+      fs::remove(partial, ec);
+      if (fs::exists(output, ec)) std::fprintf(stderr, "note: %s is unchanged\n", output.c_str());
+    }
   } else {
     auto w = dataset::EurocWriter::create(output);
     if (!w) {
