@@ -2,6 +2,8 @@
 
 #include <cassert>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 
 #include <fmt/format.h>
 
@@ -27,6 +29,18 @@ Status SequenceOptions::validate() const {
   }
   if (!(duration_s > 0.0 && duration_s <= 3600.0)) {
     return fail(fmt::format("sequence.duration_s: must be in (0, 3600] s, got {}", duration_s));
+  }
+  {
+    // Every stamp (start + duration + the LiDAR's offsets, up to 2 s) must fit
+    // in int64 ns: a start near INT64_MAX wrapped to negative stamps, exit 0.
+    constexpr std::int64_t kMaxNs = std::numeric_limits<std::int64_t>::max();
+    const std::int64_t span_ns = static_cast<std::int64_t>(std::ceil(duration_s * 1e9)) + 3'000'000'000LL;
+    const std::int64_t start = trajectory_options.start_ns;
+    if (start < 0 || start > kMaxNs - span_ns) {
+      return fail(fmt::format(
+          "sequence.start_ns: must be in [0, {}] so that start + duration ({} s) + 3 s fits in int64 ns, got {}",
+          kMaxNs - span_ns, duration_s, start));
+    }
   }
   if (!(camera_rate_hz > 0.0 && camera_rate_hz <= 200.0)) {
     return fail(fmt::format("sequence.camera_rate_hz: must be in (0, 200], got {}", camera_rate_hz));

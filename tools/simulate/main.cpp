@@ -11,9 +11,9 @@
 #include <iostream>
 #include <string>
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include "common/core/cli.hpp"
 #include "fusion/sim/dataset_writer.hpp"
 #include "fusion/sim/presets.hpp"
 #include "fusion/sim/sequence.hpp"
@@ -154,7 +154,7 @@ int main(int argc, char** argv) {
   auto* calib_lm = app.add_option("--calib-error-lidar-m", a.calib_lidar_m,
                                   "calibration error: translation of the LiDAR, m (implies --calib-error)")
                        ->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  if (auto r = cli::parse(app, argc, argv)) return *r;
   a.calib_error = a.calib_error || calib_cd->count() || calib_cm->count() || calib_ld->count() ||
                   calib_lm->count();
 
@@ -177,6 +177,7 @@ int main(int argc, char** argv) {
         {"trajectory speed", "--speed"},
         {"trajectory height_m", "--height"},
         {"trajectory corner_radius_m", "--corner-radius"},
+        {"sequence.start_ns", "--start-ns"},
         {"sequence.duration_s", "--duration"},
         {"sequence.camera_rate_hz", "--camera-rate"},
         {"sequence.lidar_rate_hz", "--lidar-rate / --camera-rate"},
