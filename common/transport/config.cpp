@@ -2,6 +2,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 
 #include <yaml-cpp/yaml.h>
 
@@ -31,6 +32,10 @@ Status TransportConfig::validate() const {
 Result<TransportConfig> TransportConfig::from_yaml_file(const std::string& path) {
   TransportConfig cfg;
   YAML::Node root;
+  if (std::ifstream probe(path); !probe) {  // yaml-cpp says only "bad file: <path>"
+    return fail(path + ": cannot open the config file: " +
+                (std::filesystem::exists(path) ? "not readable" : "no such file"));
+  }
   try {
     root = YAML::LoadFile(path);
   } catch (const YAML::Exception& e) {

@@ -1,6 +1,9 @@
 #include "services/pipeline/inprocess.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -213,6 +216,8 @@ Result<RunResult> run_dataset(const std::string& input, const PipelineOptions& o
     }
     const TimeNs stamp = dataset::event_stamp(*e);
     if (!t0) t0 = stamp;
+    if (!result.first_stamp_ns) result.first_stamp_ns = stamp;
+    result.last_stamp_ns = std::max(result.last_stamp_ns, stamp);
     if (stamp < *t0 + s_to_ns(run.start_s)) continue;
     if (run.end_s > 0 && stamp > *t0 + s_to_ns(run.end_s)) break;
     if (auto* im = std::get_if<dataset::ImageEvent>(e)) {
@@ -247,6 +252,11 @@ Result<RunResult> run_dataset(const std::string& input, const PipelineOptions& o
 
 Result<PipelineOptions> read_pipeline_options(const std::string& yaml_path) {
   PipelineOptions o;
+  // Said plainly (yaml-cpp's own words were "bad file: <path>").
+  if (std::ifstream probe(yaml_path); !probe) {
+    return fail(yaml_path + ": cannot open the pipeline config file: " +
+                (std::filesystem::exists(yaml_path) ? "not readable" : "no such file"));
+  }
   try {
     const YAML::Node root = YAML::LoadFile(yaml_path);
     if (root["tracker"]) {

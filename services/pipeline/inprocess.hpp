@@ -113,6 +113,9 @@ struct RunResult {
   std::vector<FrameResult> frames;
   std::size_t frames_without_pose = 0;
   std::size_t bad_images = 0;
+  /// Stamps of the first and last event of the data (whatever --start/--end
+  /// kept): "--start is past the end" is said with them. 0 = no data.
+  TimeNs first_stamp_ns = 0, last_stamp_ns = 0;
 };
 
 /// Reads a dataset (EuRoC/KITTI folder or MCAP, dataset::open_dataset) and

@@ -9,10 +9,10 @@
 #include <numeric>
 #include <sstream>
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
 #include <Eigen/Geometry>
 
+#include "common/core/cli.hpp"
 #include "common/core/log.hpp"
 #include "common/eval/evaluate.hpp"
 #include "common/eval/trajectory_io.hpp"
@@ -48,21 +48,29 @@ int main(int argc, char** argv) {
   CLI::App app{"omnislam-inprocess: the whole pipeline in one process (no DDS) on a dataset folder or MCAP"};
   app.add_option("INPUT", input, "dataset folder (EuRoC/ASL, KITTI raw) or MCAP file")->required();
   app.add_option("--config", config_path, "YAML with tracker:, depth:, budget:, optimiser: sections (all optional)");
-  app.add_option("--budget", budget, "total feature budget B per frame (overrides budget.total_budget); 0 = all features");
+  app.add_option("--budget", budget, "total feature budget B per frame (overrides budget.total_budget); 0 = all features")
+      ->check(cli::range(0, 1e6));
   app.add_flag("--no-lidar", no_lidar, "ignore the LiDAR: no depth stage, the map is up to scale");
   app.add_flag("--single-centre", single_centre,
                "the seed's single panoramic centre instead of one ray origin per camera (comparison)");
-  app.add_option("--start", start_s, "skip data before first stamp + START [s]")->capture_default_str();
-  app.add_option("--end", end_s, "stop after first stamp + END [s]; 0 = to the end")->capture_default_str();
+  app.add_option("--start", start_s, "skip data before first stamp + START [s]")
+      ->check(cli::at_least(0))->capture_default_str();
+  app.add_option("--end", end_s, "stop after first stamp + END [s]; 0 = to the end")
+      ->check(cli::at_least(0))->capture_default_str();
   app.add_option("--max-frames", max_frames, "stop after this many frames; 0 = all");
   app.add_option("--out", out_path, "write the poses as a TUM trajectory (t x y z qx qy qz qw)");
   app.add_option("--stats", stats_path, "write per-frame numbers as CSV (state, features, selected, stage ms)");
   app.add_option("--ground-truth", gt_path,
                  "reference trajectory (TUM/EuRoC, e.g. the simulator's groundtruth_tum.txt): prints ATE "
                  "(SE(3) alignment when metric, Sim(3) when up to scale) and the error on the progress line");
-  app.add_option("--progress", progress_s, "progress line on stderr every ... [s]; 0 = none")->capture_default_str();
-  app.add_option("--log-level", log_level, "trace | debug | info | warn | error | off")->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  app.add_option("--progress", progress_s, "progress line on stderr every ... [s]; 0 = none")
+      ->check(cli::at_least(0))->capture_default_str();
+  cli::add_log_level(app, log_level);
+  if (auto rc = cli::parse(app, argc, argv)) return *rc;
+  if (end_s > 0 && end_s <= start_s) {
+    std::fprintf(stderr, "error: --end %g s must be after --start %g s (or 0 = to the end)\n", end_s, start_s);
+    return 2;
+  }
   init_logging("inprocess", log_level);
 
   pipeline::PipelineOptions options;
@@ -113,6 +121,10 @@ int main(int argc, char** argv) {
   est.source = "omnislam-inprocess";
   est.has_stamps = true;
   bool metric = true;
+  // Only a pose the estimator tracked is a result: INITIALISING frames carry
+  // the identity (measured: a run that never initialised reported "20 with a
+  // pose (0 lost)" and an ATE of the identity trajectory).
+  auto from_tracking = [](const msg::RigPose& p) { return p.state() != msg::TRACKING_INITIALISING; };
 
   pipeline::RunOptions run;
   run.start_s = start_s;
@@ -121,7 +133,7 @@ int main(int argc, char** argv) {
   run.on_frame = [&](const pipeline::FrameResult& r) {
     ++n;
     auto T = msg::from_msg(r.pose.T_world_rig(), "RigPose");
-    if (T) est.poses.push_back({r.stamp_ns, *T});
+    if (T && from_tracking(r.pose)) est.poses.push_back({r.stamp_ns, *T});
     if (r.pose.state() == msg::TRACKING_UP_TO_SCALE) metric = false;
     if (out && T) out << tum_line(r.stamp_ns, *T) << '\n';
     if (stats)
@@ -146,25 +158,54 @@ int main(int argc, char** argv) {
   const double wall = ns_to_s(steady_now_ns() - wall0);
 
   std::vector<double> opt_ms, trk_ms, dep_ms, bud_ms;
-  std::size_t lost = 0, sel = 0, feats = 0;
+  std::size_t tracked = 0, degraded = 0, lost = 0, initialising = 0, sel = 0, feats = 0;
   for (const auto& f : result->frames) {
     opt_ms.push_back(f.optimiser_ms);
     trk_ms.push_back(f.tracker_ms);
     dep_ms.push_back(f.depth_ms);
     bud_ms.push_back(f.budget_ms);
-    lost += f.pose.state() == msg::TRACKING_LOST;
+    switch (f.pose.state()) {
+      case msg::TRACKING_INITIALISING: ++initialising; break;
+      case msg::TRACKING_LOST: ++lost; break;
+      case msg::TRACKING_DEGRADED: ++degraded; break;
+      default: ++tracked; break;  // METRIC, UP_TO_SCALE, RELOCALISED
+    }
     sel += f.selected;
     feats += f.features;
   }
+  const std::size_t processed = result->frames.size() + result->frames_without_pose;
+  if (processed == 0) {
+    // Nothing ran: say why instead of "0 frames", exit 0.
+    const double span_s = ns_to_s(result->last_stamp_ns - result->first_stamp_ns);
+    if (result->first_stamp_ns == 0)
+      std::fprintf(stderr, "error: %s: no image in the data; no frame processed\n", input.c_str());
+    else if (start_s > 0 && start_s > span_s)
+      std::fprintf(stderr, "error: --start %g s is past the end of the data (%s spans %.3f s); no frame processed\n",
+                   start_s, input.c_str(), span_s);
+    else
+      std::fprintf(stderr, "error: %s: no frame between --start %g s and --end %g s (the data spans %.3f s)\n",
+                   input.c_str(), start_s, end_s, span_s);
+    return 1;
+  }
   const double nf = std::max<double>(1, static_cast<double>(result->frames.size()));
   auto mean = [&](const std::vector<double>& v) { return std::accumulate(v.begin(), v.end(), 0.0) / nf; };
-  std::printf("frames: %zu with a pose (%zu lost), %zu without; %.1f frames/s\n", result->frames.size(), lost,
-              result->frames_without_pose, static_cast<double>(result->frames.size()) / std::max(wall, 1e-9));
+  std::printf("frames: %zu with a pose (%zu tracked, %zu degraded, %zu lost, %zu initialising), %zu without; "
+              "%.1f frames/s\n",
+              result->frames.size(), tracked, degraded, lost, initialising, result->frames_without_pose,
+              static_cast<double>(result->frames.size()) / std::max(wall, 1e-9));
+  if (result->bad_images)
+    std::printf("images skipped (unreadable, warned above): %zu\n", result->bad_images);
+  const bool never_tracked = tracked + degraded + lost == 0;
+  if (never_tracked)
+    std::printf("tracking never initialised: no frame of the %zu has a tracked pose (all INITIALISING)\n",
+                result->frames.size());
   std::printf("features per frame: %.0f published, %.0f selected\n", static_cast<double>(feats) / nf,
               static_cast<double>(sel) / nf);
   std::printf("ms per frame (mean, all cameras): tracker %.2f, depth %.2f, budget %.3f, optimiser %.2f (p90 %.2f)\n",
               mean(trk_ms), mean(dep_ms), mean(bud_ms), mean(opt_ms), percentile(opt_ms, 0.9));
-  if (gt) {
+  if (gt && never_tracked) {
+    std::printf("ATE: not computed: tracking never initialised\n");
+  } else if (gt) {
     eval::EvaluationConfig ec;
     ec.align = metric ? eval::AlignMode::se3 : eval::AlignMode::sim3;
     auto e = eval::evaluate(*gt, est, ec);
@@ -182,5 +223,5 @@ int main(int argc, char** argv) {
                   e->alignment.scale);
     }
   }
-  return 0;
+  return never_tracked ? 3 : 0;
 }
