@@ -129,6 +129,10 @@ Result<std::unique_ptr<DatasetReader>> open_euroc(const std::string& root, Datas
       warn(csv.string() + ": missing or unreadable; no data from " + dir.filename().string());
       return;
     }
+    if (lines->empty()) {
+      warn(csv.string() + ": no data lines (only a header or comments); no data from " + dir.filename().string());
+      return;
+    }
     for (const auto& l : *lines) {
       const std::string where = csv.string() + ":" + std::to_string(l.line);
       std::int64_t stamp = 0;
