@@ -12,8 +12,6 @@
 #include <vector>
 
 #include <CLI/CLI.hpp>
-
-#include "common/core/cli.hpp"
 #include <nlohmann/json.hpp>
 
 using nlohmann::json;
@@ -122,7 +120,7 @@ int main(int argc, char** argv) {
   app.add_option("--transport-text", transport_text, "omnislam-bench-transport output");
   app.add_option("--param", params, "key=value recorded with the results (repeatable)");
   app.add_option("--json", json_path, "write the combined JSON here");
-  if (auto rc = omnislam::cli::parse(app, argc, argv)) return *rc;
+  CLI11_PARSE(app, argc, argv);
 
   json all;
   all["params"] = json::object();
