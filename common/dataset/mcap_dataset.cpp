@@ -401,7 +401,9 @@ class McapDataset : public DatasetReader {
     if (!c.ok()) return warn_none(where + ": malformed sensor_msgs/msg/PointCloud2 CDR; skipped");
     if (big) return warn_none(where + ": big-endian point data is not supported; skipped");
     const std::uint64_t n = static_cast<std::uint64_t>(height) * width;
-    if (point_step == 0 || n * point_step > data.size()) {
+    // n > size / step, not n * step > size: height x width x point_step of a
+    // damaged message overflows 64 bits and passed the check.
+    if (point_step == 0 || n > data.size() / point_step) {
       return warn_none(where + ": " + std::to_string(n) + " points of " + std::to_string(point_step) +
                        " bytes do not fit in " + std::to_string(data.size()) + " data bytes; skipped");
     }

@@ -7,6 +7,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "common/core/limits.hpp"
+
 namespace omnislam::replay {
 
 Status encode_for_wire(dataset::ImageEvent& im, const std::string& encoding) {
@@ -22,8 +24,12 @@ Status encode_for_wire(dataset::ImageEvent& im, const std::string& encoding) {
       return fail("cannot decode the " + im.encoding + " image (" + e.err + "); skipped");
     }
     if (m.empty()) return fail("cannot decode the " + im.encoding + " image; skipped");
-    if (m.channels() == 3) cv::cvtColor(m, m, cv::COLOR_BGR2RGB);
-    if (m.channels() == 4) cv::cvtColor(m, m, cv::COLOR_BGRA2RGB);
+    try {
+      if (m.channels() == 3) cv::cvtColor(m, m, cv::COLOR_BGR2RGB);
+      if (m.channels() == 4) cv::cvtColor(m, m, cv::COLOR_BGRA2RGB);
+    } catch (const cv::Exception& e) {
+      return fail("cannot convert the decoded " + im.encoding + " image (" + e.err + "); skipped");
+    }
     if (m.depth() == CV_8U) {
       im.encoding = m.channels() == 1 ? "mono8" : "rgb8";
     } else if (m.depth() == CV_16U && m.channels() == 1) {
@@ -38,11 +44,23 @@ Status encode_for_wire(dataset::ImageEvent& im, const std::string& encoding) {
     for (int r = 0; r < m.rows; ++r) std::memcpy(im.data.data() + r * im.step, m.ptr(r), im.step);
   } else if (encoding == "png" && !compressed) {
     const int type = im.encoding == "mono8" ? CV_8UC1 : im.encoding == "mono16" ? CV_16UC1 : CV_8UC3;
-    cv::Mat m(static_cast<int>(im.height), static_cast<int>(im.width), type, im.data.data(), im.step);
-    cv::Mat bgr = m;
-    if (im.encoding == "rgb8") cv::cvtColor(m, bgr, cv::COLOR_RGB2BGR);
+    const std::uint64_t row = static_cast<std::uint64_t>(im.width) * CV_ELEM_SIZE(type);
+    // The pixels are wrapped, not copied: a size the bytes do not hold would be read past their end.
+    if (im.width == 0 || im.height == 0 || im.width > limits::kMaxImageSide || im.height > limits::kMaxImageSide ||
+        im.step < row || static_cast<std::uint64_t>(im.step) * im.height > im.data.size()) {
+      return fail(im.encoding + " image of " + std::to_string(im.width) + "x" + std::to_string(im.height) +
+                  " px, step " + std::to_string(im.step) + ", " + std::to_string(im.data.size()) +
+                  " bytes: the sizes do not fit the data; skipped");
+    }
     std::vector<std::uint8_t> png;
-    if (!cv::imencode(".png", bgr, png)) return fail("cannot encode as PNG; skipped");
+    try {
+      cv::Mat m(static_cast<int>(im.height), static_cast<int>(im.width), type, im.data.data(), im.step);
+      cv::Mat bgr = m;
+      if (im.encoding == "rgb8") cv::cvtColor(m, bgr, cv::COLOR_RGB2BGR);
+      if (!cv::imencode(".png", bgr, png)) return fail("cannot encode as PNG; skipped");
+    } catch (const cv::Exception& e) {
+      return fail("cannot encode as PNG (" + e.err + "); skipped");
+    }
     im.data = std::move(png);
     im.encoding = "png";
     im.step = 0;

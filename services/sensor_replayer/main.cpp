@@ -7,6 +7,7 @@
 #include <thread>
 
 #include <CLI/CLI.hpp>
+#include <fmt/format.h>
 
 #include "common/core/cli.hpp"
 #include "common/core/log.hpp"
@@ -125,7 +126,7 @@ int main(int argc, char** argv) {
   const auto st = (*replayer)->stats();
   if (st.frames == 0 && !stopped) {  // said, not a silent exit 0
     log().error("{}: no frame published{}", c.input,
-                c.start_s > 0 ? " (--start " + std::to_string(c.start_s) + " s is past the end of the data?)" : "");
+                c.start_s > 0 ? fmt::format(" (--start {} s is past the end of the data?)", c.start_s) : std::string());
     return 1;
   }
   log().info("done: {} frames, {} images, {} scans, {} ack timeouts, {} bad images, {} frames skipped at the input",

@@ -16,7 +16,7 @@ target_compile_definitions(test_robustness PRIVATE
   OMNISLAM_DEPLOY_DIR="${PROJECT_SOURCE_DIR}/deploy"
   OMNISLAM_ROBUSTNESS_DOC="${PROJECT_SOURCE_DIR}/docs/robustness.md"
   OMNISLAM_ROBUSTNESS_WORK="${CMAKE_CURRENT_BINARY_DIR}/work")
-target_link_libraries(test_robustness PRIVATE omnislam::dataset omnislam::camera omnislam::mcap
+target_link_libraries(test_robustness PRIVATE omnislam::dataset omnislam::camera omnislam::mcap omnislam::tracker_shell omnislam::image_wire
                       opencv_core opencv_imgcodecs GTest::gtest_main)
 add_dependencies(test_robustness omnislam-inprocess omnislam-sensor-replayer omnislam-record omnislam-convert
                  omnislam-simulate omnislam-cli)

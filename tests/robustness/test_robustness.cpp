@@ -23,6 +23,8 @@
 #include "common/mcap/crc32.hpp"
 #include "common/mcap/reader.hpp"
 #include "common/mcap/writer.hpp"
+#include "services/sensor_replayer/image_wire.hpp"
+#include "services/tracker/image_decode.hpp"
 #include "tests/robustness/robustness_util.hpp"
 
 using namespace omnislam;
@@ -128,6 +130,51 @@ TEST(BadImage, HeaderGuardNamesClaimedSize) {
   const auto st = dataset::check_image_header(cut, "png");
   ASSERT_FALSE(st.ok());
   EXPECT_NE(st.message().find("not a PNG"), std::string::npos) << st.message();
+}
+
+TEST(BadImage, HugePngOnTheWireRefusedByTracker) {
+  // --image-encoding png: the tracker decodes the file bytes itself.
+  TempDir dir;
+  std::vector<std::uint8_t> png;
+  ASSERT_TRUE(cv::imencode(".png", cv::Mat(40, 60, CV_8UC1, cv::Scalar(90)), png));
+  write_bytes(dir / "big.png", png);
+  claim_png_size(dir / "big.png", 60000, 60000);
+  msg::Image m;
+  m.encoding("png");
+  m.width(60000);
+  m.height(60000);
+  m.data(read_bytes(dir / "big.png"));
+  const auto g = tracker_service::decode_gray(m, "omnislam/cam/0/image");
+  ASSERT_FALSE(g.ok());
+  EXPECT_EQ(g.message().find("omnislam/cam/0/image: PNG header claims 60000x60000 px"), 0u) << g.message();
+  m.data(png);
+  m.width(60);
+  m.height(40);
+  const auto ok = tracker_service::decode_gray(m, "omnislam/cam/0/image");
+  ASSERT_TRUE(ok.ok()) << ok.message();
+  EXPECT_EQ(ok->cols, 60);
+}
+
+TEST(BadImage, RawPixelsShorterThanClaimedRefused) {
+  // An MCAP image whose width/height/step claim more than its bytes, encoded
+  // as PNG (replayer --image-encoding png, convert MCAP -> folder): OpenCV
+  // would wrap and read past the end of the data.
+  dataset::ImageEvent im;
+  im.encoding = "mono8";
+  im.width = 100;
+  im.height = 100;
+  im.step = 100;
+  im.data.assign(5000, 7);
+  auto s = replay::encode_for_wire(im, "png");
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("mono8 image of 100x100 px, step 100, 5000 bytes: the sizes do not fit the data"),
+            std::string::npos)
+      << s.message();
+  im.height = 50;  // what the bytes hold
+  s = replay::encode_for_wire(im, "png");
+  ASSERT_TRUE(s.ok()) << s.message();
+  EXPECT_EQ(im.encoding, "png");
+  EXPECT_EQ(dataset::png_size(im.data), std::make_pair(100u, 50u));
 }
 
 TEST(BadImage, HugePngSkippedByInprocess) {
@@ -469,6 +516,11 @@ TEST(BadRunResult, StartPastEndSaysSo) {
   expect_no_signal(o);
   EXPECT_EQ(o.code(), 1) << o.describe();
   expect_has(o, "--start 1000 s is past the end of the data (" + seq.string() + " spans 1.9");
+  const auto r = run({kReplayer, seq.string(), "--start", "1000", "--speed", "20", "--progress", "0", "--config",
+                      kCyclone, "--domain", "171"});
+  expect_no_signal(r);
+  EXPECT_EQ(r.code(), 1) << r.describe();
+  expect_has(r, seq.string() + ": no frame published (--start 1000 s is past the end of the data?)");
 }
 
 // ---- command-line values ----------------------------------------------------------

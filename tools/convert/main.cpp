@@ -8,9 +8,6 @@
 
 #include <unistd.h>
 
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "common/core/cli.hpp"
 #include "common/core/limits.hpp"
@@ -23,19 +20,14 @@ using namespace omnislam;
 
 namespace {
 
+// Raw pixels -> PNG with the replayer's encoder (one place that checks the
+// sizes against the bytes before OpenCV wraps them).
 Result<std::vector<std::uint8_t>> encode_png(const dataset::ImageEvent& im) {
-  int type = 0;
-  if (im.encoding == "mono8") type = CV_8UC1;
-  else if (im.encoding == "mono16") type = CV_16UC1;
-  else if (im.encoding == "rgb8" || im.encoding == "bgr8") type = CV_8UC3;
-  else return fail("cannot write a " + im.encoding + " image as PNG");
-  cv::Mat m(static_cast<int>(im.height), static_cast<int>(im.width), type,
-            const_cast<std::uint8_t*>(im.data.data()), im.step);
-  cv::Mat out = m;
-  if (im.encoding == "rgb8") cv::cvtColor(m, out, cv::COLOR_RGB2BGR);
-  std::vector<std::uint8_t> png;
-  if (!cv::imencode(".png", out, png)) return fail("PNG encoding failed");
-  return png;
+  if (im.encoding != "mono8" && im.encoding != "mono16" && im.encoding != "rgb8" && im.encoding != "bgr8")
+    return fail("cannot write a " + im.encoding + " image as PNG");
+  dataset::ImageEvent copy = im;
+  if (auto s = replay::encode_for_wire(copy, "png"); !s) return s.error();
+  return std::move(copy.data);
 }
 
 // Files of a folder that are not sensor data (ground truth, sensor.yaml,
