@@ -2,7 +2,8 @@
 # would (issue #18); each test is a row of docs/robustness.md, and
 # test_catalogue.cpp checks the table against the tests. The tests spawn
 # processes (some over loopback DDS, domains 171..173): labelled multiprocess
-# like the other process-running tests (tests/tools, tests/cli).
+# like the other process-running tests (tests/tools, tests/cli). CTest names
+# them robustness.<Suite>.<Test> (ctest -R robust).
 find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
 add_executable(test_robustness test_robustness.cpp test_catalogue.cpp)
 target_include_directories(test_robustness PRIVATE ${PROJECT_SOURCE_DIR})
@@ -20,4 +21,4 @@ target_link_libraries(test_robustness PRIVATE omnislam::dataset omnislam::camera
                       opencv_core opencv_imgcodecs GTest::gtest_main)
 add_dependencies(test_robustness omnislam-inprocess omnislam-sensor-replayer omnislam-record omnislam-convert
                  omnislam-simulate omnislam-cli)
-gtest_discover_tests(test_robustness PROPERTIES LABELS multiprocess RUN_SERIAL TRUE TIMEOUT 180)
+gtest_discover_tests(test_robustness TEST_PREFIX "robustness." PROPERTIES LABELS multiprocess RUN_SERIAL TRUE TIMEOUT 180)
