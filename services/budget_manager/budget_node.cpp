@@ -42,6 +42,8 @@ Status BudgetNode::set_rig(const Rig& rig) {
   }
   has_lidar_ = rig.lidar.has_value();
   const std::size_t n = rig.cameras.size();
+  missing_in_a_row_.resize(n, {0, 0});
+  silent_.resize(n, {false, false});
   for (auto& [stamp, p] : pending_) {
     p.features.resize(n);
     p.depths.resize(n);
@@ -52,10 +54,39 @@ Status BudgetNode::set_rig(const Rig& rig) {
 
 bool BudgetNode::complete(const Pending& p) const {
   for (std::size_t c = 0; c < p.features.size(); ++c) {
-    if (!p.features[c]) return false;
-    if (expects_depth() && !p.depth_done[c]) return false;
+    const bool silent_features = c < silent_.size() && silent_[c][0];
+    const bool silent_depth = c < silent_.size() && silent_[c][1];
+    if (!p.features[c]) {
+      if (silent_features) continue;  // not waited for (nor its depth)
+      return false;
+    }
+    if (expects_depth() && !p.depth_done[c] && !silent_depth) return false;
   }
   return true;
+}
+
+void BudgetNode::hear_from(int c, int input) {
+  if (c < 0 || c >= static_cast<int>(silent_.size())) return;
+  missing_in_a_row_[c][input] = 0;
+  if (!silent_[c][input]) return;
+  silent_[c][input] = false;
+  count("cameras_back");
+  warn(fmt::format("camera {}: a {} again; frames wait for it again", c, input == 0 ? "FeatureSet" : "DepthSet"));
+}
+
+void BudgetNode::update_silence(const Pending& p) {
+  if (options_.silent_after_frames <= 0) return;
+  for (std::size_t c = 0; c < p.features.size() && c < silent_.size(); ++c) {
+    const bool has[2] = {p.features[c].has_value(), !expects_depth() || !p.features[c] || p.depth_done[c]};
+    for (int input = 0; input < 2; ++input) {
+      if (has[input]) continue;  // (a camera heard from was reset by hear_from)
+      if (++missing_in_a_row_[c][input] < options_.silent_after_frames || silent_[c][input]) continue;
+      silent_[c][input] = true;
+      count("cameras_silenced");
+      warn(fmt::format("camera {}: no {} in the last {} frames: frames no longer wait for it (until it sends again)", c,
+                       input == 0 ? "FeatureSet" : "DepthSet", missing_in_a_row_[c][input]));
+    }
+  }
 }
 
 BudgetNode::Pending& BudgetNode::frame(TimeNs exposure_ns, TimeNs steady_now_ns) {
@@ -153,6 +184,7 @@ std::vector<BudgetOutput> BudgetNode::on_features(msg::FeatureSet&& m, TimeNs st
   const int c = static_cast<int>(m.camera_index());
   const std::string what = topics::camera_features(c);
   const TimeNs stamp = m.trace().exposure_ns();
+  hear_from(c, 0);  // also when late: the camera is alive
   if (!admit(m.camera_index(), stamp, m.trace().frame_seq(), what, steady_now_ns)) return poll(steady_now_ns);
   Pending& p = frame(stamp, steady_now_ns);
   if (p.features[c]) {
@@ -190,6 +222,7 @@ std::vector<BudgetOutput> BudgetNode::on_depth(msg::DepthSet&& m, TimeNs steady_
   const int c = static_cast<int>(m.camera_index());
   const std::string what = topics::camera_depth(c);
   const TimeNs stamp = m.trace().exposure_ns();
+  hear_from(c, 1);
   if (!admit(m.camera_index(), stamp, m.trace().frame_seq(), what, steady_now_ns)) return poll(steady_now_ns);
   std::string problem;
   if (auto s = msg::validate(m, what); !s) {
@@ -274,6 +307,7 @@ std::vector<BudgetOutput> BudgetNode::poll(TimeNs steady_now_ns) {
     }
     if (!go) break;
     if (!complete(p)) report_incomplete(it->first, p);
+    update_silence(p);
     record_assembly(p.last_ns - p.first_ns);
     recent_first_ns_[it->first] = p.first_ns;
     while (recent_first_ns_.size() > 8) recent_first_ns_.erase(recent_first_ns_.begin());

@@ -23,6 +23,13 @@
 // 150 ms, and a camera that is gone costs only about twice the others'
 // spread per frame. Gauge frame_wait_ms: the wait now.
 //
+// Silent cameras: a camera whose FeatureSet (or, with depth expected, whose
+// DepthSet) was missing from silent_after_frames emitted frames in a row is
+// silent for that input: frames no longer wait for it (a warning names it,
+// cameras_silenced), so a rig camera that has no data, or a dead tracker,
+// costs a few waits and not one per frame; its next input of that kind
+// makes frames wait for it again (a note, cameras_back).
+//
 // Feedback: once any TrackingFeedback has been seen and feedback_wait_ns >
 // 0, a complete frame waits (via poll) until feedback for the previously
 // emitted frame has arrived, or feedback_wait_ns after it became complete
@@ -33,6 +40,7 @@
 #pragma once
 
 #include <cstdint>
+#include <array>
 #include <deque>
 #include <map>
 #include <optional>
@@ -77,6 +85,9 @@ class BudgetNode {
     std::int64_t feedback_wait_ns = 0;
     /// More frames waiting than this: the oldest is emitted as it is.
     int max_pending_frames = 8;
+    /// A camera's input missing from this many emitted frames in a row:
+    /// frames stop waiting for it until it sends again (see above). 0 = always wait.
+    int silent_after_frames = 3;
     std::string stage = "budget";  ///< Trace stage name
   };
 
@@ -142,6 +153,12 @@ class BudgetNode {
   std::deque<TimeNs> assembly_ns_;                 ///< the last kAssemblyWindow assembly times
   std::map<TimeNs, TimeNs> recent_first_ns_;       ///< exposure -> first input, of the last emitted frames
   std::vector<std::uint64_t> missing_;             ///< per camera: frames emitted without its input
+  /// Per camera and input (0 FeatureSet, 1 DepthSet): emitted frames in a
+  /// row without it, and whether frames stopped waiting for it.
+  std::vector<std::array<int, 2>> missing_in_a_row_;
+  std::vector<std::array<bool, 2>> silent_;
+  void hear_from(int camera, int input);  ///< an input arrived: not silent any more
+  void update_silence(const Pending& p);  ///< after emitting p
   std::optional<TimeNs> latest_feedback_;
   std::map<std::string, std::uint64_t> counters_;
   std::vector<CameraCandidates> frame_;  ///< scratch of emit()

@@ -39,7 +39,7 @@ int main(int argc, char** argv) {
   std::string budget_config_file, log_level = "info";
   double frame_wait_ms = 150, max_frame_wait_ms = 1000, wait_margin = 2.0, feedback_wait_ms = 0,
          calibration_timeout_s = 0;
-  int max_pending_frames = 8;
+  int max_pending_frames = 8, silent_after_frames = 3;
   bool no_depth = false, fixed_wait = false;
   app.add_option("--budget-config", budget_config_file,
                  "YAML file with a budget: section (default: the budget: section of --config, else defaults)");
@@ -60,6 +60,11 @@ int main(int argc, char** argv) {
   app.add_option("--max-pending-frames", max_pending_frames, "more frames waiting: the oldest is emitted as it is")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));
+  app.add_option("--silent-after-frames", silent_after_frames,
+                 "a camera's input missing from this many frames in a row: frames stop waiting for it until it "
+                 "sends again (0 = always wait)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000));
   app.add_flag("--no-depth", no_depth, "do not wait for DepthSets even when the rig has a LiDAR");
   app.add_option("--calibration-timeout-s", calibration_timeout_s, "give up waiting for the calibration (0 = never) [s]");
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error")->capture_default_str();
@@ -83,6 +88,7 @@ int main(int argc, char** argv) {
   options.adaptive_wait = !fixed_wait;
   options.feedback_wait_ns = static_cast<std::int64_t>(feedback_wait_ms * 1e6);
   options.max_pending_frames = max_pending_frames;
+  options.silent_after_frames = silent_after_frames;
   options.expect_depth = !no_depth;
   if (options.frame_wait_ns < 0 || options.feedback_wait_ns < 0 || options.max_frame_wait_ns < 0) {
     log().error("--frame-wait-ms, --max-frame-wait-ms and --feedback-wait-ms must be >= 0");

@@ -271,10 +271,83 @@ TEST(BudgetNode, AdaptiveWaitLearnsFromLateInputs) {
   EXPECT_EQ(rec["frames_incomplete"], 1u);
 }
 
+// A rig camera that never sends (a camera in rig.yaml without data, a dead
+// tracker): the first silent_after_frames frames wait the whole wait for
+// it, then frames go out as soon as the others are in, with one warning
+// naming it; when it sends again, frames wait for it again. The same for a
+// camera whose DepthSets stop.
+TEST(BudgetNode, ASilentCameraIsNotWaitedForAfterAFewFrames) {
+  RecordingSink rec;
+  BudgetNode node = make_node(rec, 3, false);  // adaptive wait: 1 s before the first frame
+  const TimeNs t0 = 10'000'000'000;
+  std::vector<TimeNs> out_after;
+  for (int k = 0; k < 8; ++k) {
+    const TimeNs t = t0 + k * 2'000'000'000LL;
+    auto a = play(node, make_frame(3, k), t, {0, 10, -1}, 1999);
+    ASSERT_EQ(a.size(), 1u) << "frame " << k;
+    EXPECT_EQ(a[0].second.selected.num_cameras_in_frame(), 2u);
+    out_after.push_back(a[0].first - t);
+  }
+  // Frames 0-2 wait (1 s, then 2 x the longest assembly, capped at 1 s);
+  // from frame 3 on each is out with camera 1's input at 10 ms.
+  for (int k = 0; k < 3; ++k) EXPECT_GE(out_after[k], 150'000'000) << "frame " << k;
+  for (int k = 3; k < 8; ++k) EXPECT_EQ(out_after[k], 10'000'000) << "frame " << k;
+  EXPECT_EQ(rec["cameras_silenced"], 1u);
+  EXPECT_EQ(rec["frames_incomplete"], 3u);  // only the frames that waited for it
+  EXPECT_TRUE(rec.warned("camera 2: no FeatureSet in the last 3 frames: frames no longer wait for it"))
+      << rec.warnings.back();
+  // Back: camera 2 answers at 50 ms. That frame went out at 10 ms (the
+  // camera was still silent: its input is late), the next one waits for it.
+  const TimeNs t8 = t0 + 8 * 2'000'000'000LL;
+  const std::uint64_t late_before = rec["late_inputs"];
+  auto b = play(node, make_frame(3, 8), t8, {0, 10, 50}, 1999);
+  ASSERT_EQ(b.size(), 1u);
+  EXPECT_EQ(b[0].first, t8 + 10'000'000);
+  EXPECT_EQ(rec["late_inputs"], late_before + 1);
+  EXPECT_EQ(rec["cameras_back"], 1u);
+  EXPECT_TRUE(rec.warned("camera 2: a FeatureSet again; frames wait for it again"));
+  const TimeNs t9 = t0 + 9 * 2'000'000'000LL;
+  auto b9 = play(node, make_frame(3, 9), t9, {0, 10, 50}, 1999);
+  ASSERT_EQ(b9.size(), 1u);
+  EXPECT_EQ(b9[0].first, t9 + 50'000'000);
+  EXPECT_EQ(b9[0].second.selected.num_cameras_in_frame(), 3u);
+  // Gone once more: waited for again (the count starts anew), not silenced at once.
+  const TimeNs t10 = t0 + 10 * 2'000'000'000LL;
+  auto c = play(node, make_frame(3, 10), t10, {0, 10, -1}, 1999);
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_GT(c[0].first - t10, 10'000'000);
+  EXPECT_EQ(rec["cameras_silenced"], 1u);
+
+  // Depth: a LiDAR rig whose camera 1 never gets a DepthSet.
+  RecordingSink rd;
+  BudgetNode nd = make_node(rd, 2, true);
+  std::vector<TimeNs> d_after;
+  for (int k = 0; k < 5; ++k) {
+    const Frame f = make_frame(2, k);
+    const TimeNs t = t0 + k * 2'000'000'000LL;
+    std::vector<std::pair<TimeNs, BudgetOutput>> got;
+    for (int ms = 0; ms < 2000 && got.empty(); ++ms) {
+      const TimeNs now = t + ms * 1'000'000LL;
+      if (ms == 0)
+        for (int cam = 0; cam < 2; ++cam)
+          for (auto& o : nd.on_features(f.fs[cam], now)) got.push_back({now, std::move(o)});
+      if (ms == 5)
+        for (auto& o : nd.on_depth(f.ds[0], now)) got.push_back({now, std::move(o)});
+      for (auto& o : nd.poll(now)) got.push_back({now, std::move(o)});
+    }
+    ASSERT_EQ(got.size(), 1u) << "frame " << k;
+    d_after.push_back(got[0].first - t);
+  }
+  for (int k = 0; k < 3; ++k) EXPECT_GE(d_after[k], 150'000'000) << "frame " << k;
+  for (int k = 3; k < 5; ++k) EXPECT_EQ(d_after[k], 5'000'000) << "frame " << k;
+  EXPECT_TRUE(rd.warned("camera 1: no DepthSet in the last 3 frames")) << rd.warnings.back();
+}
+
 TEST(BudgetNode, TooManyWaitingFramesReleaseTheOldest) {
   RecordingSink rec;
   BudgetNode::Options o;
   o.max_pending_frames = 3;
+  o.silent_after_frames = 0;  // the overflow alone (else camera 1 turns silent after 3 frames)
   BudgetNode node = make_node(rec, 2, true, o);
   std::vector<BudgetOutput> out;
   for (int k = 0; k < 6; ++k) {  // camera 1 never delivers
