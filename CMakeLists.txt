@@ -48,9 +48,9 @@ if(OMNISLAM_BUILD_TESTS)
   include(GoogleTest)
 endif()
 
-# Where tests find the shared real-sensor samples (read in place, never copied).
-set(OMNISLAM_SHARED_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data"
-    CACHE PATH "Folder with the shared real sensor samples")
+# The real-sensor test data folder when $OMNISLAM_TEST_DATA is not set at test
+# time (read in place, never copied; README "Test data", tests/support/test_data.hpp).
+set(OMNISLAM_TEST_DATA_DEFAULT "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data")
 
 # Every omnislam-* executable is linked into this folder (cmake/OmnislamBinDir.cmake).
 set(OMNISLAM_BIN_DIR "${CMAKE_BINARY_DIR}/bin")
@@ -63,6 +63,9 @@ add_subdirectory(common)
 add_subdirectory(fusion)
 add_subdirectory(services)
 add_subdirectory(tools)
+if(OMNISLAM_BUILD_TESTS OR OMNISLAM_BUILD_BENCH)
+  add_subdirectory(tests/support)
+endif()
 if(OMNISLAM_BUILD_TESTS)
   add_subdirectory(tests)
 endif()

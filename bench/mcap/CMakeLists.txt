@@ -2,5 +2,5 @@
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 add_executable(bench_mcap bench_mcap.cpp)
 target_include_directories(bench_mcap PRIVATE ${PROJECT_SOURCE_DIR})
-target_compile_definitions(bench_mcap PRIVATE OMNISLAM_SHARED_DATA_DIR="${OMNISLAM_SHARED_DATA_DIR}")
+target_link_libraries(bench_mcap PRIVATE omnislam::test_data)
 target_link_libraries(bench_mcap PRIVATE omnislam::mcap ${OpenCV_LIBS})

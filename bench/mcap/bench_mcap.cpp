@@ -15,6 +15,7 @@
 
 #include "common/mcap/reader.hpp"
 #include "common/mcap/writer.hpp"
+#include "tests/support/test_data.hpp"
 
 using namespace omnislam;
 namespace fs = std::filesystem;
@@ -23,7 +24,7 @@ int main(int argc, char** argv) {
   const int frames = argc > 1 ? std::atoi(argv[1]) : 30;
   const fs::path dir = argc > 2 ? argv[2] : "/tmp";
   std::vector<std::vector<std::uint8_t>> images;
-  const fs::path shared = OMNISLAM_SHARED_DATA_DIR "/nuscenes_frame";
+  const fs::path shared = omnislam::test::test_data("nuscenes_frame");
   std::error_code ec;
   if (fs::is_directory(shared, ec)) {
     for (const auto& e : fs::directory_iterator(shared)) {

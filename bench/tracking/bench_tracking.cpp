@@ -32,6 +32,7 @@
 #include "fusion/sim/presets.hpp"
 #include "fusion/sim/sequence.hpp"
 #include "fusion/tracking/tracker.hpp"
+#include "tests/support/test_data.hpp"
 
 using namespace omnislam;
 using namespace omnislam::tracking;
@@ -274,7 +275,7 @@ int main(int argc, char** argv) {
   double sim_scale = 0;  // [K] > 0: also the simulated ladybug5 case at this scale (1 = 1616x1232)
   int sim_frames = 20;
   std::uint64_t sim_seed = 21;
-  std::string data = OMNISLAM_SHARED_DATA_DIR;
+  std::string data = omnislam::test::test_data_dir();
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--frames")) n = std::atoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--repeats")) repeats = std::atoi(argv[i + 1]);

@@ -12,8 +12,7 @@ add_executable(test_camera
 )
 target_include_directories(test_camera PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(test_camera PRIVATE omnislam::camera GTest::gtest_main ${OpenCV_LIBS})
-target_compile_definitions(test_camera PRIVATE
-  OMNISLAM_SHARED_DATA_DIR="${OMNISLAM_SHARED_DATA_DIR}")
+target_link_libraries(test_camera PRIVATE omnislam::test_data)
 if(Ceres_FOUND)
   target_sources(test_camera PRIVATE test_jet.cpp)
   target_link_libraries(test_camera PRIVATE Ceres::ceres)

@@ -11,6 +11,7 @@
 
 #include "common/camera/camera_model.hpp"
 #include "common/camera/default_cameras.hpp"
+#include "tests/support/test_data.hpp"
 
 namespace omnislam::test {
 
@@ -38,10 +39,6 @@ inline std::vector<Eigen::Vector3d> sphere_points(int n) {
     out.emplace_back(r * std::cos(golden * i), r * std::sin(golden * i), z);
   }
   return out;
-}
-
-inline std::string shared_data(const std::string& rel) {
-  return std::string(OMNISLAM_SHARED_DATA_DIR) + "/" + rel;
 }
 
 }  // namespace omnislam::test

@@ -12,7 +12,7 @@
 namespace omnislam {
 namespace {
 
-std::string calib(const std::string& f) { return test::shared_data("theta_s/calibration/" + f); }
+std::string calib(const std::string& f) { return test::test_data("theta_s/calibration/" + f); }
 
 std::string temp_file(const std::string& name, const std::string& text) {
   const auto dir = std::filesystem::temp_directory_path() / "omnislam_test_camera";
@@ -30,6 +30,7 @@ void expect_params(const Camera& c, const std::string& model, const std::vector<
 }
 
 TEST(KalibrIO, ReadsThetaSFilesWithKalibrParameterOrder) {
+  OMNISLAM_NEEDS_TEST_DATA();
   auto ds = read_kalibr_camchain(calib("kalibr_ds-none_front.yaml"));
   ASSERT_TRUE(ds) << ds.message();
   ASSERT_EQ(ds->cameras.size(), 1u);
@@ -59,6 +60,7 @@ TEST(KalibrIO, ReadsThetaSFilesWithKalibrParameterOrder) {
 }
 
 TEST(KalibrIO, ReadsCamOdoCalMei) {
+  OMNISLAM_NEEDS_TEST_DATA();
   auto c = read_camodocal_yaml(calib("camodocal_mei_front.yaml"));
   ASSERT_TRUE(c) << c.message();
   EXPECT_EQ(c->name, "front");

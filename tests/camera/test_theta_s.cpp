@@ -23,13 +23,13 @@ namespace {
 using test::angle_between;
 
 Camera kalibr(const std::string& file) {
-  auto rig = read_kalibr_camchain(test::shared_data("theta_s/calibration/" + file));
+  auto rig = read_kalibr_camchain(test::test_data("theta_s/calibration/" + file));
   EXPECT_TRUE(rig) << rig.message();
   return rig ? rig->cameras[0].camera : Camera();
 }
 
 Camera camodocal(const std::string& lens) {
-  auto c = read_camodocal_yaml(test::shared_data("theta_s/calibration/camodocal_mei_" + lens + ".yaml"));
+  auto c = read_camodocal_yaml(test::test_data("theta_s/calibration/camodocal_mei_" + lens + ".yaml"));
   EXPECT_TRUE(c) << c.message();
   return c ? c->camera : Camera();
 }
@@ -55,6 +55,7 @@ double max_disagreement_deg(const Camera& a, const Camera& b, double cx, double 
 }
 
 TEST(ThetaS, ModelsOfTheSameLensAgreeOnBearings) {
+  OMNISLAM_NEEDS_TEST_DATA();
   for (const std::string lens : {"front", "back"}) {
     const Camera ds = kalibr("kalibr_ds-none_" + lens + ".yaml");
     const Camera eucm = kalibr("kalibr_eucm-none_" + lens + ".yaml");
@@ -112,7 +113,7 @@ const Views& front_views() {
     for (int r = 0; r < kRows; ++r)
       for (int c = 0; c < kCols; ++c) v.board.emplace_back(c * kSquare, r * kSquare, 0.0);
     glob_t g;
-    const std::string pattern = test::shared_data("theta_s/front/*.png");
+    const std::string pattern = test::test_data("theta_s/front/*.png");
     if (glob(pattern.c_str(), 0, nullptr, &g) == 0) {
       for (size_t i = 0; i < g.gl_pathc; ++i) {
         const cv::Mat img = cv::imread(g.gl_pathv[i], cv::IMREAD_GRAYSCALE);
@@ -211,6 +212,7 @@ double board_rms(const Camera& cam, int* images = nullptr) {
 }
 
 TEST(ThetaS, CheckerboardFitsEveryModelOfTheFrontLens) {
+  OMNISLAM_NEEDS_TEST_DATA();
   const Views& v = front_views();
   ASSERT_GE(v.corners.size(), 31u) << "findChessboardCornersSB finds the board in 32/33";
   struct Entry {
@@ -242,6 +244,7 @@ TEST(ThetaS, CheckerboardFitsEveryModelOfTheFrontLens) {
 // as a Mei model (alpha taken as xi, a parameter-order mix-up between models),
 // make the residual several times larger.
 TEST(ThetaS, CheckerboardFitRejectsWrongModels) {
+  OMNISLAM_NEEDS_TEST_DATA();
   const Camera good = kalibr("kalibr_smallboard_ds-none_front.yaml");
   const double rms_good = board_rms(good);
   std::vector<double> p = good.model().params_vector();

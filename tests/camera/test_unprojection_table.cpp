@@ -67,12 +67,13 @@ TEST(UnprojectionTable, EquisolidWithin001Px) { check(default_camera<Equisolid<d
 TEST(UnprojectionTable, MeiWithin001Px) { check(default_camera<Mei<double>>(), "default"); }
 
 TEST(UnprojectionTable, ThetaSCalibrationsWithin001Px) {
+  OMNISLAM_NEEDS_TEST_DATA();
   for (const char* f : {"kalibr_omni-radtan_front.yaml", "kalibr_omni-radtan_back.yaml"}) {
-    auto rig = read_kalibr_camchain(test::shared_data(std::string("theta_s/calibration/") + f));
+    auto rig = read_kalibr_camchain(test::test_data(std::string("theta_s/calibration/") + f));
     ASSERT_TRUE(rig) << rig.message();
     check(rig->cameras[0].camera, f);
   }
-  auto cam = read_camodocal_yaml(test::shared_data("theta_s/calibration/camodocal_mei_front.yaml"));
+  auto cam = read_camodocal_yaml(test::test_data("theta_s/calibration/camodocal_mei_front.yaml"));
   ASSERT_TRUE(cam) << cam.message();
   check(cam->camera, "camodocal_mei_front");
 }

@@ -9,7 +9,7 @@ add_executable(test_depth
 )
 target_include_directories(test_depth PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(test_depth PRIVATE omnislam::depth GTest::gtest_main nlohmann_json::nlohmann_json ${OpenCV_LIBS})
-target_compile_definitions(test_depth PRIVATE OMNISLAM_SHARED_DATA_DIR="${OMNISLAM_SHARED_DATA_DIR}")
+target_link_libraries(test_depth PRIVATE omnislam::test_data)
 gtest_discover_tests(test_depth PROPERTIES LABELS unit)
 
 if(OMNISLAM_WITH_DDS)

@@ -17,11 +17,12 @@
 
 #include "common/camera/camera_model.hpp"
 #include "fusion/depth/depth_registrar.hpp"
+#include "tests/support/test_data.hpp"
 
 namespace omnislam::depth {
 namespace {
 
-const std::string kData = OMNISLAM_SHARED_DATA_DIR;
+const std::string kData = ::omnislam::test::test_data_dir();
 constexpr TimeNs kStamp = 1'532'402'927'647'951'000;
 constexpr std::size_t kHoldOutEvery = 5;
 constexpr int kMaxFeatures = 600;
@@ -138,6 +139,7 @@ LooResult leave_one_out(const Rig& rig, int camera, const std::vector<Eigen::Vec
 }
 
 TEST(DepthRealData, NuScenesSixCamerasLeaveOneOut) {
+  OMNISLAM_NEEDS_TEST_DATA();
   const std::string dir = kData + "/nuscenes_frame/";
   std::ifstream jf(dir + "frame.json");
   ASSERT_TRUE(jf.good()) << dir << "frame.json";
@@ -200,6 +202,7 @@ TEST(DepthRealData, NuScenesSixCamerasLeaveOneOut) {
 }
 
 TEST(DepthRealData, LidarCameraPairRadtanLeaveOneOut) {
+  OMNISLAM_NEEDS_TEST_DATA();
   const std::string dir = kData + "/lidar_camera_pair/";
   std::ifstream inf(dir + "center_camera-intrinsic.json");
   std::ifstream exf(dir + "top_center_lidar-to-center_camera-extrinsic.json");

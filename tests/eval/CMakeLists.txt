@@ -8,8 +8,7 @@ add_executable(test_eval
   test_reference_data.cpp
   test_plot.cpp)
 target_link_libraries(test_eval PRIVATE omnislam::eval GTest::gtest_main)
-target_compile_definitions(test_eval PRIVATE
-  OMNISLAM_SHARED_DATA_DIR="${OMNISLAM_SHARED_DATA_DIR}")
+target_link_libraries(test_eval PRIVATE omnislam::test_data)
 gtest_discover_tests(test_eval PROPERTIES LABELS unit)
 
 # The command-line tool end to end: runs omnislam-evaluate on the shared KITTI
@@ -18,10 +17,12 @@ gtest_discover_tests(test_eval PROPERTIES LABELS unit)
 add_test(NAME eval_cli
   COMMAND ${CMAKE_COMMAND}
     -DEVALUATE=$<TARGET_FILE:omnislam-evaluate>
-    -DDATA=${OMNISLAM_SHARED_DATA_DIR}/trajectories
+    -DDATA_DIR_TOOL=$<TARGET_FILE:omnislam-test-data-dir>
     -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli
     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_cli.cmake)
-set_tests_properties(eval_cli PROPERTIES LABELS unit)
+# Reported skipped when the test data folder is missing (tests/support/test_data.hpp).
+set_tests_properties(eval_cli PROPERTIES LABELS unit
+  SKIP_REGULAR_EXPRESSION "real-data test not run: ")
 
 if(OMNISLAM_WITH_DDS)
   # test_eval_mcap: trajectories from our MCAP recordings (RigPose).

@@ -3,7 +3,18 @@
 #     be evo's published ones (evo test/data/res_files/orb_ape.zip).
 #  2. rpe delta 10 m on the same files -> evo's orb_rpe.zip figures.
 #  3. bad input must fail (exit != 0) with a message naming the file.
-# Inputs: -DEVALUATE=<tool> -DDATA=<trajectories dir> -DWORK=<scratch dir>
+# Inputs: -DEVALUATE=<tool> -DDATA_DIR_TOOL=<omnislam-test-data-dir> -DWORK=<scratch dir>
+# The trajectories are in the test data folder; when it is missing the test
+# prints the skip line (CTest: SKIP_REGULAR_EXPRESSION) and stops.
+execute_process(COMMAND "${DATA_DIR_TOOL}" RESULT_VARIABLE rc OUTPUT_VARIABLE data_dir
+                ERROR_VARIABLE err OUTPUT_STRIP_TRAILING_WHITESPACE)
+if(rc EQUAL 3)
+  message(STATUS "${data_dir}")
+  return()
+elseif(NOT rc EQUAL 0)
+  message(FATAL_ERROR "${err}")
+endif()
+set(DATA "${data_dir}/trajectories")
 file(MAKE_DIRECTORY "${WORK}")
 
 function(run_tool out_json)

@@ -13,11 +13,12 @@
 
 #include "common/eval/evaluate.hpp"
 #include "common/eval/trajectory_io.hpp"
+#include "tests/support/test_data.hpp"
 
 namespace omnislam::eval {
 namespace {
 
-const std::string kDir = std::string(OMNISLAM_SHARED_DATA_DIR) + "/trajectories/";
+const std::string kDir = ::omnislam::test::test_data("trajectories/");
 
 // ---------------------------------------------------------------- reference
 struct RefTrajectory {
@@ -253,6 +254,7 @@ void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
 class AgainstReference : public ::testing::TestWithParam<Case> {};
 
 TEST_P(AgainstReference, SameMatchesScaleAndStatistics) {
+  OMNISLAM_NEEDS_TEST_DATA();
   const Case& c = GetParam();
   const std::string times = c.with_times ? kDir + "KITTI_00_gt_times.txt" : "";
   ReadOptions read;
@@ -317,6 +319,7 @@ void PrintTo(const Published& p, std::ostream* os) { *os << p.est << " " << to_s
 class EvoPublished : public ::testing::TestWithParam<Published> {};
 
 TEST_P(EvoPublished, KittiFiguresAgreeToNineDigits) {
+  OMNISLAM_NEEDS_TEST_DATA();
   const Published& p = GetParam();
   auto ref = read_kitti(kDir + "KITTI_00_gt.txt");
   auto est = read_kitti(kDir + p.est);
@@ -357,6 +360,7 @@ INSTANTIATE_TEST_SUITE_P(
 // evo doc/performance.md: `evo_ape tum fr2_desk_groundtruth.txt fr2_desk_ORB.txt
 // --align`, printed with 6 decimals.
 TEST(EvoPublished, Fr2DeskApeSe3) {
+  OMNISLAM_NEEDS_TEST_DATA();
   ReadOptions read;
   read.allow_duplicate_stamps = true;
   auto ref = read_tum(kDir + "fr2_desk_groundtruth.txt", read);

@@ -10,8 +10,8 @@ add_executable(test_tracking
   test_sim_sequences.cpp
   test_exposure.cpp)
 target_include_directories(test_tracking PRIVATE ${PROJECT_SOURCE_DIR})
-target_compile_definitions(test_tracking PRIVATE OMNISLAM_SHARED_DATA_DIR="${OMNISLAM_SHARED_DATA_DIR}"
-                           OMNISLAM_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
+target_link_libraries(test_tracking PRIVATE omnislam::test_data)
+target_compile_definitions(test_tracking PRIVATE OMNISLAM_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
 target_link_libraries(test_tracking PRIVATE omnislam::tracking omnislam::sim nlohmann_json::nlohmann_json
                       GTest::gtest_main ${OpenCV_LIBS})
 gtest_discover_tests(test_tracking PROPERTIES LABELS unit)
@@ -27,7 +27,7 @@ if(OMNISLAM_WITH_DDS)
   # test_tracker_shell: image decoding and FeatureSet conversion of the service.
   add_executable(test_tracker_shell test_tracker_shell.cpp)
   target_include_directories(test_tracker_shell PRIVATE ${PROJECT_SOURCE_DIR})
-  target_compile_definitions(test_tracker_shell PRIVATE OMNISLAM_SHARED_DATA_DIR="${OMNISLAM_SHARED_DATA_DIR}")
+  target_link_libraries(test_tracker_shell PRIVATE omnislam::test_data)
   target_link_libraries(test_tracker_shell PRIVATE omnislam::tracker_shell nlohmann_json::nlohmann_json
                         GTest::gtest_main)
   gtest_discover_tests(test_tracker_shell PROPERTIES LABELS unit)
@@ -35,8 +35,8 @@ if(OMNISLAM_WITH_DDS)
   # test_tracker_service: omnislam-tracker in its own process == in-process Tracker.
   add_executable(test_tracker_service test_tracker_service.cpp)
   target_include_directories(test_tracker_service PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(test_tracker_service PRIVATE omnislam::test_data)
   target_compile_definitions(test_tracker_service PRIVATE
-    OMNISLAM_SHARED_DATA_DIR="${OMNISLAM_SHARED_DATA_DIR}"
     OMNISLAM_DEPLOY_DIR="${PROJECT_SOURCE_DIR}/deploy"
     OMNISLAM_TRACKER="$<TARGET_FILE:omnislam-tracker>")
   target_link_libraries(test_tracker_service PRIVATE omnislam::tracker_shell omnislam::transport

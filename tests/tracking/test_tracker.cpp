@@ -18,6 +18,7 @@ Tracker make(const Camera& cam, TrackerConfig cfg = {}) {
 }
 
 TEST(Tracker, FeatureIdsCarryTheCameraIndex) {
+  OMNISLAM_NEEDS_TEST_DATA();
   const Camera cam = test::theta_front();
   Tracker t = make(cam);
   auto f = t.process(read_gray("theta_s/front/front0000.png"), 1);
@@ -30,6 +31,7 @@ TEST(Tracker, FeatureIdsCarryTheCameraIndex) {
 }
 
 TEST(Tracker, ThetaSFisheyeBorderIsMasked) {
+  OMNISLAM_NEEDS_TEST_DATA();
   const Camera cam = test::theta_front(300);
   TrackerConfig cfg;
   cfg.default_quota = 100000;
@@ -66,6 +68,7 @@ TEST(Tracker, ThetaSFisheyeBorderIsMasked) {
 }
 
 TEST(Tracker, ThetaSTracksBetweenTwoFrames) {
+  OMNISLAM_NEEDS_TEST_DATA();
   const Camera cam = test::theta_front();
   TrackerConfig cfg;
   cfg.default_quota = 100000;
@@ -94,6 +97,7 @@ TEST(Tracker, ThetaSTracksBetweenTwoFrames) {
 }
 
 TEST(Tracker, NuscenesImagesGiveSaneCountsAndTrackThemselves) {
+  OMNISLAM_NEEDS_TEST_DATA();
   for (const char* name : {"CAM_FRONT", "CAM_FRONT_LEFT", "CAM_FRONT_RIGHT", "CAM_BACK",
                            "CAM_BACK_LEFT", "CAM_BACK_RIGHT"}) {
     const auto nc = test::nuscenes(name);
@@ -180,6 +184,7 @@ void check_rotation(const Camera& cam, const cv::Mat& img, const Eigen::Matrix3d
 }
 
 TEST(Tracker, KltFollowsAnExactRotationOfANuscenesImage) {
+  OMNISLAM_NEEDS_TEST_DATA();
   const auto nc = test::nuscenes("CAM_FRONT");
   const Eigen::Matrix3d R =
       Eigen::AngleAxisd(0.01, Eigen::Vector3d(0.2, 1.0, 0.1).normalized()).toRotationMatrix();
@@ -187,6 +192,7 @@ TEST(Tracker, KltFollowsAnExactRotationOfANuscenesImage) {
 }
 
 TEST(Tracker, KltFollowsAnExactRotationOfAThetaSFisheyeImage) {
+  OMNISLAM_NEEDS_TEST_DATA();
   // 2 deg about the optical axis and 1 deg sideways: near the edge of the
   // > 180 deg lens the pixel motion differs strongly from the centre's.
   const Eigen::Matrix3d R = (Eigen::AngleAxisd(0.035, Eigen::Vector3d::UnitZ()) *
@@ -197,6 +203,7 @@ TEST(Tracker, KltFollowsAnExactRotationOfAThetaSFisheyeImage) {
 }
 
 TEST(Tracker, QuotaCapsThePublishedFeaturesAndSpreadsThem) {
+  OMNISLAM_NEEDS_TEST_DATA();
   const auto nc = test::nuscenes("CAM_FRONT");
   TrackerConfig cfg;
   cfg.default_quota = 50;
@@ -222,6 +229,7 @@ TEST(Tracker, QuotaCapsThePublishedFeaturesAndSpreadsThem) {
 }
 
 TEST(Tracker, SameImagesGiveTheSameFeatures) {
+  OMNISLAM_NEEDS_TEST_DATA();
   const Camera cam = test::theta_front();
   Tracker a = make(cam), b = make(cam);
   for (const char* f : {"front0000.png", "front0003.png", "front0006.png"}) {
@@ -238,6 +246,7 @@ TEST(Tracker, SameImagesGiveTheSameFeatures) {
 }
 
 TEST(Tracker, BadImagesAreRejectedAndTrackingGoesOn) {
+  OMNISLAM_NEEDS_TEST_DATA();
   const Camera cam = test::theta_front();
   Tracker t = make(cam);
   const cv::Mat good = read_gray("theta_s/front/front0000.png");
@@ -262,6 +271,7 @@ TEST(Tracker, BadImagesAreRejectedAndTrackingGoesOn) {
 }
 
 TEST(Tracker, UserMaskHidesTheRigBody) {
+  OMNISLAM_NEEDS_TEST_DATA();
   const auto nc = test::nuscenes("CAM_FRONT");
   cv::Mat body(nc.camera.height(), nc.camera.width(), CV_8UC1, cv::Scalar(255));
   body(cv::Rect(0, 600, 1600, 300)).setTo(0);  // the bonnet
@@ -288,6 +298,7 @@ namespace {
 // Descriptors against OpenCV's ORB on the whole image, for features described
 // in the first frame (many: whole-image path) and in a later one (few: crops).
 TEST(Tracker, OrbDescriptorsEqualOpenCvOrbOnTheWholeImage) {
+  OMNISLAM_NEEDS_TEST_DATA();
   const auto nc = test::nuscenes("CAM_FRONT");
   TrackerConfig cfg;
   cfg.default_quota = 100000;

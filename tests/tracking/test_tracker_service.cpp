@@ -94,7 +94,7 @@ void run(Backend tracker_vendor, Backend test_vendor, int domain) {
     if (!s.file) {
       img = cv::Mat(640, 640, CV_8UC1, cv::Scalar(0));
     } else {
-      img = cv::imread(test::shared_data(std::string("theta_s/front/") + s.file),
+      img = cv::imread(test::test_data(std::string("theta_s/front/") + s.file),
                        std::string(s.encoding) == "mono8" || std::string(s.encoding) == "png"
                            ? cv::IMREAD_GRAYSCALE : cv::IMREAD_COLOR);
       if (std::string(s.encoding) == "rgb8") cv::cvtColor(img, img, cv::COLOR_BGR2RGB);
@@ -178,9 +178,15 @@ void run(Backend tracker_vendor, Backend test_vendor, int domain) {
   EXPECT_EQ(child.wait(20s), 0) << child.output();
 }
 
-TEST(TrackerService, FastDdsTrackerMatchesInProcessOverCyclone) { run(Backend::FastDds, Backend::Cyclone, 80); }
+TEST(TrackerService, FastDdsTrackerMatchesInProcessOverCyclone) {
+  OMNISLAM_NEEDS_TEST_DATA();
+  run(Backend::FastDds, Backend::Cyclone, 80);
+}
 
-TEST(TrackerService, CycloneTrackerMatchesInProcessOverFastDds) { run(Backend::Cyclone, Backend::FastDds, 81); }
+TEST(TrackerService, CycloneTrackerMatchesInProcessOverFastDds) {
+  OMNISLAM_NEEDS_TEST_DATA();
+  run(Backend::Cyclone, Backend::FastDds, 81);
+}
 
 }  // namespace
 }  // namespace omnislam::tracking

@@ -38,10 +38,11 @@ msg::Image compressed(const cv::Mat& img, const std::string& encoding) {
 }
 
 cv::Mat theta_colour() {
-  return cv::imread(tracking::test::shared_data("theta_s/front/front0000.png"), cv::IMREAD_COLOR);
+  return cv::imread(tracking::test::test_data("theta_s/front/front0000.png"), cv::IMREAD_COLOR);
 }
 
 TEST(DecodeGray, Mono8WithRowPaddingIsTheSourcePixels) {
+  OMNISLAM_NEEDS_TEST_DATA();
   cv::Mat g;
   cv::cvtColor(theta_colour(), g, cv::COLOR_BGR2GRAY);
   const msg::Image m = raw(g, "mono8", 13);
@@ -51,6 +52,7 @@ TEST(DecodeGray, Mono8WithRowPaddingIsTheSourcePixels) {
 }
 
 TEST(DecodeGray, ColourIsBt601Luma) {
+  OMNISLAM_NEEDS_TEST_DATA();
   const cv::Mat bgr = theta_colour();
   cv::Mat rgb;
   cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
@@ -75,6 +77,7 @@ TEST(DecodeGray, Mono16KeepsTheUpperByte) {
 }
 
 TEST(DecodeGray, PngIsLosslessAndJpegClose) {
+  OMNISLAM_NEEDS_TEST_DATA();
   cv::Mat g;
   cv::cvtColor(theta_colour(), g, cv::COLOR_BGR2GRAY);
   auto png = decode_gray(compressed(g, "png"), "t");

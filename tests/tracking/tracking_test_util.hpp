@@ -11,16 +11,15 @@
 
 #include "common/camera/rig_io.hpp"
 #include "fusion/tracking/tracker.hpp"
+#include "tests/support/test_data.hpp"
 
 namespace omnislam::tracking::test {
 
-inline std::string shared_data(const std::string& rel) {
-  return std::string(OMNISLAM_SHARED_DATA_DIR) + "/" + rel;
-}
+using ::omnislam::test::test_data;
 
 inline cv::Mat read_gray(const std::string& rel) {
-  cv::Mat m = cv::imread(shared_data(rel), cv::IMREAD_GRAYSCALE);
-  EXPECT_FALSE(m.empty()) << "cannot read " << shared_data(rel);
+  cv::Mat m = cv::imread(test_data(rel), cv::IMREAD_GRAYSCALE);
+  EXPECT_FALSE(m.empty()) << "cannot read " << test_data(rel);
   return m;
 }
 
@@ -28,7 +27,7 @@ inline cv::Mat read_gray(const std::string& rel) {
 /// around the principal point of `radius` px (the image's bright disc is
 /// ~310 px; see theta_s/front/*.png).
 inline Camera theta_front(double radius = 300) {
-  auto c = read_camodocal_yaml(shared_data("theta_s/calibration/camodocal_mei_front.yaml"));
+  auto c = read_camodocal_yaml(test_data("theta_s/calibration/camodocal_mei_front.yaml"));
   EXPECT_TRUE(c) << c.message();
   if (!c) return Camera();
   const auto p = c->camera.model().params_vector();  // fx fy cx cy xi ...
@@ -46,7 +45,7 @@ struct NuscenesCam {
 
 /// One nuScenes camera: the undistorted image and its pinhole K (frame.json).
 inline NuscenesCam nuscenes(const std::string& name) {
-  std::ifstream in(shared_data("nuscenes_frame/frame.json"));
+  std::ifstream in(test_data("nuscenes_frame/frame.json"));
   EXPECT_TRUE(in.good());
   const auto j = nlohmann::json::parse(in);
   const auto& cam = j["cameras"][name];
@@ -55,7 +54,7 @@ inline NuscenesCam nuscenes(const std::string& name) {
   auto model = make_camera_model("pinhole-radtan", params);
   EXPECT_TRUE(model) << model.message();
   const std::string img = "nuscenes_frame/" + cam["img_path"].get<std::string>();
-  const cv::Mat m = cv::imread(shared_data(img), cv::IMREAD_GRAYSCALE);
+  const cv::Mat m = cv::imread(test_data(img), cv::IMREAD_GRAYSCALE);
   return {img, Camera(*model, m.cols, m.rows)};
 }
 

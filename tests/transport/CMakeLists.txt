@@ -31,7 +31,7 @@ gtest_discover_tests(test_validate PROPERTIES LABELS unit)
 
 add_executable(test_rig_calibration test_rig_calibration.cpp)
 target_include_directories(test_rig_calibration PRIVATE ${PROJECT_SOURCE_DIR})
-target_compile_definitions(test_rig_calibration PRIVATE OMNISLAM_SHARED_DATA_DIR="${OMNISLAM_SHARED_DATA_DIR}")
+target_link_libraries(test_rig_calibration PRIVATE omnislam::test_data)
 target_link_libraries(test_rig_calibration PRIVATE omnislam::msg_rig GTest::gtest_main)
 gtest_discover_tests(test_rig_calibration PROPERTIES LABELS unit)
 

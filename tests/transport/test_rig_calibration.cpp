@@ -7,14 +7,16 @@
 #include "common/camera/rig_io.hpp"
 #include "common/msg/cdr.hpp"
 #include "common/msg/rig_calibration.hpp"
+#include "tests/support/test_data.hpp"
 
 using namespace omnislam;
 
 namespace {
-const std::string kCalib = std::string(OMNISLAM_SHARED_DATA_DIR) + "/theta_s/calibration/";
+const std::string kCalib = omnislam::test::test_data("theta_s/calibration/");
 }
 
 TEST(RigCalibration, KalibrRigSurvivesTheWireExactly) {
+  OMNISLAM_NEEDS_TEST_DATA();
   for (const char* file : {"kalibr_ds-none_front.yaml", "kalibr_eucm-none_back.yaml",
                            "kalibr_omni-radtan_front.yaml"}) {
     SCOPED_TRACE(file);
@@ -52,6 +54,7 @@ TEST(RigCalibration, KalibrRigSurvivesTheWireExactly) {
 }
 
 TEST(RigCalibration, BadCalibrationsAreRejectedWithCameraAndField) {
+  OMNISLAM_NEEDS_TEST_DATA();
   auto rig = read_kalibr_camchain(kCalib + "kalibr_ds-none_front.yaml");
   ASSERT_TRUE(rig.ok());
   auto m = msg::to_msg(*rig, "theta", 1);
