@@ -43,8 +43,15 @@ Status write_file(const std::string& path, const std::string& text) {
 }
 
 Result<YAML::Node> load_yaml(const std::string& text, const std::string& source) {
+  // OpenCV (CamOdoCal, EuRoC sensor.yaml) writes a "%YAML:1.0" directive that
+  // yaml-cpp rejects; drop such lines.
+  std::stringstream in(text), body;
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("%YAML", 0) == 0) continue;
+    body << line << '\n';
+  }
   try {
-    YAML::Node root = YAML::Load(text);
+    YAML::Node root = YAML::Load(body.str());
     if (!root.IsMap()) return fail(fmt::format("{}: top level is not a YAML map", source));
     return root;
   } catch (const YAML::Exception& e) {
@@ -103,14 +110,33 @@ Result<std::array<int, 2>> get_resolution(const YAML::Node& parent, const std::s
   return std::array<int, 2>{static_cast<int>(wd), static_cast<int>(ht)};
 }
 
-/// 4x4 as a list of 4 rows of 4 numbers (Kalibr's layout).
+/// 4x4 as a list of 4 rows of 4 numbers (Kalibr's layout) or as a map with a
+/// row-major `data:` list of 16 numbers (EuRoC sensor.yaml, OpenCV matrices;
+/// `rows`/`cols`, when present, must be 4).
 Result<Eigen::Isometry3d> get_pose(const YAML::Node& parent, const std::string& k,
                                    const Where& w) {
   auto n = get(parent, k, w);
   if (!n) return n.error();
   const Where wk = w.key(k);
-  if (!n->IsSequence() || n->size() != 4) return wk.error("expected 4 rows of 4 numbers");
   Eigen::Matrix4d T;
+  if (n->IsMap()) {
+    for (const char* dim : {"rows", "cols"}) {
+      if (!(*n)[dim]) continue;
+      auto v = as_number((*n)[dim], wk.key(dim));
+      if (!v) return v.error();
+      if (*v != 4) return wk.key(dim).error(fmt::format("expected 4, got {}", *v));
+    }
+    auto data = get_numbers(*n, "data", wk, 16, " (row-major 4x4)");
+    if (!data) return data.error();
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c) T(r, c) = (*data)[static_cast<size_t>(4 * r + c)];
+    auto pose = make_pose(T, "");
+    if (!pose) return wk.error(pose.error().message);
+    return pose;
+  }
+  if (!n->IsSequence() || n->size() != 4) {
+    return wk.error("expected 4 rows of 4 numbers, or a map with a row-major 'data:' list of 16");
+  }
   for (int r = 0; r < 4; ++r) {
     const YAML::Node row = (*n)[r];
     if (!row.IsSequence() || row.size() != 4) {
@@ -300,11 +326,13 @@ Result<Eigen::Isometry3d> make_pose(const Eigen::Matrix4d& T, const std::string&
 }
 
 Result<Rig> parse_kalibr_camchain(const std::string& text, const std::string& source,
-                                  const KalibrReadOptions& options) {
+                                  const KalibrReadOptions& options, std::string* rig_frame) {
   auto root = load_yaml(text, source);
   if (!root) return root.error();
   const Where top{source, ""};
   if (!(*root)["cam0"]) return top.key("cam0").error("missing key (no camera in the file)");
+  // camchain-imucam.yaml: cam0 has T_cam_imu, so the rig frame is the IMU's.
+  const bool imu_frame = static_cast<bool>((*root)["cam0"]["T_cam_imu"]);
   Rig rig;
   Eigen::Isometry3d T_cnm1_rig = options.T_rig_cam0.inverse();
   for (int n = 0; (*root)[fmt::format("cam{}", n)]; ++n) {
@@ -314,22 +342,77 @@ Result<Rig> parse_kalibr_camchain(const std::string& text, const std::string& so
     if (!cam.IsMap()) return w.error("expected a map");
     auto camera = kalibr_camera(cam, w);
     if (!camera) return camera.error();
-    Eigen::Isometry3d T_cn_rig = T_cnm1_rig;
-    if (n > 0) {
+    std::optional<Eigen::Isometry3d> T_cn_rig;
+    if (n > 0 && cam["T_cn_cnm1"]) {
       auto T = get_pose(cam, "T_cn_cnm1", w);
       if (!T) return T.error();
       T_cn_rig = *T * T_cnm1_rig;  // p_cn = T_cn_cnm1 * p_cnm1
     }
-    rig.cameras.push_back({name, std::move(*camera), T_cn_rig.inverse()});
-    T_cnm1_rig = T_cn_rig;
+    if (cam["T_cam_imu"]) {
+      if (!imu_frame) {
+        return w.key("T_cam_imu").error("given for this camera but not for cam0: "
+                                        "the rig frame would be ambiguous");
+      }
+      auto T_cam_imu = get_pose(cam, "T_cam_imu", w);
+      if (!T_cam_imu) return T_cam_imu.error();
+      if (T_cn_rig) {  // both: they must describe the same pose
+        const Eigen::Isometry3d d = *T_cn_rig * T_cam_imu->inverse();
+        const double dt = d.translation().norm(), dr = Eigen::AngleAxisd(d.linear()).angle();
+        if (dt > 1e-4 || dr > 1e-4) {
+          return w.key("T_cam_imu").error(fmt::format(
+              "disagrees with T_cn_cnm1 chained from cam0 by {:.3g} m, {:.3g} rad", dt, dr));
+        }
+      }
+      T_cn_rig = *T_cam_imu;
+    } else if (n == 0) {
+      T_cn_rig = T_cnm1_rig;
+    } else if (!T_cn_rig) {
+      return w.key("T_cn_cnm1").error(imu_frame ? "missing key (and no T_cam_imu)" : "missing key");
+    }
+    rig.cameras.push_back({name, std::move(*camera), T_cn_rig->inverse()});
+    T_cnm1_rig = *T_cn_rig;
   }
+  if (rig_frame) *rig_frame = imu_frame ? "imu (Kalibr T_cam_imu)" : "cam0";
   return rig;
 }
 
-Result<Rig> read_kalibr_camchain(const std::string& path, const KalibrReadOptions& options) {
+Result<Rig> read_kalibr_camchain(const std::string& path, const KalibrReadOptions& options,
+                                 std::string* rig_frame) {
   auto text = read_file(path);
   if (!text) return text.error();
-  return parse_kalibr_camchain(*text, path, options);
+  return parse_kalibr_camchain(*text, path, options, rig_frame);
+}
+
+Result<Eigen::Isometry3d> read_yaml_pose(const std::string& path, const std::string& key) {
+  auto text = read_file(path);
+  if (!text) return text.error();
+  auto root = load_yaml(*text, path);
+  if (!root) return root.error();
+  return get_pose(*root, key, Where{path, ""});
+}
+
+Result<LidarCameraExtrinsic> read_lidar_camera_yaml(const std::string& path) {
+  auto text = read_file(path);
+  if (!text) return text.error();
+  auto root = load_yaml(*text, path);
+  if (!root) return root.error();
+  const Where top{path, ""};
+  const bool cam_lidar = static_cast<bool>((*root)["T_cam_lidar"]);
+  const bool lidar_cam = static_cast<bool>((*root)["T_lidar_cam"]);
+  if (cam_lidar == lidar_cam) {
+    return top.error(cam_lidar ? "both T_cam_lidar and T_lidar_cam: give one"
+                               : "missing key T_cam_lidar (or T_lidar_cam)");
+  }
+  LidarCameraExtrinsic out;
+  if ((*root)["camera"]) {
+    auto c = get_string(*root, "camera", top);
+    if (!c) return c.error();
+    out.camera = *c;
+  }
+  auto T = get_pose(*root, cam_lidar ? "T_cam_lidar" : "T_lidar_cam", top);
+  if (!T) return T.error();
+  out.T_cam_lidar = cam_lidar ? *T : T->inverse();
+  return out;
 }
 
 Result<std::string> format_kalibr_camchain(const Rig& rig) {
@@ -456,10 +539,7 @@ Status write_rig_yaml(const Rig& rig, const std::string& path) {
 }
 
 Result<RigCamera> parse_camodocal_yaml(const std::string& text, const std::string& source) {
-  // OpenCV writes a "%YAML:1.0" directive that yaml-cpp rejects; drop it.
-  std::string body = text;
-  if (body.rfind("%YAML", 0) == 0) body = body.substr(std::min(body.size(), body.find('\n')));
-  auto root = load_yaml(body, source);
+  auto root = load_yaml(text, source);
   if (!root) return root.error();
   const Where top{source, ""};
   auto type = get_string(*root, "model_type", top);

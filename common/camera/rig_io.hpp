@@ -3,9 +3,15 @@
 // Formats (every key documented in docs/camera-models.md):
 // - Kalibr camchain YAML (cam0, cam1, ...: camera_model pinhole/omni/eucm/ds,
 //   distortion_model radtan/equidistant/none, intrinsics, distortion_coeffs,
-//   resolution, T_cn_cnm1). Kalibr gives only relative poses: the rig frame is
-//   cam0's frame unless KalibrReadOptions::T_rig_cam0 says otherwise, and
+//   resolution, T_cn_cnm1; camchain-imucam.yaml adds T_cam_imu). With
+//   T_cam_imu on cam0 the rig frame is the IMU (body) frame and each camera's
+//   T_rig_cam is T_cam_imu^-1 (or chained from the previous camera by
+//   T_cn_cnm1 when it has no T_cam_imu; when it has both they must agree).
+//   Without it Kalibr gives only relative poses: the rig frame is cam0's
+//   unless KalibrReadOptions::T_rig_cam0 says otherwise, and
 //   p_cn = T_cn_cnm1 * p_cnm1 chains the rest.
+// - LiDAR-camera extrinsics YAML (lidar_camera.yaml): T_cam_lidar or
+//   T_lidar_cam, and the camera it refers to (docs/datasets.md).
 // - Our rig YAML (omnislam_rig_version: 1): any model incl. equisolid, valid
 //   areas, T_rig_cam per camera, optional LiDAR with T_rig_lidar.
 // - CamOdoCal / OpenCV-YAML Mei calibrations (read only).
@@ -22,14 +28,33 @@
 namespace omnislam {
 
 struct KalibrReadOptions {
-  /// Pose of cam0 in the rig frame (identity: the rig frame is cam0's).
+  /// Pose of cam0 in the rig frame (identity: the rig frame is cam0's). Not
+  /// used when the file has T_cam_imu (the rig frame is then the IMU's).
   Eigen::Isometry3d T_rig_cam0 = Eigen::Isometry3d::Identity();
 };
 
 /// `source` names the input in error messages (the file path when reading).
+/// `rig_frame`, when given, receives which frame the rig frame is:
+/// "imu (Kalibr T_cam_imu)" or "cam0".
 Result<Rig> parse_kalibr_camchain(const std::string& text, const std::string& source,
-                                  const KalibrReadOptions& options = {});
-Result<Rig> read_kalibr_camchain(const std::string& path, const KalibrReadOptions& options = {});
+                                  const KalibrReadOptions& options = {},
+                                  std::string* rig_frame = nullptr);
+Result<Rig> read_kalibr_camchain(const std::string& path, const KalibrReadOptions& options = {},
+                                 std::string* rig_frame = nullptr);
+
+/// The 4x4 transform under top-level `key` of a YAML file: 4 rows of 4
+/// numbers (Kalibr) or a map with a row-major `data:` list of 16 (EuRoC
+/// sensor.yaml `T_BS`, OpenCV matrices); checked by make_pose.
+Result<Eigen::Isometry3d> read_yaml_pose(const std::string& path, const std::string& key);
+
+/// A LiDAR-camera calibration: `T_cam_lidar` (p_cam = T_cam_lidar * p_lidar)
+/// or `T_lidar_cam`, in either layout of read_yaml_pose, and optionally
+/// `camera: cam<i>` (default cam0), the camera it is relative to.
+struct LidarCameraExtrinsic {
+  std::string camera = "cam0";
+  Eigen::Isometry3d T_cam_lidar = Eigen::Isometry3d::Identity();
+};
+Result<LidarCameraExtrinsic> read_lidar_camera_yaml(const std::string& path);
 /// Fails for models Kalibr cannot express (equisolid, pinhole-radtan with
 /// k3 != 0). Valid areas and the LiDAR are not part of the format.
 Result<std::string> format_kalibr_camchain(const Rig& rig);

@@ -37,6 +37,11 @@ struct CalibrationEvent {
   Rig rig;
   std::string rig_name;
   std::string source;  ///< file it came from
+  /// What the rig frame is, e.g. "imu (Kalibr T_cam_imu)", "cam0",
+  /// "body (EuRoC T_BS)" (empty when the source does not say).
+  std::string rig_frame;
+  /// Where T_rig_lidar came from (a file and key); empty without a LiDAR.
+  std::string lidar_source;
 };
 
 struct ImageEvent {

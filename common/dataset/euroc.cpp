@@ -1,7 +1,9 @@
 // EuRoC/ASL folders: the layout the simulator writes (rig.yaml, camchain.yaml,
 // mav0/cam<i>/{data.csv,data/,sensor.yaml}, mav0/lidar0/{data.csv,data/})
 // and real EuRoC datasets (no rig.yaml, no lidar0: calibration from
-// camchain.yaml or each camera's sensor.yaml).
+// camchain.yaml or each camera's sensor.yaml). The LiDAR extrinsic, when the
+// calibration has none: lidar_camera.yaml next to the camchain, else
+// mav0/lidar0/sensor.yaml (T_BS) — docs/datasets.md.
 #include <yaml-cpp/yaml.h>
 
 #include <filesystem>
@@ -9,6 +11,7 @@
 #include <sstream>
 
 #include "common/camera/rig_io.hpp"
+#include "common/core/log.hpp"
 #include "common/dataset/euroc_writer.hpp"
 #include "common/dataset/files.hpp"
 #include "common/dataset/item_reader.hpp"
@@ -19,7 +22,7 @@ using detail::Item;
 
 namespace {
 
-std::vector<double> doubles(const YAML::Node& n, const std::string& file, const std::string& key) {
+std::vector<double> doubles(const YAML::Node& n) {
   std::vector<double> v;
   if (!n || !n.IsSequence()) return v;
   for (const auto& x : n) v.push_back(x.as<double>());
@@ -38,22 +41,17 @@ Result<RigCamera> read_euroc_sensor_yaml(const std::string& path, const std::str
     if (!line.empty() && line[0] == '%') continue;
     out << line << '\n';
   }
+  auto pose = read_yaml_pose(path, "T_BS");
+  if (!pose) return pose.error();
   try {
     const YAML::Node y = YAML::Load(out.str());
-    const auto T = doubles(y["T_BS"]["data"], path, "T_BS.data");
-    if (T.size() != 16) return fail(path + ": T_BS.data: expected 16 values, got " + std::to_string(T.size()));
-    Eigen::Matrix4d M;
-    for (int r = 0; r < 4; ++r)
-      for (int c = 0; c < 4; ++c) M(r, c) = T[4 * r + c];
-    auto pose = make_pose(M, path + ": T_BS");
-    if (!pose) return pose.error();
-    const auto res = doubles(y["resolution"], path, "resolution");
+    const auto res = doubles(y["resolution"]);
     if (res.size() != 2) return fail(path + ": resolution: expected [width, height]");
     const std::string model = y["camera_model"] ? y["camera_model"].as<std::string>() : "pinhole";
     if (model != "pinhole") return fail(path + ": camera_model '" + model + "': only pinhole is known");
-    auto params = doubles(y["intrinsics"], path, "intrinsics");
+    auto params = doubles(y["intrinsics"]);
     if (params.size() != 4) return fail(path + ": intrinsics: expected [fu, fv, cu, cv]");
-    const auto dist = doubles(y["distortion_coefficients"], path, "distortion_coefficients");
+    const auto dist = doubles(y["distortion_coefficients"]);
     const std::string dm =
         y["distortion_model"] ? y["distortion_model"].as<std::string>() : "radial-tangential";
     std::string name_model;
@@ -79,6 +77,44 @@ Result<RigCamera> read_euroc_sensor_yaml(const std::string& path, const std::str
   }
 }
 
+/// T_rig_lidar for a folder whose calibration has no LiDAR: from
+/// <root>/lidar_camera.yaml (T_cam_lidar of one camera), else from
+/// mav0/lidar0/sensor.yaml (T_BS, in the body frame: the rig frame when
+/// `rig_is_body`, else placed by cam0's T_BS in mav0/cam0/sensor.yaml).
+/// nullopt when neither file is there; a bad file is an error naming it.
+Result<std::optional<RigLidar>> euroc_lidar(const fs::path& root, const Rig& rig, bool rig_is_body,
+                                            std::string* from) {
+  std::error_code ec;
+  const fs::path pair = root / "lidar_camera.yaml";
+  if (fs::exists(pair, ec)) {
+    auto e = read_lidar_camera_yaml(pair.string());
+    if (!e) return e.error();
+    for (const auto& cam : rig.cameras) {
+      if (cam.name != e->camera) continue;
+      *from = pair.string() + " (T_cam_lidar of " + cam.name + ")";
+      return std::optional<RigLidar>(RigLidar{"lidar0", cam.T_rig_cam * e->T_cam_lidar});
+    }
+    return fail(pair.string() + ": camera: '" + e->camera + "' is not a camera of the calibration");
+  }
+  const fs::path sensor = root / "mav0" / "lidar0" / "sensor.yaml";
+  if (!fs::exists(sensor, ec)) return std::optional<RigLidar>();
+  auto T_body_lidar = read_yaml_pose(sensor.string(), "T_BS");
+  if (!T_body_lidar) return T_body_lidar.error();
+  *from = sensor.string() + " (T_BS)";
+  if (rig_is_body) return std::optional<RigLidar>(RigLidar{"lidar0", *T_body_lidar});
+  const fs::path cam0 = root / "mav0" / "cam0" / "sensor.yaml";
+  if (rig.cameras.empty() || !fs::exists(cam0, ec)) {
+    return fail(sensor.string() + ": T_BS is in the body frame, but the rig frame is cam0's and " +
+                cam0.string() + " (cam0's T_BS) is missing: cannot place the LiDAR; give " +
+                pair.string() + " (docs/datasets.md)");
+  }
+  auto T_body_cam0 = read_yaml_pose(cam0.string(), "T_BS");
+  if (!T_body_cam0) return T_body_cam0.error();
+  *from += ", placed by " + cam0.string() + " (T_BS)";
+  return std::optional<RigLidar>(
+      RigLidar{"lidar0", rig.cameras[0].T_rig_cam * T_body_cam0->inverse() * *T_body_lidar});
+}
+
 }  // namespace
 
 Result<std::unique_ptr<DatasetReader>> open_euroc(const std::string& root, DatasetOptions options) {
@@ -100,8 +136,9 @@ Result<std::unique_ptr<DatasetReader>> open_euroc(const std::string& root, Datas
     if (!rig) return rig.error();
     cal.rig = std::move(*rig);
     cal.source = rig_yaml.string();
+    cal.rig_frame = "rig.yaml's rig frame";
   } else if (fs::exists(camchain, ec)) {
-    auto rig = read_kalibr_camchain(camchain.string());
+    auto rig = read_kalibr_camchain(camchain.string(), {}, &cal.rig_frame);
     if (!rig) return rig.error();
     cal.rig = std::move(*rig);
     cal.source = camchain.string();
@@ -115,7 +152,20 @@ Result<std::unique_ptr<DatasetReader>> open_euroc(const std::string& root, Datas
       cal.rig.cameras.push_back(std::move(*rc));
     }
     cal.source = (mav0 / "cam*/sensor.yaml").string();
+    cal.rig_frame = "body (EuRoC T_BS)";
   }
+  if (fs::is_directory(mav0 / "lidar0", ec)) {
+    if (cal.rig.lidar) {
+      cal.lidar_source = cal.source;
+    } else {
+      const bool rig_is_body = cal.rig_frame.rfind("imu", 0) == 0 || cal.rig_frame.rfind("body", 0) == 0;
+      auto lidar = euroc_lidar(root, cal.rig, rig_is_body, &cal.lidar_source);
+      if (!lidar) return lidar.error();
+      cal.rig.lidar = *lidar;
+    }
+  }
+  log().info("{}: calibration {}; rig frame: {}{}", root, cal.source, cal.rig_frame,
+             cal.lidar_source.empty() ? "" : "; T_rig_lidar from " + cal.lidar_source);
   if (cal.rig.cameras.size() != cams.size()) {
     warn(cal.source + ": the calibration has " + std::to_string(cal.rig.cameras.size()) +
          " cameras, " + mav0.string() + " has " + std::to_string(cams.size()) + " cam folders");
@@ -143,8 +193,9 @@ Result<std::unique_ptr<DatasetReader>> open_euroc(const std::string& root, Datas
   if (fs::is_directory(mav0 / "lidar0", ec)) {
     list(mav0 / "lidar0", -1);
     if (!cal.rig.lidar) {
-      warn(cal.source + ": the folder has mav0/lidar0 but the calibration has no LiDAR; "
-                        "scans are delivered in their own frame");
+      warn(cal.source + ": the folder has mav0/lidar0 but no LiDAR extrinsic (not in the calibration, "
+                        "no lidar_camera.yaml, no mav0/lidar0/sensor.yaml); scans are delivered in "
+                        "their own frame");
     }
   }
   items = detail::sort_items(std::move(items), warn);

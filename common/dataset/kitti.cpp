@@ -85,6 +85,7 @@ Result<std::unique_ptr<DatasetReader>> open_kitti(const std::string& root, Datas
   CalibrationEvent cal;
   cal.rig_name = drive.filename().string();
   cal.source = c2c.string();
+  cal.rig_frame = "rectified cam0 (KITTI)";
   std::vector<int> cams;
   for (int i = 0; i < 4; ++i) {
     if (!fs::is_directory(drive / ("image_0" + std::to_string(i)), ec)) continue;
@@ -128,6 +129,7 @@ Result<std::unique_ptr<DatasetReader>> open_kitti(const std::string& root, Datas
         auto pose = make_pose(Rr * M, v2c.string() + ": R_rect_00 * [R|T]");
         if (pose) {
           cal.rig.lidar = RigLidar{"velodyne", *pose};
+          cal.lidar_source = v2c.string() + " (R_rect_00 * [R|T])";
         } else {
           warnings.push_back(pose.message() + "; the LiDAR pose is unknown");
         }

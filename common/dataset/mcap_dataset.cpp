@@ -138,7 +138,7 @@ class McapDataset : public DatasetReader {
           continue;
         }
         calibration_ = CalibrationEvent{std::move(*rig), cal->rig_name().to_string(),
-                                        reader_->path() + ": " + ch.topic};
+                                        reader_->path() + ": " + ch.topic, {}, {}};
         calibration_bytes_ = (*m)->data;
         break;
       }
@@ -208,7 +208,7 @@ class McapDataset : public DatasetReader {
       }
       auto rig = msg::from_msg(rc, reader_->path());
       if (rig) {
-        calibration_ = CalibrationEvent{std::move(*rig), "ros2", reader_->path() + ": CameraInfo"};
+        calibration_ = CalibrationEvent{std::move(*rig), "ros2", reader_->path() + ": CameraInfo", {}, {}};
         warn(reader_->path() + ": ROS 2 bag: camera poses in the rig (tf) are not read; "
                                "T_rig_cam is the identity for every camera");
       } else {
@@ -291,7 +291,7 @@ class McapDataset : public DatasetReader {
         auto rig = msg::from_msg(*cal, where);
         if (!rig) return warn_none(rig.message());
         calibration_bytes_ = m.data;
-        return Event(CalibrationEvent{std::move(*rig), cal->rig_name().to_string(), where});
+        return Event(CalibrationEvent{std::move(*rig), cal->rig_name().to_string(), where, {}, {}});
       }
       case Kind::Image: {
         auto im = msg::decode<msg::Image>(m.data, where);
