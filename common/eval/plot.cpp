@@ -2,6 +2,8 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -81,9 +83,44 @@ std::string quoted(const std::string& s) { return "'" + s + "'"; }
 
 }  // namespace
 
+double nice_step(double span, int max_ticks) {
+  if (!(span > 0.0) || !std::isfinite(span) || max_ticks < 1) return 1.0;
+  const double raw = span / max_ticks;
+  const double decade = std::pow(10.0, std::floor(std::log10(raw)));
+  for (double m : {1.0, 2.0, 5.0, 10.0})
+    if (m * decade >= raw) return m * decade;
+  return 10.0 * decade;
+}
+
+TopView top_view(const Evaluation& evaluation, int max_ticks) {
+  const auto [a, b] = top_view_axes(evaluation);
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::max());
+  Eigen::Vector2d hi = -lo;
+  for (const auto* poses : {&evaluation.pairs.T_world_ref, &evaluation.pairs.T_world_est}) {
+    for (const auto& T : *poses) {
+      const Eigen::Vector2d p(T.translation()(a), T.translation()(b));
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+  }
+  TopView v;
+  v.axis_x = a;
+  v.axis_y = b;
+  if (!(lo.array() <= hi.array()).all()) lo = hi = Eigen::Vector2d::Zero();  // no poses
+  const Eigen::Vector2d centre = 0.5 * (lo + hi);
+  // One scale for both axes: the larger extent plus 3 % on each side, at
+  // least 1 m; ticks at multiples of a 1-2-5 step.
+  const double half = std::max(0.5, 0.53 * (hi - lo).maxCoeff());
+  v.step_m = nice_step(2.0 * half, max_ticks);
+  v.x_range = {centre(0) - half, centre(0) + half};
+  v.y_range = {centre(1) - half, centre(1) + half};
+  return v;
+}
+
 std::string gnuplot_script(const Evaluation& e, const std::string& data_dir, const std::string& png_path,
                            const PlotOptions& options) {
-  const auto [a, b] = top_view_axes(e);
+  const TopView view = top_view(e);
+  const int a = view.axis_x, b = view.axis_y;
   const std::string traj = quoted(data_dir + "/trajectories.dat");
   const std::string err = quoted(data_dir + "/errors.dat");
   const std::string label = error_label(e);
@@ -96,21 +133,29 @@ std::string gnuplot_script(const Evaluation& e, const std::string& data_dir, con
   s << "set multiplot layout 1,2 title " << quoted(title(e) + "  |  rmse " + std::to_string(e.stats.rmse) + " " +
                                                    e.unit() + ", matched " + std::to_string(e.association.size()))
     << "\n";
-  // Left: top view.
-  s << "set title 'trajectories, top view (" << axis_name(a) << "-" << axis_name(b) << ")'\n";
-  s << "set size ratio -1\nset grid\nset key top left box opaque\n";
+  // Left: top view, the plane of the two largest extents, one scale on both
+  // axes (square ranges on whole ticks), the estimate coloured by its error.
+  // The legend is the title: a key would hide part of the trajectory or
+  // overprint the axis label.
+  const std::string estimate = e.config.align == AlignMode::none ? "estimate" : "estimate (aligned)";
+  s << "set title " << quoted(std::string("top view (") + axis_name(a) + "-" + axis_name(b) +
+                              "): reference dashed grey, " + estimate + " coloured by " + label)
+    << "\n";
+  s << "set size ratio -1\nset grid\nunset key\n";
+  s << "set xrange [" << view.x_range[0] << ":" << view.x_range[1] << "]\n";
+  s << "set yrange [" << view.y_range[0] << ":" << view.y_range[1] << "]\n";
+  s << "set xtics " << view.step_m << "\nset ytics " << view.step_m << "\nset format x '%g'\nset format y '%g'\n";
   s << "set xlabel '" << axis_name(a) << " (m)'\nset ylabel '" << axis_name(b) << " (m)'\n";
   s << "set cblabel " << quoted(label) << "\n";
   s << "plot " << traj << " using 1:2 with lines lw 2 lc rgb 'gray30' dashtype 2 title 'reference', \\\n"
-    << "     " << traj << " using 3:4 with lines lw 1 lc rgb '#b0b0b0' title "
-    << quoted(e.config.align == AlignMode::none ? "estimate" : "estimate (aligned)") << ", \\\n"
-    << "     " << err << " using 4:5:3 with points pt 7 ps 0.4 lc palette notitle\n";
+    << "     " << err << " using 4:5:3 with lines lw 2.5 lc palette title " << quoted(estimate) << "\n";
+  s << "set autoscale x\nset autoscale y\nset xtics autofreq\nset ytics autofreq\n";
   // Right: error over time or distance, with rmse / mean / median.
   // Without time stamps (KITTI matched by index) "time" becomes the pose index.
   const bool by_index = !options.x_is_distance && !e.association.by_time;
   const int x_column = options.x_is_distance ? 2 : by_index ? 6 : 1;
   const char* x_name = options.x_is_distance ? "distance" : by_index ? "pose index" : "time";
-  s << "set size noratio\nset title " << quoted(label + " over " + x_name) << "\nset key top right box opaque\n";
+  s << "set size noratio\nset title " << quoted(label + " over " + x_name) << "\nset key inside top right box opaque\n";
   s << "set xlabel '"
     << (options.x_is_distance ? "distance travelled (m)" : by_index ? "pose index" : "time from start (s)") << "'\n";
   s << "set ylabel " << quoted(label) << "\nunset colorbox\n";

@@ -7,7 +7,8 @@ add_executable(test_eval
   test_metrics.cpp
   test_reference_data.cpp
   test_plot.cpp)
-target_link_libraries(test_eval PRIVATE omnislam::eval GTest::gtest_main)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+target_link_libraries(test_eval PRIVATE omnislam::eval GTest::gtest_main ${OpenCV_LIBS})
 target_link_libraries(test_eval PRIVATE omnislam::test_data)
 gtest_discover_tests(test_eval PROPERTIES LABELS unit)
 
