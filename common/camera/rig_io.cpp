@@ -391,6 +391,49 @@ Result<Eigen::Isometry3d> read_yaml_pose(const std::string& path, const std::str
   return get_pose(*root, key, Where{path, ""});
 }
 
+Result<RigCamera> read_euroc_camera_yaml(const std::string& path, const std::string& name) {
+  auto text = read_file(path);
+  if (!text) return text.error();
+  auto root = load_yaml(*text, path);
+  if (!root) return root.error();
+  const Where top{path, ""};
+  auto T_BS = get_pose(*root, "T_BS", top);
+  if (!T_BS) return T_BS.error();
+  auto res = get_resolution(*root, "resolution", top);
+  if (!res) return res.error();
+  std::string model = "pinhole", dm = "radial-tangential";
+  for (auto [key, value] : {std::pair{"camera_model", &model}, std::pair{"distortion_model", &dm}}) {
+    if (!(*root)[key]) continue;
+    auto v = get_string(*root, key, top);
+    if (!v) return v.error();
+    *value = *v;
+  }
+  if (model != "pinhole") return top.key("camera_model").error(fmt::format("'{}': only pinhole is known", model));
+  auto params = get_numbers(*root, "intrinsics", top, 4, " [fu, fv, cu, cv]");
+  if (!params) return params.error();
+  auto dist = get_numbers(*root, "distortion_coefficients", top);
+  if (!dist) return dist.error();
+  std::string ours;
+  if (dm == "radial-tangential" || dm == "radtan") {
+    if (dist->size() != 4 && dist->size() != 5) {
+      return top.key("distortion_coefficients")
+          .error(fmt::format("expected 4 (k1 k2 p1 p2) or 5 values (+ k3), got {}", dist->size()));
+    }
+    ours = "pinhole-radtan";
+  } else if (dm == "equidistant") {
+    if (dist->size() != 4) {
+      return top.key("distortion_coefficients").error(fmt::format("expected 4 values (k1..k4), got {}", dist->size()));
+    }
+    ours = "kannala-brandt";
+  } else {
+    return top.key("distortion_model").error(fmt::format("'{}' is not radial-tangential or equidistant", dm));
+  }
+  params->insert(params->end(), dist->begin(), dist->end());
+  auto camera = make_camera(ours, *params, *res, {}, top.key("intrinsics"));
+  if (!camera) return camera.error();
+  return RigCamera{name, std::move(*camera), *T_BS};
+}
+
 Result<LidarCameraExtrinsic> read_lidar_camera_yaml(const std::string& path) {
   auto text = read_file(path);
   if (!text) return text.error();

@@ -15,6 +15,7 @@
 // - Our rig YAML (omnislam_rig_version: 1): any model incl. equisolid, valid
 //   areas, T_rig_cam per camera, optional LiDAR with T_rig_lidar.
 // - CamOdoCal / OpenCV-YAML Mei calibrations (read only).
+// - EuRoC sensor.yaml of a camera (read only).
 // Every error names the file, the key and the reason.
 #pragma once
 
@@ -46,6 +47,12 @@ Result<Rig> read_kalibr_camchain(const std::string& path, const KalibrReadOption
 /// numbers (Kalibr) or a map with a row-major `data:` list of 16 (EuRoC
 /// sensor.yaml `T_BS`, OpenCV matrices); checked by make_pose.
 Result<Eigen::Isometry3d> read_yaml_pose(const std::string& path, const std::string& key);
+
+/// A camera's EuRoC sensor.yaml: T_BS (sensor in the body frame: the rig
+/// frame), resolution, camera_model pinhole, intrinsics [fu, fv, cu, cv],
+/// distortion_model radial-tangential (-> pinhole-radtan, 4 or 5
+/// coefficients) or equidistant (-> kannala-brandt), distortion_coefficients.
+Result<RigCamera> read_euroc_camera_yaml(const std::string& path, const std::string& name);
 
 /// A LiDAR-camera calibration: `T_cam_lidar` (p_cam = T_cam_lidar * p_lidar)
 /// or `T_lidar_cam`, in either layout of read_yaml_pose, and optionally

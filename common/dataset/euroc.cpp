@@ -4,8 +4,6 @@
 // camchain.yaml or each camera's sensor.yaml). The LiDAR extrinsic, when the
 // calibration has none: lidar_camera.yaml next to the camchain, else
 // mav0/lidar0/sensor.yaml (T_BS) — docs/datasets.md.
-#include <yaml-cpp/yaml.h>
-
 #include <filesystem>
 #include <cstring>
 #include <sstream>
@@ -21,61 +19,6 @@ namespace fs = std::filesystem;
 using detail::Item;
 
 namespace {
-
-std::vector<double> doubles(const YAML::Node& n) {
-  std::vector<double> v;
-  if (!n || !n.IsSequence()) return v;
-  for (const auto& x : n) v.push_back(x.as<double>());
-  return v;
-}
-
-// EuRoC sensor.yaml: T_BS (sensor in body = rig), resolution, camera_model
-// pinhole, intrinsics [fu fv cu cv], distortion_model radial-tangential |
-// equidistant, distortion_coefficients.
-Result<RigCamera> read_euroc_sensor_yaml(const std::string& path, const std::string& name) {
-  auto text = detail::read_text(path);
-  if (!text) return text.error();
-  // OpenCV-style "%YAML:1.0" first lines are not YAML 1.2 directives.
-  std::stringstream in(*text), out;
-  for (std::string line; std::getline(in, line);) {
-    if (!line.empty() && line[0] == '%') continue;
-    out << line << '\n';
-  }
-  auto pose = read_yaml_pose(path, "T_BS");
-  if (!pose) return pose.error();
-  try {
-    const YAML::Node y = YAML::Load(out.str());
-    const auto res = doubles(y["resolution"]);
-    if (res.size() != 2) return fail(path + ": resolution: expected [width, height]");
-    const std::string model = y["camera_model"] ? y["camera_model"].as<std::string>() : "pinhole";
-    if (model != "pinhole") return fail(path + ": camera_model '" + model + "': only pinhole is known");
-    auto params = doubles(y["intrinsics"]);
-    if (params.size() != 4) return fail(path + ": intrinsics: expected [fu, fv, cu, cv]");
-    const auto dist = doubles(y["distortion_coefficients"]);
-    const std::string dm =
-        y["distortion_model"] ? y["distortion_model"].as<std::string>() : "radial-tangential";
-    std::string name_model;
-    if (dm == "radial-tangential" || dm == "radtan") {
-      if (dist.size() != 4 && dist.size() != 5) return fail(path + ": distortion_coefficients: expected 4 (k1 k2 p1 p2) or 5");
-      name_model = "pinhole-radtan";
-    } else if (dm == "equidistant") {
-      if (dist.size() != 4) return fail(path + ": distortion_coefficients: expected 4 (k1..k4)");
-      name_model = "kannala-brandt";
-    } else {
-      return fail(path + ": distortion_model '" + dm + "' is not radial-tangential or equidistant");
-    }
-    params.insert(params.end(), dist.begin(), dist.end());
-    auto m = make_camera_model(name_model, params);
-    if (!m) return m.error().context(path);
-    RigCamera rc;
-    rc.name = name;
-    rc.camera = Camera(*m, static_cast<int>(res[0]), static_cast<int>(res[1]));
-    rc.T_rig_cam = *pose;
-    return rc;
-  } catch (const YAML::Exception& e) {
-    return fail(path + ": " + e.what());
-  }
-}
 
 /// T_rig_lidar for a folder whose calibration has no LiDAR: from
 /// <root>/lidar_camera.yaml (T_cam_lidar of one camera), else from
@@ -145,7 +88,7 @@ Result<std::unique_ptr<DatasetReader>> open_euroc(const std::string& root, Datas
   } else {
     for (int i : cams) {
       const fs::path s = mav0 / ("cam" + std::to_string(i)) / "sensor.yaml";
-      auto rc = read_euroc_sensor_yaml(s.string(), "cam" + std::to_string(i));
+      auto rc = read_euroc_camera_yaml(s.string(), "cam" + std::to_string(i));
       if (!rc) {
         return fail(root + ": no rig.yaml or camchain.yaml, and " + rc.message());
       }

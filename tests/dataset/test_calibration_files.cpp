@@ -285,4 +285,14 @@ TEST(EurocLidar, SensorYamlCamerasMakeTheBodyTheRigFrame) {
   const auto none = first_calibration(root, &warnings);
   EXPECT_FALSE(none.rig.lidar.has_value());
   EXPECT_TRUE(any_contains(warnings, "no LiDAR extrinsic")) << ::testing::PrintToString(warnings);
+
+  // A bad camera sensor.yaml names the file and the key.
+  write(root / "mav0" / "cam1" / "sensor.yaml",
+        sensor_yaml(kBodyCam1, "camera") + "resolution: [32, 24]\nintrinsics: [40, 41, 16]\n"
+                                           "distortion_coefficients: [0, 0, 0, 0]\n");
+  auto r = dataset::open_euroc(root.string());
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.message().find("cam1/sensor.yaml: intrinsics: expected 4 values [fu, fv, cu, cv], got 3"),
+            std::string::npos)
+      << r.message();
 }
