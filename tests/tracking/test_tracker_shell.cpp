@@ -115,7 +115,7 @@ TEST(DecodeGray, BadMessagesNameTheTopicAndTheProblem) {
   expect_bad(m, "10x8");
   m = compressed(g, "png");
   std::fill(m.data().begin(), m.data().end(), 0x42);
-  expect_bad(m, "does not decode");
+  expect_bad(m, "not a PNG file");  // the header check before the decode (common/dataset: check_image_header)
 }
 
 TEST(FeatureMsg, KeepsEveryFieldAndValidates) {
