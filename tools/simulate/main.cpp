@@ -11,6 +11,8 @@
 #include <iostream>
 #include <string>
 
+#include <unistd.h>  // isatty
+
 #include <fmt/format.h>
 
 #include "common/core/cli.hpp"
@@ -289,14 +291,24 @@ int main(int argc, char** argv) {
   wo.provenance = {{"command", cmdline},
                    {"preset", a.rig_path.empty() ? a.preset : "none"},
                    {"scale", a.rig_path.empty() ? fmt::format("{}", a.scale) : "1"}};
+  // Progress: rewritten in place on a terminal; into a log (not a
+  // terminal) one line per 10 % instead of one per item.
+  const bool tty = isatty(fileno(stderr)) != 0;
+  int last_decile = -1;
   wo.progress = [&](std::int64_t done, std::int64_t total) {
     const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::fprintf(stderr, "\romnislam-simulate: %lld/%lld (%.0f %%), %.1f s", static_cast<long long>(done),
-                 static_cast<long long>(total), 100.0 * done / std::max<std::int64_t>(total, 1), el);
+    const double pct = 100.0 * done / std::max<std::int64_t>(total, 1);
+    if (!tty) {
+      const int decile = static_cast<int>(pct / 10.0);
+      if (decile == last_decile) return;
+      last_decile = decile;
+    }
+    std::fprintf(stderr, "%somnislam-simulate: %lld/%lld (%.0f %%), %.1f s%s", tty ? "\r" : "",
+                 static_cast<long long>(done), static_cast<long long>(total), pct, el, tty ? "" : "\n");
     std::fflush(stderr);
   };
   const auto status = sim::write_dataset(*seq, a.out, wo);
-  std::fprintf(stderr, "\n");
+  if (tty) std::fprintf(stderr, "\n");
   if (!status) {
     std::fprintf(stderr, "omnislam-simulate: %s\n", status.message().c_str());
     return g_stop ? 130 : 1;
