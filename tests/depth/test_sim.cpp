@@ -18,6 +18,7 @@
 #include "fusion/sim/render.hpp"
 #include "fusion/sim/trajectory.hpp"
 #include "fusion/sim/world.hpp"
+#include "tests/support/sim_depth_scan.hpp"
 
 #ifndef OMNISLAM_DEPTH_SIM_FULL
 #define OMNISLAM_DEPTH_SIM_FULL 0
@@ -39,17 +40,6 @@ struct Stats {
   std::size_t sky = 0, sky_no_return = 0, sky_with_depth = 0;
   std::size_t edges = 0, edges_foreground = 0;
 };
-
-LidarScan to_scan(const sim::LidarScan& s, std::uint64_t seq) {
-  LidarScan out;
-  out.stamp_ns = s.stamp_ns;
-  out.seq = seq;
-  out.p_lidar = s.p_lidar;
-  out.ring = s.ring;
-  out.time_offset_ns.reserve(s.time_s.size());
-  for (float t : s.time_s) out.time_offset_ns.push_back(static_cast<std::int32_t>(std::llround(t * 1e9)));
-  return out;
-}
 
 Stats run() {
   Stats st;
@@ -74,7 +64,7 @@ Stats run() {
     for (TimeNs t = t_scan - 100'000'000; t <= t_scan + 200'000'000; t += 10'000'000)
       EXPECT_TRUE((*reg)->add_pose(t, traj->T_world_rig(t)).ok());
     const sim::LidarScan scan = sim::simulate_scan(*world, preset->lidar, *traj, rig.lidar->T_rig_lidar, t_scan, 100 + f);
-    EXPECT_TRUE((*reg)->add_scan(to_scan(scan, f)).ok());
+    EXPECT_TRUE((*reg)->add_scan(test::to_depth_scan(scan, f)).ok());
     for (std::size_t c = 0; c < rig.cameras.size(); ++c) {
       const Eigen::Isometry3d T_world_cam = traj->T_world_rig(t_exposure) * rig.cameras[c].T_rig_cam;
       sim::RenderOptions ro;

@@ -21,22 +21,12 @@
 #include "fusion/depth/depth_registrar.hpp"
 #include "fusion/sim/presets.hpp"
 #include "fusion/sim/sequence.hpp"
+#include "tests/support/sim_depth_scan.hpp"
 
 namespace omnislam::depth {
 namespace {
 
 constexpr TimeNs kClockOffsetNs = -30'000'000;
-
-LidarScan to_scan(const sim::LidarScan& s, std::uint64_t seq) {
-  LidarScan out;
-  out.stamp_ns = s.stamp_ns;
-  out.seq = seq;
-  out.p_lidar = s.p_lidar;
-  out.ring = s.ring;
-  out.time_offset_ns.reserve(s.time_s.size());
-  for (float t : s.time_s) out.time_offset_ns.push_back(static_cast<std::int32_t>(std::llround(t * 1e9)));
-  return out;
-}
 
 struct Errors {
   std::vector<double> abs_m, rel;
@@ -111,12 +101,12 @@ Errors run(const sim::Sequence& seq, const std::vector<sim::Frame>& frames,
     if (which == Case::kSync) {
       const sim::LidarScan s = sim::simulate_scan(seq.world(), seq.rig().lidar, traj,
                                                   seq.rig().rig.lidar->T_rig_lidar, t_exp - 50'000'000, 7 + i);
-      EXPECT_TRUE((*reg)->add_scan(to_scan(s, i)));
+      EXPECT_TRUE((*reg)->add_scan(test::to_depth_scan(s, i)));
     } else {
       // Every sweep that starts before the exposure's sweep ends (what the
       // service has by then), in order.
       while (next_scan < seq.scan_count() && seq.scan_true_start_ns(next_scan) <= t_exp + 100'000'000) {
-        EXPECT_TRUE((*reg)->add_scan(to_scan(seq.scan(next_scan), next_scan)));
+        EXPECT_TRUE((*reg)->add_scan(test::to_depth_scan(seq.scan(next_scan), next_scan)));
         ++next_scan;
       }
     }

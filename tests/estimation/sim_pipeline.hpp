@@ -20,6 +20,7 @@
 #include "fusion/sim/presets.hpp"
 #include "fusion/sim/sequence.hpp"
 #include "fusion/tracking/tracker.hpp"
+#include "tests/support/sim_depth_scan.hpp"
 
 namespace omnislam::estimation::test {
 
@@ -50,17 +51,6 @@ struct SimPipelineResult {
   bool ok = false;
   std::string error;
 };
-
-inline depth::LidarScan to_depth_scan(const sim::LidarScan& s, std::uint64_t seq) {
-  depth::LidarScan out;
-  out.stamp_ns = s.stamp_ns;
-  out.seq = seq;
-  out.p_lidar = s.p_lidar;
-  out.ring = s.ring;
-  out.time_offset_ns.reserve(s.time_s.size());
-  for (float t : s.time_s) out.time_offset_ns.push_back(static_cast<std::int32_t>(std::llround(t * 1e9)));
-  return out;
-}
 
 inline SimPipelineResult run_sim_pipeline(const SimPipelineOptions& po) {
   SimPipelineResult res;
@@ -101,7 +91,7 @@ inline SimPipelineResult run_sim_pipeline(const SimPipelineOptions& po) {
     const sim::Frame f = seq->frame(k, false);
     if (reg && k < seq->scan_count()) {
       if (k == 0) (void)reg->add_pose(f.stamp_ns, Eigen::Isometry3d::Identity());
-      auto s = reg->add_scan(to_depth_scan(seq->scan(k), static_cast<std::uint64_t>(k)));
+      auto s = reg->add_scan(omnislam::test::to_depth_scan(seq->scan(k), static_cast<std::uint64_t>(k)));
       (void)s;  // a bad scan is counted by the registrar; the frame goes on
     }
     OdometryFrame of;
