@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <ctime>
 #include <cmath>
+#include <limits>
 #include <numeric>
 
 #include <fmt/format.h>
@@ -280,60 +281,95 @@ void Tracker::track(const std::vector<cv::Mat>& prev_pyr, const std::vector<cv::
   counts.tracked = static_cast<int>(kept->size());
 }
 
-void Tracker::detect(const cv::Mat& image, std::vector<Feature>* live, TrackerFrame* out,
+void Tracker::detect(const cv::Mat& image, std::size_t max_live, std::vector<Feature>* live, TrackerFrame* out,
                      std::vector<int>* new_indices) {
+  if (live->size() >= max_live) return;  // at the cap: no search (the cells keep their search state)
   const int c = config_.cell_size_px;
   std::vector<int> per_cell(cell_usable_.size(), 0);
   for (const auto& f : *live) {
     const int x = static_cast<int>(std::lround(f.u)), y = static_cast<int>(std::lround(f.v));
     ++per_cell[std::min(y / c, grid_rows_ - 1) * grid_cols_ + std::min(x / c, grid_cols_ - 1)];
   }
+  // The cells searched this frame, the emptiest first (raster order among equals).
+  std::vector<int> search;
+  for (int cell = 0; cell < static_cast<int>(cell_usable_.size()); ++cell) {
+    if (!cell_usable_[cell]) continue;
+    if (per_cell[cell] >= config_.max_per_cell) {
+      cell_count_after_scan_[cell] = per_cell[cell];  // a loss from here triggers a search
+      continue;
+    }
+    const bool scan = cell_count_after_scan_[cell] < 0 || per_cell[cell] < cell_count_after_scan_[cell] ||
+                      ++cell_scan_age_[cell] >= config_.rescan_frames;
+    if (!scan) continue;
+    cell_scan_age_[cell] = 0;
+    search.push_back(cell);
+  }
+  // Under a cap the emptiest cells are searched and served first, one corner
+  // per cell and round; without one every cell fills to max_per_cell in
+  // raster order (one round).
+  const bool capped = max_live != std::numeric_limits<std::size_t>::max();
+  if (capped)
+    std::stable_sort(search.begin(), search.end(), [&](int a, int b) { return per_cell[a] < per_cell[b]; });
+
+  // FAST in each searched cell; its corners strongest first.
   const cv::Rect full(0, 0, image.cols, image.rows);
-  const int r = static_cast<int>(std::ceil(config_.min_distance_px));
+  struct Corner {
+    cv::Point p;
+    float response;
+  };
+  std::vector<std::vector<Corner>> corners(search.size());
   std::vector<cv::KeyPoint> kps;
-  for (int gy = 0; gy < grid_rows_; ++gy) {
-    for (int gx = 0; gx < grid_cols_; ++gx) {
-      const int cell = gy * grid_cols_ + gx;
-      if (!cell_usable_[cell]) continue;
-      if (per_cell[cell] >= config_.max_per_cell) {
-        cell_count_after_scan_[cell] = per_cell[cell];  // a loss from here triggers a search
-        continue;
-      }
-      const bool scan = cell_count_after_scan_[cell] < 0 || per_cell[cell] < cell_count_after_scan_[cell] ||
-                        ++cell_scan_age_[cell] >= config_.rescan_frames;
-      if (!scan) continue;
-      cell_scan_age_[cell] = 0;
-      const cv::Rect cell_rect = cv::Rect(gx * c, gy * c, c, c) & full;
-      // FAST ignores 3 px at the ROI border: widen the ROI by that much.
-      const cv::Rect roi = cv::Rect(cell_rect.x - 3, cell_rect.y - 3, cell_rect.width + 6,
-                                    cell_rect.height + 6) & full;
-      kps.clear();
-      cv::FAST(image(roi), kps, config_.fast_threshold, config_.fast_nonmax);
-      std::stable_sort(kps.begin(), kps.end(), [](const cv::KeyPoint& a, const cv::KeyPoint& b) {
-        if (a.response != b.response) return a.response > b.response;
-        if (a.pt.y != b.pt.y) return a.pt.y < b.pt.y;
-        return a.pt.x < b.pt.x;
-      });
-      for (const auto& kp : kps) {
-        if (per_cell[cell] >= config_.max_per_cell) break;
-        const int x = static_cast<int>(kp.pt.x) + roi.x, y = static_cast<int>(kp.pt.y) + roi.y;
-        if (!cell_rect.contains(cv::Point(x, y))) continue;
-        if (!mask_.at<std::uint8_t>(y, x) || occupancy_.at<std::uint8_t>(y, x)) continue;
+  for (std::size_t i = 0; i < search.size(); ++i) {
+    const int gx = search[i] % grid_cols_, gy = search[i] / grid_cols_;
+    const cv::Rect cell_rect = cv::Rect(gx * c, gy * c, c, c) & full;
+    // FAST ignores 3 px at the ROI border: widen the ROI by that much.
+    const cv::Rect roi = cv::Rect(cell_rect.x - 3, cell_rect.y - 3, cell_rect.width + 6,
+                                  cell_rect.height + 6) & full;
+    kps.clear();
+    cv::FAST(image(roi), kps, config_.fast_threshold, config_.fast_nonmax);
+    std::stable_sort(kps.begin(), kps.end(), [](const cv::KeyPoint& a, const cv::KeyPoint& b) {
+      if (a.response != b.response) return a.response > b.response;
+      if (a.pt.y != b.pt.y) return a.pt.y < b.pt.y;
+      return a.pt.x < b.pt.x;
+    });
+    for (const auto& kp : kps) {
+      const int x = static_cast<int>(kp.pt.x) + roi.x, y = static_cast<int>(kp.pt.y) + roi.y;
+      if (cell_rect.contains(cv::Point(x, y)) && mask_.at<std::uint8_t>(y, x))
+        corners[i].push_back({cv::Point(x, y), kp.response});
+    }
+  }
+  // Top up. Capped: round n gives every searched cell with fewer than n
+  // features its next free corner, until the cap, so the features stay
+  // spread. Uncapped: one round in which each cell takes corners until it
+  // has max_per_cell.
+  const int r = static_cast<int>(std::ceil(config_.min_distance_px));
+  std::size_t room = max_live - live->size();
+  std::vector<std::size_t> next(search.size(), 0);
+  const int rounds = capped ? config_.max_per_cell : 1;
+  for (int round = 1; round <= rounds && room > 0; ++round) {
+    const int target = capped ? round : config_.max_per_cell;
+    for (std::size_t i = 0; i < search.size() && room > 0; ++i) {
+      const int cell = search[i];
+      while (per_cell[cell] < target && next[i] < corners[i].size()) {
+        const Corner& k = corners[i][next[i]++];
+        const cv::Point p = k.p;
+        if (occupancy_.at<std::uint8_t>(p.y, p.x)) continue;
         Feature f;
-        f.u = static_cast<float>(x);
-        f.v = static_cast<float>(y);
+        f.u = static_cast<float>(p.x);
+        f.v = static_cast<float>(p.y);
         if (!bearing_of(camera_, f.u, f.v, &f.bearing_cam)) continue;
         f.id = make_feature_id(camera_index_, next_id_++);
-        f.score = kp.response;
+        f.score = k.response;
         ++per_cell[cell];
-        if (r > 0) cv::circle(occupancy_, cv::Point(x, y), r, cv::Scalar(255), cv::FILLED);
+        --room;
+        if (r > 0) cv::circle(occupancy_, p, r, cv::Scalar(255), cv::FILLED);
         new_indices->push_back(static_cast<int>(live->size()));
         live->push_back(f);
         ++out->counts.detected;
       }
-      cell_count_after_scan_[cell] = per_cell[cell];
     }
   }
+  for (int cell : search) cell_count_after_scan_[cell] = per_cell[cell];
 }
 
 void Tracker::describe(const cv::Mat& image, std::vector<Feature>* live, const std::vector<int>& which) {
@@ -403,7 +439,9 @@ Result<TrackerFrame> Tracker::process(const cv::Mat& gray, TimeNs stamp_ns,
 
   t0 = now_ms(clock_);
   std::vector<int> fresh;
-  detect(level_image(pyr), &live, &out, &fresh);
+  const std::size_t max_live = config_.max_live_features > 0 ? static_cast<std::size_t>(config_.max_live_features)
+                                                             : std::numeric_limits<std::size_t>::max();
+  detect(level_image(pyr), max_live, &live, &out, &fresh);
   out.timings.detect_ms = now_ms(clock_) - t0;
 
   t0 = now_ms(clock_);

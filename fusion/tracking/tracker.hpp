@@ -72,7 +72,8 @@ class Tracker {
   /// The previous pyramid to track from into `pyr`: prev_pyramid_, or the
   /// previous image times the fitted gain (compensated_pyramid_).
   const std::vector<cv::Mat>& photometric_reference(const std::vector<cv::Mat>& pyr, TrackerFrame* out);
-  void detect(const cv::Mat& image, std::vector<Feature>* live, TrackerFrame* out,
+  /// Tops up the cells (the emptiest first) until `max_live` features live.
+  void detect(const cv::Mat& image, std::size_t max_live, std::vector<Feature>* live, TrackerFrame* out,
               std::vector<int>* new_indices);
   void describe(const cv::Mat& image, std::vector<Feature>* live, const std::vector<int>& which);
 

@@ -29,6 +29,7 @@ const Setters& setters() {
   static const Setters s = {
       {"cell_size_px", field<int>(&TrackerConfig::cell_size_px)},
       {"max_per_cell", field<int>(&TrackerConfig::max_per_cell)},
+      {"max_live_features", field<int>(&TrackerConfig::max_live_features)},
       {"fast_threshold", field<int>(&TrackerConfig::fast_threshold)},
       {"fast_nonmax", field<bool>(&TrackerConfig::fast_nonmax)},
       {"rescan_frames", field<int>(&TrackerConfig::rescan_frames)},
@@ -62,6 +63,8 @@ const Setters& setters() {
 Status TrackerConfig::validate() const {
   if (cell_size_px < 8) return bad("cell_size_px", fmt::format("must be >= 8 px, got {}", cell_size_px));
   if (max_per_cell < 1) return bad("max_per_cell", fmt::format("must be >= 1, got {}", max_per_cell));
+  if (max_live_features < 0)
+    return bad("max_live_features", fmt::format("must be >= 0 (0 = no cap), got {}", max_live_features));
   if (fast_threshold < 1 || fast_threshold > 254)
     return bad("fast_threshold", fmt::format("must be in [1, 254], got {}", fast_threshold));
   if (rescan_frames < 1) return bad("rescan_frames", fmt::format("must be >= 1, got {}", rescan_frames));

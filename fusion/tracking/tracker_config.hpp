@@ -21,6 +21,14 @@ struct TrackerConfig {
   int cell_size_px = 80;
   /// Most live features per grid cell.
   int max_per_cell = 4;
+  /// Most live features of the camera (tracked + new) [features]; 0 = no cap
+  /// (every cell fills to max_per_cell). KLT's cost is proportional to the
+  /// live features, and the budget manager publishes ~100 per camera of them:
+  /// a full-size 1616x1232 camera would otherwise carry ~800. Under the cap
+  /// detection tops up the emptiest cells first, one corner per cell and
+  /// round, so the features stay spread over the image. Keep it well above
+  /// the quota and budget.full_texture_candidates (150).
+  int max_live_features = 0;
   /// FAST intensity threshold [grey levels, 0..255].
   int fast_threshold = 20;
   /// FAST non-maximum suppression (3x3 on the FAST score).

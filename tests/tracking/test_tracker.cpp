@@ -2,6 +2,8 @@
 // Apache-2.0; nuScenes v1.0-mini frame: CC BY-NC-SA 4.0, tests only) and on
 // exact synthetic motion (a real image turned by a known rotation through
 // the camera model: every feature's true new pixel is known).
+#include <set>
+
 #include <Eigen/Geometry>
 
 #include "tests/tracking/tracking_test_util.hpp"
@@ -226,6 +228,53 @@ TEST(Tracker, QuotaCapsThePublishedFeaturesAndSpreadsThem) {
   }
   EXPECT_GT(umax - umin, 0.5 * 1600);
   EXPECT_GT(vmax - vmin, 0.25 * 900);
+}
+
+TEST(Tracker, LiveCapHoldsAndKeepsTheFeaturesSpread) {
+  OMNISLAM_NEEDS_TEST_DATA();
+  const auto nc = test::nuscenes("CAM_FRONT");
+  const cv::Mat img = read_gray(nc.image);
+  TrackerConfig cfg;
+  cfg.default_quota = 100000;
+  auto cells_of = [&](const std::vector<Feature>& fs) {
+    std::set<int> cells;
+    for (const auto& x : fs)
+      cells.insert(static_cast<int>(x.v) / cfg.cell_size_px * 1000 + static_cast<int>(x.u) / cfg.cell_size_px);
+    return cells.size();
+  };
+  Tracker full = make(nc.camera, cfg);
+  auto u = full.process(img, 1);
+  ASSERT_TRUE(u) << u.message();
+  const std::size_t cells_full = cells_of(u->features);
+  ASSERT_GT(u->features.size(), 300u);
+  // A cap of half the uncapped count: never more live, and every cell the
+  // uncapped tracker occupies still gets features (the emptiest cells are
+  // served first: a raster fill to max_per_cell would have stopped halfway
+  // down the image, in about half the cells).
+  cfg.max_live_features = static_cast<int>(u->features.size() / 2);
+  Tracker capped = make(nc.camera, cfg);
+  auto c = capped.process(img, 1);
+  ASSERT_TRUE(c) << c.message();
+  EXPECT_EQ(c->features.size(), static_cast<std::size_t>(cfg.max_live_features));
+  EXPECT_EQ(c->num_candidates, static_cast<std::uint32_t>(cfg.max_live_features));
+  EXPECT_GE(cells_of(c->features), cells_full * 95 / 100) << cells_full;
+  float vmax = 0;
+  for (const auto& x : c->features) vmax = std::max(vmax, x.v);
+  EXPECT_GT(vmax, 0.8 * img.rows);
+  // The cap is on live features, tracked and new: an image shifted by 3 px
+  // tracks them, and losses are refilled up to the cap, not beyond.
+  cv::Mat shifted;
+  const cv::Mat m = (cv::Mat_<double>(2, 3) << 1, 0, 3, 0, 1, 0);
+  cv::warpAffine(img, shifted, m, img.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT_101);
+  for (int k = 2; k < 6; ++k) {
+    auto g = capped.process(k % 2 ? img : shifted, k);
+    ASSERT_TRUE(g) << g.message();
+    EXPECT_LE(g->num_candidates, static_cast<std::uint32_t>(cfg.max_live_features)) << k;
+    EXPECT_GT(g->counts.tracked, cfg.max_live_features * 8 / 10) << k;
+  }
+  TrackerConfig bad;
+  bad.max_live_features = -1;
+  EXPECT_NE(bad.validate().message().find("max_live_features"), std::string::npos);
 }
 
 TEST(Tracker, SameImagesGiveTheSameFeatures) {

@@ -60,7 +60,7 @@ double nearest_rank(std::vector<double> v, double p) {
 int main(int argc, char** argv) {
   CLI::App app{"omnislam-tracker-reference: our tracker's CPU time per frame vs a plain OpenCV pyramid + FAST + KLT "
                "on the same images (one thread, thread CPU clock)"};
-  std::string dataset, json_path;
+  std::string dataset, json_path, config_path;
   int camera = 0, frames = 20;
   app.add_option("dataset", dataset, "EuRoC folder with rig.yaml (omnislam-simulate output)")->required()
       ->check(CLI::ExistingDirectory);
@@ -68,6 +68,10 @@ int main(int argc, char** argv) {
   app.add_option("--frames", frames, "images to use (the first one only detects and is not counted)")
       ->check(CLI::Range(2, 100000))->capture_default_str();
   app.add_option("--json", json_path, "also write the figures as JSON to this file");
+  app.add_option("--config", config_path,
+                 "YAML whose tracker: section configures ours (and the reference's pyramid, window, iterations, "
+                 "FAST threshold); default: the default TrackerConfig")
+      ->check(CLI::ExistingFile);
   if (auto rc = omnislam::cli::parse(app, argc, argv)) return *rc;
   cv::setNumThreads(1);
 
@@ -108,7 +112,15 @@ int main(int argc, char** argv) {
     return 1;
   }
 
-  const tracking::TrackerConfig cfg;
+  tracking::TrackerConfig cfg;
+  if (!config_path.empty()) {
+    auto c = tracking::TrackerConfig::from_yaml_file(config_path);
+    if (!c) {
+      std::cerr << "omnislam-tracker-reference: " << c.message() << "\n";
+      return 2;
+    }
+    cfg = *c;
+  }
   auto tr = tracking::Tracker::create(rig->cameras[camera].camera, camera, cfg);
   if (!tr) {
     std::cerr << "omnislam-tracker-reference: " << tr.message() << "\n";
@@ -116,6 +128,7 @@ int main(int argc, char** argv) {
   }
   tr->set_timing_clock(tracking::TimingClock::ThreadCpu);
   std::vector<double> ours_ms, ref_ms, klt_ours_ms, klt_ref_ms;
+  std::vector<double> pyr_ms, ransac_ms, detect_ms, orb_ms;  // ours per stage
   std::vector<int> live;  // live features carried into frame k (the reference tracks as many)
   for (std::size_t k = 0; k < images.size(); ++k) {
     auto f = tr->process(images[k], stamps[k]);
@@ -127,6 +140,10 @@ int main(int argc, char** argv) {
     if (k == 0) continue;
     ours_ms.push_back(f->timings.total_ms);
     klt_ours_ms.push_back(f->timings.klt_ms);
+    pyr_ms.push_back(f->timings.pyramid_ms);
+    ransac_ms.push_back(f->timings.ransac_ms);
+    detect_ms.push_back(f->timings.detect_ms);
+    orb_ms.push_back(f->timings.orb_ms);
   }
 
   const cv::Size win(cfg.klt_window_px, cfg.klt_window_px);
@@ -175,9 +192,15 @@ int main(int argc, char** argv) {
   std::printf("tracker reference, camera %d (%dx%d), %zu frames after the first, one thread, thread CPU time [ms]\n",
               camera, w, h, ours_ms.size());
   std::printf("  %-46s %8s %8s\n", "", "p50", "p90");
-  std::printf("  %-46s %8.2f %8.2f\n", "ours (Tracker, default config) total", ours, nearest_rank(ours_ms, 90));
+  std::printf("  %-46s %8.2f %8.2f\n", config_path.empty() ? "ours (Tracker, default config) total" : "ours (Tracker, --config) total", ours, nearest_rank(ours_ms, 90));
   std::printf("  %-46s %8.2f %8.2f\n", "ours KLT (forward + backward)", nearest_rank(klt_ours_ms, 50),
               nearest_rank(klt_ours_ms, 90));
+  std::printf("  %-46s %8.2f %8.2f\n", "ours pyramid (+ gain compensation)", nearest_rank(pyr_ms, 50),
+              nearest_rank(pyr_ms, 90));
+  std::printf("  %-46s %8.2f %8.2f\n", "ours RANSAC + crowding", nearest_rank(ransac_ms, 50),
+              nearest_rank(ransac_ms, 90));
+  std::printf("  %-46s %8.2f %8.2f\n", "ours detection", nearest_rank(detect_ms, 50), nearest_rank(detect_ms, 90));
+  std::printf("  %-46s %8.2f %8.2f\n", "ours ORB", nearest_rank(orb_ms, 50), nearest_rank(orb_ms, 90));
   std::printf("  %-46s %8.2f %8.2f\n", "reference (pyramid + FAST + KLT) total", ref, nearest_rank(ref_ms, 90));
   std::printf("  %-46s %8.2f %8.2f\n", "reference KLT (one direction)", nearest_rank(klt_ref_ms, 50),
               nearest_rank(klt_ref_ms, 90));
