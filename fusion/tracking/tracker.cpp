@@ -100,6 +100,17 @@ Result<Tracker> Tracker::create(Camera camera, int camera_index, TrackerConfig c
       t.cell_usable_[gy * t.grid_cols_ + gx] = cv::countNonZero(t.mask_(r)) > 0;
     }
   t.reset();
+  // Touch both pyramid buffers now: their first use costs ~40 ms of page
+  // faults each at 1616x1232 (measured: frames 0 and 1 took 62 and 70 ms
+  // instead of ~25), which in a live run came on top of six trackers'
+  // first frames at once.
+  {
+    const cv::Mat blank(t.camera_.height(), t.camera_.width(), CV_8UC1, cv::Scalar(0));
+    const cv::Size win(t.config_.klt_window_px, t.config_.klt_window_px);
+    for (auto* pyr : {&t.pyramid_, &t.prev_pyramid_})
+      cv::buildOpticalFlowPyramid(blank, *pyr, win, t.config_.pyramid_levels, true, cv::BORDER_REFLECT_101,
+                                  cv::BORDER_CONSTANT, false);
+  }
   if (t.config_.orb_enabled) {
     t.orb_ = cv::ORB::create(500, 1.2f, 1, t.config_.orb_patch_size, 0, 2, cv::ORB::HARRIS_SCORE,
                              t.config_.orb_patch_size, t.config_.fast_threshold);
@@ -137,15 +148,15 @@ Status Tracker::check_image(const cv::Mat& gray) const {
 }
 
 void Tracker::reset() {
-  prev_pyramid_.clear();
-  pyramid_.clear();
+  // The pyramid buffers stay (warmed in create()): only "no previous frame".
+  have_previous_ = false;
   live_.clear();
   cell_count_after_scan_.assign(cell_usable_.size(), -1);
   cell_scan_age_.assign(cell_usable_.size(), 0);
 }
 
 const std::vector<cv::Mat>& Tracker::photometric_reference(const std::vector<cv::Mat>& pyr, TrackerFrame* out) {
-  if (prev_pyramid_.empty() || live_.empty()) return prev_pyramid_;
+  if (!have_previous_ || live_.empty()) return prev_pyramid_;
   // Box means around every live feature's previous position on the coarsest
   // level (a flow of tens of px is a few px there, so the boxes mostly see
   // the same surface), in the previous and the current image; the gain is
@@ -428,8 +439,10 @@ Result<TrackerFrame> Tracker::process(const cv::Mat& gray, TimeNs stamp_ns,
   const cv::Size win(config_.klt_window_px, config_.klt_window_px);
   cv::buildOpticalFlowPyramid(gray, pyr, win, config_.pyramid_levels, true, cv::BORDER_REFLECT_101,
                               cv::BORDER_CONSTANT, false);
-  const std::vector<cv::Mat>& prev_pyr =
-      config_.gain_compensation ? photometric_reference(pyr, &out) : prev_pyramid_;
+  static const std::vector<cv::Mat> kNoPrevious;
+  const std::vector<cv::Mat>& prev_pyr = !have_previous_             ? kNoPrevious
+                                         : config_.gain_compensation ? photometric_reference(pyr, &out)
+                                                                     : prev_pyramid_;
   out.timings.pyramid_ms = now_ms(clock_) - t0;
 
   if (occupancy_.size() != gray.size()) occupancy_.create(gray.size(), CV_8UC1);
@@ -461,6 +474,7 @@ Result<TrackerFrame> Tracker::process(const cv::Mat& gray, TimeNs stamp_ns,
 
   live_ = std::move(live);
   std::swap(prev_pyramid_, pyramid_);
+  have_previous_ = true;
   out.timings.total_ms = now_ms(clock_) - t_start;
   return out;
 }

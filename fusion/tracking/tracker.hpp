@@ -87,6 +87,7 @@ class Tracker {
   std::vector<int> cell_scan_age_;          ///< frames since that search
   cv::Ptr<cv::ORB> orb_;
   std::vector<cv::Mat> prev_pyramid_;
+  bool have_previous_ = false;  ///< prev_pyramid_ holds the previous frame (else only warmed buffers)
   std::vector<cv::Mat> pyramid_;  ///< this frame's; swapped with prev_pyramid_ so buffers are reused
   cv::Mat compensated_;                         ///< scratch: previous image mapped to this one's brightness
   std::vector<cv::Mat> compensated_pyramid_;    ///< scratch: its pyramid

@@ -129,6 +129,7 @@ int main(int argc, char** argv) {
   tr->set_timing_clock(tracking::TimingClock::ThreadCpu);
   std::vector<double> ours_ms, ref_ms, klt_ours_ms, klt_ref_ms;
   std::vector<double> pyr_ms, ransac_ms, detect_ms, orb_ms;  // ours per stage
+  std::vector<double> first_ms;                              // ours, frames 0, 1, 2 (start-up)
   std::vector<int> live;  // live features carried into frame k (the reference tracks as many)
   for (std::size_t k = 0; k < images.size(); ++k) {
     auto f = tr->process(images[k], stamps[k]);
@@ -137,6 +138,7 @@ int main(int argc, char** argv) {
       return 1;
     }
     live.push_back(static_cast<int>(f->num_candidates));
+    if (k < 3) first_ms.push_back(f->timings.total_ms);
     if (k == 0) continue;
     ours_ms.push_back(f->timings.total_ms);
     klt_ours_ms.push_back(f->timings.klt_ms);
@@ -204,6 +206,9 @@ int main(int argc, char** argv) {
   std::printf("  %-46s %8.2f %8.2f\n", "reference (pyramid + FAST + KLT) total", ref, nearest_rank(ref_ms, 90));
   std::printf("  %-46s %8.2f %8.2f\n", "reference KLT (one direction)", nearest_rank(klt_ref_ms, 50),
               nearest_rank(klt_ref_ms, 90));
+  std::printf("  ours start-up: frame 0 (detection only) %.2f ms, frame 1 %.2f ms, frame 2 %.2f ms\n",
+              first_ms.size() > 0 ? first_ms[0] : 0.0, first_ms.size() > 1 ? first_ms[1] : 0.0,
+              first_ms.size() > 2 ? first_ms[2] : 0.0);
   std::printf("  ratio ours/reference: total %.2fx, KLT %.2fx (%.0f live features per frame, reference kept %.0f tracks)\n",
               ratio, klt_ratio, mean_live, static_cast<double>(tracked_total) / static_cast<double>(ref_ms.size()));
   if (!json_path.empty()) {
