@@ -16,3 +16,7 @@ target_include_directories(omnislam_transport PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(omnislam_transport
   PUBLIC omnislam::msg omnislam::msg_rig omnislam::core
   PRIVATE fastrtps CycloneDDS::ddsc yaml-cpp)
+# The default profile (config.hpp: default_profile_file()): what every
+# executable reads when given no --config and no OMNISLAM_TRANSPORT_CONFIG.
+target_compile_definitions(omnislam_transport PRIVATE
+  OMNISLAM_DEFAULT_TRANSPORT_CONFIG="${PROJECT_SOURCE_DIR}/deploy/transport-loopback-fastdds.yaml")

@@ -1,5 +1,5 @@
 // Command-line options for the transport, the same in every executable:
-//   --config FILE  --dds fastdds|cyclone  --domain N
+//   --config FILE (default: OMNISLAM_TRANSPORT_CONFIG, else the default profile)  --dds fastdds|cyclone  --domain N
 //   --fastdds-profiles FILE  --cyclonedds-config FILE  --qos-profiles FILE
 // CLI11 is header-only; include this only in main() files.
 #pragma once
@@ -20,7 +20,8 @@ struct TransportCli {
 inline void add_transport_options(CLI::App& app, TransportCli& cli) {
   auto* g = app.add_option_group("DDS transport");
   g->add_option("--config", cli.config_file,
-                "YAML file with a transport: section (e.g. deploy/transport-loopback-fastdds.yaml)");
+                std::string("YAML file with a transport: section (env OMNISLAM_TRANSPORT_CONFIG; default: ") +
+                    default_profile_file() + ", which the launch files use too)");
   g->add_option("--dds", cli.overrides.backend, "DDS backend: fastdds | cyclone (env OMNISLAM_DDS)");
   g->add_option("--domain", cli.overrides.domain_id, "DDS domain id 0..232 (env OMNISLAM_DOMAIN_ID)");
   g->add_option("--fastdds-profiles", cli.overrides.fastdds_profiles_file,
@@ -31,14 +32,18 @@ inline void add_transport_options(CLI::App& app, TransportCli& cli) {
                 "QoS profiles YAML (env OMNISLAM_QOS_PROFILES)");
 }
 
-/// Defaults < config file < environment < command line.
+/// Defaults < config file < environment < command line. The config file is
+/// --config, else OMNISLAM_TRANSPORT_CONFIG, else the default profile.
 inline Result<TransportConfig> resolve_transport(const TransportCli& cli) {
-  TransportConfig cfg;
-  if (!cli.config_file.empty()) {
-    auto f = TransportConfig::from_yaml_file(cli.config_file);
-    if (!f) return f.error();
-    cfg = std::move(*f);
+  std::string file = cli.config_file;
+  if (file.empty()) {
+    auto d = default_config_file();
+    if (!d) return d.error();
+    file = std::move(*d);
   }
+  auto f = TransportConfig::from_yaml_file(file);
+  if (!f) return f.error();
+  TransportConfig cfg = std::move(*f);
   if (auto s = cfg.apply_environment(); !s) return s.error();
   if (auto s = cli.overrides.apply_to(cfg); !s) return s.error();
   return cfg;

@@ -87,6 +87,22 @@ const char* env(const char* name) {
 }
 }  // namespace
 
+const char* default_profile_file() { return OMNISLAM_DEFAULT_TRANSPORT_CONFIG; }
+
+Result<std::string> default_config_file() {
+  if (const char* v = env("OMNISLAM_TRANSPORT_CONFIG")) {
+    if (!std::filesystem::exists(v))
+      return fail(std::string("OMNISLAM_TRANSPORT_CONFIG: file '") + v + "' does not exist");
+    return std::string(v);
+  }
+  const std::string builtin = default_profile_file();
+  if (!std::filesystem::exists(builtin))
+    return fail("the default transport profile '" + builtin +
+                "' (built in from the source tree) does not exist; give --config FILE or set "
+                "OMNISLAM_TRANSPORT_CONFIG");
+  return builtin;
+}
+
 Status TransportConfig::apply_environment() {
   if (const char* v = env("OMNISLAM_DDS")) {
     auto b = parse_backend(v);
@@ -99,7 +115,12 @@ Status TransportConfig::apply_environment() {
     if (*end != '\0') return fail(std::string("OMNISLAM_DOMAIN_ID: '") + v + "' is not a number");
     domain_id = static_cast<int>(d);
   }
-  if (const char* v = env("OMNISLAM_FASTDDS_PROFILES")) fastdds_profiles_file = v;
+  // A participant profile name belongs to its file: another file without a
+  // name means that file's default profile.
+  if (const char* v = env("OMNISLAM_FASTDDS_PROFILES"); v && fastdds_profiles_file != v) {
+    fastdds_profiles_file = v;
+    fastdds_participant_profile.clear();
+  }
   if (const char* v = env("OMNISLAM_FASTDDS_PROFILE")) fastdds_participant_profile = v;
   if (const char* v = env("OMNISLAM_CYCLONEDDS_CONFIG")) cyclonedds_config = v;
   if (const char* v = env("OMNISLAM_QOS_PROFILES")) qos_profiles_file = v;
@@ -113,7 +134,10 @@ Status TransportOverrides::apply_to(TransportConfig& config) const {
     config.backend = *b;
   }
   if (domain_id) config.domain_id = *domain_id;
-  if (fastdds_profiles_file) config.fastdds_profiles_file = *fastdds_profiles_file;
+  if (fastdds_profiles_file && *fastdds_profiles_file != config.fastdds_profiles_file) {
+    config.fastdds_profiles_file = *fastdds_profiles_file;
+    config.fastdds_participant_profile.clear();  // that file's default profile
+  }
   if (cyclonedds_config) config.cyclonedds_config = *cyclonedds_config;
   if (qos_profiles_file) config.qos_profiles_file = *qos_profiles_file;
   return config.validate();

@@ -3,7 +3,10 @@
 // it is in the vendor files under deploy/ that this config names.
 //
 // Precedence, lowest first: built-in defaults < config file (section
-// `transport:`) < environment < command line.
+// `transport:`) < environment < command line. The config file is --config,
+// else OMNISLAM_TRANSPORT_CONFIG, else the default profile (below), so every
+// executable started without options joins the same system.
+//   OMNISLAM_TRANSPORT_CONFIG  transport YAML used when --config is not given
 //   OMNISLAM_DDS               fastdds | cyclone
 //   OMNISLAM_DOMAIN_ID         0..232
 //   OMNISLAM_FASTDDS_PROFILES  Fast DDS XML profiles file
@@ -33,6 +36,8 @@ struct TransportConfig {
   /// honour FASTRTPS_DEFAULT_PROFILES_FILE).
   std::string fastdds_profiles_file;
   /// Participant profile in that file; "" = the file's default profile.
+  /// Naming another profiles file (environment, command line) without a
+  /// profile name resets it to "" (that file's default profile).
   std::string fastdds_participant_profile;
   /// Cyclone DDS XML configuration file; "" = CYCLONEDDS_URI or Cyclone's defaults.
   std::string cyclonedds_config;
@@ -50,6 +55,18 @@ struct TransportConfig {
   /// Applies the OMNISLAM_* environment variables above.
   Status apply_environment();
 };
+
+/// The default profile: the transport YAML every executable reads when it is
+/// given no --config and OMNISLAM_TRANSPORT_CONFIG is unset. Built in as
+/// <source tree>/deploy/transport-loopback-fastdds.yaml (UDP on 127.0.0.1,
+/// unicast discovery): what deploy/launch/pipeline.yaml and realtime.yaml run
+/// with, so `omnislam status` with no options sees a system they launched.
+const char* default_profile_file();
+
+/// The transport YAML to read when the command line names none:
+/// OMNISLAM_TRANSPORT_CONFIG when set, else default_profile_file().
+/// An error names the missing file and where its name came from.
+Result<std::string> default_config_file();
 
 /// Command-line overrides; unset fields leave the config as it is.
 struct TransportOverrides {

@@ -15,13 +15,20 @@
 #
 # Variables: dataset (folder or MCAP; its rig.yaml gives the cameras and the
 # LiDAR), recording (MCAP written by the recorder), ack_timeout (s a frame
-# may wait for its pose before the replay goes on). Every service gets
-# --config transport_config; its tracker:, depth:, budget: and optimiser:
-# sections (none here: every algorithm default) configure the services.
+# may wait for its pose before the replay goes on).
+#
+# Transport: no transport_config here, so every service and the launcher run
+# on the default profile (docs/deploy.md: OMNISLAM_TRANSPORT_CONFIG, else
+# deploy/transport-loopback-fastdds.yaml), the one `omnislam status` uses
+# with no options. `--config FILE` on the launcher gives FILE to every
+# service instead, e.g. deploy/transport-network-fastdds.yaml (vendors'
+# standard discovery: ROS 2 tools, ddsperf, a stock Cyclone or Fast DDS
+# program see the system); its tracker:, depth:, budget: and optimiser:
+# sections (none in the deploy/ profiles: every algorithm default) configure
+# the services.
 vars:
   ack_timeout: "20"
 launch:
-  transport_config: ${launch_dir}/../transport-loopback-fastdds.yaml
   stop_grace_s: 10
   health_timeout_s: 15
 services:

@@ -38,7 +38,7 @@ vars:
   drain_s: "3"
   max_in_flight: "2"
 launch:
-  transport_config: ${launch_dir}/../transport-loopback-fastdds.yaml
+  # no transport_config: the default profile, or the launcher's --config (as pipeline.yaml)
   stop_grace_s: 10
   health_timeout_s: 15
 services:

@@ -399,6 +399,36 @@ TEST(LaunchTool, DryRunPrintsTheExpandedCommandsAndBadFilesFailWithTheirName) {
   fs::remove_all(dir);
 }
 
+// The launcher's transport options are the whole system's: --config
+// replaces the launch file's transport_config for every service, --dds and
+// --domain reach them as OMNISLAM_DDS / OMNISLAM_DOMAIN_ID; a launch file
+// without transport_config passes no --config (the default profile).
+TEST(LaunchTool, TransportOptionsOfTheLauncherReachEveryService) {
+  const fs::path dir = temp_dir("transport");
+  std::ofstream(dir / "named.yaml") << "launch: {transport_config: cfg.yaml}\n"
+                                       "services:\n  - {name: t, exec: /bin/true}\n";
+  Child dry({OMNISLAM_LAUNCH_EXE, (dir / "named.yaml").string(), "--dry-run", "--config", (dir / "other.yaml").string()},
+            {}, (dir / "dry.txt").string());
+  EXPECT_EQ(dry.wait(20s), 0);
+  EXPECT_EQ(dry.output(), "t: /bin/true --config " + (dir / "other.yaml").string() + "\n");
+  // $1 is what follows "--config" when the launcher passes one.
+  std::ofstream(dir / "plain.yaml")
+      << "services:\n  - name: e\n    exec: /bin/sh\n"
+         "    args: [-c, 'echo \"dds=$OMNISLAM_DDS domain=$OMNISLAM_DOMAIN_ID config=$1.\"']\n"
+         "    ends_launch: true\n    restart: never\n";
+  Child bare({OMNISLAM_LAUNCH_EXE, (dir / "plain.yaml").string(), "--no-health", "--no-usage"},
+             {}, (dir / "bare.txt").string());
+  EXPECT_EQ(bare.wait(20s), 0) << bare.output();
+  EXPECT_NE(bare.output().find(" config=."), std::string::npos) << bare.output();
+  Child set({OMNISLAM_LAUNCH_EXE, (dir / "plain.yaml").string(), "--no-health", "--no-usage", "--dds", "cyclone",
+             "--domain", "157", "--config", (dir / "other.yaml").string()},
+            {}, (dir / "set.txt").string());
+  EXPECT_EQ(set.wait(20s), 0) << set.output();
+  EXPECT_NE(set.output().find("dds=cyclone domain=157 config=" + (dir / "other.yaml").string() + "."), std::string::npos)
+      << set.output();
+  fs::remove_all(dir);
+}
+
 TEST(HealthWatch, MatchesHealthToLaunchedServicesByPidAndFlagsSilentOnes) {
   const std::string deploy = OMNISLAM_DEPLOY_DIR;
   auto make = [&](transport::Backend b) {

@@ -10,7 +10,7 @@ gtest_discover_tests(test_cdr PROPERTIES LABELS unit)
 add_executable(test_transport test_transport.cpp)
 target_include_directories(test_transport PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(test_transport PRIVATE OMNISLAM_DEPLOY_DIR="${OMNISLAM_DEPLOY_DIR}")
-target_link_libraries(test_transport PRIVATE omnislam::transport GTest::gtest_main)
+target_link_libraries(test_transport PRIVATE omnislam::transport CLI11::CLI11 GTest::gtest_main)
 # One process holding both vendors' participants: run its cases serially.
 gtest_discover_tests(test_transport PROPERTIES LABELS dds RUN_SERIAL TRUE TIMEOUT 120)
 

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <thread>
 
+#include "common/transport/cli_options.hpp"
 #include "common/transport/participant.hpp"
 #include "common/transport/typed.hpp"
 #include "tests/transport/loopback.hpp"
@@ -260,6 +261,61 @@ TEST(TransportConfig, RejectsBadSettingsWithTheirNames) {
   ASSERT_FALSE(p.ok());
   EXPECT_NE(p.message().find("/nonexistent/cyclone.xml"), std::string::npos);
   EXPECT_FALSE(transport::parse_backend("opendds").ok());
+}
+
+// No --config: OMNISLAM_TRANSPORT_CONFIG, else the default profile, the
+// file deploy/launch/pipeline.yaml runs on (it names none), so a CLI with no
+// options joins a system launched with none.
+TEST(TransportConfig, WithoutConfigEveryExecutableReadsTheDefaultProfile) {
+  const std::string deploy = OMNISLAM_DEPLOY_DIR;
+  for (const char* v : {"OMNISLAM_TRANSPORT_CONFIG", "OMNISLAM_DDS", "OMNISLAM_DOMAIN_ID", "OMNISLAM_FASTDDS_PROFILES",
+                        "OMNISLAM_FASTDDS_PROFILE", "OMNISLAM_CYCLONEDDS_CONFIG", "OMNISLAM_QOS_PROFILES"})
+    unsetenv(v);
+  EXPECT_EQ(std::string(transport::default_profile_file()), deploy + "/transport-loopback-fastdds.yaml");
+  auto cfg = transport::resolve_transport({});
+  ASSERT_TRUE(cfg.ok()) << cfg.message();
+  EXPECT_EQ(cfg->backend, Backend::FastDds);
+  EXPECT_EQ(cfg->fastdds_profiles_file, deploy + "/fastdds/loopback-udp.xml");
+  EXPECT_EQ(cfg->fastdds_participant_profile, "omnislam");
+  EXPECT_EQ(cfg->cyclonedds_config, deploy + "/cyclonedds/loopback.xml");
+
+  setenv("OMNISLAM_TRANSPORT_CONFIG", (deploy + "/transport-network-cyclone.yaml").c_str(), 1);
+  cfg = transport::resolve_transport({});
+  ASSERT_TRUE(cfg.ok()) << cfg.message();
+  EXPECT_EQ(cfg->backend, Backend::Cyclone);
+  EXPECT_EQ(cfg->cyclonedds_config, deploy + "/cyclonedds/network.xml");
+  EXPECT_EQ(cfg->fastdds_participant_profile, "omnislam_network");
+  transport::TransportCli explicit_file;  // --config wins over the variable
+  explicit_file.config_file = deploy + "/transport-loopback-cyclone.yaml";
+  cfg = transport::resolve_transport(explicit_file);
+  ASSERT_TRUE(cfg.ok()) << cfg.message();
+  EXPECT_EQ(cfg->cyclonedds_config, deploy + "/cyclonedds/loopback.xml");
+
+  setenv("OMNISLAM_TRANSPORT_CONFIG", "/nonexistent/t.yaml", 1);
+  cfg = transport::resolve_transport({});
+  ASSERT_FALSE(cfg.ok());
+  EXPECT_NE(cfg.message().find("OMNISLAM_TRANSPORT_CONFIG"), std::string::npos) << cfg.message();
+  EXPECT_NE(cfg.message().find("/nonexistent/t.yaml"), std::string::npos) << cfg.message();
+  unsetenv("OMNISLAM_TRANSPORT_CONFIG");
+}
+
+// A participant profile name belongs to its file: another profiles file
+// named without a profile means that file's default profile.
+TEST(TransportConfig, AnotherFastDdsProfilesFileDropsTheProfileNameOfTheFirst) {
+  const std::string deploy = OMNISLAM_DEPLOY_DIR;
+  unsetenv("OMNISLAM_TRANSPORT_CONFIG");
+  unsetenv("OMNISLAM_FASTDDS_PROFILES");
+  unsetenv("OMNISLAM_FASTDDS_PROFILE");
+  transport::TransportCli cli;
+  cli.overrides.fastdds_profiles_file = deploy + "/fastdds/local-shm.xml";
+  auto cfg = transport::resolve_transport(cli);
+  ASSERT_TRUE(cfg.ok()) << cfg.message();
+  EXPECT_EQ(cfg->fastdds_profiles_file, deploy + "/fastdds/local-shm.xml");
+  EXPECT_EQ(cfg->fastdds_participant_profile, "");
+  cli.overrides.fastdds_profiles_file = deploy + "/fastdds/loopback-udp.xml";  // the same file: its name stays
+  cfg = transport::resolve_transport(cli);
+  ASSERT_TRUE(cfg.ok()) << cfg.message();
+  EXPECT_EQ(cfg->fastdds_participant_profile, "omnislam");
 }
 
 TEST(TransportConfig, UnknownQosProfileIsAnError) {

@@ -3,6 +3,7 @@
 // crashed services restarted with back-off, everything stopped cleanly on
 // Ctrl-C. See docs/launch.md.
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -120,6 +121,21 @@ int main(int argc, char** argv) {
     std::cerr << "omnislam-launch: " << plan.message() << "\n";
     return 2;
   }
+  // The launcher's transport options apply to the whole system: --config
+  // replaces the launch file's transport_config for every service, the other
+  // options reach the services as the environment they read (OMNISLAM_*). A
+  // launch file without transport_config runs on the default profile
+  // (OMNISLAM_TRANSPORT_CONFIG, else deploy/transport-loopback-fastdds.yaml),
+  // the one `omnislam` uses with no options.
+  if (!tcli.config_file.empty()) plan->transport_config = std::filesystem::absolute(tcli.config_file).string();
+  {
+    const auto& o = tcli.overrides;
+    if (o.backend) setenv("OMNISLAM_DDS", o.backend->c_str(), 1);
+    if (o.domain_id) setenv("OMNISLAM_DOMAIN_ID", std::to_string(*o.domain_id).c_str(), 1);
+    if (o.fastdds_profiles_file) setenv("OMNISLAM_FASTDDS_PROFILES", o.fastdds_profiles_file->c_str(), 1);
+    if (o.cyclonedds_config) setenv("OMNISLAM_CYCLONEDDS_CONFIG", o.cyclonedds_config->c_str(), 1);
+    if (o.qos_profiles_file) setenv("OMNISLAM_QOS_PROFILES", o.qos_profiles_file->c_str(), 1);
+  }
   launch::SupervisorOptions sopt;
   sopt.bin_dirs = bin_dirs;
 #ifdef OMNISLAM_BIN_DIR
@@ -151,7 +167,7 @@ int main(int argc, char** argv) {
   std::unique_ptr<transport::Participant> participant;
   std::unique_ptr<launch::HealthWatch> watch;
   if (!no_health) {
-    if (tcli.config_file.empty()) tcli.config_file = plan->transport_config;
+    tcli.config_file = plan->transport_config;  // "" = the default profile
     auto cfg = transport::resolve_transport(tcli);
     auto part = cfg ? transport::create_participant(*cfg) : Result<std::unique_ptr<transport::Participant>>(cfg.error());
     if (!part) {
