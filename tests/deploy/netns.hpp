@@ -63,6 +63,18 @@ class NetnsPair {
 
   bool ok() const { return ok_; }
   const std::string& error() const { return error_; }
+  /// Runs `ip -n <namespace a or b> args...`; "" when it succeeded, else the
+  /// command and its output.
+  std::string ip_in_a(const std::vector<std::string>& args) const { return ip_in(ns_a_, args); }
+  std::string ip_in_b(const std::vector<std::string>& args) const { return ip_in(ns_b_, args); }
+  /// A default route in each namespace through the veth link (a via b, b via
+  /// a), as a host on a network has: multicast then has a route
+  /// (`ip route get 239.255.0.1`) like on a usual machine. "" or the error.
+  std::string add_default_routes() const {
+    std::string e = ip_in_a({"route", "add", "default", "via", kAddrB});
+    if (e.empty()) e = ip_in_b({"route", "add", "default", "via", kAddrA});
+    return e;
+  }
   /// argv that runs `command` inside namespace a or b.
   std::vector<std::string> in_a(std::vector<std::string> command) const { return in(ns_a_, std::move(command)); }
   std::vector<std::string> in_b(std::vector<std::string> command) const { return in(ns_b_, std::move(command)); }
@@ -72,6 +84,15 @@ class NetnsPair {
     std::vector<std::string> argv = {ip_, "netns", "exec", ns};
     argv.insert(argv.end(), command.begin(), command.end());
     return argv;
+  }
+  std::string ip_in(const std::string& ns, const std::vector<std::string>& args) const {
+    std::vector<std::string> full = {"-n", ns};
+    full.insert(full.end(), args.begin(), args.end());
+    std::string out;
+    if (run(full, &out)) return "";
+    std::string cmd = "ip";
+    for (const auto& a : full) cmd += " " + a;
+    return "'" + cmd + "' failed: " + out;
   }
   bool run(const std::vector<std::string>& args, std::string* out) const {
     std::vector<std::string> argv = {ip_};
