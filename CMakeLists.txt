@@ -30,6 +30,15 @@ if(OMNISLAM_WERROR)
   add_compile_options(-Werror)
 endif()
 
+# Sanitizers for every target, e.g. -DOMNISLAM_SANITIZE=address,undefined
+# (tools/run-tests builds the CI subset so in build-asan; docs/robustness.md
+# "Sanitizers"). Any error stops the process (no recovery).
+set(OMNISLAM_SANITIZE "" CACHE STRING "Sanitizers, comma-separated (-fsanitize=...), e.g. address,undefined; empty: none")
+if(OMNISLAM_SANITIZE)
+  add_compile_options(-fsanitize=${OMNISLAM_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${OMNISLAM_SANITIZE})
+endif()
+
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 
 # Dependencies every room uses. Heavy ones (OpenCV, PCL, Ceres, DDS) are found
