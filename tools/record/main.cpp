@@ -1,5 +1,6 @@
 // omnislam-record: omnislam topics -> MCAP. Stops cleanly (summary written)
-// on SIGINT/SIGTERM; a killed recorder still leaves every complete chunk.
+// on SIGINT/SIGTERM; a killed recorder still leaves every chunk written, and
+// the open chunk is written every 100 ms.
 #include <thread>
 
 #include "common/core/cli.hpp"
@@ -79,8 +80,10 @@ int main(int argc, char** argv) {
   while (!transport::stop_requested()) {
     if (duration_s > 0 && steady_now_ns() - start > s_to_ns(duration_s)) break;
     transport::sleep_unless_stopped(std::chrono::milliseconds(100));
+    // The open chunk goes to the file every 100 ms: a kill -9 loses at most
+    // the messages of the last 100 ms, never one the Health has counted.
+    const auto now_stats = (*rec)->flush();
     if (health) {
-      const auto now_stats = (*rec)->stats();
       (*health)->set("messages", now_stats.messages);
       (*health)->set("acks", now_stats.acks);
       (*health)->set("write_errors", now_stats.write_errors);

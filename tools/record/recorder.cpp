@@ -161,4 +161,18 @@ RecorderStats Recorder::stats() const {
   return stats_;
 }
 
+RecorderStats Recorder::flush() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!closed_ && writer_) {
+    // A failing disk: reported (and counted) once, as a failed message write is.
+    if (auto st = writer_->raw().flush_chunk(); !st && stats_.write_errors == 0) {
+      ++stats_.write_errors;
+      stats_.first_write_error = st.message();
+      log().error("{}; the file keeps what was written before; further write errors are only counted",
+                  st.message());
+    }
+  }
+  return stats_;
+}
+
 }  // namespace omnislam::record

@@ -51,6 +51,10 @@ class Recorder {
   /// Stops the readers, writes the summary and closes the file.
   Status close();
   RecorderStats stats() const;
+  /// Writes the open chunk to the file now and returns the counts: a kill
+  /// after this keeps every message counted (omnislam-record calls it every
+  /// 100 ms, before its Health report).
+  RecorderStats flush();
   /// Topics being recorded.
   const std::vector<std::string>& topics() const { return topic_names_; }
 
