@@ -1,7 +1,7 @@
 # Faults (issue #18, docs/robustness.md "Faults"): kill -9 of each service of
 # a live pipeline (deploy/launch/realtime.yaml) in turn; the recovery times
 # and frames lost are printed. Label `integration` (whole pipeline, ~1 min
-# per test); CTest names faults.<Suite>.<Test> (ctest -R faults).
+# per test); CTest names faults.<Suite>.<Test> (ctest -R '^faults[.]').
 add_executable(test_faults test_kill_services.cpp)
 target_include_directories(test_faults PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(test_faults PRIVATE
