@@ -209,6 +209,46 @@ inline AlignedErrors aligned_errors(const SimPipelineResult& r, bool with_scale)
   return out;
 }
 
+/// What the drift over a run is made of, without alignment (both
+/// trajectories relative to their frame 0, the estimator's world): position
+/// error at the end and its largest, heading (yaw about the ground truth's
+/// up) and tilt error at the end, and the path-length ratio estimate /
+/// truth (scale drift: < 1 when the estimate is short).
+struct DriftBreakdown {
+  double final_position_error_m = 0, max_position_error_m = 0;
+  double final_yaw_error_deg = 0, max_abs_yaw_error_deg = 0, final_tilt_error_deg = 0;
+  double length_ratio = 1;  // estimated path / true path
+};
+
+inline DriftBreakdown drift_breakdown(const SimPipelineResult& r) {
+  DriftBreakdown d;
+  if (r.frames < 2) return d;
+  const Eigen::Isometry3d T_gt0_inv = r.T_world_rig_gt[0].inverse(), T_est0_inv = r.T_world_rig_est[0].inverse();
+  const Eigen::Vector3d up_rig0 = T_gt0_inv.linear() * Eigen::Vector3d::UnitZ();  // sim world z up
+  double len_gt = 0, len_est = 0;
+  for (std::size_t k = 0; k < r.frames; ++k) {
+    const Eigen::Isometry3d G = T_gt0_inv * r.T_world_rig_gt[k], E = T_est0_inv * r.T_world_rig_est[k];
+    if (k > 0) {
+      len_gt += (r.T_world_rig_gt[k].translation() - r.T_world_rig_gt[k - 1].translation()).norm();
+      len_est += (r.T_world_rig_est[k].translation() - r.T_world_rig_est[k - 1].translation()).norm();
+    }
+    const double e = (E.translation() - G.translation()).norm();
+    d.max_position_error_m = std::max(d.max_position_error_m, e);
+    // Rotation error in the frame-0 world: R_err = R_est R_gt^T; yaw about up, tilt the rest.
+    const Eigen::AngleAxisd aa(E.linear() * G.linear().transpose());
+    const Eigen::Vector3d w = aa.angle() * aa.axis();
+    const double yaw_deg = w.dot(up_rig0) * 180.0 / M_PI;
+    d.max_abs_yaw_error_deg = std::max(d.max_abs_yaw_error_deg, std::abs(yaw_deg));
+    if (k + 1 == r.frames) {
+      d.final_position_error_m = e;
+      d.final_yaw_error_deg = yaw_deg;
+      d.final_tilt_error_deg = (w - w.dot(up_rig0) * up_rig0).norm() * 180.0 / M_PI;
+    }
+  }
+  d.length_ratio = len_gt > 0 ? len_est / len_gt : 1.0;
+  return d;
+}
+
 /// ATE RMSE [m] after aligning (aligned_errors).
 inline double ate_rmse(const SimPipelineResult& r, bool with_scale, double* scale = nullptr) {
   const AlignedErrors e = aligned_errors(r, with_scale);

@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <string>
 #include <vector>
 
 #include "sim_pipeline.hpp"
@@ -81,6 +82,12 @@ test::SimPipelineOptions ladybug(std::uint64_t seed, double rate_hz, bool lidar 
 // issue's 0.3 m (measured 0.264 m before this change, seed 1).
 constexpr double kRmseBoundM = OMNISLAM_LONG ? 0.3 : 0.03;
 constexpr double kMaxBoundM = OMNISLAM_LONG ? 0.8 : 0.06;  // long: not re-measured (2026-12-17), the RMSE bound x ~2.7
+// The loop on five seeds (LoopSeeds), measured 2026-12-17 (SE(3) RMSE / max,
+// seeds 1-5): 0.265 / 0.448, 0.147 / 0.321, 0.280 / 0.573, 0.176 / 0.366,
+// 0.250 / 0.556 m. RMSE: the issue's 0.3 m (tighter than twice any of these);
+// max: twice each seed's.
+constexpr double kLoopRmseBoundM = 0.3;
+constexpr double kLoopMaxBoundM[] = {0.9, 0.65, 1.15, 0.75, 1.1};  // seeds 1..5
 
 void expect_metric_on_two_seeds(double rate_hz) {
   // The whole loop (label long): seed 1 only (~9 min a run under load).
@@ -143,6 +150,39 @@ TEST(SimPipeline, WithLocalBundleAdjustment) {
   EXPECT_LE(x.err.rmse(), kRmseBoundM);
   EXPECT_LE(x.err.max(), kMaxBoundM);
 }
+
+#if OMNISLAM_LONG
+// The whole 300 m loop on five seeds (issue 17: <= 0.3 m SE(3) ATE RMSE on
+// every one), 10 Hz, default options; one CTest test per seed (~2.5 min
+// each). Prints what the drift is made of (drift_breakdown: unaligned end
+// error, heading, tilt, path-length ratio) next to the ATE. Measured:
+// docs/estimation.md ("The loop on five seeds"); bounds at kLoopRmseBoundM.
+class LoopSeeds : public ::testing::TestWithParam<std::uint64_t> {};
+
+TEST_P(LoopSeeds, Ladybug5LoopIsWithinTheIssuesBound) {
+  const std::uint64_t seed = GetParam();
+  const SimRun x = run("ladybug5 + LiDAR, 300 m loop", ladybug(seed, 10.0));
+  ASSERT_TRUE(x.r.ok);
+  const test::AlignedErrors sim3 = test::aligned_errors(x.r, true);
+  const test::DriftBreakdown d = test::drift_breakdown(x.r);
+  std::printf("loop seed %llu: SE(3) RMSE %.4f m max %.4f m; Sim(3) RMSE %.4f m max %.4f m scale %.5f; unaligned: end "
+              "%.3f m (max %.3f m), yaw at the end %+.3f deg (max |yaw| %.3f deg), tilt %.3f deg, path length ratio "
+              "%.5f\n",
+              static_cast<unsigned long long>(seed), x.err.rmse(), x.err.max(), sim3.rmse(), sim3.max(), sim3.scale,
+              d.final_position_error_m, d.max_position_error_m, d.final_yaw_error_deg, d.max_abs_yaw_error_deg,
+              d.final_tilt_error_deg, d.length_ratio);
+  EXPECT_GE(x.r.tracked + 1, x.r.frames) << "seed " << seed;
+  EXPECT_EQ(x.r.lost, 0u) << "seed " << seed;
+  EXPECT_EQ(x.r.degraded, 0u) << "seed " << seed;
+  EXPECT_LE(x.err.rmse(), kLoopRmseBoundM) << "seed " << seed;
+  EXPECT_LE(x.err.max(), kLoopMaxBoundM[seed - 1]) << "seed " << seed;
+}
+
+INSTANTIATE_TEST_SUITE_P(SimPipeline, LoopSeeds, ::testing::Values(1u, 2u, 3u, 4u, 5u),
+                         [](const ::testing::TestParamInfo<std::uint64_t>& i) {
+                           return "seed" + std::to_string(i.param);
+                         });
+#endif
 
 #if !OMNISLAM_LONG
 // A sharp turn entry at 6 Hz: a 120 m loop with 8 m corners at 6 m/s (yaw
