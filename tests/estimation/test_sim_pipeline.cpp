@@ -57,7 +57,7 @@ SimRun run(const char* label, test::SimPipelineOptions po) {
 }
 
 /// No pose published as tracking with an error above bound_m.
-void expect_no_wrong_tracking_pose(const SimRun& x, double bound_m) {
+[[maybe_unused]] void expect_no_wrong_tracking_pose(const SimRun& x, double bound_m) {  // used by the 6 Hz turn test only
   for (std::size_t i = 0; i < x.err.frame.size(); ++i) {
     const std::size_t k = x.err.frame[i];
     if (is_tracking(x.r.status[k])) {

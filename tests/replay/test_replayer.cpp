@@ -465,7 +465,9 @@ TEST(Replayer, PauseHoldsTheStreamAndLoopGoesOnWithLaterStampsAndFrames) {
   ASSERT_GE(got.size(), 6u);
   for (std::size_t i = 0; i < 6; ++i) {
     EXPECT_EQ(got[i].second, i);  // frame_seq goes on across loops
-    if (i > 0) EXPECT_GT(got[i].first, got[i - 1].first) << i;  // stamps keep increasing
+    if (i > 0) {
+      EXPECT_GT(got[i].first, got[i - 1].first) << i;  // stamps keep increasing
+    }
   }
   // Each pass is shifted by the data span plus the first frame interval.
   EXPECT_EQ(got[2].first, spec.t0 + 2 * spec.frame_dt);

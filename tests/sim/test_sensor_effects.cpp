@@ -74,7 +74,9 @@ TEST(ExposureSteps, GainChangesImageMeansByTheStatedFactor) {
         }
         ASSERT_GT(sa, 0);
         EXPECT_NEAR(sb / sa, g, 0.01) << "seed " << seed << " frame " << k << " camera " << cam;
-        if (g == 1.0) EXPECT_EQ(a.images[cam].pixels, b.images[cam].pixels);
+        if (g == 1.0) {
+          EXPECT_EQ(a.images[cam].pixels, b.images[cam].pixels);
+        }
         steps_seen += g != 1.0;
       }
     }

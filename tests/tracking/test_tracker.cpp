@@ -371,7 +371,9 @@ TEST(Tracker, OrbDescriptorsEqualOpenCvOrbOnTheWholeImage) {
     }
     ASSERT_GT(fresh.size(), k == 0 ? 300u : 3u) << "frame " << k;
     // Frame 1 must take the crop path: fewer than a quarter of the image in 79x79 crops.
-    if (k == 1) ASSERT_LT(fresh.size() * 79.0 * 79.0, 0.25 * img.total());
+    if (k == 1) {
+      ASSERT_LT(fresh.size() * 79.0 * 79.0, 0.25 * img.total());
+    }
     cv::Mat desc;
     orb->compute(frames[k], kps, desc);
     ASSERT_EQ(kps.size(), fresh.size());  // none so close to the border that ORB drops it

@@ -70,7 +70,9 @@ TYPED_TEST(CdrTest, RandomBytesNeverCrash) {
     const int flips = 1 + trial % 8;
     for (int f = 0; f < flips; ++f) corrupted[4 + rng() % (corrupted.size() - 4)] = rng();
     auto r = msg::decode<TypeParam>(corrupted, "fuzz");  // ok or error, never a crash
-    if (!r.ok()) EXPECT_FALSE(r.message().empty());
+    if (!r.ok()) {
+      EXPECT_FALSE(r.message().empty());
+    }
   }
 }
 

@@ -64,6 +64,7 @@ const char* state_name(msg::TrackingState s) {
     case msg::TRACKING_UP_TO_SCALE: return "up_to_scale";
     case msg::TRACKING_LOST: return "lost";
     case msg::TRACKING_RELOCALISED: return "relocalised";
+    case msg::TRACKING_DEGRADED: return "degraded";
   }
   return "unknown";
 }
