@@ -104,13 +104,9 @@ Result<Tracker> Tracker::create(Camera camera, int camera_index, TrackerConfig c
   // faults each at 1616x1232 (measured: frames 0 and 1 took 62 and 70 ms
   // instead of ~25), which in a live run came on top of six trackers'
   // first frames at once.
-  {
-    const cv::Mat blank(t.camera_.height(), t.camera_.width(), CV_8UC1, cv::Scalar(0));
-    const cv::Size win(t.config_.klt_window_px, t.config_.klt_window_px);
-    for (auto* pyr : {&t.pyramid_, &t.prev_pyramid_})
-      cv::buildOpticalFlowPyramid(blank, *pyr, win, t.config_.pyramid_levels, true, cv::BORDER_REFLECT_101,
-                                  cv::BORDER_CONSTANT, false);
-  }
+  const cv::Mat blank(t.camera_.height(), t.camera_.width(), CV_8UC1, cv::Scalar(0));
+  t.build_pyramid(blank, &t.pyramid_);
+  t.build_pyramid(blank, &t.prev_pyramid_);
   if (t.config_.orb_enabled) {
     t.orb_ = cv::ORB::create(500, 1.2f, 1, t.config_.orb_patch_size, 0, 2, cv::ORB::HARRIS_SCORE,
                              t.config_.orb_patch_size, t.config_.fast_threshold);
@@ -147,6 +143,12 @@ Status Tracker::check_image(const cv::Mat& gray) const {
   return ok_status();
 }
 
+void Tracker::build_pyramid(const cv::Mat& gray, std::vector<cv::Mat>* pyr) const {
+  const cv::Size win(config_.klt_window_px, config_.klt_window_px);
+  cv::buildOpticalFlowPyramid(gray, *pyr, win, config_.pyramid_levels, true, cv::BORDER_REFLECT_101,
+                              cv::BORDER_CONSTANT, false);
+}
+
 void Tracker::reset() {
   // The pyramid buffers stay (warmed in create()): only "no previous frame".
   have_previous_ = false;
@@ -156,7 +158,7 @@ void Tracker::reset() {
 }
 
 const std::vector<cv::Mat>& Tracker::photometric_reference(const std::vector<cv::Mat>& pyr, TrackerFrame* out) {
-  if (!have_previous_ || live_.empty()) return prev_pyramid_;
+  if (live_.empty()) return prev_pyramid_;
   // Box means around every live feature's previous position on the coarsest
   // level (a flow of tens of px is a few px there, so the boxes mostly see
   // the same surface), in the previous and the current image; the gain is
@@ -190,9 +192,7 @@ const std::vector<cv::Mat>& Tracker::photometric_reference(const std::vector<cv:
   out->photometric.fitted = true;
   if (std::fabs(gain - 1.0) <= config_.gain_compensation_min_change) return prev_pyramid_;
   prev_pyramid_[0].convertTo(compensated_, CV_8U, gain, 0.0);
-  const cv::Size win(config_.klt_window_px, config_.klt_window_px);
-  cv::buildOpticalFlowPyramid(compensated_, compensated_pyramid_, win, config_.pyramid_levels, true,
-                              cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT, false);
+  build_pyramid(compensated_, &compensated_pyramid_);
   out->photometric.compensated = true;
   return compensated_pyramid_;
 }
@@ -292,8 +292,11 @@ void Tracker::track(const std::vector<cv::Mat>& prev_pyr, const std::vector<cv::
   counts.tracked = static_cast<int>(kept->size());
 }
 
-void Tracker::detect(const cv::Mat& image, std::size_t max_live, std::vector<Feature>* live, TrackerFrame* out,
+void Tracker::detect(const cv::Mat& image, std::vector<Feature>* live, TrackerFrame* out,
                      std::vector<int>* new_indices) {
+  const bool capped = config_.max_live_features > 0;
+  const std::size_t max_live =
+      capped ? static_cast<std::size_t>(config_.max_live_features) : std::numeric_limits<std::size_t>::max();
   if (live->size() >= max_live) return;  // at the cap: no search (the cells keep their search state)
   const int c = config_.cell_size_px;
   std::vector<int> per_cell(cell_usable_.size(), 0);
@@ -318,7 +321,6 @@ void Tracker::detect(const cv::Mat& image, std::size_t max_live, std::vector<Fea
   // Under a cap the emptiest cells are searched and served first, one corner
   // per cell and round; without one every cell fills to max_per_cell in
   // raster order (one round).
-  const bool capped = max_live != std::numeric_limits<std::size_t>::max();
   if (capped)
     std::stable_sort(search.begin(), search.end(), [&](int a, int b) { return per_cell[a] < per_cell[b]; });
 
@@ -363,7 +365,7 @@ void Tracker::detect(const cv::Mat& image, std::size_t max_live, std::vector<Fea
       const int cell = search[i];
       while (per_cell[cell] < target && next[i] < corners[i].size()) {
         const Corner& k = corners[i][next[i]++];
-        const cv::Point p = k.p;
+        const cv::Point& p = k.p;
         if (occupancy_.at<std::uint8_t>(p.y, p.x)) continue;
         Feature f;
         f.u = static_cast<float>(p.x);
@@ -436,9 +438,7 @@ Result<TrackerFrame> Tracker::process(const cv::Mat& gray, TimeNs stamp_ns,
   double t0 = now_ms(clock_);
   // Reuses the buffers of two frames ago (no fresh pages every frame).
   std::vector<cv::Mat>& pyr = pyramid_;
-  const cv::Size win(config_.klt_window_px, config_.klt_window_px);
-  cv::buildOpticalFlowPyramid(gray, pyr, win, config_.pyramid_levels, true, cv::BORDER_REFLECT_101,
-                              cv::BORDER_CONSTANT, false);
+  build_pyramid(gray, &pyr);
   static const std::vector<cv::Mat> kNoPrevious;
   const std::vector<cv::Mat>& prev_pyr = !have_previous_             ? kNoPrevious
                                          : config_.gain_compensation ? photometric_reference(pyr, &out)
@@ -452,9 +452,7 @@ Result<TrackerFrame> Tracker::process(const cv::Mat& gray, TimeNs stamp_ns,
 
   t0 = now_ms(clock_);
   std::vector<int> fresh;
-  const std::size_t max_live = config_.max_live_features > 0 ? static_cast<std::size_t>(config_.max_live_features)
-                                                             : std::numeric_limits<std::size_t>::max();
-  detect(level_image(pyr), max_live, &live, &out, &fresh);
+  detect(level_image(pyr), &live, &out, &fresh);
   out.timings.detect_ms = now_ms(clock_) - t0;
 
   t0 = now_ms(clock_);

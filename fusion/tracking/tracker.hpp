@@ -72,9 +72,10 @@ class Tracker {
   /// The previous pyramid to track from into `pyr`: prev_pyramid_, or the
   /// previous image times the fitted gain (compensated_pyramid_).
   const std::vector<cv::Mat>& photometric_reference(const std::vector<cv::Mat>& pyr, TrackerFrame* out);
-  /// Tops up the cells (the emptiest first) until `max_live` features live.
-  void detect(const cv::Mat& image, std::size_t max_live, std::vector<Feature>* live, TrackerFrame* out,
-              std::vector<int>* new_indices);
+  /// Tops up the cells (the emptiest first under config_.max_live_features).
+  void detect(const cv::Mat& image, std::vector<Feature>* live, TrackerFrame* out, std::vector<int>* new_indices);
+  /// The KLT pyramid of `gray` (with derivatives) into `pyr`, reusing its buffers.
+  void build_pyramid(const cv::Mat& gray, std::vector<cv::Mat>* pyr) const;
   void describe(const cv::Mat& image, std::vector<Feature>* live, const std::vector<int>& which);
 
   Camera camera_;
