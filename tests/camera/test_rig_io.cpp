@@ -2,6 +2,9 @@
 // rig YAML, CamOdoCal Mei files, and one error per kind of malformed input.
 #include <filesystem>
 #include <fstream>
+#include <string>
+
+#include <unistd.h>
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
@@ -15,7 +18,7 @@ namespace {
 std::string calib(const std::string& f) { return test::test_data("theta_s/calibration/" + f); }
 
 std::string temp_file(const std::string& name, const std::string& text) {
-  const auto dir = std::filesystem::temp_directory_path() / "omnislam_test_camera";
+  const auto dir = std::filesystem::temp_directory_path() / ("omnislam_test_camera_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const std::string path = (dir / name).string();
   std::ofstream(path) << text;
