@@ -99,6 +99,30 @@ class DatasetReader {
 Result<std::unique_ptr<DatasetReader>> open_euroc(const std::string& root, DatasetOptions options = {});
 /// A KITTI raw drive folder (image_0<i>/, velodyne_points/, calib_*.txt in it or its parent).
 Result<std::unique_ptr<DatasetReader>> open_kitti(const std::string& root, DatasetOptions options = {});
+/// One ground-truth pose of a dataset: the rig in the dataset's world frame.
+struct GroundTruthPose {
+  TimeNs stamp_ns = 0;
+  Eigen::Isometry3d T_world_rig = Eigen::Isometry3d::Identity();
+};
+
+struct GroundTruth {
+  std::string source;       ///< "KITTI oxts <drive>/oxts (rig = rectified cam0)"
+  std::string world_frame;  ///< what the world frame is
+  std::vector<GroundTruthPose> poses;  ///< in file order
+  std::vector<std::string> warnings;   ///< lines / files skipped, each named
+};
+
+/// A KITTI raw drive's GPS/IMU ground truth: oxts/timestamps.txt and
+/// oxts/data/<10 digits>.txt (lat, lon, alt, roll, pitch, yaw, ...), as the
+/// KITTI devkit converts it (Mercator projection with the scale of the first
+/// latitude, R = Rz(yaw) Ry(pitch) Rx(roll), world = the first oxts pose's
+/// IMU frame: x forward, y left, z up), carried to the rig (rectified cam0)
+/// by calib_imu_to_velo.txt, calib_velo_to_cam.txt and R_rect_00 of
+/// calib_cam_to_cam.txt (in the drive folder or its parent). A missing
+/// calibration file or no readable oxts line is an error naming the file; a
+/// bad line or missing data file is a warning and that pose is skipped.
+Result<GroundTruth> read_kitti_oxts(const std::string& drive);
+
 /// An MCAP file with omnislam topics (omgidl/cdr) or ROS 2 topics
 /// (ros2msg/cdr: sensor_msgs/msg/Image, CompressedImage, PointCloud2, CameraInfo).
 Result<std::unique_ptr<DatasetReader>> open_mcap(const std::string& path, DatasetOptions options = {});

@@ -6,10 +6,13 @@
 // distortion from P_rect_0<i> (S_rect_0<i> gives the size), the LiDAR pose is
 // R_rect_00 * [R|T] of calib_velo_to_cam.txt. Scans are stamped with the
 // sweep start (timestamps_start.txt); KITTI has no per-point time.
+#include <algorithm>
+#include <cmath>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include "common/camera/rig_io.hpp"
@@ -71,15 +74,109 @@ bool parse_kitti_time(const std::string& s, TimeNs& out) {
   return true;
 }
 
+// [R|T] of a calib file (12 values) as a pose; `what` names it in errors.
+Result<Eigen::Isometry3d> rigid(const Calib& c, const fs::path& file) {
+  auto R = key(c, "R", 9, file);
+  if (!R) return R.error();
+  auto T = key(c, "T", 3, file);
+  if (!T) return T.error();
+  Eigen::Matrix4d M = Eigen::Matrix4d::Identity();
+  for (int r = 0; r < 3; ++r) {
+    for (int k = 0; k < 3; ++k) M(r, k) = (*R)[3 * r + k];
+    M(r, 3) = (*T)[r];
+  }
+  return make_pose(M, file.string() + ": [R|T]");
+}
+
+Result<Eigen::Isometry3d> rectification(const Calib& c, const fs::path& file) {
+  auto R0 = key(c, "R_rect_00", 9, file);
+  if (!R0) return R0.error();
+  Eigen::Matrix4d M = Eigen::Matrix4d::Identity();
+  for (int r = 0; r < 3; ++r)
+    for (int k = 0; k < 3; ++k) M(r, k) = (*R0)[3 * r + k];
+  return make_pose(M, file.string() + ": R_rect_00");
+}
+
+fs::path calib_file(const fs::path& drive, const std::string& name) {
+  std::error_code ec;
+  return fs::exists(drive / name, ec) ? drive / name : drive.parent_path() / name;
+}
+
 }  // namespace
+
+Result<GroundTruth> read_kitti_oxts(const std::string& root) {
+  const fs::path drive(root), oxts = drive / "oxts";
+  const fs::path c2c = calib_file(drive, "calib_cam_to_cam.txt"), v2c = calib_file(drive, "calib_velo_to_cam.txt"),
+                 i2v = calib_file(drive, "calib_imu_to_velo.txt");
+  auto cc = read_calib(c2c);
+  if (!cc) return cc.error();
+  auto vc = read_calib(v2c);
+  if (!vc) return vc.error();
+  auto ic = read_calib(i2v);
+  if (!ic) return ic.error();
+  auto T_rect_cam = rectification(*cc, c2c);
+  if (!T_rect_cam) return T_rect_cam.error();
+  auto T_cam_velo = rigid(*vc, v2c);
+  if (!T_cam_velo) return T_cam_velo.error();
+  auto T_velo_imu = rigid(*ic, i2v);
+  if (!T_velo_imu) return T_velo_imu.error();
+  const Eigen::Isometry3d T_imu_rig = (*T_rect_cam * *T_cam_velo * *T_velo_imu).inverse();
+
+  GroundTruth gt;
+  gt.source = "KITTI oxts " + oxts.string() + " (rig = rectified cam0)";
+  gt.world_frame = "the first oxts pose's IMU frame (x forward, y left, z up)";
+  const fs::path ts = oxts / "timestamps.txt";
+  std::ifstream in(ts);
+  if (!in) return fail(ts.string() + ": missing or unreadable (a KITTI raw drive's oxts/ ground truth)");
+  constexpr double kEarthRadiusM = 6378137.0, kDeg = M_PI / 180.0;
+  std::optional<double> mercator_scale;
+  std::optional<Eigen::Isometry3d> T_imu0_world;
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    const std::string where = ts.string() + ":" + std::to_string(n);
+    TimeNs t = 0;
+    if (!parse_kitti_time(line, t)) {
+      gt.warnings.push_back(where + ": cannot read a date-time 'YYYY-MM-DD HH:MM:SS.fffffffff'; pose skipped");
+      continue;
+    }
+    if (!gt.poses.empty() && t <= gt.poses.back().stamp_ns) {
+      gt.warnings.push_back(where + ": not after the previous stamp; pose skipped");
+      continue;
+    }
+    char name[32];
+    std::snprintf(name, sizeof name, "%010d.txt", n - 1);
+    const fs::path file = oxts / "data" / name;
+    std::ifstream f(file);
+    std::vector<double> v;
+    for (double x; v.size() < 6 && f >> x;) v.push_back(x);
+    if (v.size() < 6 || !std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); }) ||
+        std::abs(v[0]) >= 90.0) {
+      gt.warnings.push_back(file.string() + (f.is_open() ? ": expected lat lon alt roll pitch yaw (finite, |lat| < 90)"
+                                                          : ": missing or unreadable") + "; pose skipped");
+      continue;
+    }
+    const double lat = v[0], lon = v[1], alt = v[2];
+    if (!mercator_scale) mercator_scale = std::cos(lat * kDeg);
+    Eigen::Isometry3d T_world_imu = Eigen::Isometry3d::Identity();
+    T_world_imu.translation() = Eigen::Vector3d(*mercator_scale * kEarthRadiusM * lon * kDeg,
+                                                *mercator_scale * kEarthRadiusM * std::log(std::tan((90.0 + lat) * kDeg / 2)),
+                                                alt);
+    T_world_imu.linear() = (Eigen::AngleAxisd(v[5], Eigen::Vector3d::UnitZ()) *
+                            Eigen::AngleAxisd(v[4], Eigen::Vector3d::UnitY()) *
+                            Eigen::AngleAxisd(v[3], Eigen::Vector3d::UnitX())).toRotationMatrix();
+    if (!T_imu0_world) T_imu0_world = T_world_imu.inverse();
+    gt.poses.push_back({t, *T_imu0_world * T_world_imu * T_imu_rig});
+  }
+  if (gt.poses.empty()) return fail(ts.string() + ": no readable oxts pose" +
+                                    (gt.warnings.empty() ? std::string() : " (" + gt.warnings.front() + ")"));
+  return gt;
+}
 
 Result<std::unique_ptr<DatasetReader>> open_kitti(const std::string& root, DatasetOptions options) {
   std::error_code ec;
   const fs::path drive(root);
-  auto find_calib = [&](const std::string& name) {
-    return fs::exists(drive / name, ec) ? drive / name : drive.parent_path() / name;
-  };
-  const fs::path c2c = find_calib("calib_cam_to_cam.txt"), v2c = find_calib("calib_velo_to_cam.txt");
+  const fs::path c2c = calib_file(drive, "calib_cam_to_cam.txt"), v2c = calib_file(drive, "calib_velo_to_cam.txt");
   auto cc = read_calib(c2c);
   if (!cc) return cc.error();
   CalibrationEvent cal;
@@ -112,32 +209,15 @@ Result<std::unique_ptr<DatasetReader>> open_kitti(const std::string& root, Datas
   const bool has_velo = fs::is_directory(drive / "velodyne_points", ec);
   std::vector<std::string> warnings;
   if (has_velo) {
+    // T_rig_lidar = R_rect_00 * [R|T] (rectified cam0 <- unrectified cam0 <- velodyne).
     auto vc = read_calib(v2c);
-    auto R0 = key(*cc, "R_rect_00", 9, c2c);
-    if (vc && R0) {
-      auto R = key(*vc, "R", 9, v2c);
-      auto T = key(*vc, "T", 3, v2c);
-      if (R && T) {
-        Eigen::Matrix4d M = Eigen::Matrix4d::Identity(), Rr = Eigen::Matrix4d::Identity();
-        for (int r = 0; r < 3; ++r) {
-          for (int c = 0; c < 3; ++c) {
-            M(r, c) = (*R)[3 * r + c];
-            Rr(r, c) = (*R0)[3 * r + c];
-          }
-          M(r, 3) = (*T)[r];
-        }
-        auto pose = make_pose(Rr * M, v2c.string() + ": R_rect_00 * [R|T]");
-        if (pose) {
-          cal.rig.lidar = RigLidar{"velodyne", *pose};
-          cal.lidar_source = v2c.string() + " (R_rect_00 * [R|T])";
-        } else {
-          warnings.push_back(pose.message() + "; the LiDAR pose is unknown");
-        }
-      } else {
-        warnings.push_back((R ? T.message() : R.message()) + "; the LiDAR pose is unknown");
-      }
+    auto T_cam_velo = vc ? rigid(*vc, v2c) : Result<Eigen::Isometry3d>(vc.error());
+    auto T_rect_cam = rectification(*cc, c2c);
+    if (T_cam_velo && T_rect_cam) {
+      cal.rig.lidar = RigLidar{"velodyne", *T_rect_cam * *T_cam_velo};
+      cal.lidar_source = v2c.string() + " (R_rect_00 * [R|T])";
     } else {
-      warnings.push_back((vc ? R0.message() : vc.message()) + "; the LiDAR pose is unknown");
+      warnings.push_back((T_cam_velo ? T_rect_cam.message() : T_cam_velo.message()) + "; the LiDAR pose is unknown");
     }
   }
 

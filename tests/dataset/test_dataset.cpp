@@ -305,3 +305,98 @@ TEST(Kitti, RawDriveFolderGivesRectifiedRigStampsAndScans) {
   EXPECT_TRUE(has_warning(**r, "image_00/timestamps.txt:2", "not monotonic"))
       << ::testing::PrintToString((*r)->warnings());
 }
+
+// KITTI raw ground truth (oxts/): the devkit's conversion, checked against
+// numbers computed by hand (python, the devkit's formulas written out): a
+// 0.0001 deg step of longitude at 49 deg N is 7.303216 m east, of latitude
+// 11.131960 m north; R = Rz(yaw) Ry(pitch) Rx(roll).
+TEST(Kitti, OxtsGroundTruthIsTheDevkitPoseCarriedToTheRectifiedCam0) {
+  const fs::path date = temp_dir("kitti_oxts");
+  fs::remove_all(date);
+  const fs::path drive = date / "2011_09_26_drive_0002_sync";
+  fs::create_directories(drive / "oxts" / "data");
+  fs::create_directories(drive / "velodyne_points");
+  std::ofstream(date / "calib_cam_to_cam.txt") <<
+      "S_rect_00: 1.242000e+03 3.750000e+02\n"
+      "R_rect_00: 9.999239e-01 9.837760e-03 -7.445048e-03 -9.869795e-03 9.999421e-01 -4.278459e-03 7.402527e-03 4.351614e-03 9.999631e-01\n"
+      "P_rect_00: 7.215377e+02 0.000000e+00 6.095593e+02 0.000000e+00 0.000000e+00 7.215377e+02 1.728540e+02 0.000000e+00 0.000000e+00 0.000000e+00 1.000000e+00 0.000000e+00\n";
+  std::ofstream(date / "calib_velo_to_cam.txt") <<
+      "R: 7.533745e-03 -9.999714e-01 -6.166020e-04 1.480249e-02 7.280733e-04 -9.998902e-01 9.998621e-01 7.523790e-03 1.480755e-02\n"
+      "T: -4.069766e-03 -7.631618e-02 -2.717806e-01\n";
+  std::ofstream(date / "calib_imu_to_velo.txt") <<
+      "R: 9.999976e-01 7.553071e-04 -2.035826e-03 -7.854027e-04 9.998898e-01 -1.482298e-02 2.024406e-03 1.482454e-02 9.998881e-01\n"
+      "T: -8.086759e-01 3.195559e-01 -7.997231e-01\n";
+  auto oxts = [&](int k, const std::string& first_six) {
+    char name[32];
+    std::snprintf(name, sizeof name, "%010d.txt", k);
+    std::ofstream f(drive / "oxts" / "data" / name);
+    f << first_six;
+    for (int i = 6; i < 30; ++i) f << " 0";
+    f << "\n";
+  };
+  oxts(0, "49.0 8.4 110.0 0 0 0");
+  oxts(1, "49.0 8.4001 110.5 0 0 0.1");
+  oxts(2, "49.0001 8.4 110.0 0.05 -0.02 0.3");
+  {
+    std::ofstream(drive / "oxts" / "data" / "0000000003.txt") << "49.0 8.4 nan\n";  // bad: skipped
+  }
+  // 0000000004.txt is missing: skipped.
+  std::ofstream(drive / "oxts" / "timestamps.txt") << "2011-09-26 13:02:25.000000000\n"
+                                                    << "2011-09-26 13:02:25.100000000\n"
+                                                    << "2011-09-26 13:02:25.200000000\n"
+                                                    << "2011-09-26 13:02:25.300000000\n"
+                                                    << "2011-09-26 13:02:25.400000000\n";
+  auto gt = dataset::read_kitti_oxts(drive.string());
+  ASSERT_TRUE(gt.ok()) << gt.message();
+  ASSERT_EQ(gt->poses.size(), 3u) << ::testing::PrintToString(gt->warnings);
+  EXPECT_EQ(gt->poses[0].stamp_ns, 1317042145'000000000ll);
+  EXPECT_EQ(gt->poses[2].stamp_ns, 1317042145'200000000ll);
+  ASSERT_EQ(gt->warnings.size(), 2u);
+  EXPECT_NE(gt->warnings[0].find("0000000003.txt: expected lat lon alt"), std::string::npos) << gt->warnings[0];
+  EXPECT_NE(gt->warnings[1].find("0000000004.txt: missing"), std::string::npos) << gt->warnings[1];
+
+  // (Rotations to 1e-6: the calibration's 7-digit matrices are orthonormalised
+  // when read.) World = the first IMU frame, so pose 0 is T_imu_rig; the rig <- imu chain
+  // is the LiDAR extrinsic open_kitti reads (R_rect_00 [R|T]) times imu_to_velo.
+  // (open_kitti needs an image folder for the rig; the LiDAR pose alone is enough here.)
+  fs::create_directories(drive / "image_00" / "data");
+  std::ofstream(drive / "image_00" / "timestamps.txt");
+  auto reader = dataset::open_kitti(drive.string(), quiet());
+  ASSERT_TRUE(reader.ok()) << reader.message();
+  auto first = (*reader)->next();
+  ASSERT_TRUE(first.ok() && *first) << first.message();
+  const auto& cal = std::get<dataset::CalibrationEvent>(**first);
+  ASSERT_TRUE(cal.rig.lidar.has_value());
+  Eigen::Matrix4d M = Eigen::Matrix4d::Identity();
+  M.topLeftCorner<3, 3>() << 9.999976e-01, 7.553071e-04, -2.035826e-03, -7.854027e-04, 9.998898e-01, -1.482298e-02,
+      2.024406e-03, 1.482454e-02, 9.998881e-01;
+  M.topRightCorner<3, 1>() << -8.086759e-01, 3.195559e-01, -7.997231e-01;
+  const Eigen::Isometry3d T_velo_imu(M);
+  const Eigen::Isometry3d T_imu_rig = (cal.rig.lidar->T_rig_lidar * T_velo_imu).inverse();
+  EXPECT_TRUE(gt->poses[0].T_world_rig.isApprox(T_imu_rig, 1e-6)) << gt->poses[0].T_world_rig.matrix();
+
+  // T_world_imu_k = T_world_rig_k * T_imu_rig^-1: the hand-computed IMU poses.
+  const Eigen::Isometry3d imu1 = gt->poses[1].T_world_rig * T_imu_rig.inverse();
+  EXPECT_NEAR((imu1.translation() - Eigen::Vector3d(7.303216, 0, 0.5)).norm(), 0, 1e-5) << imu1.translation();
+  EXPECT_TRUE(imu1.linear().isApprox(Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitZ()).toRotationMatrix(), 1e-6));
+  const Eigen::Isometry3d imu2 = gt->poses[2].T_world_rig * T_imu_rig.inverse();
+  EXPECT_NEAR((imu2.translation() - Eigen::Vector3d(0, 11.131960, 0)).norm(), 0, 1e-5) << imu2.translation();
+  Eigen::Matrix3d R2;
+  R2 << 0.955145428, -0.296105758, -0.004311725, 0.295461105, 0.953847190, -0.053649548, 0.019998667, 0.049969174,
+      0.998550517;
+  EXPECT_LT((imu2.linear() - R2).cwiseAbs().maxCoeff(), 1e-6) << imu2.linear();
+
+  // Errors name the file: no imu_to_velo calibration, no timestamps.
+  fs::remove(date / "calib_imu_to_velo.txt");
+  auto no_calib = dataset::read_kitti_oxts(drive.string());
+  ASSERT_FALSE(no_calib.ok());
+  EXPECT_NE(no_calib.message().find("calib_imu_to_velo.txt: missing or unreadable"), std::string::npos)
+      << no_calib.message();
+  fs::remove_all(drive / "oxts");
+  std::ofstream(date / "calib_imu_to_velo.txt") << "R: 1 0 0 0 1 0 0 0 1\nT: 0 0 0\n";
+  auto no_oxts = dataset::read_kitti_oxts(drive.string());
+  ASSERT_FALSE(no_oxts.ok());
+  EXPECT_NE(no_oxts.message().find("oxts/timestamps.txt: missing or unreadable"), std::string::npos)
+      << no_oxts.message();
+  fs::remove_all(date);
+}

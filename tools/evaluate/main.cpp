@@ -14,6 +14,9 @@
 #include "common/eval/report.hpp"
 #include "common/eval/trajectory_io.hpp"
 #ifdef OMNISLAM_EVAL_MCAP
+#include <filesystem>
+
+#include "common/dataset/dataset.hpp"
 #include "common/eval/mcap_poses.hpp"
 #endif
 
@@ -38,7 +41,10 @@ struct Arguments {
 };
 
 void add_common_options(CLI::App& command, Arguments& a) {
-  command.add_option("REF", a.ref_path, "reference (ground-truth) trajectory file")->required();
+  command.add_option("REF", a.ref_path,
+                     "reference (ground-truth) trajectory file, or a KITTI raw drive folder (its oxts/ "
+                     "GPS/IMU poses, carried to the rectified cam0 rig)")
+      ->required();
   command.add_option("EST", a.est_path, "estimated trajectory file")->required();
   const auto formats = CLI::IsMember({"tum", "kitti", "euroc", "mcap"});
   command.add_option("--ref-format", a.ref_format, "format of REF (default: from extension/content)")
@@ -81,6 +87,21 @@ void add_rpe_options(CLI::App& command, Arguments& a) {
 }
 
 Result<Trajectory> load(const std::string& path, const std::string& format_name, const Arguments& a) {
+#ifdef OMNISLAM_EVAL_MCAP
+  std::error_code ec;
+  if (format_name.empty() && std::filesystem::is_directory(path, ec)) {
+    if (!std::filesystem::is_directory(std::filesystem::path(path) / "oxts", ec))
+      return fail(path + ": a folder, but not a KITTI raw drive with oxts/ (give a trajectory file)");
+    auto gt = dataset::read_kitti_oxts(path);
+    if (!gt) return gt.error();
+    for (const std::string& w : gt->warnings) std::cerr << "omnislam-evaluate: warning: " << w << "\n";
+    std::cerr << "omnislam-evaluate: " << path << ": " << gt->poses.size() << " poses from " << gt->source
+              << "; world = " << gt->world_frame << "\n";
+    Trajectory t{gt->source, true, {}};
+    for (const auto& p : gt->poses) t.poses.push_back({p.stamp_ns, p.T_world_rig});
+    return t;
+  }
+#endif
   auto format = format_name.empty() ? detect_format(path) : parse_format(format_name);
   if (!format) return format.error();
   std::optional<std::string> times;
