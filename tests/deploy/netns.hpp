@@ -9,6 +9,8 @@
 
 #include <filesystem>
 #include <string>
+#include <thread>
+#include <utility>
 #include <vector>
 
 #include "common/core/subprocess.hpp"
@@ -48,6 +50,23 @@ class NetnsPair {
         std::string cmd = "ip";
         for (const auto& a : s) cmd += " " + a;
         error_ = "'" + cmd + "' failed: " + out;
+        return;
+      }
+    }
+    // Wait for carrier on both ends (LOWER_UP, IFF_RUNNING) before anything
+    // starts: Fast DDS lists the running interfaces once, when a participant
+    // is created, so a process started in the few ms before carrier uses only
+    // loopback for good (it then never meets the other namespace;
+    // docs/deploy.md "Start after the network is up").
+    for (const auto& [ns, dev] : {std::pair{ns_a_, veth_a}, std::pair{ns_b_, veth_b}}) {
+      std::string out;
+      bool running = false;
+      for (int i = 0; i < 100 && !running; ++i) {
+        running = run({"-n", ns, "-o", "link", "show", "dev", dev}, &out) && out.find("LOWER_UP") != std::string::npos;
+        if (!running) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      }
+      if (!running) {
+        error_ = "veth " + dev + " in " + ns + " has no carrier after 5 s: " + out;
         return;
       }
     }

@@ -195,10 +195,9 @@ TEST(NetworkProfile, AStockCycloneCProgramReceivesThePosesOfAPipelineLaunchedWit
 // Beyond poses: every contract type, 6 MB images included, from a publisher
 // on the network profile to a subscriber that has no DDS configuration at all
 // (a transport: section naming only the vendor, no XML, CYCLONEDDS_URI
-// unset): Cyclone on another host, Fast DDS on the same host. (Measured, not
-// analysed: a vendor-default Fast DDS subscriber in namespace b received
-// nothing from the network profile in a, while the reverse direction worked;
-// docs/deploy.md.)
+// unset): Cyclone and Fast DDS on another host, Fast DDS on the same host.
+// (Fast DDS only meets the other host when its participant was created after
+// the link had carrier: NetnsPair waits for it; docs/deploy.md.)
 TEST(NetworkProfile, EveryTypeReachesParticipantsWithVendorDefaults) {
   fixtures::NetnsPair ns;
   ASSERT_TRUE(ns.ok()) << "this test builds a small network (two namespaces joined by a veth link with "
@@ -206,7 +205,9 @@ TEST(NetworkProfile, EveryTypeReachesParticipantsWithVendorDefaults) {
                        << ns.error();
   ASSERT_EQ(ns.add_default_routes(), "");
   const int domain = 153;
-  for (const char* vendor : {"fastdds", "cyclone"}) {
+  const std::vector<std::pair<std::string, bool>> cases = {{"fastdds", false}, {"fastdds", true}, {"cyclone", true}};
+  for (const auto& [vendor_name, other_host] : cases) {
+    const char* vendor = vendor_name.c_str();
     const std::string vendor_defaults = tmp(std::string("vendor_defaults_") + vendor + ".yaml");
     std::ofstream(vendor_defaults) << "transport:\n  backend: " << vendor << "\n";
     const std::vector<std::string> common = {"--domain", std::to_string(domain), "--count", "3", "--timeout", "60",
@@ -216,12 +217,11 @@ TEST(NetworkProfile, EveryTypeReachesParticipantsWithVendorDefaults) {
       a.insert(a.end(), common.begin(), common.end());
       return with_defaults(domain, a);
     };
-    const bool other_host = std::string(vendor) == "cyclone";
     auto sub_argv = probe("subscribe", vendor_defaults);
     Child subscriber(other_host ? ns.in_b(sub_argv) : ns.in_a(sub_argv), {},
-                     tmp(std::string("probe_sub_") + vendor + ".txt"));
+                     tmp(std::string("probe_sub_") + vendor + (other_host ? "_b" : "_a") + ".txt"));
     Child publisher(ns.in_a(probe("publish", kDeploy + "/transport-network-fastdds.yaml")), {},
-                    tmp(std::string("probe_pub_") + vendor + ".txt"));
+                    tmp(std::string("probe_pub_") + vendor + (other_host ? "_b" : "_a") + ".txt"));
     const int sub_code = subscriber.wait(120s);
     publisher.terminate();  // it serves late joiners until told to stop
     publisher.wait(20s);
