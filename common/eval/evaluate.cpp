@@ -32,6 +32,8 @@ Result<Evaluation> evaluate(const Trajectory& ref, const Trajectory& est, const 
   out.est_poses = est.size();
   out.ref_dropped_duplicates = ref.dropped_duplicates;
   out.est_dropped_duplicates = est.dropped_duplicates;
+  out.ref_warnings = ref.warnings;
+  out.est_warnings = est.warnings;
 
   auto association = associate(ref, est, config.association);
   if (!association) return association.error();

@@ -33,6 +33,7 @@ struct Evaluation {
   std::string ref_name, est_name;
   std::size_t ref_poses = 0, est_poses = 0;
   std::size_t ref_dropped_duplicates = 0, est_dropped_duplicates = 0;
+  std::vector<std::string> ref_warnings, est_warnings;  ///< the readers' (Trajectory::warnings)
   Association association;
   Sim3 alignment;  ///< estimate -> reference, applied before the metric
   PosePairs pairs;                                ///< matched poses, estimate aligned

@@ -49,6 +49,7 @@ Result<Trajectory> read_mcap_rig_poses(const std::string& path, const ReadOption
     kept.push_back(p);
   }
   t.poses = std::move(kept);
+  t.warnings = std::move(warnings);  // a damaged chunk, a file cut short: shown with the result
   return t;
 }
 

@@ -40,8 +40,15 @@ std::string format_table(const Evaluation& e) {
   auto dropped = [](std::size_t n) {
     return n == 0 ? std::string() : ", " + std::to_string(n) + " repeated stamps dropped";
   };
-  out << "  reference  " << e.ref_name << " (" << e.ref_poses << " poses" << dropped(e.ref_dropped_duplicates) << ")\n";
-  out << "  estimate   " << e.est_name << " (" << e.est_poses << " poses" << dropped(e.est_dropped_duplicates) << ")\n";
+  auto damaged = [](const std::vector<std::string>& w) {
+    return w.empty() ? std::string()
+                     : "; READ WITH " + std::to_string(w.size()) + " WARNING" + (w.size() == 1 ? "" : "S") +
+                           ": only what could be read is evaluated, first: " + w.front();
+  };
+  out << "  reference  " << e.ref_name << " (" << e.ref_poses << " poses" << dropped(e.ref_dropped_duplicates)
+      << damaged(e.ref_warnings) << ")\n";
+  out << "  estimate   " << e.est_name << " (" << e.est_poses << " poses" << dropped(e.est_dropped_duplicates)
+      << damaged(e.est_warnings) << ")\n";
   out << "  matched    " << e.association.size() << " of " << e.association.max_possible << " possible";
   if (e.association.by_time) {
     out << " (by time, t_max_diff " << e.config.association.t_max_diff_s << " s, t_offset "
@@ -71,8 +78,14 @@ nlohmann::json to_json(const Evaluation& e) {
   j["metric"] = to_string(e.config.metric);
   j["pose_relation"] = to_string(e.config.relation);
   j["unit"] = e.unit();
-  j["reference"] = {{"file", e.ref_name}, {"poses", e.ref_poses}, {"dropped_duplicates", e.ref_dropped_duplicates}};
-  j["estimate"] = {{"file", e.est_name}, {"poses", e.est_poses}, {"dropped_duplicates", e.est_dropped_duplicates}};
+  j["reference"] = {{"file", e.ref_name},
+                    {"poses", e.ref_poses},
+                    {"dropped_duplicates", e.ref_dropped_duplicates},
+                    {"warnings", e.ref_warnings}};
+  j["estimate"] = {{"file", e.est_name},
+                   {"poses", e.est_poses},
+                   {"dropped_duplicates", e.est_dropped_duplicates},
+                   {"warnings", e.est_warnings}};
   j["association"] = {{"by_time", e.association.by_time},
                       {"matched", e.association.size()},
                       {"max_possible", e.association.max_possible},

@@ -23,6 +23,10 @@ struct Trajectory {
   bool has_stamps = false;         ///< false: KITTI file without times file
   std::vector<StampedPose> poses;  ///< in file order; stamps strictly increasing
   std::size_t dropped_duplicates = 0;  ///< poses dropped for a repeated stamp (if allowed)
+  /// What the reader could not use and went past (a damaged chunk, a file cut
+  /// short, a skipped line): the trajectory is what remained. Shown with the
+  /// result, never dropped silently.
+  std::vector<std::string> warnings = {};
 
   std::size_t size() const { return poses.size(); }
   bool empty() const { return poses.empty(); }

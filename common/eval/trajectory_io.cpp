@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <limits>
@@ -232,6 +233,12 @@ Result<TrajectoryFormat> detect_format(const std::string& path) {
   };
   if (ends_with(".mcap")) return TrajectoryFormat::mcap;
   if (ends_with(".csv")) return TrajectoryFormat::euroc;
+  // Reading the first line of a pipe consumes it: the reader would then miss
+  // the first poses. Only a regular file can be looked at first.
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
+    return fail(path + ": not a regular file (a pipe?): its format cannot be detected without consuming its "
+                       "first poses; give it with --ref-format / --est-format");
   std::ifstream in(path);
   if (!in) return fail(path + ": cannot open file");
   std::string line;

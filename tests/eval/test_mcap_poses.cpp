@@ -4,10 +4,16 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "common/dataset/contract_mcap.hpp"
 #include "common/eval/evaluate.hpp"
 #include "common/eval/mcap_poses.hpp"
+#include "common/eval/report.hpp"
+#include "common/eval/trajectory_io.hpp"
 #include "common/msg/rig_calibration.hpp"
 #include "common/transport/topics.hpp"
 
@@ -70,6 +76,61 @@ TEST(McapPoses, RecordedRigPosesAreTheTrajectorySortedWithoutInitialisingOnes) {
   EXPECT_EQ(kept->dropped_duplicates, 1u);
   EXPECT_TRUE(kept->poses[0].T_world_body.isApprox(at(0), 1e-12));
   std::filesystem::remove(path);
+}
+
+// A recording cut short (a killed recorder, a copy that stopped): the poses
+// of the complete chunks are evaluated, and the table and the JSON say the
+// file was read with warnings instead of presenting the rest as the run.
+TEST(McapPoses, ARecordingCutShortIsEvaluatedWithItsWarningsShown) {
+  const std::string path =
+      (std::filesystem::temp_directory_path() / ("omnislam_mcap_cut_" + std::to_string(::getpid()) + ".mcap")).string();
+  {
+    mcap::WriterOptions o;
+    o.chunk_size = 2000;  // a few poses per chunk
+    auto w = dataset::ContractMcapWriter::open(path, o);
+    ASSERT_TRUE(w.ok()) << w.message();
+    for (int k = 0; k < 200; ++k)
+      ASSERT_TRUE((*w)->write(topics::kRigPose, pose(1000 + 100 * k, at(k), msg::TRACKING_METRIC), 1 + k).ok());
+    ASSERT_TRUE((*w)->close().ok());
+  }
+  auto whole = read_mcap_rig_poses(path);
+  ASSERT_TRUE(whole.ok()) << whole.message();
+  ASSERT_EQ(whole->poses.size(), 200u);
+  EXPECT_TRUE(whole->warnings.empty()) << ::testing::PrintToString(whole->warnings);
+  std::filesystem::resize_file(path, std::filesystem::file_size(path) / 2);
+  auto cut = read_mcap_rig_poses(path);
+  ASSERT_TRUE(cut.ok()) << cut.message();
+  EXPECT_GT(cut->poses.size(), 50u);
+  EXPECT_LT(cut->poses.size(), 200u);  // (the second half is mostly indexes and the summary)
+  ASSERT_FALSE(cut->warnings.empty());
+  auto e = evaluate(*whole, *cut, EvaluationConfig{});
+  ASSERT_TRUE(e.ok()) << e.message();
+  EXPECT_LT(e->stats.max, 1e-12);  // what remains is right...
+  const std::string table = format_table(*e);
+  EXPECT_NE(table.find("READ WITH"), std::string::npos) << table;  // ...and said to be partial
+  ASSERT_EQ(e->est_warnings.size(), cut->warnings.size());
+  const std::string json_path = path + ".json";
+  ASSERT_TRUE(write_json(*e, json_path).ok());
+  std::ifstream in(json_path);
+  const std::string json((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(json.find("\"warnings\""), std::string::npos);
+  EXPECT_NE(json.find(cut->warnings.front().substr(0, 20)), std::string::npos) << json;
+  std::filesystem::remove(json_path);
+  std::filesystem::remove(path);
+}
+
+// Detecting the format reads the first line; on a pipe that line would be
+// gone for the reader (the first poses silently lost): an error instead.
+TEST(TrajectoryFormat, APipeNeedsItsFormatNamed) {
+  const std::string fifo =
+      (std::filesystem::temp_directory_path() / ("omnislam_traj_fifo_" + std::to_string(::getpid()))).string();
+  std::filesystem::remove(fifo);
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  auto f = detect_format(fifo);  // must not open (and block on) the pipe
+  ASSERT_FALSE(f.ok());
+  EXPECT_NE(f.message().find("not a regular file"), std::string::npos) << f.message();
+  EXPECT_NE(f.message().find("--ref-format"), std::string::npos) << f.message();
+  std::filesystem::remove(fifo);
 }
 
 TEST(McapPoses, ARecordingWithoutPosesSaysSo) {

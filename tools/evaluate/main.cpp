@@ -94,11 +94,11 @@ Result<Trajectory> load(const std::string& path, const std::string& format_name,
       return fail(path + ": a folder, but not a KITTI raw drive with oxts/ (give a trajectory file)");
     auto gt = dataset::read_kitti_oxts(path);
     if (!gt) return gt.error();
-    for (const std::string& w : gt->warnings) std::cerr << "omnislam-evaluate: warning: " << w << "\n";
     std::cerr << "omnislam-evaluate: " << path << ": " << gt->poses.size() << " poses from " << gt->source
               << "; world = " << gt->world_frame << "\n";
     Trajectory t{gt->source, true, {}};
     for (const auto& p : gt->poses) t.poses.push_back({p.stamp_ns, p.T_world_rig});
+    t.warnings = gt->warnings;
     return t;
   }
 #endif
@@ -141,6 +141,8 @@ Status run(Metric metric, const Arguments& a) {
   if (!ref) return ref.error();
   auto est = load(a.est_path, a.est_format, a);
   if (!est) return est.error();
+  for (const Trajectory* t : {&*ref, &*est})
+    for (const std::string& w : t->warnings) std::cerr << "omnislam-evaluate: warning: " << w << "\n";
   auto evaluation = evaluate(*ref, *est, *config);
   if (!evaluation) return evaluation.error();
   std::cout << format_table(*evaluation);
