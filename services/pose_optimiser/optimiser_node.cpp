@@ -1,6 +1,7 @@
 #include "services/pose_optimiser/optimiser_node.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <chrono>
 #include <cmath>
 #include <unordered_set>
@@ -59,6 +60,8 @@ msg::TrackingState to_msg_state(estimation::TrackingStatus status, bool metric) 
 Status OptimiserNode::Options::validate() const {
   if (map_snapshot_every < 1) return fail("optimiser.map_snapshot_every: must be >= 1, got 0");
   if (stage.empty() || stage.size() > 32) return fail("optimiser.stage: must be 1..32 characters, got '" + stage + "'");
+  if (!(std::isfinite(resume_max_gap_s) && resume_max_gap_s > 0))
+    return fail(fmt::format("optimiser.resume_max_gap_s: must be a finite number > 0, got {}", resume_max_gap_s));
   return odometry.validate();
 }
 
@@ -182,6 +185,41 @@ std::optional<msg::MapPoints> OptimiserNode::map_update(TimeNs stamp) {
   return m;
 }
 
+void OptimiserNode::resume(ResumeState s) {
+  assert(!last_stamp_ && "resume() before the first frame only");
+  resume_pending_ = std::move(s);
+}
+
+void OptimiserNode::start_resumed(TimeNs stamp, std::uint64_t frame_seq) {
+  const ResumeState s = std::move(*resume_pending_);
+  resume_pending_.reset();
+  const double gap_s = ns_to_s(stamp - s.last_stamp_ns);
+  if (std::abs(gap_s) > options_.resume_max_gap_s) {
+    bump("resume_rejected");
+    sink_.warn(fmt::format("saved state (last pose: frame {}, exposure {} ns) not continued: the first frame {} "
+                           "(exposure {} ns) is {:.3f} s {} it, more than resume_max_gap_s {:.3f} s (another run's "
+                           "data); a new trajectory starts",
+                           s.last_frame_seq, s.last_stamp_ns, frame_seq, stamp, std::abs(gap_s),
+                           gap_s >= 0 ? "after" : "before", options_.resume_max_gap_s));
+    return;
+  }
+  bump("resumed");
+  last_stamp_ = s.last_stamp_ns;
+  skip_until_stamp_ = s.last_stamp_ns;
+  last_frame_seq_ = s.last_frame_seq;
+  anchor_.resume(s.T_world_rig, s.tracked_covariance, s.tracked);
+  map_version_offset_ = s.map_version;
+  last_published_version_ = s.map_version;
+  last_full_version_ = s.map_version;
+  last_pose_version_ = s.map_version;
+  need_full_snapshot_ = true;
+  next_keyframe_id_ = s.next_keyframe_id;
+  state_ = s.state;
+  sink_.warn(fmt::format("continuing the trajectory of a previous process (last pose: frame {}, exposure {} ns, {}, "
+                         "map_version {}): frames up to it are skipped, the new map is anchored at the prediction",
+                         s.last_frame_seq, s.last_stamp_ns, state_name(s.state), s.map_version));
+}
+
 std::optional<OptimiserOutput> OptimiserNode::on_selected(const msg::SelectedFeatures& m) {
   const std::string topic = topics::kSelectedFeatures;
   const TimeNs stamp = m.trace().exposure_ns();
@@ -192,6 +230,12 @@ std::optional<OptimiserOutput> OptimiserNode::on_selected(const msg::SelectedFea
                            m.trace().frame_seq(), stamp));
     return std::nullopt;
   }
+  if (resume_pending_) start_resumed(stamp, m.trace().frame_seq());
+  if (skip_until_stamp_ && stamp <= *skip_until_stamp_) {
+    bump("frames_already_posed");  // by the predecessor (e.g. the transient-local history): not again
+    return std::nullopt;
+  }
+  skip_until_stamp_.reset();
   if (last_stamp_ && stamp <= *last_stamp_) {
     const bool dup = stamp == *last_stamp_;
     bump(dup ? "duplicate_stamps" : "out_of_order_stamps");
@@ -298,11 +342,28 @@ std::optional<OptimiserOutput> OptimiserNode::on_selected(const msg::SelectedFea
   update_descriptors(frame.features);
 
   OptimiserOutput o;
-  const msg::TrackingState state = to_msg_state(out.status, out.metric);
+  const msg::TrackingState odometry_state = to_msg_state(out.status, out.metric);
   // The new odometry reports its world = its rig now (identity) until and
   // at its initialising frame: after a restart that frame is anchored at the prediction.
-  if (res) anchor_.anchor(stamp, out.T_world_rig, out.status == estimation::TrackingStatus::initialising);
-  const Eigen::Isometry3d T_world_rig = anchor_.publish(stamp, out.T_world_rig, tracking(state));
+  if (res)
+    anchor_.anchor(stamp, out.T_world_rig, out.status == estimation::TrackingStatus::initialising, options_.odometry);
+  // Row-major; symmetrised ((C + C^T) / 2: the solver's inverse is symmetric only to rounding),
+  // plus the anchor's uncertainty (zero before a map restart).
+  const Eigen::Isometry3d T_world_rig_now = anchor_.T_world_odom() * out.T_world_rig;
+  estimation::Matrix6d covariance = 0.5 * (out.covariance + out.covariance.transpose());
+  if (anchor_.anchored()) covariance += anchor_.covariance(T_world_rig_now);
+  msg::TrackingState state = odometry_state;
+  double sigma_m = 0, sigma_rad = 0;
+  if (anchor_.anchored() && tracking(state) &&
+      estimation::beyond_noise_gates(covariance, options_.odometry, &sigma_m, &sigma_rad)) {
+    // As the odometry does on a map it re-initialised at an extrapolation (apply_reanchor).
+    state = msg::TRACKING_DEGRADED;
+    const std::string why = fmt::format(
+        "on a map anchored at a prediction after a restart: global pose uncertain (sigma {:.2f} m / {:.1f} deg)",
+        sigma_m, sigma_rad * 180.0 / M_PI);
+    out.message = out.message.empty() ? why : out.message + "; " + why;
+  }
+  const Eigen::Isometry3d T_world_rig = anchor_.publish(stamp, out.T_world_rig, tracking(odometry_state), covariance);
 
   // TrackingFeedback.
   msg::Trace trace = m.trace();
@@ -323,14 +384,15 @@ std::optional<OptimiserOutput> OptimiserNode::on_selected(const msg::SelectedFea
   const std::uint64_t version = map_version_offset_ + out.map_version;
   o.pose.trace(trace);
   o.pose.T_world_rig(msg::to_msg(T_world_rig));
-  // Row-major; symmetrised ((C + C^T) / 2: the solver's inverse is symmetric only to rounding).
   for (int r = 0; r < 6; ++r)
-    for (int c = 0; c < 6; ++c) o.pose.covariance()[6 * r + c] = 0.5 * (out.covariance(r, c) + out.covariance(c, r));
+    for (int c = 0; c < 6; ++c) o.pose.covariance()[6 * r + c] = covariance(r, c);
   o.pose.state(state);
   o.pose.num_observations(static_cast<std::uint32_t>(out.num_observations));
   o.pose.num_inliers(static_cast<std::uint32_t>(out.num_inliers));
   o.pose.is_keyframe(out.is_keyframe);
   o.pose.map_version(version);
+  last_pose_version_ = version;
+  last_frame_seq_ = m.trace().frame_seq();
 
   // Keyframe.
   if (out.is_keyframe) {
@@ -381,6 +443,22 @@ std::optional<OptimiserOutput> OptimiserNode::on_selected(const msg::SelectedFea
   if (tracking(state)) bump("frames_tracked");
   bump("frames_out");
   return o;
+}
+
+std::optional<ResumeState> OptimiserNode::resume_state() const {
+  if (!last_stamp_ || !state_ || skip_until_stamp_) return std::nullopt;
+  ResumeState s;
+  s.last_stamp_ns = *last_stamp_;
+  s.last_frame_seq = last_frame_seq_;
+  s.state = *state_;
+  s.map_version = last_pose_version_;
+  s.next_keyframe_id = next_keyframe_id_;
+  s.T_world_rig = anchor_.last_T_world_rig();
+  s.tracked_covariance = anchor_.last_tracked_covariance();
+  const auto& tracked = anchor_.tracked();
+  if (tracked.prev()) s.tracked.push_back(*tracked.prev());
+  if (tracked.last()) s.tracked.push_back(*tracked.last());
+  return s;
 }
 
 }  // namespace omnislam::optimiser

@@ -17,6 +17,12 @@
 //   frame) is anchored at the constant-velocity prediction from the last two
 //   tracked poses (T_world_odom), so poses, keyframes and map points keep the
 //   old world frame. map_version and keyframe_id keep increasing.
+// - A new process continuing a killed one's trajectory (resume(), the
+//   state file of main.cpp, resume_state.hpp) is a map restart too: frames
+//   up to the last one its predecessor posed are skipped, the new map is
+//   anchored at the prediction from the saved poses, and its poses carry
+//   the anchor's covariance (published DEGRADED while that is beyond the
+//   odometry's noise gates).
 #pragma once
 
 #include <array>
@@ -36,6 +42,7 @@
 #include "common/msg/messages.hpp"
 #include "fusion/estimation/panoramic_odometry.hpp"
 #include "fusion/estimation/world_anchor.hpp"
+#include "services/pose_optimiser/resume_state.hpp"
 
 namespace omnislam::optimiser {
 
@@ -71,6 +78,10 @@ class OptimiserNode {
     /// full one; otherwise only the changed points and removed_ids. >= 1 (1 = always full).
     std::uint32_t map_snapshot_every = 20;
     std::string stage = "optimiser";  ///< Trace stage name
+    /// resume(): the saved state is continued only when the first frame's
+    /// stamp is within this of the saved last stamp (either side) [s]; else
+    /// the data is another run's and a new trajectory starts. > 0.
+    double resume_max_gap_s = 10.0;
 
     Status validate() const;  ///< names the bad key (optimiser.map_snapshot_every, odometry.*)
   };
@@ -89,6 +100,17 @@ class OptimiserNode {
   /// gets an output, also when lost.
   std::optional<OptimiserOutput> on_selected(const msg::SelectedFeatures& m);
 
+  /// Continue the trajectory a previous process published (its saved
+  /// state), decided at the first frame: within options.resume_max_gap_s of
+  /// s.last_stamp_ns it is continued (counted in `resumed`, warned), frames
+  /// at or before s.last_stamp_ns are skipped (counted in
+  /// `frames_already_posed`, nullopt); otherwise it is dropped (counted in
+  /// `resume_rejected`, warned) and a new trajectory starts. Before the first frame only.
+  void resume(ResumeState s);
+  /// What a successor needs to continue after the last output (nullopt
+  /// before the first one); written_unix_ns is left 0 for the caller.
+  std::optional<ResumeState> resume_state() const;
+
   /// What a full MapPoints snapshot of the current map would hold (sorted by id; does not publish).
   std::vector<msg::MapPoint> map_snapshot() const;
   /// T_world_odom: the anchor of the current odometry's world in the published world.
@@ -103,6 +125,7 @@ class OptimiserNode {
   msg::MapPoint to_msg_point(const estimation::OdometryMapPoint& mp) const;
   std::optional<msg::MapPoints> map_update(TimeNs stamp);
   void update_descriptors(const std::vector<estimation::FrameFeature>& features);
+  void start_resumed(TimeNs stamp, std::uint64_t frame_seq);  ///< the first frame after resume()
 
   Options options_;
   NodeSink sink_;
@@ -117,6 +140,10 @@ class OptimiserNode {
   std::uint64_t odom_map_version_ = 0;     // the odometry's version last seen
   std::uint64_t next_keyframe_id_ = 1;
   std::optional<msg::TrackingState> state_;
+  std::uint64_t last_frame_seq_ = 0;
+  std::uint64_t last_pose_version_ = 0;      // RigPose.map_version of the last output
+  std::optional<ResumeState> resume_pending_;  // until the first frame
+  std::optional<TimeNs> skip_until_stamp_;     // resumed: frames up to the predecessor's last are skipped
   std::int64_t lost_since_frame_ = -1;
   // MapPoints bookkeeping: what subscribers have (after the last message).
   std::unordered_map<std::uint64_t, msg::MapPoint> published_;  // by MapPoint.id
