@@ -4,6 +4,10 @@
 //        then omnislam/rig/keyframe (Keyframe) and omnislam/map/points (MapPoints) when they change (all "state");
 //        omnislam/health (Health)
 // Settings: the `optimiser:` section of --optimiser-config (default: the --config file); docs/pose-optimiser.md.
+// Restart: the node's continuity state goes to --state-file after every frame (before its outputs are
+// published) and is read back at start (docs/pose-optimiser.md, "Restart: continuing the trajectory").
+#include <filesystem>
+
 #include <CLI/CLI.hpp>
 
 #include "common/core/log.hpp"
@@ -41,6 +45,10 @@ int main(int argc, char** argv) {
   std::size_t queue = 256;
   double calibration_timeout_s = 0;
   std::string log_level = "info";
+  std::string state_file;
+  double state_max_age_s = 30;
+  std::string session;
+  double resume_max_gap_s = optimiser::OptimiserNode::Options{}.resume_max_gap_s;
   app.add_option("--optimiser-config", optimiser_config,
                  "YAML file with an optimiser: section (odometry options, docs/estimation.md); default: the --config file");
   app.add_option("--map-snapshot-every", map_snapshot_every,
@@ -49,6 +57,19 @@ int main(int argc, char** argv) {
   app.add_option("--queue", queue, "SelectedFeatures waiting to be processed at most; older ones are dropped and counted (frames_dropped)")
       ->capture_default_str();
   app.add_option("--calibration-timeout-s", calibration_timeout_s, "give up waiting for the calibration (0 = never) [s]");
+  app.add_option("--state-file", state_file,
+                 "continuity state for a restarted process, written every frame, removed on a clean stop "
+                 "(default: <temp dir>/omnislam-pose-optimiser-domain<N>.state; 'none': off)");
+  app.add_option("--state-max-age-s", state_max_age_s,
+                 "a state file written longer ago than this at start is an earlier run's: not continued [s]")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--session", session,
+                 "the run this process belongs to: a state file of another session is not continued "
+                 "(default: the parent process, its pid and start time: kept by a launcher's restart)");
+  app.add_option("--resume-max-gap-s", resume_max_gap_s,
+                 "continue the saved state only if the first frame's stamp is within this of its last one [s]")
+      ->capture_default_str();
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   init_logging("pose_optimiser", log_level);
@@ -65,6 +86,11 @@ int main(int argc, char** argv) {
     options.odometry = *o;
   }
   options.map_snapshot_every = map_snapshot_every;
+  options.resume_max_gap_s = resume_max_gap_s;
+  if (session.find_first_of(" \t\r\n") != std::string::npos) {
+    log().error("--session: '{}' must not contain whitespace", session);
+    return 2;
+  }
   if (auto s = options.validate(); !s) {
     log().error("{}", s.message());
     return 2;
@@ -83,6 +109,36 @@ int main(int argc, char** argv) {
   transport::HealthReporter& h = *shell->health;
   NodeSink sink = transport::health_sink(h);
   optimiser::OptimiserNode node(options, sink);
+  if (state_file.empty())
+    state_file = (std::filesystem::temp_directory_path() /
+                  ("omnislam-pose-optimiser-domain" + std::to_string(cfg->domain_id) + ".state"))
+                     .string();
+  if (state_file == "none") state_file.clear();
+  if (session.empty()) session = optimiser::parent_process_session();
+  if (!state_file.empty() && std::filesystem::exists(state_file)) {
+    auto saved = optimiser::read_resume_state(state_file);
+    if (!saved) {
+      log().warn("{}; starting a new trajectory", saved.error().message);
+    } else if (auto age = optimiser::check_resume_start(*saved, session, now_ns(), state_max_age_s); !age) {
+      log().info("{}: not continued: {}; starting a new trajectory", state_file, age.message());
+    } else {
+      log().info("{}: continuing frame {}'s pose (exposure {} ns) if the first frame is within {} s of it",
+                 state_file, saved->last_frame_seq, saved->last_stamp_ns, options.resume_max_gap_s);
+      node.resume(std::move(*saved));
+    }
+  }
+  std::uint64_t state_write_errors = 0;
+  auto save_state = [&] {
+    if (state_file.empty()) return;
+    auto s = node.resume_state();
+    if (!s) return;
+    s->written_unix_ns = now_ns();
+    s->session = session;
+    if (auto w = optimiser::write_resume_state(state_file, *s); !w) {
+      if (state_write_errors++ == 0) h.report_error(w.message() + " (a restart will start a new trajectory)");
+      h.set("state_write_errors", state_write_errors);
+    }
+  };
 
   // Publishers before the calibration wait, so that a lockstep replayer
   // sees the pose writer when it starts.
@@ -148,6 +204,7 @@ int main(int argc, char** argv) {
     if (!m) continue;
     auto out = node.on_selected(*m);
     if (!out) continue;
+    save_state();  // before publishing: a kill in between loses this pose rather than posing it twice
     // Feedback first (the budget manager needs frame k's before frame k+1),
     // then the pose (the lockstep replayer acknowledges on it).
     publish(feedback_pub, out->feedback);
@@ -163,6 +220,10 @@ int main(int argc, char** argv) {
     }
   }
   h.set_state(msg::SERVICE_STOPPING);
+  if (!state_file.empty()) {  // a clean stop ends the trajectory: a later start is a new run
+    std::error_code ec;
+    std::filesystem::remove(state_file, ec);
+  }
   log().info("stopping");
   return 0;
 }
