@@ -3,10 +3,12 @@
 // capture rate). For every service the test measures and prints how long
 // the launcher took to start it again, when the next pose arrived and how
 // many frames had no pose; it asserts the restart, that poses resume, that
-// no frame is posed twice (except after the optimiser's kill: a known gap,
-// measured), and (the recorder killed) that the file is readable up to the
-// cut and keeps every message the recorder had reported as recorded before
-// it was killed.
+// no frame is posed twice (no pose stamp twice, also after the optimiser's
+// kill: the restarted optimiser continues from its state file), that the
+// trajectory stays continuous across the optimiser's restart (a bound on
+// the position jump, and not TRACKING_METRIC before it is sure again), and
+// (the recorder killed) that the file is readable up to the cut and keeps
+// every message the recorder had reported as recorded before it was killed.
 #include <dirent.h>
 #include <signal.h>
 
@@ -180,6 +182,10 @@ std::vector<msg::RigPose> recorded_pose_list(const std::string& path, std::strin
 
 double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
 
+/// The position jump across the optimiser's restart beyond the rig's true motion, at most [m]: about twice the
+/// largest measured (docs/robustness.md, "Faults").
+constexpr double kMaxOptimiserRestartJumpM = 1.0;
+
 struct Recovery {
   std::string service;
   std::uint64_t last_seq_before = 0;  ///< the newest frame posed when it was killed
@@ -280,27 +286,36 @@ TEST(KillServices, EachPipelineServiceIsRestartedAndPosesResumeWithoutDuplicates
   const auto poses = recorded_pose_list(run.recording, &error, &messages);
   EXPECT_EQ(error, "") << run.recording;
   ASSERT_FALSE(poses.empty()) << out;
-  // No frame twice in the recording. Known (docs/robustness.md "Faults"): a
-  // restarted pose optimiser re-poses the frames of the budget manager's
-  // transient-local history (`state`, depth 10) that its predecessor had
-  // posed; those, within 10 frames of its kill, are printed, not asserted.
-  std::map<std::uint64_t, int> posed;
-  for (const auto& p : poses) ++posed[p.trace().frame_seq()];
+  // No pose stamp twice, in the recording or on the test's own reader. A
+  // restarted pose optimiser gets the budget manager's transient-local
+  // history (`state`, depth 10), frames its predecessor had posed; it must
+  // skip them (its state file: docs/pose-optimiser.md, "Restart").
   std::uint64_t optimiser_kill = 0;
   for (const auto& r : rec)
     if (r.service == "pose_optimiser") optimiser_kill = r.last_seq_before;
-  int twice_after_optimiser = 0;
-  for (const auto& [f, n] : posed) {
-    if (n < 2) continue;
-    if (f + 10 > optimiser_kill && f <= optimiser_kill + 2) {
-      ++twice_after_optimiser;
-      continue;
+  auto count_twice = [&](const std::vector<const msg::RigPose*>& list, const char* where) {
+    std::map<std::int64_t, int> posed;
+    for (const msg::RigPose* p : list) ++posed[p->trace().exposure_ns()];
+    int twice = 0;
+    for (const auto& [stamp_ns, n] : posed) {
+      if (n < 2) continue;
+      ++twice;
+      ADD_FAILURE() << where << ": exposure " << stamp_ns << " ns posed " << n
+                    << " times (the optimiser was killed at frame " << optimiser_kill << ")";
     }
-    ADD_FAILURE() << "frame " << f << " posed " << n << " times (the optimiser was killed at frame " << optimiser_kill
-                  << ")";
+    return twice;
+  };
+  std::vector<const msg::RigPose*> recorded, on_bus;
+  for (const auto& p : poses) recorded.push_back(&p);
+  {
+    std::lock_guard<std::mutex> l(run.bus.m);
+    for (const auto& [at, p] : run.bus.poses) on_bus.push_back(&p);
   }
-  std::printf("frames posed twice after the optimiser's restart (its predecessor had posed them): %d\n",
-              twice_after_optimiser);
+  const int twice_recorded = count_twice(recorded, "recording");
+  const int twice_on_bus = count_twice(on_bus, "test reader");
+  std::printf("pose stamps posed twice: %d in the recording, %d on the test's reader (the optimiser was killed at "
+              "frame %llu)\n",
+              twice_recorded, twice_on_bus, static_cast<unsigned long long>(optimiser_kill));
   // Per kill, from the recording: frames without a pose until the next kill
   // (or the end), and how far the position jumped across the kill beyond what
   // the rig moved (a restarted optimiser that starts a new world frame jumps).
@@ -331,6 +346,17 @@ TEST(KillServices, EachPipelineServiceIsRestartedAndPosesResumeWithoutDuplicates
                 rec[k].service.c_str(), static_cast<unsigned long long>(from), rec[k].restart_s, rec[k].pose_s,
                 rec[k].ready_s, lost, static_cast<unsigned long long>(from + 1), static_cast<unsigned long long>(to),
                 jump);
+    if (rec[k].service == "pose_optimiser") {
+      // The restarted optimiser continues the trajectory: its first pose is
+      // anchored at the constant-velocity prediction from its predecessor's
+      // last tracking poses (measured 0.0x-0.xx m; a new world frame: 35-45 m).
+      EXPECT_LT(jump, kMaxOptimiserRestartJumpM) << "the restarted optimiser's first pose jumps";
+      ASSERT_TRUE(rec[k].after);
+      EXPECT_NE(rec[k].after->state(), msg::TRACKING_METRIC)
+          << "the first pose after the optimiser's restart is a prediction over the outage, not a sure one";
+      std::printf("first pose after the optimiser's restart: state %d, position sigma %.3f m\n",
+                  static_cast<int>(rec[k].after->state()), std::sqrt(rec[k].after->covariance()[0]));
+    }
     RecordProperty(rec[k].service + "_restart_ms", static_cast<int>(rec[k].restart_s * 1000));
     RecordProperty(rec[k].service + "_frames_lost", lost);
   }
