@@ -71,7 +71,7 @@ class LineReader {
  private:
   std::istream& in_;
   std::string path_;
-  int line_ = 0;
+  int line_ = 1;  // the header is line 1
 };
 
 }  // namespace

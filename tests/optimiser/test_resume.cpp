@@ -108,7 +108,7 @@ TEST(ResumeStateFile, DamagedFilesAreNamedNeverCrash) {
   };
   EXPECT_NE(error_of("").find("not a pose optimiser state file"), std::string::npos);
   EXPECT_NE(error_of("some other file\n").find("not a pose optimiser state file"), std::string::npos);
-  EXPECT_NE(error_of(replaced("map_version 9", "map_version nine")).find("'map_version': expected a number"),
+  EXPECT_NE(error_of(replaced("map_version 9", "map_version nine")).find("line 7: 'map_version': expected a number"),
             std::string::npos);
   EXPECT_NE(error_of(replaced("map_version 9", "map_version 9 10")).find("unexpected '10'"), std::string::npos);
   EXPECT_NE(error_of(replaced("T_world_rig 1.5", "T_world_rig nan")).find("'T_world_rig'"), std::string::npos);

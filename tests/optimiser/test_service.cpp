@@ -16,6 +16,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <mutex>
 #include <thread>
@@ -280,6 +281,36 @@ TEST(OptimiserService, BadOptionsStopTheServiceNamingTheKey) {
   EXPECT_NE(bad_flag.output().find("optimiser.map_snapshot_every"), std::string::npos) << bad_flag.output();
 }
 TEST(OptimiserService, CycloneServiceEqualsInProcessAcrossVendors) { run("cyclone", 121); }
+
+// The state file at start (docs/pose-optimiser.md, "Restart"): damaged, or
+// another session's, it is named with the reason and the service starts a
+// new trajectory (here it then waits 1 s for a calibration that never comes: exit 1).
+TEST(OptimiserService, ADamagedOrForeignStateFileIsNamedAndTheServiceStartsFresh) {
+  const std::string state = ::testing::TempDir() + "omnislam_optimiser_damaged.state";
+  std::ofstream(state) << "omnislam-pose-optimiser-state 1\nwritten_unix_ns 12x\n";
+  Child damaged({kService, "--state-file", state, "--calibration-timeout-s", "1", "--domain", "122"}, {},
+                ::testing::TempDir() + "omnislam_optimiser_state1.log");
+  EXPECT_EQ(damaged.wait(30s), 1) << damaged.output();
+  EXPECT_NE(damaged.output().find(state + ": line 2: 'written_unix_ns': unexpected 'x' after the values; starting a "
+                                  "new trajectory"),
+            std::string::npos)
+      << damaged.output();
+  optimiser::ResumeState foreign;
+  foreign.written_unix_ns = now_ns();
+  foreign.session = "ppid-1-1";
+  ASSERT_TRUE(optimiser::write_resume_state(state, foreign).ok());
+  Child other({kService, "--state-file", state, "--calibration-timeout-s", "1", "--domain", "122"}, {},
+              ::testing::TempDir() + "omnislam_optimiser_state2.log");
+  EXPECT_EQ(other.wait(30s), 1) << other.output();
+  EXPECT_NE(other.output().find(state + ": not continued: written by session 'ppid-1-1'"), std::string::npos)
+      << other.output();
+  Child bad_session({kService, "--session", "a b", "--domain", "122"}, {},
+                    ::testing::TempDir() + "omnislam_optimiser_state3.log");
+  EXPECT_EQ(bad_session.wait(30s), 2) << bad_session.output();
+  EXPECT_NE(bad_session.output().find("--session: 'a b' must not contain whitespace"), std::string::npos)
+      << bad_session.output();
+  std::filesystem::remove(state);
+}
 
 // The lockstep replayer acknowledges frames on the service's RigPose
 // (trace.frame_seq): with a stand-in budget manager that answers every
