@@ -207,7 +207,7 @@ void OptimiserNode::start_resumed(TimeNs stamp, std::uint64_t frame_seq) {
   last_stamp_ = s.last_stamp_ns;
   skip_until_stamp_ = s.last_stamp_ns;
   last_frame_seq_ = s.last_frame_seq;
-  anchor_.resume(s.T_world_rig, s.tracked_covariance, s.tracked);
+  anchor_.resume(s.T_world_rig, s.recent_covariance, s.recent);
   map_version_offset_ = s.map_version;
   last_published_version_ = s.map_version;
   last_full_version_ = s.map_version;
@@ -363,7 +363,8 @@ std::optional<OptimiserOutput> OptimiserNode::on_selected(const msg::SelectedFea
         sigma_m, sigma_rad * 180.0 / M_PI);
     out.message = out.message.empty() ? why : out.message + "; " + why;
   }
-  const Eigen::Isometry3d T_world_rig = anchor_.publish(stamp, out.T_world_rig, tracking(odometry_state), covariance);
+  const Eigen::Isometry3d T_world_rig =
+      anchor_.publish(stamp, out.T_world_rig, odometry_state != msg::TRACKING_INITIALISING, covariance);
 
   // TrackingFeedback.
   msg::Trace trace = m.trace();
@@ -454,10 +455,10 @@ std::optional<ResumeState> OptimiserNode::resume_state() const {
   s.map_version = last_pose_version_;
   s.next_keyframe_id = next_keyframe_id_;
   s.T_world_rig = anchor_.last_T_world_rig();
-  s.tracked_covariance = anchor_.last_tracked_covariance();
-  const auto& tracked = anchor_.tracked();
-  if (tracked.prev()) s.tracked.push_back(*tracked.prev());
-  if (tracked.last()) s.tracked.push_back(*tracked.last());
+  s.recent_covariance = anchor_.last_covariance();
+  const auto& recent = anchor_.recent();
+  if (recent.prev()) s.recent.push_back(*recent.prev());
+  if (recent.last()) s.recent.push_back(*recent.last());
   return s;
 }
 

@@ -15,7 +15,7 @@
 // - A new calibration with other extrinsics restarts the map; the trajectory
 //   stays continuous: the new odometry's world (its rig at its initialising
 //   frame) is anchored at the constant-velocity prediction from the last two
-//   tracked poses (T_world_odom), so poses, keyframes and map points keep the
+//   published poses (T_world_odom), so poses, keyframes and map points keep the
 //   old world frame. map_version and keyframe_id keep increasing.
 // - A new process continuing a killed one's trajectory (resume(), the
 //   state file of main.cpp, resume_state.hpp) is a map restart too: frames

@@ -81,13 +81,13 @@ Status write_resume_state(const std::string& path, const ResumeState& s) {
   if (s.session.empty() || s.session.find_first_of(" \t\r\n") != std::string::npos)
     return fail(fmt::format("{}: session '{}' must be non-empty without whitespace", path, s.session));
   text += fmt::format("written_unix_ns {}\nsession {}\nlast_stamp_ns {}\nlast_frame_seq {}\nstate {}\nmap_version {}\n"
-                      "next_keyframe_id {}\nT_world_rig {}\ntracked_covariance",
+                      "next_keyframe_id {}\nT_world_rig {}\nrecent_covariance",
                       s.written_unix_ns, s.session, s.last_stamp_ns, s.last_frame_seq, static_cast<int>(s.state), s.map_version,
                       s.next_keyframe_id, pose_text(s.T_world_rig));
   for (int r = 0; r < 6; ++r)
-    for (int c = 0; c < 6; ++c) text += fmt::format(" {:.17g}", s.tracked_covariance(r, c));
-  text += fmt::format("\ntracked {}", s.tracked.size());
-  for (const auto& [stamp_ns, T] : s.tracked) text += fmt::format(" {} {}", stamp_ns, pose_text(T));
+    for (int c = 0; c < 6; ++c) text += fmt::format(" {:.17g}", s.recent_covariance(r, c));
+  text += fmt::format("\nrecent {}", s.recent.size());
+  for (const auto& [stamp_ns, T] : s.recent) text += fmt::format(" {} {}", stamp_ns, pose_text(T));
   text += "\n";
   const std::string tmp = path + ".tmp";
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
@@ -132,21 +132,21 @@ Result<ResumeState> read_resume_state(const std::string& path) {
   OMNISLAM_READ_KEY("map_version", r.read(v, "map_version", &s.map_version))
   OMNISLAM_READ_KEY("next_keyframe_id", r.read(v, "next_keyframe_id", &s.next_keyframe_id))
   OMNISLAM_READ_KEY("T_world_rig", r.read_pose(v, "T_world_rig", &s.T_world_rig))
-  OMNISLAM_READ_KEY("tracked_covariance", [&]() -> Status {
+  OMNISLAM_READ_KEY("recent_covariance", [&]() -> Status {
     for (int i = 0; i < 36; ++i)
-      if (auto st = r.read(v, "tracked_covariance", &s.tracked_covariance(i / 6, i % 6)); !st) return st;
+      if (auto st = r.read(v, "recent_covariance", &s.recent_covariance(i / 6, i % 6)); !st) return st;
     return {};
   }())
-  OMNISLAM_READ_KEY("tracked", [&]() -> Status {
+  OMNISLAM_READ_KEY("recent", [&]() -> Status {
     std::size_t n = 0;
-    if (auto st = r.read(v, "tracked", &n); !st) return st;
-    if (n > 2) return fail(fmt::format("{}: line {}: 'tracked': {} poses, at most 2", path, r.line(), n));
+    if (auto st = r.read(v, "recent", &n); !st) return st;
+    if (n > 2) return fail(fmt::format("{}: line {}: 'recent': {} poses, at most 2", path, r.line(), n));
     for (std::size_t i = 0; i < n; ++i) {
       TimeNs stamp_ns = 0;
       Eigen::Isometry3d T;
-      if (auto st = r.read(v, "tracked", &stamp_ns); !st) return st;
-      if (auto st = r.read_pose(v, "tracked", &T); !st) return st;
-      s.tracked.emplace_back(stamp_ns, T);
+      if (auto st = r.read(v, "recent", &stamp_ns); !st) return st;
+      if (auto st = r.read_pose(v, "recent", &T); !st) return st;
+      s.recent.emplace_back(stamp_ns, T);
     }
     return {};
   }())
@@ -155,11 +155,11 @@ Result<ResumeState> read_resume_state(const std::string& path) {
     return fail(fmt::format("{}: 'state': {} is not a TrackingState", path, state));
   s.state = static_cast<msg::TrackingState>(state);
   if (s.next_keyframe_id < 1) return fail(fmt::format("{}: 'next_keyframe_id': must be >= 1, got 0", path));
-  if (s.tracked.size() == 2 && s.tracked[0].first >= s.tracked[1].first)
-    return fail(fmt::format("{}: 'tracked': stamps {} and {} ns are not increasing", path, s.tracked[0].first,
-                            s.tracked[1].first));
-  if (!s.tracked.empty() && s.tracked.back().first > s.last_stamp_ns)
-    return fail(fmt::format("{}: 'tracked': stamp {} ns is after last_stamp_ns {} ns", path, s.tracked.back().first,
+  if (s.recent.size() == 2 && s.recent[0].first >= s.recent[1].first)
+    return fail(fmt::format("{}: 'recent': stamps {} and {} ns are not increasing", path, s.recent[0].first,
+                            s.recent[1].first));
+  if (!s.recent.empty() && s.recent.back().first > s.last_stamp_ns)
+    return fail(fmt::format("{}: 'recent': stamp {} ns is after last_stamp_ns {} ns", path, s.recent.back().first,
                             s.last_stamp_ns));
   return s;
 }

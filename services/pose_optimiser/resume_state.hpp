@@ -20,8 +20,9 @@
 //   map_version <uint64>               its RigPose.map_version
 //   next_keyframe_id <uint64>
 //   T_world_rig <pose>                 the last published pose
-//   tracked_covariance <36 numbers>    the last tracking pose's published covariance (row-major, right perturbation)
-//   tracked <n> [<stamp_ns> <pose>]... the last n (0..2) tracking poses, older first (MotionModel)
+//   recent_covariance <36 numbers>     the newer one's published covariance (row-major, right perturbation)
+//   recent <n> [<stamp_ns> <pose>]...  the last n (0..2) published poses that feed the prediction
+//                                      (all but initialising ones), older first (WorldAnchor)
 #pragma once
 
 #include <cstdint>
@@ -47,8 +48,8 @@ struct ResumeState {
   std::uint64_t map_version = 0;
   std::uint64_t next_keyframe_id = 1;
   Eigen::Isometry3d T_world_rig = Eigen::Isometry3d::Identity();
-  estimation::Matrix6d tracked_covariance = estimation::Matrix6d::Zero();  ///< of tracked.back()
-  std::vector<std::pair<TimeNs, Eigen::Isometry3d>> tracked;  ///< (stamp_ns, T_world_rig), older first, at most 2
+  estimation::Matrix6d recent_covariance = estimation::Matrix6d::Zero();  ///< of recent.back()
+  std::vector<std::pair<TimeNs, Eigen::Isometry3d>> recent;  ///< (stamp_ns, T_world_rig), older first, at most 2
 
   bool operator==(const ResumeState&) const = default;
 };

@@ -12,6 +12,7 @@
 #include <dirent.h>
 #include <signal.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <fstream>
@@ -349,13 +350,20 @@ TEST(KillServices, EachPipelineServiceIsRestartedAndPosesResumeWithoutDuplicates
     if (rec[k].service == "pose_optimiser") {
       // The restarted optimiser continues the trajectory: its first pose is
       // anchored at the constant-velocity prediction from its predecessor's
-      // last tracking poses (measured 0.0x-0.xx m; a new world frame: 35-45 m).
+      // last two published poses (a new world frame: 32-45 m).
       EXPECT_LT(jump, kMaxOptimiserRestartJumpM) << "the restarted optimiser's first pose jumps";
       ASSERT_TRUE(rec[k].after);
-      EXPECT_NE(rec[k].after->state(), msg::TRACKING_METRIC)
-          << "the first pose after the optimiser's restart is a prediction over the outage, not a sure one";
-      std::printf("first pose after the optimiser's restart: state %d, position sigma %.3f m\n",
-                  static_cast<int>(rec[k].after->state()), std::sqrt(rec[k].after->covariance()[0]));
+      // A prediction over the outage: METRIC only when its uncertainty is
+      // within the noise gate (guard_min_jump_m, 0.1 m by default), e.g. when
+      // the history held frames newer than the last pose (an outage of one frame).
+      const double sigma_m = std::sqrt(std::max({rec[k].after->covariance()[0], rec[k].after->covariance()[7],
+                                                 rec[k].after->covariance()[14]}));
+      if (rec[k].after->state() == msg::TRACKING_METRIC) {
+        EXPECT_LT(sigma_m, 0.1) << "a METRIC pose the optimiser is not sure of";
+      }
+      std::printf("first pose after the optimiser's restart: frame %llu, state %d, position sigma %.3f m\n",
+                  static_cast<unsigned long long>(rec[k].after->trace().frame_seq()),
+                  static_cast<int>(rec[k].after->state()), sigma_m);
     }
     RecordProperty(rec[k].service + "_restart_ms", static_cast<int>(rec[k].restart_s * 1000));
     RecordProperty(rec[k].service + "_frames_lost", lost);

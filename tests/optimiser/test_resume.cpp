@@ -41,9 +41,9 @@ ResumeState example_state() {
   s.map_version = 9;
   s.next_keyframe_id = 7;
   s.T_world_rig = Eigen::Translation3d(1.5, -2.25, 0.125) * Eigen::AngleAxisd(0.3, Eigen::Vector3d(0, 0, 1));
-  s.tracked_covariance = 1e-6 * estimation::Matrix6d::Identity();
-  s.tracked_covariance(0, 1) = s.tracked_covariance(1, 0) = 1.0 / 3.0 * 1e-7;
-  s.tracked = {{kStart + 18 * kFramePeriod, Eigen::Isometry3d(Eigen::Translation3d(1.4, -2.2, 0.125))},
+  s.recent_covariance = 1e-6 * estimation::Matrix6d::Identity();
+  s.recent_covariance(0, 1) = s.recent_covariance(1, 0) = 1.0 / 3.0 * 1e-7;
+  s.recent = {{kStart + 18 * kFramePeriod, Eigen::Isometry3d(Eigen::Translation3d(1.4, -2.2, 0.125))},
                {s.last_stamp_ns, s.T_world_rig}};
   return s;
 }
@@ -57,11 +57,11 @@ void expect_same(const ResumeState& a, const ResumeState& b) {
   EXPECT_EQ(a.map_version, b.map_version);
   EXPECT_EQ(a.next_keyframe_id, b.next_keyframe_id);
   EXPECT_TRUE(a.T_world_rig.isApprox(b.T_world_rig, 1e-12));
-  EXPECT_EQ(a.tracked_covariance, b.tracked_covariance) << "17 significant digits: exact";
-  ASSERT_EQ(a.tracked.size(), b.tracked.size());
-  for (std::size_t i = 0; i < a.tracked.size(); ++i) {
-    EXPECT_EQ(a.tracked[i].first, b.tracked[i].first);
-    EXPECT_TRUE(a.tracked[i].second.isApprox(b.tracked[i].second, 1e-12));
+  EXPECT_EQ(a.recent_covariance, b.recent_covariance) << "17 significant digits: exact";
+  ASSERT_EQ(a.recent.size(), b.recent.size());
+  for (std::size_t i = 0; i < a.recent.size(); ++i) {
+    EXPECT_EQ(a.recent[i].first, b.recent[i].first);
+    EXPECT_TRUE(a.recent[i].second.isApprox(b.recent[i].second, 1e-12));
   }
 }
 
@@ -74,13 +74,13 @@ TEST(ResumeStateFile, RoundTripAndAtomicWrite) {
   ASSERT_TRUE(r.ok()) << r.message();
   expect_same(*r, s);
   ResumeState fewer = s;  // one tracking pose, or none
-  fewer.tracked.resize(1);
+  fewer.recent.resize(1);
   ASSERT_TRUE(write_resume_state(path, fewer).ok());
   ASSERT_TRUE(read_resume_state(path).ok());
-  EXPECT_EQ(read_resume_state(path)->tracked.size(), 1u);
-  fewer.tracked.clear();
+  EXPECT_EQ(read_resume_state(path)->recent.size(), 1u);
+  fewer.recent.clear();
   ASSERT_TRUE(write_resume_state(path, fewer).ok());
-  EXPECT_TRUE(read_resume_state(path)->tracked.empty());
+  EXPECT_TRUE(read_resume_state(path)->recent.empty());
   // A folder that does not exist: an error naming the file, nothing thrown.
   auto w = write_resume_state("/nonexistent-folder/x.state", s);
   ASSERT_FALSE(w.ok());
@@ -115,7 +115,7 @@ TEST(ResumeStateFile, DamagedFilesAreNamedNeverCrash) {
   EXPECT_NE(error_of(replaced("T_world_rig 1.5", "T_world_rig inf")).find("'T_world_rig'"), std::string::npos);
   const std::string bad_state = error_of(replaced("\nstate 1\n", "\nstate 99\n"));
   EXPECT_NE(bad_state.find("not a TrackingState"), std::string::npos) << bad_state;
-  EXPECT_NE(error_of(replaced("tracked 2", "tracked 3")).find("at most 2"), std::string::npos);
+  EXPECT_NE(error_of(replaced("recent 2", "recent 3")).find("at most 2"), std::string::npos);
   EXPECT_NE(error_of(replaced("next_keyframe_id 7", "next_keyframe_id 0")).find(">= 1"), std::string::npos);
   EXPECT_NE(error_of(replaced("session ppid-42-1234", "session")).find("'session'"), std::string::npos);
   EXPECT_NE(error_of(replaced("last_stamp_ns", "stamp_ns")).find("expected key 'last_stamp_ns', found 'stamp_ns'"),
@@ -197,7 +197,7 @@ TEST(OptimiserResume, ARestartedNodeContinuesTheTrajectoryWithoutPosingAFrameTwi
   EXPECT_EQ(saved.last_frame_seq, 19u);
   EXPECT_EQ(saved.map_version, last_version);
   EXPECT_EQ(saved.next_keyframe_id, last_kf + 1);
-  EXPECT_EQ(saved.tracked.size(), 2u);
+  EXPECT_EQ(saved.recent.size(), 2u);
 
   RecordingSink rb;
   OptimiserNode b({}, rb.sink());
@@ -258,8 +258,8 @@ TEST(OptimiserResume, ARestartedNodeContinuesTheTrajectoryWithoutPosingAFrameTwi
   const ResumeState saved_b = saved_state(b);
   EXPECT_EQ(saved_b.last_frame_seq, 44u);
   EXPECT_EQ(saved_b.state, msg::TRACKING_DEGRADED);
-  EXPECT_EQ(saved_b.tracked.back().first, s.frames[44].trace().exposure_ns());
-  EXPECT_GE(saved_b.tracked_covariance(0, 0), 0.2 * 0.2) << "the anchor's uncertainty is carried on";
+  EXPECT_EQ(saved_b.recent.back().first, s.frames[44].trace().exposure_ns());
+  EXPECT_GE(saved_b.recent_covariance(0, 0), 0.2 * 0.2) << "the anchor's uncertainty is carried on";
 }
 
 // Frames 0..19 at a short outage: one frame period, the anchor's
@@ -294,7 +294,7 @@ TEST(OptimiserResume, AStateOfAnotherRunIsNotContinued) {
   for (const TimeNs shift : {s_to_ns(-60.0), s_to_ns(10.5)}) {  // the run's start is long before / after
     ResumeState st = stale;
     st.last_stamp_ns += shift;
-    for (auto& [stamp_ns, T] : st.tracked) stamp_ns += shift;
+    for (auto& [stamp_ns, T] : st.recent) stamp_ns += shift;
     RecordingSink rb, rf;
     OptimiserNode b({}, rb.sink()), fresh({}, rf.sink());
     ASSERT_TRUE(b.set_rig(s.rig).ok());
