@@ -184,8 +184,8 @@ std::vector<msg::RigPose> recorded_pose_list(const std::string& path, std::strin
 double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
 
 /// The position jump across the optimiser's restart beyond the rig's true motion, at most [m]: about twice the
-/// largest measured (docs/robustness.md, "Faults").
-constexpr double kMaxOptimiserRestartJumpM = 1.0;
+/// largest measured, 0.044 m in 5 runs (docs/robustness.md, "Faults"; main: 32-45 m, a new world frame).
+constexpr double kMaxOptimiserRestartJumpM = 0.1;
 
 struct Recovery {
   std::string service;
