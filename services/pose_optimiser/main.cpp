@@ -109,13 +109,15 @@ int main(int argc, char** argv) {
   transport::HealthReporter& h = *shell->health;
   NodeSink sink = transport::health_sink(h);
   optimiser::OptimiserNode node(options, sink);
-  if (state_file.empty())
-    state_file = (std::filesystem::temp_directory_path() /
-                  ("omnislam-pose-optimiser-domain" + std::to_string(cfg->domain_id) + ".state"))
-                     .string();
+  std::error_code fs_error;  // the filesystem calls below never throw
+  if (state_file.empty()) {
+    std::filesystem::path tmp = std::filesystem::temp_directory_path(fs_error);
+    if (fs_error) tmp = "/tmp";
+    state_file = (tmp / ("omnislam-pose-optimiser-domain" + std::to_string(cfg->domain_id) + ".state")).string();
+  }
   if (state_file == "none") state_file.clear();
   if (session.empty()) session = optimiser::parent_process_session();
-  if (!state_file.empty() && std::filesystem::exists(state_file)) {
+  if (!state_file.empty() && std::filesystem::exists(state_file, fs_error)) {
     auto saved = optimiser::read_resume_state(state_file);
     if (!saved) {
       log().warn("{}; starting a new trajectory", saved.error().message);
@@ -221,8 +223,7 @@ int main(int argc, char** argv) {
   }
   h.set_state(msg::SERVICE_STOPPING);
   if (!state_file.empty()) {  // a clean stop ends the trajectory: a later start is a new run
-    std::error_code ec;
-    std::filesystem::remove(state_file, ec);
+    std::filesystem::remove(state_file, fs_error);
   }
   log().info("stopping");
   return 0;
