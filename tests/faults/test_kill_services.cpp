@@ -3,13 +3,16 @@
 // capture rate). For every service the test measures and prints how long
 // the launcher took to start it again, when the next pose arrived and how
 // many frames had no pose; it asserts the restart, that poses resume, that
-// no frame is posed twice (except after the optimiser's kill: a known gap,
-// measured), and (the recorder killed) that the file is readable up to the
-// cut and keeps every message the recorder had reported as recorded before
-// it was killed.
+// no frame is posed twice (no pose stamp twice, also after the optimiser's
+// kill: the restarted optimiser continues from its state file), that the
+// trajectory stays continuous across the optimiser's restart (a bound on
+// the position jump, and not TRACKING_METRIC before it is sure again), and
+// (the recorder killed) that the file is readable up to the cut and keeps
+// every message the recorder had reported as recorded before it was killed.
 #include <dirent.h>
 #include <signal.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <fstream>
@@ -180,6 +183,10 @@ std::vector<msg::RigPose> recorded_pose_list(const std::string& path, std::strin
 
 double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
 
+/// The position jump across the optimiser's restart beyond the rig's true motion, at most [m]: about twice the
+/// largest measured, 0.044 m in 5 runs (docs/robustness.md, "Faults"; main: 32-45 m, a new world frame).
+constexpr double kMaxOptimiserRestartJumpM = 0.1;
+
 struct Recovery {
   std::string service;
   std::uint64_t last_seq_before = 0;  ///< the newest frame posed when it was killed
@@ -280,27 +287,36 @@ TEST(KillServices, EachPipelineServiceIsRestartedAndPosesResumeWithoutDuplicates
   const auto poses = recorded_pose_list(run.recording, &error, &messages);
   EXPECT_EQ(error, "") << run.recording;
   ASSERT_FALSE(poses.empty()) << out;
-  // No frame twice in the recording. Known (docs/robustness.md "Faults"): a
-  // restarted pose optimiser re-poses the frames of the budget manager's
-  // transient-local history (`state`, depth 10) that its predecessor had
-  // posed; those, within 10 frames of its kill, are printed, not asserted.
-  std::map<std::uint64_t, int> posed;
-  for (const auto& p : poses) ++posed[p.trace().frame_seq()];
+  // No pose stamp twice, in the recording or on the test's own reader. A
+  // restarted pose optimiser gets the budget manager's transient-local
+  // history (`state`, depth 10), frames its predecessor had posed; it must
+  // skip them (its state file: docs/pose-optimiser.md, "Restart").
   std::uint64_t optimiser_kill = 0;
   for (const auto& r : rec)
     if (r.service == "pose_optimiser") optimiser_kill = r.last_seq_before;
-  int twice_after_optimiser = 0;
-  for (const auto& [f, n] : posed) {
-    if (n < 2) continue;
-    if (f + 10 > optimiser_kill && f <= optimiser_kill + 2) {
-      ++twice_after_optimiser;
-      continue;
+  auto count_twice = [&](const std::vector<const msg::RigPose*>& list, const char* where) {
+    std::map<std::int64_t, int> posed;
+    for (const msg::RigPose* p : list) ++posed[p->trace().exposure_ns()];
+    int twice = 0;
+    for (const auto& [stamp_ns, n] : posed) {
+      if (n < 2) continue;
+      ++twice;
+      ADD_FAILURE() << where << ": exposure " << stamp_ns << " ns posed " << n
+                    << " times (the optimiser was killed at frame " << optimiser_kill << ")";
     }
-    ADD_FAILURE() << "frame " << f << " posed " << n << " times (the optimiser was killed at frame " << optimiser_kill
-                  << ")";
+    return twice;
+  };
+  std::vector<const msg::RigPose*> recorded, on_bus;
+  for (const auto& p : poses) recorded.push_back(&p);
+  {
+    std::lock_guard<std::mutex> l(run.bus.m);
+    for (const auto& [at, p] : run.bus.poses) on_bus.push_back(&p);
   }
-  std::printf("frames posed twice after the optimiser's restart (its predecessor had posed them): %d\n",
-              twice_after_optimiser);
+  const int twice_recorded = count_twice(recorded, "recording");
+  const int twice_on_bus = count_twice(on_bus, "test reader");
+  std::printf("pose stamps posed twice: %d in the recording, %d on the test's reader (the optimiser was killed at "
+              "frame %llu)\n",
+              twice_recorded, twice_on_bus, static_cast<unsigned long long>(optimiser_kill));
   // Per kill, from the recording: frames without a pose until the next kill
   // (or the end), and how far the position jumped across the kill beyond what
   // the rig moved (a restarted optimiser that starts a new world frame jumps).
@@ -331,6 +347,24 @@ TEST(KillServices, EachPipelineServiceIsRestartedAndPosesResumeWithoutDuplicates
                 rec[k].service.c_str(), static_cast<unsigned long long>(from), rec[k].restart_s, rec[k].pose_s,
                 rec[k].ready_s, lost, static_cast<unsigned long long>(from + 1), static_cast<unsigned long long>(to),
                 jump);
+    if (rec[k].service == "pose_optimiser") {
+      // The restarted optimiser continues the trajectory: its first pose is
+      // anchored at the constant-velocity prediction from its predecessor's
+      // last two published poses (a new world frame: 32-45 m).
+      EXPECT_LT(jump, kMaxOptimiserRestartJumpM) << "the restarted optimiser's first pose jumps";
+      ASSERT_TRUE(rec[k].after);
+      // A prediction over the outage: METRIC only when its uncertainty is
+      // within the noise gate (guard_min_jump_m, 0.1 m by default), e.g. when
+      // the history held frames newer than the last pose (an outage of one frame).
+      const double sigma_m = std::sqrt(std::max({rec[k].after->covariance()[0], rec[k].after->covariance()[7],
+                                                 rec[k].after->covariance()[14]}));
+      if (rec[k].after->state() == msg::TRACKING_METRIC) {
+        EXPECT_LT(sigma_m, 0.1) << "a METRIC pose the optimiser is not sure of";
+      }
+      std::printf("first pose after the optimiser's restart: frame %llu, state %d, position sigma %.3f m\n",
+                  static_cast<unsigned long long>(rec[k].after->trace().frame_seq()),
+                  static_cast<int>(rec[k].after->state()), sigma_m);
+    }
     RecordProperty(rec[k].service + "_restart_ms", static_cast<int>(rec[k].restart_s * 1000));
     RecordProperty(rec[k].service + "_frames_lost", lost);
   }
