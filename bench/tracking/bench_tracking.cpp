@@ -9,7 +9,7 @@
 // --repeats runs (the machine is shared); counts are means.
 //
 //   build/bench/tracking/bench_tracking [--frames N] [--repeats R] [--data DIR]
-//                                       [--sim-scale S [--sim-frames F]]
+//                                       [--sim-scale S [--sim-frames F] [--sim-seed N] [--sim-only]]
 // [K] also compares cheaper KLT configurations (cost and accuracy against the
 // exact warp; with --sim-scale against a simulated ladybug5's ground truth).
 #include <algorithm>
@@ -276,7 +276,14 @@ int main(int argc, char** argv) {
   int sim_frames = 20;
   std::uint64_t sim_seed = 21;
   std::string data = omnislam::test::test_data_dir();
-  for (int i = 1; i + 1 < argc; i += 2) {
+  bool sim_only = false;  // [K] --sim-only: only the simulated case (with --sim-scale)
+  for (int i = 1; i < argc; i += 2) {
+    if (!std::strcmp(argv[i], "--sim-only")) {
+      sim_only = true;
+      --i;
+      continue;
+    }
+    if (i + 1 >= argc) break;
     if (!std::strcmp(argv[i], "--frames")) n = std::atoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--repeats")) repeats = std::atoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--data")) data = argv[i + 1];
@@ -289,36 +296,29 @@ int main(int argc, char** argv) {
   if (sim_scale > 0) {
     const SimFrames s = render_sim(sim_scale, sim_frames, sim_seed);
     std::vector<std::pair<std::string, TrackerConfig>> cases;
-    cases.emplace_back("default (fb from scratch, 3 levels, 10 it.)", TrackerConfig{});
     {
       TrackerConfig c;
+      c.flow_prior = false;
+      cases.emplace_back("flow_prior false (from scratch, 3 levels, fb from scratch)", c);
       c.fb_levels = 0;
-      cases.emplace_back("fb_levels 0", c);
+      cases.emplace_back("flow_prior false, fb_levels 0", c);
+      c.fb_levels = -1;
+      c.klt_window_px = 11;
+      cases.emplace_back("flow_prior false, klt_window_px 11", c);
     }
-    for (double eps : {0.1, 0.3}) {
+    for (int l : {0, 1, 2}) {
       TrackerConfig c;
-      c.klt_epsilon_px = eps;
-      cases.emplace_back(eps == 0.1 ? "klt_epsilon_px 0.1" : "klt_epsilon_px 0.3", c);
-    }
-    for (int it : {5, 7}) {
-      TrackerConfig c;
-      c.klt_iterations = it;
-      cases.emplace_back(fmt_levels("klt_iterations ", it), c);
-    }
-    for (int w : {11, 13}) {
-      TrackerConfig c;
-      c.klt_window_px = w;
-      cases.emplace_back(fmt_levels("klt_window_px ", w), c);
+      c.flow_prior = true;
+      c.flow_prior_levels = l;
+      cases.emplace_back(fmt_levels("flow_prior, flow_prior_levels ", l), c);
     }
     {
       TrackerConfig c;
-      c.pyramid_levels = 4;
-      cases.emplace_back("pyramid_levels 4", c);
-    }
-    {
-      TrackerConfig c;
+      c.flow_prior = false;
       c.fb_threshold_px = 0;
-      cases.emplace_back("no forward-backward check", c);
+      cases.emplace_back("flow_prior false, no forward-backward check", c);
+      c.flow_prior = true;
+      cases.emplace_back("flow_prior, no forward-backward check", c);
     }
     std::vector<SimRow> sim_rows;
     for (const auto& [label, c] : cases) sim_rows.push_back(run_sim(label, s, c, repeats));
@@ -326,6 +326,7 @@ int main(int argc, char** argv) {
                 s.camera.width(), s.camera.height(), sim_frames, static_cast<unsigned long long>(sim_seed));
     print_sim(sim_rows);
     std::printf("\n");
+    if (sim_only) return 0;
   }
 
   // 1616x1232 pinhole: nuScenes CAM_FRONT scaled (K scaled alike), turned by

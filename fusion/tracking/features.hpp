@@ -32,6 +32,7 @@ struct Feature {
   bool has_descriptor = false;
   OrbDescriptor descriptor{};  ///< ORB (rBRIEF, 256 bits), valid when has_descriptor
   std::uint32_t descriptor_age = 0;  ///< frames since the descriptor was computed
+  float flow_u = 0, flow_v = 0;  ///< displacement over the last frame [px] (0 when new): the tracker's flow prior
 };
 
 /// What StageTimings measure: wall-clock time (default), or the CPU time of

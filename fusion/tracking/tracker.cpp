@@ -197,6 +197,54 @@ const std::vector<cv::Mat>& Tracker::photometric_reference(const std::vector<cv:
   return compensated_pyramid_;
 }
 
+bool Tracker::predict_flow(std::vector<cv::Point2f>* prior) const {
+  // The displacement of every feature tracked into the last frame, binned on
+  // the grid; new features take the median of their 3x3 cells, else of all.
+  const int c = config_.cell_size_px;
+  std::vector<std::vector<cv::Point2f>> cell_flow(cell_usable_.size());
+  std::vector<cv::Point2f> all;
+  auto cell_of = [&](const Feature& f, int* gx, int* gy) {
+    *gx = std::clamp(static_cast<int>(std::lround(f.u)) / c, 0, grid_cols_ - 1);
+    *gy = std::clamp(static_cast<int>(std::lround(f.v)) / c, 0, grid_rows_ - 1);
+  };
+  for (const auto& f : live_) {
+    if (f.age == 0) continue;
+    int gx = 0, gy = 0;
+    cell_of(f, &gx, &gy);
+    cell_flow[gy * grid_cols_ + gx].emplace_back(f.flow_u, f.flow_v);
+    all.emplace_back(f.flow_u, f.flow_v);
+  }
+  if (all.empty()) return false;  // nothing tracked yet: no motion to go by
+  auto median = [](std::vector<cv::Point2f> v) {
+    std::vector<float> x(v.size()), y(v.size());
+    for (std::size_t i = 0; i < v.size(); ++i) x[i] = v[i].x, y[i] = v[i].y;
+    const auto mid = static_cast<std::ptrdiff_t>(v.size() / 2);
+    std::nth_element(x.begin(), x.begin() + mid, x.end());
+    std::nth_element(y.begin(), y.begin() + mid, y.end());
+    return cv::Point2f(x[mid], y[mid]);
+  };
+  const cv::Point2f global = median(all);
+  prior->assign(live_.size(), global);
+  std::vector<cv::Point2f> near;
+  for (std::size_t k = 0; k < live_.size(); ++k) {
+    const Feature& f = live_[k];
+    if (f.age > 0) {
+      (*prior)[k] = cv::Point2f(f.flow_u, f.flow_v);
+      continue;
+    }
+    int gx = 0, gy = 0;
+    cell_of(f, &gx, &gy);
+    near.clear();
+    for (int y = std::max(0, gy - 1); y <= std::min(grid_rows_ - 1, gy + 1); ++y)
+      for (int x = std::max(0, gx - 1); x <= std::min(grid_cols_ - 1, gx + 1); ++x) {
+        const auto& v = cell_flow[y * grid_cols_ + x];
+        near.insert(near.end(), v.begin(), v.end());
+      }
+    if (!near.empty()) (*prior)[k] = median(near);
+  }
+  return true;
+}
+
 void Tracker::track(const std::vector<cv::Mat>& prev_pyr, const std::vector<cv::Mat>& pyr, TrackerFrame* out,
                     std::vector<Feature>* kept) {
   auto& counts = out->counts;
@@ -210,17 +258,37 @@ void Tracker::track(const std::vector<cv::Mat>& prev_pyr, const std::vector<cv::
   prev_pts.reserve(live_.size());
   for (const auto& f : live_) prev_pts.emplace_back(f.u, f.v);
   std::vector<std::uint8_t> status, back_status;
-  std::vector<float> err;
-  cv::calcOpticalFlowPyrLK(prev_pyr, pyr, prev_pts, cur_pts, status, err, win,
-                           config_.pyramid_levels, crit, 0, 1e-4);
   const bool fb = config_.fb_threshold_px > 0;
-  if (fb && config_.fb_levels < 0) {
-    cv::calcOpticalFlowPyrLK(pyr, prev_pyr, cur_pts, back_pts, back_status, err, win,
-                             config_.pyramid_levels, crit, 0, 1e-4);
-  } else if (fb) {
-    back_pts = prev_pts;  // a consistent track lands where it started
-    cv::calcOpticalFlowPyrLK(pyr, prev_pyr, cur_pts, back_pts, back_status, err, win, config_.fb_levels, crit,
+  std::vector<float> err;
+  std::vector<cv::Point2f> prior;
+  if (!config_.flow_prior || !predict_flow(&prior)) {
+    cv::calcOpticalFlowPyrLK(prev_pyr, pyr, prev_pts, cur_pts, status, err, win, config_.pyramid_levels, crit, 0,
+                             1e-4);
+    if (fb && config_.fb_levels < 0) {
+      cv::calcOpticalFlowPyrLK(pyr, prev_pyr, cur_pts, back_pts, back_status, err, win, config_.pyramid_levels,
+                               crit, 0, 1e-4);
+    } else if (fb) {
+      back_pts = prev_pts;  // a consistent track lands where it started
+      cv::calcOpticalFlowPyrLK(pyr, prev_pyr, cur_pts, back_pts, back_status, err, win, config_.fb_levels, crit,
+                               cv::OPTFLOW_USE_INITIAL_FLOW, 1e-4);
+    }
+  } else {
+    // From the prediction on flow_prior_levels levels, back symmetrically
+    // (from the new position minus the predicted displacement): a consistent
+    // track lands where it started. A failed track is lost (as without the
+    // prior): tracking the failures again from scratch kept ~5 % more
+    // tracks for twice the KLT time, most of them failing the check again.
+    const int levels = config_.flow_prior_levels;
+    cur_pts.resize(live_.size());
+    for (std::size_t k = 0; k < live_.size(); ++k) cur_pts[k] = prev_pts[k] + prior[k];
+    cv::calcOpticalFlowPyrLK(prev_pyr, pyr, prev_pts, cur_pts, status, err, win, levels, crit,
                              cv::OPTFLOW_USE_INITIAL_FLOW, 1e-4);
+    if (fb) {
+      back_pts.resize(live_.size());
+      for (std::size_t k = 0; k < live_.size(); ++k) back_pts[k] = cur_pts[k] - prior[k];
+      cv::calcOpticalFlowPyrLK(pyr, prev_pyr, cur_pts, back_pts, back_status, err, win, levels, crit,
+                               cv::OPTFLOW_USE_INITIAL_FLOW, 1e-4);
+    }
   }
   out->timings.klt_ms = now_ms(clock_) - t0;
 
@@ -244,6 +312,8 @@ void Tracker::track(const std::vector<cv::Mat>& prev_pyr, const std::vector<cv::
     Feature f = live_[k];
     f.u = cur_pts[k].x;
     f.v = cur_pts[k].y;
+    f.flow_u = f.u - live_[k].u;
+    f.flow_v = f.v - live_[k].v;
     if (!bearing_of(camera_, f.u, f.v, &f.bearing_cam)) {
       ++counts.lost_klt;
       continue;

@@ -69,6 +69,9 @@ class Tracker {
   Tracker() = default;
   void track(const std::vector<cv::Mat>& prev_pyr, const std::vector<cv::Mat>& pyr, TrackerFrame* out,
              std::vector<Feature>* kept);
+  /// Predicted displacement of every live feature into the next frame
+  /// (config_.flow_prior); false when nothing was tracked into the last frame.
+  bool predict_flow(std::vector<cv::Point2f>* prior) const;
   /// The previous pyramid to track from into `pyr`: prev_pyramid_, or the
   /// previous image times the fitted gain (compensated_pyramid_).
   const std::vector<cv::Mat>& photometric_reference(const std::vector<cv::Mat>& pyr, TrackerFrame* out);

@@ -43,6 +43,8 @@ const Setters& setters() {
       {"klt_epsilon_px", field<double>(&TrackerConfig::klt_epsilon_px)},
       {"fb_threshold_px", field<double>(&TrackerConfig::fb_threshold_px)},
       {"fb_levels", field<int>(&TrackerConfig::fb_levels)},
+      {"flow_prior", field<bool>(&TrackerConfig::flow_prior)},
+      {"flow_prior_levels", field<int>(&TrackerConfig::flow_prior_levels)},
       {"gain_compensation", field<bool>(&TrackerConfig::gain_compensation)},
       {"gain_compensation_min_change", field<double>(&TrackerConfig::gain_compensation_min_change)},
       {"ransac_threshold_rad", field<double>(&TrackerConfig::ransac_threshold_rad)},
@@ -90,6 +92,9 @@ Status TrackerConfig::validate() const {
   if (fb_levels < -1 || fb_levels > pyramid_levels)
     return bad("fb_levels", fmt::format("must be -1 (a full track back) or in [0, pyramid_levels = {}], got {}",
                                         pyramid_levels, fb_levels));
+  if (flow_prior_levels < 0 || flow_prior_levels > pyramid_levels)
+    return bad("flow_prior_levels", fmt::format("must be in [0, pyramid_levels = {}], got {}", pyramid_levels,
+                                                flow_prior_levels));
   if (!(gain_compensation_min_change >= 0.0 && gain_compensation_min_change <= 1.0))
     return bad("gain_compensation_min_change",
                fmt::format("must be in [0, 1] (relative gain change), got {}", gain_compensation_min_change));

@@ -71,6 +71,21 @@ struct TrackerConfig {
   /// consistent track must land) and refine only on this many levels above
   /// the full image (cheaper: the coarse levels are skipped).
   int fb_levels = -1;
+  /// Flow prior: start each track at its predicted position instead of
+  /// where it was, and search only flow_prior_levels levels around it. The
+  /// prediction is the feature's own displacement over the last frame
+  /// (constant velocity in the image); a feature detected in the last frame
+  /// takes the median displacement of the tracks in its 3x3 grid cells (else
+  /// of all tracks). The backward pass of the forward-backward check starts
+  /// symmetrically (the new position minus the predicted displacement) on as
+  /// many levels. Tracks that fail this way (KLT or the check) are tracked
+  /// again as without a prior, so a wrong prediction costs time, not tracks.
+  /// false = every track from scratch on the full pyramid (fb_levels applies).
+  bool flow_prior = false;
+  /// Pyramid levels above the full image searched around the prediction
+  /// (0 .. pyramid_levels). Each level is ~a quarter of the forward and
+  /// backward KLT cost of the full pyramid.
+  int flow_prior_levels = 0;
 
   // --- photometric compensation (auto-exposure steps; KLT assumes constant brightness) ---
   /// Before KLT, estimate the gain between the previous and the current

@@ -14,7 +14,10 @@
 //              levels, iterations and epsilon; one direction, no check),
 //              K = the live features our tracker carried out of the
 //              previous frame
-// Frame 0 (detection only) is left out of both. Prints per-frame medians and
+// With --compare-config FILE a second Tracker (that config) processes the
+// same images, frame by frame alternating with ours, and the ratio ours /
+// compare of the medians is printed (the before/after of a tracker change in
+// one invocation). Frame 0 (detection only) is left out of all. Prints per-frame medians and
 // p90 [ms] and the ratio ours / reference of the medians.
 #include <algorithm>
 #include <cmath>
@@ -23,6 +26,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include <CLI/CLI.hpp>
@@ -60,7 +64,7 @@ double nearest_rank(std::vector<double> v, double p) {
 int main(int argc, char** argv) {
   CLI::App app{"omnislam-tracker-reference: our tracker's CPU time per frame vs a plain OpenCV pyramid + FAST + KLT "
                "on the same images (one thread, thread CPU clock)"};
-  std::string dataset, json_path, config_path;
+  std::string dataset, json_path, config_path, compare_path;
   int camera = 0, frames = 20;
   app.add_option("dataset", dataset, "EuRoC folder with rig.yaml (omnislam-simulate output)")->required()
       ->check(CLI::ExistingDirectory);
@@ -71,6 +75,10 @@ int main(int argc, char** argv) {
   app.add_option("--config", config_path,
                  "YAML whose tracker: section configures ours (and the reference's pyramid, window, iterations, "
                  "FAST threshold); default: the default TrackerConfig")
+      ->check(CLI::ExistingFile);
+  app.add_option("--compare-config", compare_path,
+                 "YAML whose tracker: section configures a second Tracker run on the same images, alternating "
+                 "frame by frame with ours; prints ours / compare (e.g. tracker: {flow_prior: false})")
       ->check(CLI::ExistingFile);
   if (auto rc = omnislam::cli::parse(app, argc, argv)) return *rc;
   cv::setNumThreads(1);
@@ -127,12 +135,53 @@ int main(int argc, char** argv) {
     return 1;
   }
   tr->set_timing_clock(tracking::TimingClock::ThreadCpu);
+  std::optional<tracking::Tracker> cmp;
+  if (!compare_path.empty()) {
+    auto c = tracking::TrackerConfig::from_yaml_file(compare_path);
+    if (!c) {
+      std::cerr << "omnislam-tracker-reference: " << c.message() << "\n";
+      return 2;
+    }
+    auto t = tracking::Tracker::create(rig->cameras[camera].camera, camera, *c);
+    if (!t) {
+      std::cerr << "omnislam-tracker-reference: " << t.message() << "\n";
+      return 1;
+    }
+    cmp.emplace(std::move(*t));
+    cmp->set_timing_clock(tracking::TimingClock::ThreadCpu);
+  }
+  std::vector<double> cmp_ms, cmp_klt_ms;
+  double cmp_live = 0, ours_tracked = 0, cmp_tracked = 0;
+  tracking::TrackerCounts ours_sum, cmp_sum;  // summed over the frames after the first
+  auto add = [](tracking::TrackerCounts* s, const tracking::TrackerCounts& c) {
+    s->tracked_in += c.tracked_in, s->lost_klt += c.lost_klt, s->lost_fb += c.lost_fb;
+    s->lost_ransac += c.lost_ransac, s->lost_crowded += c.lost_crowded;
+    s->tracked += c.tracked, s->detected += c.detected;
+  };
   std::vector<double> ours_ms, ref_ms, klt_ours_ms, klt_ref_ms;
   std::vector<double> pyr_ms, ransac_ms, detect_ms, orb_ms;  // ours per stage
   std::vector<double> first_ms;                              // ours, frames 0, 1, 2 (start-up)
   std::vector<int> live;  // live features carried into frame k (the reference tracks as many)
   for (std::size_t k = 0; k < images.size(); ++k) {
+    Result<tracking::TrackerFrame> g = tracking::TrackerFrame{};
+    if (cmp && k % 2 == 0) g = cmp->process(images[k], stamps[k]);
     auto f = tr->process(images[k], stamps[k]);
+    if (cmp && k % 2 == 1) g = cmp->process(images[k], stamps[k]);
+    if (!g) {
+      std::cerr << "omnislam-tracker-reference: frame " << k << " (compare): " << g.message() << "\n";
+      return 1;
+    }
+    if (cmp && k > 0) {
+      cmp_ms.push_back(g->timings.total_ms);
+      cmp_klt_ms.push_back(g->timings.klt_ms);
+      cmp_live += g->num_candidates;
+      cmp_tracked += g->counts.tracked;
+      ours_tracked += f ? f->counts.tracked : 0;
+      add(&cmp_sum, g->counts);
+    }
+    if (f && k > 0) add(&ours_sum, f->counts);
+    {
+    }
     if (!f) {
       std::cerr << "omnislam-tracker-reference: frame " << k << ": " << f.message() << "\n";
       return 1;
@@ -211,6 +260,26 @@ int main(int argc, char** argv) {
               first_ms.size() > 2 ? first_ms[2] : 0.0);
   std::printf("  ratio ours/reference: total %.2fx, KLT %.2fx (%.0f live features per frame, reference kept %.0f tracks)\n",
               ratio, klt_ratio, mean_live, static_cast<double>(tracked_total) / static_cast<double>(ref_ms.size()));
+  if (cmp) {
+    const double n = static_cast<double>(cmp_ms.size());
+    const double c = nearest_rank(cmp_ms, 50), ck = nearest_rank(cmp_klt_ms, 50);
+    std::printf("  %-46s %8.2f %8.2f\n", "compare (Tracker, --compare-config) total", c, nearest_rank(cmp_ms, 90));
+    std::printf("  %-46s %8.2f %8.2f\n", "compare KLT", ck, nearest_rank(cmp_klt_ms, 90));
+    std::printf("  ratio ours/compare: total %.3fx, KLT %.3fx (live %.0f vs %.0f, tracked %.0f vs %.0f per frame)\n",
+                c > 0 ? ours / c : 0.0, ck > 0 ? nearest_rank(klt_ours_ms, 50) / ck : 0.0, mean_live, cmp_live / n,
+                ours_tracked / n, cmp_tracked / n);
+  }
+  {
+    const double n = static_cast<double>(ours_ms.size());
+    auto print_counts = [n](const char* name, const tracking::TrackerCounts& c) {
+      std::printf("  %s per frame: in %.0f, lost KLT %.0f, lost fb %.0f, lost RANSAC %.0f, crowded %.0f, tracked %.0f, "
+                  "new %.0f\n",
+                  name, c.tracked_in / n, c.lost_klt / n, c.lost_fb / n, c.lost_ransac / n, c.lost_crowded / n,
+                  c.tracked / n, c.detected / n);
+    };
+    print_counts("ours   ", ours_sum);
+    if (cmp) print_counts("compare", cmp_sum);
+  }
   if (!json_path.empty()) {
     nlohmann::json j = {{"camera", camera},
                         {"width", w},
