@@ -9,7 +9,7 @@
 // --repeats runs (the machine is shared); counts are means.
 //
 //   build/bench/tracking/bench_tracking [--frames N] [--repeats R] [--data DIR]
-//                                       [--sim-scale S [--sim-frames F] [--sim-seed N] [--sim-only]]
+//                                       [--sim-scale S [--sim-frames F] [--sim-seed N] [--sim-camera C] [--sim-only]]
 // [K] also compares cheaper KLT configurations (cost and accuracy against the
 // exact warp; with --sim-scale against a simulated ladybug5's ground truth).
 #include <algorithm>
@@ -165,10 +165,14 @@ struct SimFrames {
   std::vector<Eigen::Isometry3d> T_world_cam;
 };
 
-SimFrames render_sim(double scale, int frames, std::uint64_t seed) {
+SimFrames render_sim(double scale, int frames, std::uint64_t seed, int camera) {
   sim::SequenceOptions o;
   o.rig = *sim::make_preset("ladybug5", scale);
-  o.rig.rig.cameras.resize(1);
+  if (camera < 0 || camera >= static_cast<int>(o.rig.rig.cameras.size())) {
+    std::fprintf(stderr, "--sim-camera %d: the ladybug5 preset has %zu cameras\n", camera, o.rig.rig.cameras.size());
+    std::exit(2);
+  }
+  o.rig.rig.cameras = {o.rig.rig.cameras[static_cast<std::size_t>(camera)]};
   o.rig.rig.lidar.reset();
   o.path_length_m = 240;
   o.speed_mps = 6;
@@ -275,6 +279,7 @@ int main(int argc, char** argv) {
   double sim_scale = 0;  // [K] > 0: also the simulated ladybug5 case at this scale (1 = 1616x1232)
   int sim_frames = 20;
   std::uint64_t sim_seed = 21;
+  int sim_camera = 0;  // [K] --sim-camera: which ladybug5 camera (0 = forward)
   std::string data = omnislam::test::test_data_dir();
   bool sim_only = false;  // [K] --sim-only: only the simulated case (with --sim-scale)
   for (int i = 1; i < argc; i += 2) {
@@ -289,12 +294,13 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--data")) data = argv[i + 1];
     else if (!std::strcmp(argv[i], "--sim-scale")) sim_scale = std::atof(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--sim-frames")) sim_frames = std::atoi(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--sim-camera")) sim_camera = std::atoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--sim-seed")) sim_seed = std::strtoull(argv[i + 1], nullptr, 10);
   }
   cv::setNumThreads(1);
   std::vector<Row> rows;
   if (sim_scale > 0) {
-    const SimFrames s = render_sim(sim_scale, sim_frames, sim_seed);
+    const SimFrames s = render_sim(sim_scale, sim_frames, sim_seed, sim_camera);
     std::vector<std::pair<std::string, TrackerConfig>> cases;
     {
       TrackerConfig c;
@@ -322,8 +328,8 @@ int main(int argc, char** argv) {
     }
     std::vector<SimRow> sim_rows;
     for (const auto& [label, c] : cases) sim_rows.push_back(run_sim(label, s, c, repeats));
-    std::printf("[K] simulated ladybug5 cam 0 at %dx%d, 6 Hz, 6 m/s, %d frames, seed %llu, one core, ratios against the first row (same run):\n",
-                s.camera.width(), s.camera.height(), sim_frames, static_cast<unsigned long long>(sim_seed));
+    std::printf("[K] simulated ladybug5 cam %d at %dx%d, 6 Hz, 6 m/s, %d frames, seed %llu, one core, ratios against the first row (same run):\n",
+                sim_camera, s.camera.width(), s.camera.height(), sim_frames, static_cast<unsigned long long>(sim_seed));
     print_sim(sim_rows);
     std::printf("\n");
     if (sim_only) return 0;
