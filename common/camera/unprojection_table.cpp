@@ -2,6 +2,8 @@
 
 #include <cassert>
 #include <cmath>
+#include <cstdint>
+#include <vector>
 
 #include "common/camera/camera.hpp"
 
@@ -12,7 +14,10 @@ UnprojectionTable::UnprojectionTable(const Camera& camera, double step_px)
   assert(step_px > 0.0);
   nu_ = static_cast<int>(std::ceil(camera.width() / step_px)) + 1;
   nv_ = static_cast<int>(std::ceil(camera.height() / step_px)) + 1;
-  nodes_.resize(static_cast<size_t>(nu_) * nv_);
+  const size_t count = static_cast<size_t>(nu_) * nv_;
+  bearings_.resize(count);
+  trusted_.assign((count + 63) / 64, 0);
+  std::vector<std::uint8_t> valid(count, 0);  // node unprojects (only while building)
   // Nodes exactly on the far border may lie a hair outside the image; the
   // model (not the image test) decides their validity so that cells at the
   // border interpolate; Camera::unproject_fast checks the image itself.
@@ -21,10 +26,10 @@ UnprojectionTable::UnprojectionTable(const Camera& camera, double step_px)
       for (int i = 0; i < nu_; ++i) {
         const Eigen::Vector2d uv(-0.5 + i * step_, -0.5 + j * step_);
         Eigen::Vector3d b;
-        Node& n = nodes_[static_cast<size_t>(j) * nu_ + i];
+        const size_t n = static_cast<size_t>(j) * nu_ + i;
         const bool ok = model.unproject_bearing(uv, &b);
-        n.flags = ok ? kNodeValid : 0u;
-        n.bearing = ok ? Eigen::Vector3f(b.cast<float>()) : Eigen::Vector3f::Zero();
+        valid[n] = ok ? 1 : 0;
+        bearings_[n] = ok ? Eigen::Vector3f(b.cast<float>()) : Eigen::Vector3f::Zero();
       }
     }
     // Trust a cell when its four nodes are valid and the interpolation is
@@ -34,9 +39,8 @@ UnprojectionTable::UnprojectionTable(const Camera& camera, double step_px)
     for (int j = 0; j + 1 < nv_; ++j) {
       for (int i = 0; i + 1 < nu_; ++i) {
         ++cells;
-        Node* n00 = &nodes_[static_cast<size_t>(j) * nu_ + i];
-        const std::uint32_t all = n00->flags & n00[1].flags & n00[nu_].flags & n00[nu_ + 1].flags;
-        if ((all & kNodeValid) == 0) continue;
+        const size_t n00 = static_cast<size_t>(j) * nu_ + i;
+        if (!(valid[n00] && valid[n00 + 1] && valid[n00 + nu_] && valid[n00 + nu_ + 1])) continue;
         bool ok = true;
         for (const auto& c : checks) {
           const Eigen::Vector2d uv(-0.5 + (i + c[0]) * step_, -0.5 + (j + c[1]) * step_);
@@ -45,7 +49,7 @@ UnprojectionTable::UnprojectionTable(const Camera& camera, double step_px)
                (back - uv).norm() <= kTrustPx;
         }
         if (ok) {
-          n00->flags |= kCellTrusted;
+          trusted_[n00 >> 6] |= std::uint64_t{1} << (n00 & 63);
           ++trusted;
         }
       }

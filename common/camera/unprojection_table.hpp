@@ -28,7 +28,9 @@ class UnprojectionTable {
   double step_px() const { return step_; }
   int nodes_u() const { return nu_; }
   int nodes_v() const { return nv_; }
-  size_t memory_bytes() const { return nodes_.size() * sizeof(Node); }
+  size_t memory_bytes() const {
+    return bearings_.size() * sizeof(Eigen::Vector3f) + trusted_.size() * sizeof(std::uint64_t);
+  }
   /// Fraction of cells served from the table (the rest fall back).
   double trusted_fraction() const { return trusted_fraction_; }
 
@@ -43,31 +45,28 @@ class UnprojectionTable {
     if (i >= nu_ - 1 || j >= nv_ - 1) return false;
     const float a = static_cast<float>(fu - i);
     const float b = static_cast<float>(fv - j);
-    const Node* n00 = &nodes_[static_cast<size_t>(j) * nu_ + i];
-    if ((n00->flags & kCellTrusted) == 0) return false;
+    const size_t n00 = static_cast<size_t>(j) * nu_ + i;
+    if (((trusted_[n00 >> 6] >> (n00 & 63)) & 1u) == 0) return false;
     *bearing_cam = interpolate(n00, a, b);
     return true;
   }
 
  private:
-  static constexpr std::uint32_t kNodeValid = 1, kCellTrusted = 2;
-  struct Node {
-    Eigen::Vector3f bearing;
-    std::uint32_t flags;  // kNodeValid | kCellTrusted (cell with this node top-left)
-  };
-
-  Eigen::Vector3d interpolate(const Node* n00, float a, float b) const {
-    const Node* n10 = n00 + 1;
-    const Node* n01 = n00 + nu_;
-    const Node* n11 = n01 + 1;
+  Eigen::Vector3d interpolate(size_t n00, float a, float b) const {
+    const Eigen::Vector3f* p00 = &bearings_[n00];
+    const Eigen::Vector3f* p01 = p00 + nu_;
     const float w00 = (1.f - a) * (1.f - b), w10 = a * (1.f - b), w01 = (1.f - a) * b,
                 w11 = a * b;
-    const Eigen::Vector3f v = w00 * n00->bearing + w10 * n10->bearing + w01 * n01->bearing +
-                              w11 * n11->bearing;
+    const Eigen::Vector3f v = w00 * p00[0] + w10 * p00[1] + w01 * p01[0] + w11 * p01[1];
     return v.cast<double>().normalized();
   }
 
-  std::vector<Node> nodes_;
+  // Per node (row-major, nu_ x nv_): its bearing (12 bytes; zero when the
+  // node does not unproject), and one bit per cell (the cell with this node
+  // top-left) "trusted" -- 12 bytes and a bit instead of a 16-byte node
+  // with flags: 22.9 instead of 30.4 MiB at 1616x1232, same bearings.
+  std::vector<Eigen::Vector3f> bearings_;
+  std::vector<std::uint64_t> trusted_;
   int nu_ = 0;
   int nv_ = 0;
   double step_ = 1.0;
