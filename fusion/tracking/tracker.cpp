@@ -143,6 +143,12 @@ Status Tracker::check_image(const cv::Mat& gray) const {
   return ok_status();
 }
 
+cv::Point Tracker::cell_of(float u, float v) const {
+  const int c = config_.cell_size_px;
+  return {std::clamp(static_cast<int>(std::lround(u)) / c, 0, grid_cols_ - 1),
+          std::clamp(static_cast<int>(std::lround(v)) / c, 0, grid_rows_ - 1)};
+}
+
 void Tracker::build_pyramid(const cv::Mat& gray, std::vector<cv::Mat>* pyr) const {
   const cv::Size win(config_.klt_window_px, config_.klt_window_px);
   cv::buildOpticalFlowPyramid(gray, *pyr, win, config_.pyramid_levels, true, cv::BORDER_REFLECT_101,
@@ -200,18 +206,12 @@ const std::vector<cv::Mat>& Tracker::photometric_reference(const std::vector<cv:
 bool Tracker::predict_flow(std::vector<cv::Point2f>* prior) const {
   // The displacement of every feature tracked into the last frame, binned on
   // the grid; new features take the median of their 3x3 cells, else of all.
-  const int c = config_.cell_size_px;
   std::vector<std::vector<cv::Point2f>> cell_flow(cell_usable_.size());
   std::vector<cv::Point2f> all;
-  auto cell_of = [&](const Feature& f, int* gx, int* gy) {
-    *gx = std::clamp(static_cast<int>(std::lround(f.u)) / c, 0, grid_cols_ - 1);
-    *gy = std::clamp(static_cast<int>(std::lround(f.v)) / c, 0, grid_rows_ - 1);
-  };
   for (const auto& f : live_) {
     if (f.age == 0) continue;
-    int gx = 0, gy = 0;
-    cell_of(f, &gx, &gy);
-    cell_flow[gy * grid_cols_ + gx].emplace_back(f.flow_u, f.flow_v);
+    const cv::Point g = cell_of(f.u, f.v);
+    cell_flow[g.y * grid_cols_ + g.x].emplace_back(f.flow_u, f.flow_v);
     all.emplace_back(f.flow_u, f.flow_v);
   }
   if (all.empty()) return false;  // nothing tracked yet: no motion to go by
@@ -232,8 +232,7 @@ bool Tracker::predict_flow(std::vector<cv::Point2f>* prior) const {
       (*prior)[k] = cv::Point2f(f.flow_u, f.flow_v);
       continue;
     }
-    int gx = 0, gy = 0;
-    cell_of(f, &gx, &gy);
+    const auto [gx, gy] = cell_of(f.u, f.v);
     near.clear();
     for (int y = std::max(0, gy - 1); y <= std::min(grid_rows_ - 1, gy + 1); ++y)
       for (int x = std::max(0, gx - 1); x <= std::min(grid_cols_ - 1, gx + 1); ++x) {
@@ -348,8 +347,8 @@ void Tracker::track(const std::vector<cv::Mat>& prev_pyr, const std::vector<cv::
   for (int k : order) {
     const Feature& f = moved[k];
     const int x = static_cast<int>(std::lround(f.u)), y = static_cast<int>(std::lround(f.v));
-    const int cell = std::min(y / config_.cell_size_px, grid_rows_ - 1) * grid_cols_ +
-                     std::min(x / config_.cell_size_px, grid_cols_ - 1);
+    const cv::Point g = cell_of(f.u, f.v);
+    const int cell = g.y * grid_cols_ + g.x;
     if (occupancy_.at<std::uint8_t>(y, x) || per_cell[cell] >= config_.max_per_cell) {
       ++counts.lost_crowded;
       continue;
@@ -371,8 +370,8 @@ void Tracker::detect(const cv::Mat& image, std::vector<Feature>* live, TrackerFr
   const int c = config_.cell_size_px;
   std::vector<int> per_cell(cell_usable_.size(), 0);
   for (const auto& f : *live) {
-    const int x = static_cast<int>(std::lround(f.u)), y = static_cast<int>(std::lround(f.v));
-    ++per_cell[std::min(y / c, grid_rows_ - 1) * grid_cols_ + std::min(x / c, grid_cols_ - 1)];
+    const cv::Point g = cell_of(f.u, f.v);
+    ++per_cell[g.y * grid_cols_ + g.x];
   }
   // The cells searched this frame, the emptiest first (raster order among equals).
   std::vector<int> search;

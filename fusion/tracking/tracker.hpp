@@ -77,6 +77,8 @@ class Tracker {
   const std::vector<cv::Mat>& photometric_reference(const std::vector<cv::Mat>& pyr, TrackerFrame* out);
   /// Tops up the cells (the emptiest first under config_.max_live_features).
   void detect(const cv::Mat& image, std::vector<Feature>* live, TrackerFrame* out, std::vector<int>* new_indices);
+  /// The grid cell (column, row) of the pixel nearest to (u, v), clamped to the grid.
+  cv::Point cell_of(float u, float v) const;
   /// The KLT pyramid of `gray` (with derivatives) into `pyr`, reusing its buffers.
   void build_pyramid(const cv::Mat& gray, std::vector<cv::Mat>* pyr) const;
   void describe(const cv::Mat& image, std::vector<Feature>* live, const std::vector<int>& which);
