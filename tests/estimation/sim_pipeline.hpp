@@ -5,11 +5,13 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -34,9 +36,44 @@ struct SimPipelineOptions {
   double camera_rate_hz = 10.0;  // = the LiDAR's rate (scan k goes with frame k)
   bool lidar = true;             // depth registration on; false: bearings only
   int quota_per_camera = 100;    // tracker quota (no budget manager): 6 x 100 = 600
+  tracking::TrackerConfig tracker;  // default_quota is quota_per_camera's
   std::uint64_t seed = 1;
   sim::CalibrationError calibration_error;  // the estimator gets the perturbed calibration (off by default)
   OdometryOptions odometry;
+  // Diagnostics (bench/estimation/bench_sim_oracle): replace what the
+  // estimator is given by the simulator's truth for the same tracks. Each
+  // track's surface point is ray-cast in the world at its first detection
+  // (the tracker's bearing there, the true camera pose); later frames get
+  // that point's exact bearing (oracle_bearings: the tracker's drift along
+  // the track and its wrong tracks removed) and/or the exact distance to it
+  // for the features the depth stage gave a range, with the depth stage's σ
+  // (oracle_ranges: the LiDAR's range errors removed).
+  bool oracle_bearings = false;
+  bool oracle_ranges = false;
+};
+
+/// Tracker bearings against the track's true surface point, per frame and
+/// camera (entry k * cameras + c):
+/// how many tracks are > 1° off (wrong tracks: lost their point, or a
+/// corner of two surfaces at different depths), and over the others the
+/// sum of squared angles and the sum of signed yaws (about the world's up;
+/// > 0: the tracker's bearing lies anticlockwise of the truth seen from
+/// above). Filled in every run (the true bearings are computed whether they
+/// are used or not).
+struct BearingErrorStats {
+  std::vector<double> sum_sq_rad2, sum_yaw_rad;
+  std::vector<std::size_t> tracks, wrong_tracks;
+  /// Over the run, by the track's age (frames tracked) in bins
+  /// [0], [1], [2, 4), [4, 8), [8, 16), [16, 32), [32, ...): the same sums.
+  static constexpr int kAgeBins = 7;
+  static int age_bin(std::uint32_t age) {
+    int b = 0;
+    for (std::uint32_t a = age; a > 0 && b + 1 < kAgeBins; a >>= 1) ++b;
+    return b;
+  }
+  std::array<double, kAgeBins> age_sum_sq_rad2{};
+  std::array<std::vector<float>, kAgeBins> age_error_rad;  ///< every track's angle (the wrong ones too)
+  std::array<std::size_t, kAgeBins> age_good{}, age_wrong{};
 };
 
 struct SimPipelineResult {
@@ -48,6 +85,7 @@ struct SimPipelineResult {
   double path_length_m = 0.0;
   std::size_t frames = 0, tracked = 0, lost = 0, keyframes = 0, with_range = 0, features = 0;
   double odometry_ms = 0.0;  // wall time in PanoramicOdometry::process, total
+  BearingErrorStats bearing_error;
   bool ok = false;
   std::string error;
 };
@@ -72,7 +110,7 @@ inline SimPipelineResult run_sim_pipeline(const SimPipelineOptions& po) {
   const Rig& rig = seq->calibration_rig();
   std::vector<tracking::Tracker> trackers;
   for (std::size_t c = 0; c < rig.cameras.size(); ++c) {
-    tracking::TrackerConfig tc;
+    tracking::TrackerConfig tc = po.tracker;
     tc.default_quota = po.quota_per_camera;
     auto t = tracking::Tracker::create(rig.cameras[c].camera, static_cast<int>(c), tc);
     if (!t) return res.error = t.message(), res;
@@ -86,6 +124,12 @@ inline SimPipelineResult run_sim_pipeline(const SimPipelineOptions& po) {
   }
   auto odo = PanoramicOdometry::create(rig, po.odometry);
   if (!odo) return res.error = odo.message(), res;
+  // Each track's true surface point (world), or its direction when it is on the sky.
+  struct TruePoint {
+    Eigen::Vector3d p_world;
+    bool sky = false;
+  };
+  std::vector<std::unordered_map<std::uint64_t, TruePoint>> truth(rig.cameras.size());
 
   for (std::int64_t k = 0; k < seq->frame_count(); ++k) {
     const sim::Frame f = seq->frame(k, false);
@@ -101,8 +145,59 @@ inline SimPipelineResult run_sim_pipeline(const SimPipelineOptions& po) {
       cv::Mat m(img.height, img.width, CV_8UC1, const_cast<std::uint8_t*>(img.pixels.data()));
       auto tf = trackers[c].process(m, f.stamp_ns);
       if (!tf) return res.error = tf.message(), res;
+      // The truth of each track: its bearing and distance in this frame.
+      const Eigen::Isometry3d& T_world_cam = f.T_world_cam[c];
+      std::vector<Eigen::Vector3d> true_bearing(tf->features.size());
+      std::vector<double> true_range_m(tf->features.size(), 0.0);
+      for (std::size_t i = 0; i < tf->features.size(); ++i) {
+        const auto& x = tf->features[i];
+        const Eigen::Vector3d b_trk = x.bearing_cam.cast<double>().normalized();
+        auto it = truth[c].find(x.id);
+        if (it == truth[c].end()) {
+          const Eigen::Vector3d dir_world = T_world_cam.linear() * b_trk;
+          sim::Hit hit;
+          TruePoint tp;
+          if (seq->world().raycast(T_world_cam.translation(), dir_world, &hit, 1000.0) && !hit.sky)
+            tp.p_world = hit.p_world;
+          else
+            tp.p_world = dir_world, tp.sky = true;
+          it = truth[c].emplace(x.id, tp).first;
+        }
+        const TruePoint& tp = it->second;
+        const Eigen::Vector3d p_cam = tp.sky ? Eigen::Vector3d(T_world_cam.linear().transpose() * tp.p_world)
+                                             : Eigen::Vector3d(T_world_cam.inverse() * tp.p_world);
+        true_bearing[i] = p_cam.normalized();
+        true_range_m[i] = tp.sky ? 0.0 : p_cam.norm();
+      }
+      {  // the tracker's bearings against the truth
+        double sq = 0.0, yaw = 0.0;
+        std::size_t wrong = 0;
+        for (std::size_t i = 0; i < tf->features.size(); ++i) {
+          const Eigen::Vector3d b_trk = T_world_cam.linear() * tf->features[i].bearing_cam.cast<double>().normalized();
+          const Eigen::Vector3d b_gt = T_world_cam.linear() * true_bearing[i];
+          const double a = std::atan2(b_gt.cross(b_trk).norm(), b_gt.dot(b_trk));
+          const int bin = BearingErrorStats::age_bin(tf->features[i].age);
+          res.bearing_error.age_error_rad[bin].push_back(static_cast<float>(a));
+          if (a > M_PI / 180.0) {
+            ++wrong;
+            ++res.bearing_error.age_wrong[bin];
+            continue;
+          }
+          sq += a * a;
+          res.bearing_error.age_sum_sq_rad2[bin] += a * a;
+          ++res.bearing_error.age_good[bin];
+          const double h = std::hypot(b_trk.x(), b_trk.y()) * std::hypot(b_gt.x(), b_gt.y());
+          if (h > 1e-6) yaw += b_gt.cross(b_trk).z() / h;
+        }
+        res.bearing_error.sum_sq_rad2.push_back(sq);
+        res.bearing_error.sum_yaw_rad.push_back(yaw);
+        res.bearing_error.tracks.push_back(tf->features.size());
+        res.bearing_error.wrong_tracks.push_back(wrong);
+      }
       std::vector<Eigen::Vector3f> bearings;
-      for (const auto& x : tf->features) bearings.push_back(x.bearing_cam);
+      for (std::size_t i = 0; i < tf->features.size(); ++i)
+        bearings.push_back(po.oracle_bearings ? Eigen::Vector3f(true_bearing[i].cast<float>())
+                                              : tf->features[i].bearing_cam);
       std::vector<depth::FeatureDepth> depths;
       if (reg) {
         auto d = reg->register_features(static_cast<int>(c), f.stamp_ns, bearings);
@@ -113,11 +208,11 @@ inline SimPipelineResult run_sim_pipeline(const SimPipelineOptions& po) {
         FrameFeature ff;
         ff.feature_id = x.id;
         ff.camera_index = static_cast<std::uint32_t>(c);
-        ff.bearing_cam = x.bearing_cam.cast<double>().normalized();
+        ff.bearing_cam = bearings[i].cast<double>().normalized();
         ff.has_descriptor = x.has_descriptor;
         ff.descriptor = x.descriptor;
         if (i < depths.size() && depths[i].status == depth::DepthStatus::kOk) {
-          ff.range_m = depths[i].range_m;
+          ff.range_m = po.oracle_ranges && true_range_m[i] > 0.0 ? true_range_m[i] : depths[i].range_m;
           ff.range_sigma_m = depths[i].sigma_m;
           ++res.with_range;
         }

@@ -213,6 +213,58 @@ TEST(SimPipeline, TurnEntryAt6HzTracksOrDegrades) {
 }
 #endif
 
+// The estimator with the simulator's truth in place of the tracker's
+// bearings and the LiDAR's ranges (the same tracks, the same features with a
+// range, the depth stage's sigma): what is left is the estimator's own error,
+// which the tracker's ~10-25x larger errors would hide from the accuracy
+// tests above. The same run measures the tracker's bearings against each
+// track's true surface point (bench/estimation/bench_sim_oracle prints more).
+// Measured (2026-12-17, 8 s, 56 m; seed 1 / 2):
+//   estimator, 6 Hz: SE(3) RMSE 0.0019 / 0.0028 m, max 0.0033 / 0.0058 m;
+//     10 Hz seed 1: 0.0022 / 0.0066 m (with the tracker's bearings and the
+//     LiDAR's ranges: 0.040 / 0.029 m at 6 Hz, 0.052 m at 10 Hz);
+//   tracker, after one frame of tracking: median 342 / 327" (6 Hz), 434"
+//     (10 Hz); tracks > 1 deg off: 4.9 / 4.4 % after one frame (10 Hz 2.6 %),
+//     7.0 / 5.6 % of all track observations (10 Hz 9.2 %).
+// Bounds ~2x the larger seed's.
+TEST(SimPipeline, WithTrueBearingsAndRangesTheEstimatorIsNearExact) {
+  struct Case {
+    std::uint64_t seed;
+    double rate_hz;
+  };
+  for (const Case c : {Case{1, 6.0}, Case{2, 6.0}, Case{1, 10.0}}) {
+    test::SimPipelineOptions po = ladybug(c.seed, c.rate_hz);
+    po.duration_s = 8.0;
+    po.oracle_bearings = po.oracle_ranges = true;
+    const SimRun x = run("true bearings and ranges", po);
+    ASSERT_TRUE(x.r.ok);
+    const std::string what = "seed " + std::to_string(c.seed) + ", " + std::to_string(c.rate_hz) + " Hz";
+    EXPECT_GE(x.r.tracked + 1, x.r.frames) << what;
+    EXPECT_EQ(x.r.degraded, 0u) << what;
+    EXPECT_LE(x.err.rmse(), c.rate_hz < 8 ? 0.0056 : 0.0045) << what;
+    EXPECT_LE(x.err.max(), c.rate_hz < 8 ? 0.012 : 0.013) << what;
+
+    // The tracker against the truth (independent of what the estimator got).
+    const auto& be = x.r.bearing_error;
+    std::vector<float> one = be.age_error_rad[1];  // tracked over one frame
+    ASSERT_GT(one.size(), 500u) << what;
+    std::nth_element(one.begin(), one.begin() + static_cast<std::ptrdiff_t>(one.size() / 2), one.end());
+    constexpr double kArcsec = 180.0 / M_PI * 3600.0;
+    const double median_one_arcsec = one[one.size() / 2] * kArcsec;
+    const double wrong_one = static_cast<double>(be.age_wrong[1]) / static_cast<double>(be.age_error_rad[1].size());
+    std::size_t tracks = 0, wrong = 0;
+    for (std::size_t j = 0; j < be.tracks.size(); ++j) tracks += be.tracks[j], wrong += be.wrong_tracks[j];
+    std::printf("  tracker vs truth: median after one frame %.1f\", > 1 deg off %.2f %% after one frame, %.2f %% of "
+                "%zu observations\n",
+                median_one_arcsec, 100.0 * wrong_one, 100.0 * static_cast<double>(wrong) / static_cast<double>(tracks),
+                tracks);
+    EXPECT_GT(median_one_arcsec, 0.0) << what;  // the tracker's bearings are not the truth itself
+    EXPECT_LE(median_one_arcsec, 870.0) << what;
+    EXPECT_LE(wrong_one, 0.10) << what;
+    EXPECT_LE(static_cast<double>(wrong) / static_cast<double>(tracks), 0.185) << what;
+  }
+}
+
 // Calibration error ([S] real sensors): every camera's calibration off by
 // 0.3 deg / 1 cm (twice a good calibration's), the LiDAR's true; the
 // estimator (and the depth stage) get the perturbed calibration. Measured
