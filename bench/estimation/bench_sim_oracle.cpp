@@ -4,7 +4,8 @@
 // one invocation: as it is (the reference), with each track's true bearing
 // in place of the tracker's (the tracker's drift along a track and its wrong
 // tracks removed), with the true distance in place of the LiDAR range for
-// the same features, and with both. Prints ATE, the drift breakdown (heading,
+// the same features, and with both; dropDEG: without the tracks farther
+// than DEG from the truth (a perfect outlier rejection). Prints ATE, the drift breakdown (heading,
 // tilt, path length) and each run's ratio to the reference, and how far the
 // tracker's bearings are from the truth (RMS, the signed yaw in turns and on
 // straights, tracks > 1 deg off).
@@ -37,7 +38,8 @@ void usage(std::FILE* to) {
                "                        [--corner-radius M] [--tracker-config YAML] [--runs tracker,bearings,ranges,both] [--quiet]\n"
                "Runs the fusion-level simulator pipeline with the tracker's bearings and the LiDAR's ranges\n"
                "(tracker), and with the simulator's true bearings (bearings), true ranges for the same\n"
-               "features (ranges) or both, and prints ATE, drift and ratios against the first run.\n"
+               "features (ranges) or both, or without the tracks farther than DEG from the truth (dropDEG,\n"
+               "e.g. drop1), and prints ATE, drift and ratios against the first run.\n"
                "Default: the 300 m loop (ladybug5 x0.25, 7 m/s, 10 Hz, 42.857 s), seed 5.\n");
 }
 
@@ -119,8 +121,10 @@ int main(int argc, char** argv) {
       po.oracle_ranges = true;
     } else if (name == "both") {
       po.oracle_bearings = po.oracle_ranges = true;
+    } else if (name.rfind("drop", 0) == 0 && std::strtod(name.c_str() + 4, nullptr) > 0.0) {
+      po.oracle_drop_beyond_deg = std::strtod(name.c_str() + 4, nullptr);
     } else {
-      std::fprintf(stderr, "bench_sim_oracle: --runs: unknown run '%s' (tracker, bearings, ranges, both)\n",
+      std::fprintf(stderr, "bench_sim_oracle: --runs: unknown run '%s' (tracker, bearings, ranges, both, dropDEG)\n",
                    name.c_str());
       return 2;
     }

@@ -50,6 +50,10 @@ struct SimPipelineOptions {
   // (oracle_ranges: the LiDAR's range errors removed).
   bool oracle_bearings = false;
   bool oracle_ranges = false;
+  // > 0: tracks whose tracker bearing is farther than this from the truth
+  // [deg] are not given to the estimator in that frame (a perfect outlier
+  // rejection: how much of the error the wrong tracks are).
+  double oracle_drop_beyond_deg = 0.0;
 };
 
 /// Tracker bearings against the track's true surface point, per frame and
@@ -205,6 +209,10 @@ inline SimPipelineResult run_sim_pipeline(const SimPipelineOptions& po) {
       }
       for (std::size_t i = 0; i < tf->features.size(); ++i) {
         const auto& x = tf->features[i];
+        if (po.oracle_drop_beyond_deg > 0.0 &&
+            std::acos(std::clamp(static_cast<double>(x.bearing_cam.cast<double>().normalized().dot(true_bearing[i])),
+                                 -1.0, 1.0)) > po.oracle_drop_beyond_deg * M_PI / 180.0)
+          continue;
         FrameFeature ff;
         ff.feature_id = x.id;
         ff.camera_index = static_cast<std::uint32_t>(c);
