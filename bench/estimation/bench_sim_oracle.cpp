@@ -5,7 +5,8 @@
 // in place of the tracker's (the tracker's drift along a track and its wrong
 // tracks removed), with the true distance in place of the LiDAR range for
 // the same features, and with both; dropDEG: without the tracks farther
-// than DEG from the truth (a perfect outlier rejection). Prints ATE, the drift breakdown (heading,
+// than DEG from the truth (a perfect outlier rejection); nearM: without the
+// tracks of points nearer than M metres. Prints ATE, the drift breakdown (heading,
 // tilt, path length) and each run's ratio to the reference, and how far the
 // tracker's bearings are from the truth (RMS, the signed yaw in turns and on
 // straights, tracks > 1 deg off).
@@ -39,7 +40,8 @@ void usage(std::FILE* to) {
                "Runs the fusion-level simulator pipeline with the tracker's bearings and the LiDAR's ranges\n"
                "(tracker), and with the simulator's true bearings (bearings), true ranges for the same\n"
                "features (ranges) or both, or without the tracks farther than DEG from the truth (dropDEG,\n"
-               "e.g. drop1), and prints ATE, drift and ratios against the first run.\n"
+               "e.g. drop1), or without the tracks of points nearer than M metres (nearM, e.g. near5),\n"
+               "and prints ATE, drift and ratios against the first run.\n"
                "Default: the 300 m loop (ladybug5 x0.25, 7 m/s, 10 Hz, 42.857 s), seed 5.\n");
 }
 
@@ -123,8 +125,11 @@ int main(int argc, char** argv) {
       po.oracle_bearings = po.oracle_ranges = true;
     } else if (name.rfind("drop", 0) == 0 && std::strtod(name.c_str() + 4, nullptr) > 0.0) {
       po.oracle_drop_beyond_deg = std::strtod(name.c_str() + 4, nullptr);
+    } else if (name.rfind("near", 0) == 0 && std::strtod(name.c_str() + 4, nullptr) > 0.0) {
+      po.oracle_drop_nearer_m = std::strtod(name.c_str() + 4, nullptr);
     } else {
-      std::fprintf(stderr, "bench_sim_oracle: --runs: unknown run '%s' (tracker, bearings, ranges, both, dropDEG)\n",
+      std::fprintf(stderr,
+                   "bench_sim_oracle: --runs: unknown run '%s' (tracker, bearings, ranges, both, dropDEG, nearM)\n",
                    name.c_str());
       return 2;
     }
@@ -206,6 +211,24 @@ int main(int argc, char** argv) {
     std::printf("\n  all, p%-4.0f [\"]:         ", q * 100);
     for (int b = 0; b < be.kAgeBins; ++b) {
       std::vector<float> e = be.age_error_rad[b];
+      if (e.empty()) {
+        std::printf(" %9s", "-");
+        continue;
+      }
+      const std::size_t j = std::min(e.size() - 1, static_cast<std::size_t>(q * static_cast<double>(e.size())));
+      std::nth_element(e.begin(), e.begin() + static_cast<std::ptrdiff_t>(j), e.end());
+      std::printf(" %9.1f", e[j] * kArcsec);
+    }
+  }
+  std::printf("\n");
+  std::printf("after one frame, by the true distance [m]:");
+  const char* range_names[] = {"0-5", "5-10", "10-20", "20+", "sky"};
+  for (const char* b : range_names) std::printf(" %9s", b);
+  std::printf("\n  observations:                           ");
+  for (const auto& e : be.one_frame_error_rad_by_range) std::printf(" %9zu", e.size());
+  for (const double q : {0.5, 0.9}) {
+    std::printf("\n  p%-4.0f [\"]:                             ", q * 100);
+    for (std::vector<float> e : be.one_frame_error_rad_by_range) {
       if (e.empty()) {
         std::printf(" %9s", "-");
         continue;

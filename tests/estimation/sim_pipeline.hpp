@@ -54,6 +54,10 @@ struct SimPipelineOptions {
   // [deg] are not given to the estimator in that frame (a perfect outlier
   // rejection: how much of the error the wrong tracks are).
   double oracle_drop_beyond_deg = 0.0;
+  // > 0: tracks whose true point is nearer than this [m] are not given to
+  // the estimator (what the near tracks, whose patches deform most between
+  // frames, cost or bring).
+  double oracle_drop_nearer_m = 0.0;
 };
 
 /// Tracker bearings against the track's true surface point, per frame and
@@ -77,6 +81,13 @@ struct BearingErrorStats {
   }
   std::array<double, kAgeBins> age_sum_sq_rad2{};
   std::array<std::vector<float>, kAgeBins> age_error_rad;  ///< every track's angle (the wrong ones too)
+  /// Tracks after one frame (age 1), by the true distance of their point:
+  /// [0, 5), [5, 10), [10, 20), [20, ...) m, and sky.
+  static constexpr int kRangeBins = 5;
+  static int range_bin(double range_m) {  // 0 = sky
+    return range_m <= 0.0 ? 4 : range_m < 5.0 ? 0 : range_m < 10.0 ? 1 : range_m < 20.0 ? 2 : 3;
+  }
+  std::array<std::vector<float>, kRangeBins> one_frame_error_rad_by_range;
   std::array<std::size_t, kAgeBins> age_good{}, age_wrong{};
 };
 
@@ -182,6 +193,9 @@ inline SimPipelineResult run_sim_pipeline(const SimPipelineOptions& po) {
           const double a = std::atan2(b_gt.cross(b_trk).norm(), b_gt.dot(b_trk));
           const int bin = BearingErrorStats::age_bin(tf->features[i].age);
           res.bearing_error.age_error_rad[bin].push_back(static_cast<float>(a));
+          if (tf->features[i].age == 1)
+            res.bearing_error.one_frame_error_rad_by_range[BearingErrorStats::range_bin(true_range_m[i])].push_back(
+                static_cast<float>(a));
           if (a > M_PI / 180.0) {
             ++wrong;
             ++res.bearing_error.age_wrong[bin];
@@ -213,6 +227,7 @@ inline SimPipelineResult run_sim_pipeline(const SimPipelineOptions& po) {
             std::acos(std::clamp(static_cast<double>(x.bearing_cam.cast<double>().normalized().dot(true_bearing[i])),
                                  -1.0, 1.0)) > po.oracle_drop_beyond_deg * M_PI / 180.0)
           continue;
+        if (po.oracle_drop_nearer_m > 0.0 && true_range_m[i] > 0.0 && true_range_m[i] < po.oracle_drop_nearer_m) continue;
         FrameFeature ff;
         ff.feature_id = x.id;
         ff.camera_index = static_cast<std::uint32_t>(c);
