@@ -17,6 +17,7 @@
 // Default: the 300 m loop of the long tests (ladybug5 x0.25, 32-beam LiDAR,
 // 7 m/s, 10 Hz, 42.857 s = 428 frames), seed 5; ~2-3 min per run.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -59,6 +60,20 @@ double yaw_rate(const sp::SimPipelineResult& r, std::size_t k, double rate_hz) {
   const Eigen::Vector3d up_rig = r.T_world_rig_gt[k - 1].linear().transpose() * Eigen::Vector3d::UnitZ();
   const Eigen::AngleAxisd aa(dR);
   return (aa.angle() * aa.axis()).dot(up_rig) * rate_hz;
+}
+
+// The q-quantile of each bin's angles [arcsec], one column per bin ("-" when empty).
+template <std::size_t N>
+void print_quantiles_arcsec(const std::array<std::vector<float>, N>& bins, double q) {
+  for (std::vector<float> e : bins) {
+    if (e.empty()) {
+      std::printf(" %9s", "-");
+      continue;
+    }
+    const std::size_t j = std::min(e.size() - 1, static_cast<std::size_t>(q * static_cast<double>(e.size())));
+    std::nth_element(e.begin(), e.begin() + static_cast<std::ptrdiff_t>(j), e.end());
+    std::printf(" %9.1f", e[j] * 180.0 / M_PI * 3600.0);
+  }
 }
 
 }  // namespace
@@ -209,16 +224,7 @@ int main(int argc, char** argv) {
     std::printf(" %9.1f", be.age_good[b] ? std::sqrt(be.age_sum_sq_rad2[b] / static_cast<double>(be.age_good[b])) * kArcsec : 0.0);
   for (const double q : {0.5, 0.9, 0.99}) {
     std::printf("\n  all, p%-4.0f [\"]:         ", q * 100);
-    for (int b = 0; b < be.kAgeBins; ++b) {
-      std::vector<float> e = be.age_error_rad[b];
-      if (e.empty()) {
-        std::printf(" %9s", "-");
-        continue;
-      }
-      const std::size_t j = std::min(e.size() - 1, static_cast<std::size_t>(q * static_cast<double>(e.size())));
-      std::nth_element(e.begin(), e.begin() + static_cast<std::ptrdiff_t>(j), e.end());
-      std::printf(" %9.1f", e[j] * kArcsec);
-    }
+    print_quantiles_arcsec(be.age_error_rad, q);
   }
   std::printf("\n");
   std::printf("after one frame, by the true distance [m]:");
@@ -228,15 +234,7 @@ int main(int argc, char** argv) {
   for (const auto& e : be.one_frame_error_rad_by_range) std::printf(" %9zu", e.size());
   for (const double q : {0.5, 0.9}) {
     std::printf("\n  p%-4.0f [\"]:                             ", q * 100);
-    for (std::vector<float> e : be.one_frame_error_rad_by_range) {
-      if (e.empty()) {
-        std::printf(" %9s", "-");
-        continue;
-      }
-      const std::size_t j = std::min(e.size() - 1, static_cast<std::size_t>(q * static_cast<double>(e.size())));
-      std::nth_element(e.begin(), e.begin() + static_cast<std::ptrdiff_t>(j), e.end());
-      std::printf(" %9.1f", e[j] * kArcsec);
-    }
+    print_quantiles_arcsec(be.one_frame_error_rad_by_range, q);
   }
   std::printf("\n");
   std::printf("mean signed yaw per camera while turning [\"]:");
