@@ -164,6 +164,7 @@ inline SimPipelineResult run_sim_pipeline(const SimPipelineOptions& po) {
       const Eigen::Isometry3d& T_world_cam = f.T_world_cam[c];
       std::vector<Eigen::Vector3d> true_bearing(tf->features.size());
       std::vector<double> true_range_m(tf->features.size(), 0.0);
+      std::vector<double> error_rad(tf->features.size(), 0.0);  // the tracker's bearing against the truth
       for (std::size_t i = 0; i < tf->features.size(); ++i) {
         const auto& x = tf->features[i];
         const Eigen::Vector3d b_trk = x.bearing_cam.cast<double>().normalized();
@@ -190,7 +191,7 @@ inline SimPipelineResult run_sim_pipeline(const SimPipelineOptions& po) {
         for (std::size_t i = 0; i < tf->features.size(); ++i) {
           const Eigen::Vector3d b_trk = T_world_cam.linear() * tf->features[i].bearing_cam.cast<double>().normalized();
           const Eigen::Vector3d b_gt = T_world_cam.linear() * true_bearing[i];
-          const double a = std::atan2(b_gt.cross(b_trk).norm(), b_gt.dot(b_trk));
+          const double a = error_rad[i] = std::atan2(b_gt.cross(b_trk).norm(), b_gt.dot(b_trk));
           const int bin = BearingErrorStats::age_bin(tf->features[i].age);
           res.bearing_error.age_error_rad[bin].push_back(static_cast<float>(a));
           if (tf->features[i].age == 1)
@@ -223,10 +224,7 @@ inline SimPipelineResult run_sim_pipeline(const SimPipelineOptions& po) {
       }
       for (std::size_t i = 0; i < tf->features.size(); ++i) {
         const auto& x = tf->features[i];
-        if (po.oracle_drop_beyond_deg > 0.0 &&
-            std::acos(std::clamp(static_cast<double>(x.bearing_cam.cast<double>().normalized().dot(true_bearing[i])),
-                                 -1.0, 1.0)) > po.oracle_drop_beyond_deg * M_PI / 180.0)
-          continue;
+        if (po.oracle_drop_beyond_deg > 0.0 && error_rad[i] > po.oracle_drop_beyond_deg * M_PI / 180.0) continue;
         if (po.oracle_drop_nearer_m > 0.0 && true_range_m[i] > 0.0 && true_range_m[i] < po.oracle_drop_nearer_m) continue;
         FrameFeature ff;
         ff.feature_id = x.id;
