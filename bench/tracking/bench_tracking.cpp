@@ -68,7 +68,7 @@ double p90(std::vector<double> v) {
 }
 
 constexpr double StageTimings::*kStages[] = {&StageTimings::pyramid_ms, &StageTimings::klt_ms,
-                                            &StageTimings::ransac_ms,  &StageTimings::detect_ms,
+                                            &StageTimings::anchor_ms,  &StageTimings::ransac_ms,  &StageTimings::detect_ms,
                                             &StageTimings::orb_ms,     &StageTimings::select_ms,
                                             &StageTimings::total_ms};
 
@@ -263,11 +263,11 @@ void print_sim(const std::vector<SimRow>& rows) {
 }
 
 void print(const std::vector<Row>& rows) {
-  std::printf("| case | live | tracked | new | pyramid | KLT | RANSAC | detect | ORB | select | total | total p90 |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| case | live | tracked | new | pyramid | KLT | anchor | RANSAC | detect | ORB | select | total | total p90 |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const auto& r : rows) {
-    std::printf("| %s | %.0f | %.0f | %.0f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f |\n",
-                r.name.c_str(), r.features, r.tracked, r.detected, r.t.pyramid_ms, r.t.klt_ms,
+    std::printf("| %s | %.0f | %.0f | %.0f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f |\n",
+                r.name.c_str(), r.features, r.tracked, r.detected, r.t.pyramid_ms, r.t.klt_ms, r.t.anchor_ms,
                 r.t.ransac_ms, r.t.detect_ms, r.t.orb_ms, r.t.select_ms, r.t.total_ms, r.total_p90);
   }
 }
@@ -374,6 +374,11 @@ int main(int argc, char** argv) {
     cfg.klt_window_px = 21;
     rows.push_back(run("1616x1232 win 21", cam, frames, n, cfg, repeats));
     cfg = TrackerConfig{};
+    cfg.anchor_refinement = true;
+    rows.push_back(run("1616x1232 anchor_refinement", cam, frames, n, cfg, repeats));
+    cfg.fb_threshold_px = 0;
+    rows.push_back(run("1616x1232 anchor_refinement without forward-backward", cam, frames, n, cfg, repeats));
+    cfg = TrackerConfig{};
     cfg.klt_iterations = 30;
     cfg.klt_epsilon_px = 0.01;
     rows.push_back(run("1616x1232 30 iterations, eps 0.01 px", cam, frames, n, cfg, repeats));
@@ -419,6 +424,13 @@ int main(int argc, char** argv) {
       c.fb_threshold_px = 0;
       cases.emplace_back("no forward-backward check", c);
     }
+    {
+      TrackerConfig c;
+      c.anchor_refinement = true;
+      cases.emplace_back("anchor_refinement", c);
+      c.fb_threshold_px = 0;
+      cases.emplace_back("anchor_refinement, no forward-backward check", c);
+    }
     for (const auto& [label, c] : cases) klt.push_back(run(label, cam, frames, n, c, repeats, &warps));
     std::printf("[K] KLT configurations at 1616x1232, one core, ratios against the first row (same run):\n");
     print_accuracy(klt);
@@ -448,6 +460,11 @@ int main(int argc, char** argv) {
     TrackerConfig cfg;
     cfg.gain_compensation = false;
     rows.push_back(run("640x640 Theta S without gain_compensation", cam, frames, n, cfg, repeats));
+    cfg = TrackerConfig{};
+    cfg.anchor_refinement = true;
+    rows.push_back(run("640x640 Theta S anchor_refinement", cam, frames, n, cfg, repeats));
+    cfg.fb_threshold_px = 0;
+    rows.push_back(run("640x640 Theta S anchor_refinement without forward-backward", cam, frames, n, cfg, repeats));
     cfg = TrackerConfig{};
     cfg.klt_iterations = 30;
     cfg.klt_epsilon_px = 0.01;

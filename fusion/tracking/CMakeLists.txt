@@ -5,6 +5,7 @@
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs video features2d)
 
 add_library(omnislam_tracking STATIC
+  anchor.cpp
   tracker_config.cpp
   select.cpp
   tracker.cpp)

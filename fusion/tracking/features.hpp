@@ -44,6 +44,7 @@ enum class TimingClock { Wall, ThreadCpu };
 struct StageTimings {
   double pyramid_ms = 0;  ///< grey pyramid (+ Scharr derivatives for KLT), gain estimate and compensation
   double klt_ms = 0;      ///< forward and backward pyramidal Lucas-Kanade
+  double anchor_ms = 0;   ///< anchored refinement of the tracks and new anchors (TrackerConfig::anchor_refinement)
   double ransac_ms = 0;   ///< bearings of the tracks + essential-matrix RANSAC
   double detect_ms = 0;   ///< FAST in cells that need features + bearings of new corners
   double orb_ms = 0;      ///< ORB descriptors of new (or refreshed) features
@@ -56,6 +57,8 @@ struct TrackerCounts {
   int lost_klt = 0;         ///< KLT failed or the track left the valid area
   int lost_fb = 0;          ///< forward-backward check failed
   int lost_ransac = 0;      ///< rejected by the bearing RANSAC
+  int anchored = 0;         ///< tracks refined against their anchor patch (anchor_refinement)
+  int reanchored = 0;       ///< tracks whose alignment failed: KLT's position kept, patch sampled again
   int lost_crowded = 0;     ///< dropped: too close to an older track, or cell over-full
   int tracked = 0;          ///< tracks that survived into this frame
   int detected = 0;         ///< new corners added in this frame

@@ -6,6 +6,8 @@
 #include <limits>
 #include <numeric>
 
+#include <Eigen/SVD>
+
 #include <fmt/format.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -159,6 +161,7 @@ void Tracker::reset() {
   // The pyramid buffers stay (warmed in create()): only "no previous frame".
   have_previous_ = false;
   live_.clear();
+  anchors_.clear();
   cell_count_after_scan_.assign(cell_usable_.size(), -1);
   cell_scan_age_.assign(cell_usable_.size(), 0);
 }
@@ -311,6 +314,15 @@ void Tracker::track(const std::vector<cv::Mat>& prev_pyr, const std::vector<cv::
     Feature f = live_[k];
     f.u = cur_pts[k].x;
     f.v = cur_pts[k].y;
+    if (config_.anchor_refinement) {
+      const double ta = now_ms(clock_);
+      refine_against_anchor(level_image(pyr), &f, &counts);
+      out->timings.anchor_ms += now_ms(clock_) - ta;
+      if (!usable(mask_, f.u, f.v)) {
+        ++counts.lost_klt;
+        continue;
+      }
+    }
     f.flow_u = f.u - live_[k].u;
     f.flow_v = f.v - live_[k].v;
     if (!bearing_of(camera_, f.u, f.v, &f.bearing_cam)) {
@@ -323,6 +335,7 @@ void Tracker::track(const std::vector<cv::Mat>& prev_pyr, const std::vector<cv::
     ++f.descriptor_age;
     moved.push_back(f);
   }
+  const double anchor_in_loop_ms = out->timings.anchor_ms;
   BearingRansacOptions ro;
   ro.threshold_rad = config_.ransac_threshold_rad;
   ro.max_iterations = config_.ransac_max_iterations;
@@ -330,7 +343,7 @@ void Tracker::track(const std::vector<cv::Mat>& prev_pyr, const std::vector<cv::
   ro.min_points = config_.ransac_min_points;
   ro.seed = config_.ransac_seed;
   const BearingRansacResult rr = ransac_essential(b_prev, b_cur, ro);
-  out->timings.ransac_ms = now_ms(clock_) - t0;
+  out->timings.ransac_ms = now_ms(clock_) - t0 - anchor_in_loop_ms;
 
   // Older tracks first: of two that converged on one spot the younger goes,
   // and over-full cells lose their youngest.
@@ -359,6 +372,48 @@ void Tracker::track(const std::vector<cv::Mat>& prev_pyr, const std::vector<cv::
   }
   std::sort(kept->begin(), kept->end(), [](const Feature& a, const Feature& b) { return a.id < b.id; });
   counts.tracked = static_cast<int>(kept->size());
+}
+
+void Tracker::refine_against_anchor(const cv::Mat& image, Feature* f, TrackerCounts* counts) {
+  const cv::Point2f klt(f->u, f->v);
+  auto it = anchors_.find(f->id);
+  if (it != anchors_.end()) {
+    AnchorPatch& anchor = it->second;
+    const AnchorPatch::Fit fit = anchor.align(image, klt, config_.anchor_iterations);
+    const Eigen::JacobiSVD<Eigen::Matrix2d> svd(fit.A);
+    const double s_max = svd.singularValues()(0), s_min = svd.singularValues()(1);
+    const double dx = fit.position.x - klt.x, dy = fit.position.y - klt.y;
+    if (fit.converged && fit.zncc >= config_.anchor_min_zncc &&
+        dx * dx + dy * dy <= config_.anchor_max_shift_px * config_.anchor_max_shift_px &&
+        s_max <= config_.anchor_max_scale && s_min >= 1.0 / config_.anchor_max_scale) {
+      anchor.accept(fit);
+      f->u = fit.position.x;
+      f->v = fit.position.y;
+      ++counts->anchored;
+      return;
+    }
+  }
+  // No anchor yet, or the alignment failed: keep KLT's position, anchor there.
+  ++counts->reanchored;
+  AnchorPatch fresh;
+  if (fresh.create(image, klt, config_.anchor_window_px)) anchors_[f->id] = std::move(fresh);
+  else anchors_.erase(f->id);
+}
+
+void Tracker::update_anchors(const cv::Mat& image, const std::vector<Feature>& live) {
+  // `live` is sorted by id (the tracks by id, then the new corners with
+  // larger ids).
+  for (auto it = anchors_.begin(); it != anchors_.end();) {
+    const auto pos = std::lower_bound(live.begin(), live.end(), it->first,
+                                      [](const Feature& f, std::uint64_t id) { return f.id < id; });
+    const bool alive = pos != live.end() && pos->id == it->first;
+    it = alive ? std::next(it) : anchors_.erase(it);
+  }
+  for (const auto& f : live) {
+    if (f.age != 0 || anchors_.count(f.id)) continue;
+    AnchorPatch patch;
+    if (patch.create(image, cv::Point2f(f.u, f.v), config_.anchor_window_px)) anchors_.emplace(f.id, std::move(patch));
+  }
 }
 
 void Tracker::detect(const cv::Mat& image, std::vector<Feature>* live, TrackerFrame* out,
@@ -532,6 +587,12 @@ Result<TrackerFrame> Tracker::process(const cv::Mat& gray, TimeNs stamp_ns,
   }
   describe(level_image(pyr), &live, fresh);
   out.timings.orb_ms = now_ms(clock_) - t0;
+
+  if (config_.anchor_refinement) {
+    t0 = now_ms(clock_);
+    update_anchors(level_image(pyr), live);
+    out.timings.anchor_ms += now_ms(clock_) - t0;
+  }
 
   t0 = now_ms(clock_);
   out.num_candidates = static_cast<std::uint32_t>(live.size());

@@ -11,6 +11,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <unordered_map>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -18,6 +19,7 @@
 
 #include "common/camera/camera.hpp"
 #include "common/core/result.hpp"
+#include "fusion/tracking/anchor.hpp"
 #include "fusion/tracking/features.hpp"
 #include "fusion/tracking/tracker_config.hpp"
 
@@ -82,6 +84,11 @@ class Tracker {
   /// The KLT pyramid of `gray` (with derivatives) into `pyr`, reusing its buffers.
   void build_pyramid(const cv::Mat& gray, std::vector<cv::Mat>* pyr) const;
   void describe(const cv::Mat& image, std::vector<Feature>* live, const std::vector<int>& which);
+  /// config_.anchor_refinement: aligns the anchor of `f` (KLT's position) to
+  /// `image` and moves `f` there, or re-anchors it at KLT's position.
+  void refine_against_anchor(const cv::Mat& image, Feature* f, TrackerCounts* counts);
+  /// Anchors for the new features of `live`; forgets those of lost tracks.
+  void update_anchors(const cv::Mat& image, const std::vector<Feature>& live);
 
   Camera camera_;
   int camera_index_ = 0;
@@ -98,6 +105,7 @@ class Tracker {
   cv::Mat compensated_;                         ///< scratch: previous image mapped to this one's brightness
   std::vector<cv::Mat> compensated_pyramid_;    ///< scratch: its pyramid
   std::vector<Feature> live_;
+  std::unordered_map<std::uint64_t, AnchorPatch> anchors_;  ///< by feature id (config_.anchor_refinement)
   std::uint64_t next_id_ = 0;
   TimingClock clock_ = TimingClock::Wall;
   cv::Mat occupancy_;  ///< scratch: 255 where a feature already sits (min_distance_px)

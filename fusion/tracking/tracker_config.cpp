@@ -45,6 +45,12 @@ const Setters& setters() {
       {"fb_levels", field<int>(&TrackerConfig::fb_levels)},
       {"flow_prior", field<bool>(&TrackerConfig::flow_prior)},
       {"flow_prior_levels", field<int>(&TrackerConfig::flow_prior_levels)},
+      {"anchor_refinement", field<bool>(&TrackerConfig::anchor_refinement)},
+      {"anchor_window_px", field<int>(&TrackerConfig::anchor_window_px)},
+      {"anchor_iterations", field<int>(&TrackerConfig::anchor_iterations)},
+      {"anchor_min_zncc", field<double>(&TrackerConfig::anchor_min_zncc)},
+      {"anchor_max_shift_px", field<double>(&TrackerConfig::anchor_max_shift_px)},
+      {"anchor_max_scale", field<double>(&TrackerConfig::anchor_max_scale)},
       {"gain_compensation", field<bool>(&TrackerConfig::gain_compensation)},
       {"gain_compensation_min_change", field<double>(&TrackerConfig::gain_compensation_min_change)},
       {"ransac_threshold_rad", field<double>(&TrackerConfig::ransac_threshold_rad)},
@@ -95,6 +101,19 @@ Status TrackerConfig::validate() const {
   if (flow_prior_levels < 0 || flow_prior_levels > pyramid_levels)
     return bad("flow_prior_levels", fmt::format("must be in [0, pyramid_levels = {}], got {}", pyramid_levels,
                                                 flow_prior_levels));
+  if (anchor_window_px < 5 || anchor_window_px > 41 || anchor_window_px % 2 == 0)
+    return bad("anchor_window_px", fmt::format("must be odd and in [5, 41] px, got {}", anchor_window_px));
+  if (anchor_window_px / 2 + 2 > border_margin_px)
+    return bad("anchor_window_px", fmt::format("half of it + 2 px must be within border_margin_px = {}, got {}",
+                                               border_margin_px, anchor_window_px));
+  if (anchor_iterations < 1 || anchor_iterations > 100)
+    return bad("anchor_iterations", fmt::format("must be in [1, 100], got {}", anchor_iterations));
+  if (!(anchor_min_zncc >= -1.0 && anchor_min_zncc <= 1.0))
+    return bad("anchor_min_zncc", fmt::format("must be in [-1, 1], got {}", anchor_min_zncc));
+  if (!(anchor_max_shift_px > 0.0 && std::isfinite(anchor_max_shift_px)))
+    return bad("anchor_max_shift_px", fmt::format("must be > 0 px, got {}", anchor_max_shift_px));
+  if (!(anchor_max_scale > 1.0 && std::isfinite(anchor_max_scale)))
+    return bad("anchor_max_scale", fmt::format("must be > 1, got {}", anchor_max_scale));
   if (!(gain_compensation_min_change >= 0.0 && gain_compensation_min_change <= 1.0))
     return bad("gain_compensation_min_change",
                fmt::format("must be in [0, 1] (relative gain change), got {}", gain_compensation_min_change));

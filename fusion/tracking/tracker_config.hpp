@@ -87,6 +87,28 @@ struct TrackerConfig {
   /// backward KLT cost of the full pyramid.
   int flow_prior_levels = 0;
 
+  // --- anchored refinement (fusion/tracking/anchor.hpp) ---
+  /// After KLT (and the forward-backward check), align each track's first
+  /// appearance (its anchor patch, sampled at detection) to the current full
+  /// image with an affine warp under a gain and offset, and take that
+  /// position: frame-to-frame errors then do not add up over the track's
+  /// life. A track whose alignment fails a check below keeps its KLT position
+  /// and is re-anchored there (its patch is sampled again from this image).
+  bool anchor_refinement = false;
+  /// Side of the anchor patch [px] (odd).
+  int anchor_window_px = 15;
+  /// Most alignment iterations per track and frame (it stops when the centre
+  /// moves < 0.01 px; not converged = failed).
+  int anchor_iterations = 10;
+  /// Smallest normalised cross-correlation of the aligned patch with its
+  /// anchor [-1..1].
+  double anchor_min_zncc = 0.85;
+  /// Largest distance between the aligned position and KLT's [px].
+  double anchor_max_shift_px = 1.5;
+  /// Largest scale change of the patch since its anchor (both singular
+  /// values of the warp in [1/x, x]) [-], > 1.
+  double anchor_max_scale = 1.5;
+
   // --- photometric compensation (auto-exposure steps; KLT assumes constant brightness) ---
   /// Before KLT, estimate the gain between the previous and the current
   /// image: the median ratio of 5x5 box means around every live feature's

@@ -9,7 +9,8 @@ add_executable(test_tracking
   test_tracker.cpp
   test_sim_sequences.cpp
   test_exposure.cpp
-  test_flow_prior.cpp)
+  test_flow_prior.cpp
+  test_anchor.cpp)
 target_include_directories(test_tracking PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(test_tracking PRIVATE omnislam::test_data)
 target_compile_definitions(test_tracking PRIVATE OMNISLAM_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")

@@ -1,0 +1,219 @@
+// Anchored refinement (fusion/tracking/anchor.hpp): the alignment of a patch
+// against exact affine warps of a real image with a gain and offset, refused
+// patches, and the tracker over a zooming sequence with noise, against the
+// known warp of every frame.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <vector>
+
+#include <opencv2/features2d.hpp>
+#include <opencv2/imgproc.hpp>
+#include <gtest/gtest.h>
+
+#include "fusion/tracking/anchor.hpp"
+#include "tests/tracking/tracking_test_util.hpp"
+
+namespace omnislam::tracking {
+namespace {
+
+// Band-limited so that bilinear sampling and cv::warpAffine's cubic
+// interpolation agree to well below the errors measured here.
+cv::Mat smooth_front() {
+  const cv::Mat g = test::read_gray(test::nuscenes("CAM_FRONT").image);
+  cv::Mat s;
+  cv::GaussianBlur(g, s, cv::Size(0, 0), 1.0);
+  return s;
+}
+
+// 2x3 affine map (image -> warped image) as Eigen.
+struct Affine {
+  Eigen::Matrix2d A;
+  Eigen::Vector2d t;
+  Eigen::Vector2d operator()(const Eigen::Vector2d& p) const { return A * p + t; }
+  cv::Mat cv() const {
+    return (cv::Mat_<double>(2, 3) << A(0, 0), A(0, 1), t(0), A(1, 0), A(1, 1), t(1));
+  }
+};
+
+// Scale s and rotation r [rad] about centre c, then a shift.
+Affine about(const Eigen::Vector2d& c, double s, double r, const Eigen::Vector2d& shift) {
+  Affine m;
+  m.A << s * std::cos(r), -s * std::sin(r), s * std::sin(r), s * std::cos(r);
+  m.t = c - m.A * c + shift;
+  return m;
+}
+
+cv::Mat warp(const cv::Mat& img, const Affine& m, double gain, double offset) {
+  cv::Mat w;
+  cv::warpAffine(img, w, m.cv(), img.size(), cv::INTER_CUBIC, cv::BORDER_REFLECT_101);
+  w.convertTo(w, CV_8U, gain, offset);
+  return w;
+}
+
+std::vector<cv::Point2f> corners(const cv::Mat& img, int margin, std::size_t most) {
+  std::vector<cv::KeyPoint> kps;
+  cv::FAST(img, kps, 12, true);
+  std::sort(kps.begin(), kps.end(), [](const auto& a, const auto& b) { return a.response > b.response; });
+  std::vector<cv::Point2f> pts;
+  for (const auto& k : kps) {
+    if (k.pt.x < margin || k.pt.y < margin || k.pt.x >= img.cols - margin || k.pt.y >= img.rows - margin) continue;
+    bool far = true;
+    for (const auto& p : pts) far = far && std::hypot(p.x - k.pt.x, p.y - k.pt.y) > 20;
+    if (far) pts.push_back(k.pt);
+    if (pts.size() >= most) break;
+  }
+  return pts;
+}
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(q * (v.size() - 1))];
+}
+
+TEST(AnchorPatch, AlignsToAnAffineWarpUnderAGainAndOffset) {
+  const cv::Mat img = smooth_front();
+  const Eigen::Vector2d c(img.cols / 2.0, img.rows / 2.0);
+  struct Case {
+    double scale, rot_deg, gain, offset;
+    double p50_px, p90_px;  // bounds: ~2x the measured (a pure sub-pixel shift is the hardest case for
+                            // bilinear sampling: its bias is the same over the whole patch)
+  };
+  // Up to the default anchor_max_scale's reach and beyond KLT's translation
+  // model; gains and offsets that keep the 8-bit range (no clipping).
+  for (const Case k : {Case{1.0, 0.0, 1.0, 0.0, 0.15, 0.2}, Case{1.08, 2.0, 0.8, 25.0, 0.06, 0.15},
+                       Case{0.92, -4.0, 0.7, 15.0, 0.06, 0.15}, Case{1.2, 6.0, 1.0, 0.0, 0.06, 0.15}}) {
+    const Affine m = about(c, k.scale, k.rot_deg * M_PI / 180, Eigen::Vector2d(3.3, -1.7));
+    const cv::Mat w = warp(img, m, k.gain, k.offset);
+    std::vector<double> err, err_start;
+    int tried = 0, converged = 0;
+    for (const cv::Point2f& p : corners(img, 60, 150)) {
+      AnchorPatch patch;
+      if (!patch.create(img, p, 15)) continue;
+      const Eigen::Vector2d truth = m(Eigen::Vector2d(p.x, p.y));
+      // Started 0.8 px off, with the warp's linear part unknown (identity).
+      const cv::Point2f start(static_cast<float>(truth.x() + 0.6), static_cast<float>(truth.y() - 0.53));
+      const AnchorPatch::Fit fit = patch.align(w, start, 10);
+      ++tried;
+      if (!fit.converged || fit.zncc < 0.85) continue;
+      ++converged;
+      err.push_back(std::hypot(fit.position.x - truth.x(), fit.position.y - truth.y()));
+      err_start.push_back(std::hypot(start.x - truth.x(), start.y - truth.y()));
+      EXPECT_NEAR(fit.A(0, 0), m.A(0, 0), 0.08) << "scale " << k.scale << " at " << p;
+      EXPECT_NEAR(fit.A(1, 0), m.A(1, 0), 0.08) << "scale " << k.scale << " at " << p;
+    }
+    const double p50 = quantile(err, 0.5), p90 = quantile(err, 0.9), mx = quantile(err, 1.0);
+    std::printf("scale %.2f rot %+.0f deg gain %.1f offset %+.0f: %d of %d converged, error p50 %.4f p90 %.4f "
+                "max %.4f px\n",
+                k.scale, k.rot_deg, k.gain, k.offset, converged, tried, p50, p90, mx);
+    ASSERT_GT(tried, 100);
+    EXPECT_GE(converged, 0.85 * tried);
+    EXPECT_LT(p50, k.p50_px);
+    EXPECT_LT(p90, k.p90_px);
+    EXPECT_LT(mx, 0.4);
+  }
+}
+
+TEST(AnchorPatch, RefusesFlatPatchesEdgesAndTheBorder) {
+  cv::Mat flat(100, 100, CV_8UC1, cv::Scalar(128));
+  AnchorPatch p;
+  EXPECT_FALSE(p.create(flat, cv::Point2f(50, 50), 15)) << "flat";
+  cv::Mat edge = flat.clone();
+  edge.colRange(50, 100).setTo(200);
+  cv::GaussianBlur(edge, edge, cv::Size(0, 0), 1.0);
+  EXPECT_FALSE(p.create(edge, cv::Point2f(50, 50), 15)) << "a straight edge constrains one direction only";
+  const cv::Mat img = smooth_front();
+  EXPECT_FALSE(p.create(img, cv::Point2f(5, 300), 15)) << "the patch leaves the image";
+  const std::vector<cv::Point2f> pts = corners(img, 60, 1);
+  ASSERT_FALSE(pts.empty());
+  ASSERT_TRUE(p.create(img, pts[0], 15));
+  // Aligning into a different place of the image: no good correlation.
+  const AnchorPatch::Fit far = p.align(img, cv::Point2f(pts[0].x + 40, pts[0].y + 40), 10);
+  EXPECT_TRUE(!far.converged || far.zncc < 0.85 || std::hypot(far.position.x - pts[0].x - 40,
+                                                               far.position.y - pts[0].y - 40) > 1.5);
+  // Aligning off the image fails without reading outside it.
+  const AnchorPatch::Fit off = p.align(img, cv::Point2f(3, 3), 10);
+  EXPECT_FALSE(off.converged);
+  EXPECT_EQ(off.zncc, -1);
+}
+
+// A camera zooming in on the image (0.6 % per frame about a point off the
+// centre, a slow turn and pan) with fresh sensor noise in every frame, 40
+// frames: KLT alone accumulates its per-frame errors, the anchored tracks do
+// not. Every track's truth is the exact warp from its first frame.
+TEST(AnchorRefinement, TracksDoNotDriftOverAZoom) {
+  const cv::Mat img = smooth_front();
+  const Eigen::Vector2d c(img.cols * 0.45, img.rows * 0.55);
+  const Camera camera = test::nuscenes("CAM_FRONT").camera;
+  constexpr int kFrames = 40;
+  struct Run {
+    std::vector<double> err_last;   // tracks alive in the last frame, age >= 20
+    int anchored = 0, reanchored = 0, tracked = 0;
+  };
+  auto run = [&](bool anchored, unsigned seed) {
+    TrackerConfig cfg;
+    cfg.anchor_refinement = anchored;
+    cfg.max_live_features = 400;
+    auto tracker = Tracker::create(camera, 0, cfg);
+    EXPECT_TRUE(tracker) << tracker.message();
+    cv::RNG rng(seed);
+    std::vector<Affine> frames;
+    struct Birth {
+      int frame;
+      Eigen::Vector2d at;
+    };
+    std::map<std::uint64_t, Birth> born;
+    Run r;
+    for (int k = 0; k < kFrames; ++k) {
+      frames.push_back(about(c, std::pow(1.006, k), 0.002 * k, Eigen::Vector2d(0.37 * k, -0.21 * k)));
+      cv::Mat w = warp(img, frames.back(), 1.0, 0.0);
+      cv::Mat n(w.size(), CV_16SC1);
+      rng.fill(n, cv::RNG::NORMAL, 0, 2.0);  // sensor noise, sigma 2 grey levels
+      cv::Mat w16;
+      w.convertTo(w16, CV_16SC1);
+      w16 += n;
+      w16.convertTo(w, CV_8U);
+      auto f = tracker->process(w, k * 100'000'000LL);
+      EXPECT_TRUE(f) << f.message();
+      if (!f) return r;
+      r.anchored += f->counts.anchored;
+      r.reanchored += f->counts.reanchored;
+      r.tracked += f->counts.tracked;
+      for (const Feature& feat : tracker->live_features()) {
+        if (feat.age == 0) born[feat.id] = {k, Eigen::Vector2d(feat.u, feat.v)};
+        if (k != kFrames - 1 || feat.age < 20) continue;
+        const Birth& b = born.at(feat.id);
+        const Affine& m0 = frames[b.frame];
+        const Affine& m1 = frames.back();
+        const Eigen::Vector2d truth = m1(m0.A.inverse() * (b.at - m0.t));
+        r.err_last.push_back((truth - Eigen::Vector2d(feat.u, feat.v)).norm());
+      }
+    }
+    return r;
+  };
+  for (unsigned seed : {1u, 2u, 3u}) {
+    const Run plain = run(false, seed), anchor = run(true, seed);
+    const double p50_plain = quantile(plain.err_last, 0.5), p50_anchor = quantile(anchor.err_last, 0.5);
+    const double p90_plain = quantile(plain.err_last, 0.9), p90_anchor = quantile(anchor.err_last, 0.9);
+    const double max_anchor = quantile(anchor.err_last, 1.0);
+    std::printf("seed %u: tracks of 20+ frames in the last frame: KLT %zu, anchored %zu; error p50 %.3f -> %.3f px, "
+                "p90 %.3f -> %.3f px, max anchored %.3f px; alignments %d ok, %d re-anchored, of %d tracks\n",
+                seed, plain.err_last.size(), anchor.err_last.size(), p50_plain, p50_anchor, p90_plain, p90_anchor,
+                max_anchor, anchor.anchored, anchor.reanchored, anchor.tracked);
+    ASSERT_GT(plain.err_last.size(), 50u);
+    EXPECT_GT(anchor.err_last.size(), 0.8 * plain.err_last.size());
+    // Measured (seeds 1-3): p50 0.59-0.62 -> 0.068-0.069 px, p90 1.11-1.14 ->
+    // 0.15-0.18 px, max anchored 0.35-0.60 px.
+    EXPECT_LT(p50_anchor, 0.25 * p50_plain);
+    EXPECT_LT(p90_anchor, 0.3 * p90_plain);
+    EXPECT_LT(p50_anchor, 0.14);
+    EXPECT_LT(max_anchor, 1.2);
+    EXPECT_GT(p50_plain, 0.3) << "the sequence no longer makes KLT drift: the test would not see a regression";
+    EXPECT_GT(anchor.anchored, 0.9 * anchor.tracked);
+  }
+}
+
+}  // namespace
+}  // namespace omnislam::tracking
