@@ -299,6 +299,8 @@ void Tracker::track(const std::vector<cv::Mat>& prev_pyr, const std::vector<cv::
   std::vector<Eigen::Vector3d> b_prev, b_cur;
   moved.reserve(live_.size());
   const double fb2 = config_.fb_threshold_px * config_.fb_threshold_px;
+  std::vector<std::size_t> passed;  // tracks through KLT and the forward-backward check
+  passed.reserve(live_.size());
   for (std::size_t k = 0; k < live_.size(); ++k) {
     if (!status[k] || !usable(mask_, cur_pts[k].x, cur_pts[k].y)) {
       ++counts.lost_klt;
@@ -311,18 +313,21 @@ void Tracker::track(const std::vector<cv::Mat>& prev_pyr, const std::vector<cv::
         continue;
       }
     }
+    passed.push_back(k);
+  }
+  if (config_.anchor_refinement) {
+    const double ta = now_ms(clock_);
+    for (std::size_t k : passed) refine_against_anchor(level_image(pyr), live_[k].id, &cur_pts[k], &counts);
+    out->timings.anchor_ms = now_ms(clock_) - ta;
+  }
+  for (std::size_t k : passed) {
+    if (config_.anchor_refinement && !usable(mask_, cur_pts[k].x, cur_pts[k].y)) {
+      ++counts.lost_klt;
+      continue;
+    }
     Feature f = live_[k];
     f.u = cur_pts[k].x;
     f.v = cur_pts[k].y;
-    if (config_.anchor_refinement) {
-      const double ta = now_ms(clock_);
-      refine_against_anchor(level_image(pyr), &f, &counts);
-      out->timings.anchor_ms += now_ms(clock_) - ta;
-      if (!usable(mask_, f.u, f.v)) {
-        ++counts.lost_klt;
-        continue;
-      }
-    }
     f.flow_u = f.u - live_[k].u;
     f.flow_v = f.v - live_[k].v;
     if (!bearing_of(camera_, f.u, f.v, &f.bearing_cam)) {
@@ -335,7 +340,6 @@ void Tracker::track(const std::vector<cv::Mat>& prev_pyr, const std::vector<cv::
     ++f.descriptor_age;
     moved.push_back(f);
   }
-  const double anchor_in_loop_ms = out->timings.anchor_ms;
   BearingRansacOptions ro;
   ro.threshold_rad = config_.ransac_threshold_rad;
   ro.max_iterations = config_.ransac_max_iterations;
@@ -343,7 +347,7 @@ void Tracker::track(const std::vector<cv::Mat>& prev_pyr, const std::vector<cv::
   ro.min_points = config_.ransac_min_points;
   ro.seed = config_.ransac_seed;
   const BearingRansacResult rr = ransac_essential(b_prev, b_cur, ro);
-  out->timings.ransac_ms = now_ms(clock_) - t0 - anchor_in_loop_ms;
+  out->timings.ransac_ms = now_ms(clock_) - t0 - out->timings.anchor_ms;
 
   // Older tracks first: of two that converged on one spot the younger goes,
   // and over-full cells lose their youngest.
@@ -374,9 +378,10 @@ void Tracker::track(const std::vector<cv::Mat>& prev_pyr, const std::vector<cv::
   counts.tracked = static_cast<int>(kept->size());
 }
 
-void Tracker::refine_against_anchor(const cv::Mat& image, Feature* f, TrackerCounts* counts) {
-  const cv::Point2f klt(f->u, f->v);
-  auto it = anchors_.find(f->id);
+void Tracker::refine_against_anchor(const cv::Mat& image, std::uint64_t id, cv::Point2f* position,
+                                    TrackerCounts* counts) {
+  const cv::Point2f klt = *position;
+  auto it = anchors_.find(id);
   if (it != anchors_.end()) {
     AnchorPatch& anchor = it->second;
     const AnchorPatch::Fit fit = anchor.align(image, klt, config_.anchor_iterations);
@@ -387,8 +392,7 @@ void Tracker::refine_against_anchor(const cv::Mat& image, Feature* f, TrackerCou
         dx * dx + dy * dy <= config_.anchor_max_shift_px * config_.anchor_max_shift_px &&
         s_max <= config_.anchor_max_scale && s_min >= 1.0 / config_.anchor_max_scale) {
       anchor.accept(fit);
-      f->u = fit.position.x;
-      f->v = fit.position.y;
+      *position = fit.position;
       ++counts->anchored;
       return;
     }
@@ -396,8 +400,8 @@ void Tracker::refine_against_anchor(const cv::Mat& image, Feature* f, TrackerCou
   // No anchor yet, or the alignment failed: keep KLT's position, anchor there.
   ++counts->reanchored;
   AnchorPatch fresh;
-  if (fresh.create(image, klt, config_.anchor_window_px)) anchors_[f->id] = std::move(fresh);
-  else anchors_.erase(f->id);
+  if (fresh.create(image, klt, config_.anchor_window_px)) anchors_[id] = std::move(fresh);
+  else anchors_.erase(id);
 }
 
 void Tracker::update_anchors(const cv::Mat& image, const std::vector<Feature>& live) {

@@ -84,9 +84,10 @@ class Tracker {
   /// The KLT pyramid of `gray` (with derivatives) into `pyr`, reusing its buffers.
   void build_pyramid(const cv::Mat& gray, std::vector<cv::Mat>* pyr) const;
   void describe(const cv::Mat& image, std::vector<Feature>* live, const std::vector<int>& which);
-  /// config_.anchor_refinement: aligns the anchor of `f` (KLT's position) to
-  /// `image` and moves `f` there, or re-anchors it at KLT's position.
-  void refine_against_anchor(const cv::Mat& image, Feature* f, TrackerCounts* counts);
+  /// config_.anchor_refinement: aligns the anchor of feature `id` to `image`
+  /// from KLT's `position` and moves `position` there, or re-anchors the
+  /// feature at KLT's position.
+  void refine_against_anchor(const cv::Mat& image, std::uint64_t id, cv::Point2f* position, TrackerCounts* counts);
   /// Anchors for the new features of `live`; forgets those of lost tracks.
   void update_anchors(const cv::Mat& image, const std::vector<Feature>& live);
 

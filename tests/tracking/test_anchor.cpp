@@ -144,9 +144,17 @@ TEST(AnchorPatch, RefusesFlatPatchesEdgesAndTheBorder) {
 // frames: KLT alone accumulates its per-frame errors, the anchored tracks do
 // not. Every track's truth is the exact warp from its first frame.
 TEST(AnchorRefinement, TracksDoNotDriftOverAZoom) {
-  const cv::Mat img = smooth_front();
+  // An 800 x 480 crop of the image (the sanitizer build runs this test too).
+  const cv::Rect crop(400, 210, 800, 480);
+  const cv::Mat img = smooth_front()(crop).clone();
   const Eigen::Vector2d c(img.cols * 0.45, img.rows * 0.55);
-  const Camera camera = test::nuscenes("CAM_FRONT").camera;
+  const Camera full = test::nuscenes("CAM_FRONT").camera;
+  std::vector<double> k = full.model().params_vector();  // fx fy cx cy k1 k2 p1 p2
+  k[2] -= crop.x;
+  k[3] -= crop.y;
+  auto model = make_camera_model("pinhole-radtan", k);
+  ASSERT_TRUE(model) << model.message();
+  const Camera camera(*model, img.cols, img.rows);
   constexpr int kFrames = 40;
   struct Run {
     std::vector<double> err_last;   // tracks alive in the last frame, age >= 20
@@ -202,16 +210,40 @@ TEST(AnchorRefinement, TracksDoNotDriftOverAZoom) {
                 "p90 %.3f -> %.3f px, max anchored %.3f px; alignments %d ok, %d re-anchored, of %d tracks\n",
                 seed, plain.err_last.size(), anchor.err_last.size(), p50_plain, p50_anchor, p90_plain, p90_anchor,
                 max_anchor, anchor.anchored, anchor.reanchored, anchor.tracked);
-    ASSERT_GT(plain.err_last.size(), 50u);
+    ASSERT_GT(plain.err_last.size(), 40u);
     EXPECT_GT(anchor.err_last.size(), 0.8 * plain.err_last.size());
-    // Measured (seeds 1-3): p50 0.59-0.62 -> 0.068-0.069 px, p90 1.11-1.14 ->
-    // 0.15-0.18 px, max anchored 0.35-0.60 px.
+    // Measured (seeds 1-3): p50 0.48-0.52 -> 0.056-0.064 px, p90 0.83-0.93 ->
+    // 0.13-0.15 px, max anchored 0.25-0.40 px; ~70 such tracks of each.
     EXPECT_LT(p50_anchor, 0.25 * p50_plain);
     EXPECT_LT(p90_anchor, 0.3 * p90_plain);
-    EXPECT_LT(p50_anchor, 0.14);
-    EXPECT_LT(max_anchor, 1.2);
+    EXPECT_LT(p50_anchor, 0.13);
+    EXPECT_LT(max_anchor, 0.8);
     EXPECT_GT(p50_plain, 0.3) << "the sequence no longer makes KLT drift: the test would not see a regression";
     EXPECT_GT(anchor.anchored, 0.9 * anchor.tracked);
+  }
+}
+
+TEST(AnchorRefinement, ConfigIsValidatedAndReadFromYaml) {
+  auto c = TrackerConfig::from_yaml("tracker: {anchor_refinement: true, anchor_window_px: 21, anchor_min_zncc: 0.9}",
+                                    "test");
+  ASSERT_TRUE(c) << c.message();
+  EXPECT_TRUE(c->anchor_refinement);
+  EXPECT_EQ(c->anchor_window_px, 21);
+  EXPECT_DOUBLE_EQ(c->anchor_min_zncc, 0.9);
+  struct Bad {
+    const char* yaml;
+    const char* key;
+  };
+  for (const Bad& b : {Bad{"tracker: {anchor_window_px: 16}", "anchor_window_px"},
+                       Bad{"tracker: {anchor_window_px: 61}", "anchor_window_px"},
+                       Bad{"tracker: {anchor_window_px: 41, border_margin_px: 20, orb_enabled: false}", "anchor_window_px"},
+                       Bad{"tracker: {anchor_iterations: 0}", "anchor_iterations"},
+                       Bad{"tracker: {anchor_min_zncc: 1.5}", "anchor_min_zncc"},
+                       Bad{"tracker: {anchor_max_shift_px: 0}", "anchor_max_shift_px"},
+                       Bad{"tracker: {anchor_max_scale: 1.0}", "anchor_max_scale"}}) {
+    auto r = TrackerConfig::from_yaml(b.yaml, "test");
+    ASSERT_FALSE(r) << b.yaml;
+    EXPECT_NE(r.message().find(std::string("tracker.") + b.key), std::string::npos) << r.message();
   }
 }
 
