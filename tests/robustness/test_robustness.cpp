@@ -10,6 +10,9 @@
 #include <algorithm>
 #include <cstring>
 #include <filesystem>
+#include <map>
+#include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -507,6 +510,62 @@ TEST(BadRunResult, NeverInitialisedSaysSoWithoutAte) {
   EXPECT_EQ(full.code(), 0) << full.describe();
   expect_has(full, "ATE (");
   EXPECT_EQ(full.output.find("never initialised"), std::string::npos) << full.output;
+}
+
+// The same input and config give the same messages between the stages, run
+// after run (the in-process pipeline is the services' reference): every
+// stage is in the digests, and a changed budget changes them.
+TEST(InprocessDigests, TwoRunsGiveTheSameMessagesAtEveryStage) {
+  TempDir dir;
+  const fs::path seq = copy_base(dir);
+  auto digests = [&](const std::string& name, std::vector<std::string> extra) {
+    const fs::path f = dir / name;
+    std::vector<std::string> args = {kInprocess, seq.string(), "--stage-digests", f.string(), "--progress", "0"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const auto o = run(args);
+    expect_no_signal(o);
+    // 0, or 3 when tracking never initialises (a small budget does not).
+    EXPECT_TRUE(o.code() == 0 || (o.code() == 3 && !extra.empty())) << o.describe();
+    return read_text(f);
+  };
+  const std::string a = digests("a.dig", {}), b = digests("b.dig", {});
+  EXPECT_EQ(a, b) << "two runs of the same input differ";
+  std::istringstream in(a);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "frame_seq stage camera digest");
+  std::map<std::string, int> per_stage;
+  std::set<std::string> distinct;
+  while (std::getline(in, line)) {
+    std::istringstream l(line);
+    std::uint64_t seq_no = 0;
+    std::string stage, digest;
+    long camera = -2;
+    ASSERT_TRUE(l >> seq_no >> stage >> camera >> digest) << line;
+    EXPECT_EQ(digest.size(), 16u) << line;
+    EXPECT_EQ(digest.find_first_not_of("0123456789abcdef"), std::string::npos) << line;
+    ++per_stage[stage];
+    distinct.insert(digest);
+  }
+  // 20 frames of 2 cameras: a FeatureSet and a DepthSet each; a quota, a
+  // selection and feedback per posed frame.
+  EXPECT_EQ(per_stage["features"], 40);
+  EXPECT_EQ(per_stage["depth"], 40);
+  EXPECT_GE(per_stage["selected"], 19);
+  EXPECT_GE(per_stage["quota"], 19);
+  EXPECT_GE(per_stage["feedback"], 19);
+  EXPECT_GT(distinct.size(), 100u) << "the digests do not depend on the content";
+  EXPECT_NE(a, digests("c.dig", {"--budget", "40"})) << "a different budget gave the same messages";
+}
+
+TEST(InprocessDigests, UnwritableFileIsNamed) {
+  TempDir dir;
+  const fs::path seq = copy_base(dir);
+  const std::string bad = (dir / "no-such-dir" / "x.dig").string();
+  const auto o = run({kInprocess, seq.string(), "--stage-digests", bad});
+  expect_no_signal(o);
+  EXPECT_EQ(o.code(), 2) << o.describe();
+  expect_has(o, bad + ": cannot write");
 }
 
 TEST(BadRunResult, StartPastEndSaysSo) {

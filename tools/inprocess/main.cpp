@@ -16,6 +16,7 @@
 #include "common/core/log.hpp"
 #include "common/eval/evaluate.hpp"
 #include "common/eval/trajectory_io.hpp"
+#include "common/msg/cdr.hpp"
 #include "common/msg/enum_names.hpp"
 #include "common/msg/rig_calibration.hpp"
 #include "services/pipeline/inprocess.hpp"
@@ -31,6 +32,18 @@ std::string tum_line(TimeNs stamp_ns, const Eigen::Isometry3d& T_world_rig) {
                      t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w());
 }
 
+// FNV-1a over the message's CDR bytes with the trace's stage stamps (wall
+// clock) left out: equal digests = equal content.
+template <class M>
+std::uint64_t content_digest(M m) {
+  m.trace().stages().clear();
+  auto bytes = msg::encode(m);
+  std::uint64_t h = 1469598103934665603ULL;
+  if (!bytes) return 0;
+  for (std::uint8_t b : *bytes) h = (h ^ b) * 1099511628211ULL;
+  return h;
+}
+
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0;
   std::sort(v.begin(), v.end());
@@ -40,7 +53,7 @@ double percentile(std::vector<double> v, double q) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string input, config_path, out_path, stats_path, gt_path, log_level = "warn";
+  std::string input, config_path, out_path, stats_path, gt_path, digests_path, log_level = "warn";
   long budget = -1;
   bool no_lidar = false, single_centre = false;
   double start_s = 0, end_s = 0, progress_s = 1.0;
@@ -60,6 +73,9 @@ int main(int argc, char** argv) {
   app.add_option("--max-frames", max_frames, "stop after this many frames; 0 = all");
   app.add_option("--out", out_path, "write the poses as a TUM trajectory (t x y z qx qy qz qw)");
   app.add_option("--stats", stats_path, "write per-frame numbers as CSV (state, features, selected, stage ms)");
+  app.add_option("--stage-digests", digests_path,
+                 "write one line per message between the stages (frame_seq, stage, camera, a 64-bit digest of its "
+                 "content without the trace's wall-clock stamps): diff two runs' files to find where they part");
   app.add_option("--ground-truth", gt_path,
                  "reference trajectory (TUM/EuRoC, e.g. the simulator's groundtruth_tum.txt): prints ATE "
                  "(SE(3) alignment when metric, Sim(3) when up to scale) and the error on the progress line");
@@ -95,6 +111,28 @@ int main(int argc, char** argv) {
   if (!out_path.empty()) {
     out.open(out_path);
     if (!out) { std::fprintf(stderr, "error: %s: cannot write\n", out_path.c_str()); return 2; }
+  }
+  std::ofstream digests;
+  if (!digests_path.empty()) {
+    digests.open(digests_path);
+    if (!digests) { std::fprintf(stderr, "error: %s: cannot write\n", digests_path.c_str()); return 2; }
+    digests << "frame_seq stage camera digest\n";
+    auto line = [&digests](std::uint64_t seq, const char* stage, long camera, std::uint64_t d) {
+      digests << seq << ' ' << stage << ' ' << camera << ' ' << fmt::format("{:016x}", d) << '\n';
+    };
+    options.taps.features = [line](const msg::FeatureSet& m) {
+      line(m.trace().frame_seq(), "features", m.camera_index(), content_digest(m));
+    };
+    options.taps.depth = [line](const msg::DepthSet& m) {
+      line(m.trace().frame_seq(), "depth", m.camera_index(), content_digest(m));
+    };
+    options.taps.quota = [line](const msg::BudgetQuota& m) { line(m.trace().frame_seq(), "quota", -1, content_digest(m)); };
+    options.taps.selected = [line](const msg::SelectedFeatures& m) {
+      line(m.trace().frame_seq(), "selected", -1, content_digest(m));
+    };
+    options.taps.feedback = [line](const msg::TrackingFeedback& m) {
+      line(m.trace().frame_seq(), "feedback", -1, content_digest(m));
+    };
   }
   std::ofstream stats;
   if (!stats_path.empty()) {
