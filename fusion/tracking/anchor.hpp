@@ -41,7 +41,12 @@ class AnchorPatch {
   /// Aligns the patch to `image` starting at `initial` with the current A.
   /// The result is not stored: accept() it when it passes the caller's checks.
   Fit align(const cv::Mat& image, cv::Point2f initial, int max_iterations) const;
-  void accept(const Fit& fit) { A_ = fit.A; }
+  void accept(const Fit& fit) {
+    A_ = fit.A;
+    failures_ = 0;
+  }
+  /// Counts a failed alignment; returns the failures in a row.
+  int fail() { return ++failures_; }
 
   const Eigen::Matrix2d& A() const { return A_; }
   int side() const { return side_; }
@@ -55,6 +60,7 @@ class AnchorPatch {
   std::vector<float> sd_;        ///< steepest-descent images, 6 per pixel, projected off {1, template}
   Eigen::Matrix<double, 6, 6> h_inv_ = Eigen::Matrix<double, 6, 6>::Zero();
   Eigen::Matrix2d A_ = Eigen::Matrix2d::Identity();
+  int failures_ = 0;  ///< failed alignments in a row
 };
 
 }  // namespace omnislam::tracking

@@ -59,6 +59,7 @@ struct TrackerCounts {
   int lost_ransac = 0;      ///< rejected by the bearing RANSAC
   int anchored = 0;         ///< tracks refined against their anchor patch (anchor_refinement)
   int reanchored = 0;       ///< tracks whose alignment failed: KLT's position kept, patch sampled again
+  int unaligned = 0;        ///< alignment failed, KLT's position kept, the anchor too (anchor_patience_frames)
   int lost_crowded = 0;     ///< dropped: too close to an older track, or cell over-full
   int tracked = 0;          ///< tracks that survived into this frame
   int detected = 0;         ///< new corners added in this frame

@@ -396,8 +396,14 @@ void Tracker::refine_against_anchor(const cv::Mat& image, std::uint64_t id, cv::
       ++counts->anchored;
       return;
     }
+    // Failed: KLT's position; the anchor is kept for the next frames unless
+    // it failed more than anchor_patience_frames times in a row.
+    if (anchor.fail() <= config_.anchor_patience_frames) {
+      ++counts->unaligned;
+      return;
+    }
   }
-  // No anchor yet, or the alignment failed: keep KLT's position, anchor there.
+  // No anchor yet, or the alignment failed too often: keep KLT's position, anchor there.
   ++counts->reanchored;
   AnchorPatch fresh;
   if (fresh.create(image, klt, config_.anchor_window_px)) anchors_[id] = std::move(fresh);

@@ -51,6 +51,7 @@ const Setters& setters() {
       {"anchor_min_zncc", field<double>(&TrackerConfig::anchor_min_zncc)},
       {"anchor_max_shift_px", field<double>(&TrackerConfig::anchor_max_shift_px)},
       {"anchor_max_scale", field<double>(&TrackerConfig::anchor_max_scale)},
+      {"anchor_patience_frames", field<int>(&TrackerConfig::anchor_patience_frames)},
       {"gain_compensation", field<bool>(&TrackerConfig::gain_compensation)},
       {"gain_compensation_min_change", field<double>(&TrackerConfig::gain_compensation_min_change)},
       {"ransac_threshold_rad", field<double>(&TrackerConfig::ransac_threshold_rad)},
@@ -114,6 +115,8 @@ Status TrackerConfig::validate() const {
     return bad("anchor_max_shift_px", fmt::format("must be > 0 px, got {}", anchor_max_shift_px));
   if (!(anchor_max_scale > 1.0 && std::isfinite(anchor_max_scale)))
     return bad("anchor_max_scale", fmt::format("must be > 1, got {}", anchor_max_scale));
+  if (anchor_patience_frames < 0 || anchor_patience_frames > 1000)
+    return bad("anchor_patience_frames", fmt::format("must be in [0, 1000], got {}", anchor_patience_frames));
   if (!(gain_compensation_min_change >= 0.0 && gain_compensation_min_change <= 1.0))
     return bad("gain_compensation_min_change",
                fmt::format("must be in [0, 1] (relative gain change), got {}", gain_compensation_min_change));

@@ -108,6 +108,11 @@ struct TrackerConfig {
   /// Largest scale change of the patch since its anchor (both singular
   /// values of the warp in [1/x, x]) [-], > 1.
   double anchor_max_scale = 1.5;
+  /// A track whose alignment fails keeps KLT's position and its anchor for
+  /// up to this many failures in a row (e.g. a patch saturated by an
+  /// exposure step for a frame or two), and is re-anchored at the next one;
+  /// 0 = re-anchored at the first failure [frames].
+  int anchor_patience_frames = 3;
 
   // --- photometric compensation (auto-exposure steps; KLT assumes constant brightness) ---
   /// Before KLT, estimate the gain between the previous and the current

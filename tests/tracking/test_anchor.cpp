@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <map>
 #include <vector>
 
@@ -141,10 +142,15 @@ TEST(AnchorPatch, RefusesFlatPatchesEdgesAndTheBorder) {
 
 // A camera zooming in on the image (0.6 % per frame about a point off the
 // centre, a slow turn and pan) with fresh sensor noise in every frame, 40
-// frames: KLT alone accumulates its per-frame errors, the anchored tracks do
-// not. Every track's truth is the exact warp from its first frame.
-TEST(AnchorRefinement, TracksDoNotDriftOverAZoom) {
-  // An 800 x 480 crop of the image (the sanitizer build runs this test too).
+// frames of an 800 x 480 crop (the sanitizer build runs these tests too).
+// Every track's truth is the exact warp from its first frame.
+struct ZoomRun {
+  std::vector<double> err_last;  // tracks alive in the last frame, age >= 20
+  int anchored = 0, reanchored = 0, unaligned = 0, tracked = 0;
+  int reanchored_at_step = 0, unaligned_at_step = 0;  // in the frames with gain != 1
+};
+
+ZoomRun run_zoom(TrackerConfig cfg, unsigned seed, const std::function<double(int)>& gain_of_frame) {
   const cv::Rect crop(400, 210, 800, 480);
   const cv::Mat img = smooth_front()(crop).clone();
   const Eigen::Vector2d c(img.cols * 0.45, img.rows * 0.55);
@@ -153,56 +159,60 @@ TEST(AnchorRefinement, TracksDoNotDriftOverAZoom) {
   k[2] -= crop.x;
   k[3] -= crop.y;
   auto model = make_camera_model("pinhole-radtan", k);
-  ASSERT_TRUE(model) << model.message();
+  EXPECT_TRUE(model) << model.message();
+  ZoomRun r;
+  if (!model) return r;
   const Camera camera(*model, img.cols, img.rows);
   constexpr int kFrames = 40;
-  struct Run {
-    std::vector<double> err_last;   // tracks alive in the last frame, age >= 20
-    int anchored = 0, reanchored = 0, tracked = 0;
+  cfg.max_live_features = 400;
+  auto tracker = Tracker::create(camera, 0, cfg);
+  EXPECT_TRUE(tracker) << tracker.message();
+  if (!tracker) return r;
+  cv::RNG rng(seed);
+  std::vector<Affine> frames;
+  struct Birth {
+    int frame;
+    Eigen::Vector2d at;
   };
-  auto run = [&](bool anchored, unsigned seed) {
-    TrackerConfig cfg;
-    cfg.anchor_refinement = anchored;
-    cfg.max_live_features = 400;
-    auto tracker = Tracker::create(camera, 0, cfg);
-    EXPECT_TRUE(tracker) << tracker.message();
-    cv::RNG rng(seed);
-    std::vector<Affine> frames;
-    struct Birth {
-      int frame;
-      Eigen::Vector2d at;
-    };
-    std::map<std::uint64_t, Birth> born;
-    Run r;
-    for (int k = 0; k < kFrames; ++k) {
-      frames.push_back(about(c, std::pow(1.006, k), 0.002 * k, Eigen::Vector2d(0.37 * k, -0.21 * k)));
-      cv::Mat w = warp(img, frames.back(), 1.0, 0.0);
-      cv::Mat n(w.size(), CV_16SC1);
-      rng.fill(n, cv::RNG::NORMAL, 0, 2.0);  // sensor noise, sigma 2 grey levels
-      cv::Mat w16;
-      w.convertTo(w16, CV_16SC1);
-      w16 += n;
-      w16.convertTo(w, CV_8U);
-      auto f = tracker->process(w, k * 100'000'000LL);
-      EXPECT_TRUE(f) << f.message();
-      if (!f) return r;
-      r.anchored += f->counts.anchored;
-      r.reanchored += f->counts.reanchored;
-      r.tracked += f->counts.tracked;
-      for (const Feature& feat : tracker->live_features()) {
-        if (feat.age == 0) born[feat.id] = {k, Eigen::Vector2d(feat.u, feat.v)};
-        if (k != kFrames - 1 || feat.age < 20) continue;
-        const Birth& b = born.at(feat.id);
-        const Affine& m0 = frames[b.frame];
-        const Affine& m1 = frames.back();
-        const Eigen::Vector2d truth = m1(m0.A.inverse() * (b.at - m0.t));
-        r.err_last.push_back((truth - Eigen::Vector2d(feat.u, feat.v)).norm());
-      }
+  std::map<std::uint64_t, Birth> born;
+  for (int k = 0; k < kFrames; ++k) {
+    frames.push_back(about(c, std::pow(1.006, k), 0.002 * k, Eigen::Vector2d(0.37 * k, -0.21 * k)));
+    const double gain = gain_of_frame(k);
+    cv::Mat w = warp(img, frames.back(), gain, 0.0);  // saturates at 255 as a sensor does
+    cv::Mat n(w.size(), CV_16SC1);
+    rng.fill(n, cv::RNG::NORMAL, 0, 2.0);  // sensor noise, sigma 2 grey levels
+    cv::Mat w16;
+    w.convertTo(w16, CV_16SC1);
+    w16 += n;
+    w16.convertTo(w, CV_8U);
+    auto f = tracker->process(w, k * 100'000'000LL);
+    EXPECT_TRUE(f) << f.message();
+    if (!f) return r;
+    r.anchored += f->counts.anchored;
+    r.reanchored += f->counts.reanchored;
+    r.unaligned += f->counts.unaligned;
+    r.tracked += f->counts.tracked;
+    if (gain != 1.0) r.reanchored_at_step += f->counts.reanchored, r.unaligned_at_step += f->counts.unaligned;
+    for (const Feature& feat : tracker->live_features()) {
+      if (feat.age == 0) born[feat.id] = {k, Eigen::Vector2d(feat.u, feat.v)};
+      if (k != kFrames - 1 || feat.age < 20) continue;
+      const Birth& b = born.at(feat.id);
+      const Affine& m0 = frames[b.frame];
+      const Affine& m1 = frames.back();
+      const Eigen::Vector2d truth = m1(m0.A.inverse() * (b.at - m0.t));
+      r.err_last.push_back((truth - Eigen::Vector2d(feat.u, feat.v)).norm());
     }
-    return r;
-  };
+  }
+  return r;
+}
+
+// KLT alone accumulates its per-frame errors, the anchored tracks do not.
+TEST(AnchorRefinement, TracksDoNotDriftOverAZoom) {
+  const auto constant = [](int) { return 1.0; };
+  TrackerConfig on;
+  on.anchor_refinement = true;
   for (unsigned seed : {1u, 2u, 3u}) {
-    const Run plain = run(false, seed), anchor = run(true, seed);
+    const ZoomRun plain = run_zoom(TrackerConfig{}, seed, constant), anchor = run_zoom(on, seed, constant);
     const double p50_plain = quantile(plain.err_last, 0.5), p50_anchor = quantile(anchor.err_last, 0.5);
     const double p90_plain = quantile(plain.err_last, 0.9), p90_anchor = quantile(anchor.err_last, 0.9);
     const double max_anchor = quantile(anchor.err_last, 1.0);
@@ -220,6 +230,39 @@ TEST(AnchorRefinement, TracksDoNotDriftOverAZoom) {
     EXPECT_LT(max_anchor, 0.8);
     EXPECT_GT(p50_plain, 0.3) << "the sequence no longer makes KLT drift: the test would not see a regression";
     EXPECT_GT(anchor.anchored, 0.9 * anchor.tracked);
+  }
+}
+
+// An auto-exposure glitch: frames 20 and 21 x2 (highlights saturate),
+// then back. With anchor_patience_frames the tracks keep their anchors
+// through it; re-anchored at the first failure (patience 0) they lose their
+// drift-free history there.
+TEST(AnchorRefinement, AnExposureGlitchDoesNotCostTheAnchorsWithPatience) {
+  const auto glitch = [](int k) { return k == 20 || k == 21 ? 2.0 : 1.0; };
+  TrackerConfig patient, impatient;
+  patient.anchor_refinement = impatient.anchor_refinement = true;
+  impatient.anchor_patience_frames = 0;
+  ASSERT_GE(patient.anchor_patience_frames, 2) << "the default patience must cover a two-frame glitch";
+  for (unsigned seed : {1u, 2u}) {
+    const ZoomRun p = run_zoom(patient, seed, glitch), q = run_zoom(impatient, seed, glitch);
+    auto mean = [](const std::vector<double>& v) {
+      double sum = 0;
+      for (double e : v) sum += e;
+      return v.empty() ? NAN : sum / static_cast<double>(v.size());
+    };
+    std::printf("seed %u: at the glitch re-anchored %d (patience 0) / %d (default), unaligned %d; 20+ frame tracks "
+                "in the last frame %zu / %zu, error mean %.4f / %.4f px, p90 %.3f / %.3f px\n",
+                seed, q.reanchored_at_step, p.reanchored_at_step, p.unaligned_at_step, q.err_last.size(),
+                p.err_last.size(), mean(q.err_last), mean(p.err_last), quantile(q.err_last, 0.9),
+                quantile(p.err_last, 0.9));
+    // Measured (seeds 1, 2): re-anchored 28 / 25 with patience 0, none with
+    // the default, which keeps 48 / 47 anchors through it.
+    ASSERT_GT(q.err_last.size(), 20u);
+    ASSERT_GT(p.err_last.size(), 20u);
+    EXPECT_GT(q.reanchored_at_step, 12) << "the glitch does not make alignments fail: the test would see nothing";
+    EXPECT_LE(p.reanchored_at_step, q.reanchored_at_step / 4);
+    EXPECT_GT(p.unaligned_at_step, q.reanchored_at_step);
+    EXPECT_LE(mean(p.err_last), mean(q.err_last));
   }
 }
 
