@@ -197,10 +197,14 @@ const std::vector<cv::Mat>& Tracker::photometric_reference(const std::vector<cv:
   out->photometric.gain = gain;
   out->photometric.fitted = true;
   if (std::fabs(gain - 1.0) <= config_.gain_compensation_min_change) return prev_pyramid_;
+  // The previous pyramid is not needed past this point (this frame tracks
+  // from the compensated one, and its buffers take the next frame's
+  // pyramid): build the compensated pyramid in its buffers. A pyramid of
+  // their own cost 13.4 MiB per 1616x1232 camera once any frame compensated.
   prev_pyramid_[0].convertTo(compensated_, CV_8U, gain, 0.0);
-  build_pyramid(compensated_, &compensated_pyramid_);
+  build_pyramid(compensated_, &prev_pyramid_);
   out->photometric.compensated = true;
-  return compensated_pyramid_;
+  return prev_pyramid_;
 }
 
 bool Tracker::predict_flow(std::vector<cv::Point2f>* prior) const {

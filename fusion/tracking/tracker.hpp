@@ -72,8 +72,9 @@ class Tracker {
   /// Predicted displacement of every live feature into the next frame
   /// (config_.flow_prior); false when nothing was tracked into the last frame.
   bool predict_flow(std::vector<cv::Point2f>* prior) const;
-  /// The previous pyramid to track from into `pyr`: prev_pyramid_, or the
-  /// previous image times the fitted gain (compensated_pyramid_).
+  /// The previous pyramid to track from into `pyr`: prev_pyramid_, after
+  /// replacing it by the pyramid of the previous image times the fitted gain
+  /// when that gain is applied (prev_pyramid_ is not used after tracking).
   const std::vector<cv::Mat>& photometric_reference(const std::vector<cv::Mat>& pyr, TrackerFrame* out);
   /// Tops up the cells (the emptiest first under config_.max_live_features).
   void detect(const cv::Mat& image, std::vector<Feature>* live, TrackerFrame* out, std::vector<int>* new_indices);
@@ -95,8 +96,7 @@ class Tracker {
   std::vector<cv::Mat> prev_pyramid_;
   bool have_previous_ = false;  ///< prev_pyramid_ holds the previous frame (else only warmed buffers)
   std::vector<cv::Mat> pyramid_;  ///< this frame's; swapped with prev_pyramid_ so buffers are reused
-  cv::Mat compensated_;                         ///< scratch: previous image mapped to this one's brightness
-  std::vector<cv::Mat> compensated_pyramid_;    ///< scratch: its pyramid
+  cv::Mat compensated_;  ///< scratch: previous image mapped to this one's brightness (its pyramid: prev_pyramid_)
   std::vector<Feature> live_;
   std::uint64_t next_id_ = 0;
   TimingClock clock_ = TimingClock::Wall;
