@@ -7,10 +7,10 @@
 #include <numeric>
 
 #include <fmt/format.h>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 
+#include "common/image/decode_gray.hpp"
 #include "fusion/tracking/bearing_ransac.hpp"
 #include "fusion/tracking/select.hpp"
 
@@ -78,9 +78,9 @@ Result<Tracker> Tracker::create(Camera camera, int camera_index, TrackerConfig c
   if (camera_index < 0 || camera_index > 255)
     return fail(fmt::format("tracker: camera index must be in [0, 255], got {}", camera_index));
   if (user_mask.empty() && !config.mask_file.empty()) {
-    user_mask = cv::imread(config.mask_file, cv::IMREAD_GRAYSCALE);
-    if (user_mask.empty())
-      return fail(fmt::format("tracker.mask_file: cannot read '{}' as an image", config.mask_file));
+    auto mask = image::read_gray_file(config.mask_file);
+    if (!mask) return mask.error().context("tracker.mask_file");
+    user_mask = std::move(*mask);
   }
   Tracker t;
   camera.prepare_fast_unprojection();

@@ -47,8 +47,8 @@ struct TrackerConfig {
   /// Pixels within this distance inside the edge of the camera's valid circle
   /// are not used [px] (the dark border of a fisheye is not a corner).
   double circle_margin_px = 8.0;
-  /// Optional mask image file (8-bit, same size as the camera; non-zero =
-  /// usable), e.g. to hide the rig's own body. "" = none.
+  /// Optional mask image file, PNG or JPEG (read as 8-bit grey, same size as
+  /// the camera; non-zero = usable), e.g. to hide the rig's own body. "" = none.
   std::string mask_file;
 
   // --- tracking (pyramidal Lucas-Kanade) ---

@@ -3,10 +3,10 @@
 #include <string>
 
 #include <fmt/format.h>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "common/dataset/dataset.hpp"
+#include "common/image/decode_gray.hpp"
 #include "common/msg/validate.hpp"
 
 namespace omnislam::tracker_service {
@@ -32,14 +32,9 @@ Result<cv::Mat> decode_gray(const msg::Image& image, std::string_view what) {
   }
   if (enc == "png" || enc == "jpeg") {
     if (auto s = dataset::check_image_header(image.data(), enc); !s) return fail(fmt::format("{}: {}", what, s.message()));
-    cv::Mat gray;
-    try {
-      gray = cv::imdecode(cv::Mat(1, static_cast<int>(image.data().size()), CV_8UC1, data),
-                          cv::IMREAD_GRAYSCALE);
-    } catch (const cv::Exception& e) {
-      return fail(fmt::format("{}: {} data does not decode: {}", what, enc, e.what()));
-    }
-    if (gray.empty()) return fail(fmt::format("{}: {} data does not decode", what, enc));
+    auto decoded = image::decode_gray(image.data(), enc);
+    if (!decoded) return fail(fmt::format("{}: {}", what, decoded.message()));
+    cv::Mat gray = std::move(*decoded);
     if (gray.cols != w || gray.rows != h)
       return fail(fmt::format("{}: decoded {} image is {}x{}, the message says {}x{}", what, enc,
                               gray.cols, gray.rows, w, h));

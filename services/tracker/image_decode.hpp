@@ -1,6 +1,6 @@
 // msg::Image -> 8-bit grey cv::Mat, converted once: raw mono8 (no copy of the
 // pixels beyond the message), rgb8 / bgr8 (cvtColor), mono16 (upper 8 bits),
-// and compressed png / jpeg (cv::imdecode to grey). The message is validated
+// and compressed png / jpeg (common/image: the grey pixels cv::imdecode gives). The message is validated
 // first (common/msg/validate.hpp); every error names `what` (the topic).
 #pragma once
 

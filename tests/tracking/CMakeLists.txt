@@ -30,7 +30,7 @@ if(OMNISLAM_WITH_DDS)
   target_include_directories(test_tracker_shell PRIVATE ${PROJECT_SOURCE_DIR})
   target_link_libraries(test_tracker_shell PRIVATE omnislam::test_data)
   target_link_libraries(test_tracker_shell PRIVATE omnislam::tracker_shell nlohmann_json::nlohmann_json
-                        GTest::gtest_main)
+                        GTest::gtest_main ${OpenCV_LIBS})
   gtest_discover_tests(test_tracker_shell PROPERTIES LABELS unit)
 
   # test_tracker_service: omnislam-tracker in its own process == in-process Tracker.
@@ -41,7 +41,7 @@ if(OMNISLAM_WITH_DDS)
     OMNISLAM_DEPLOY_DIR="${PROJECT_SOURCE_DIR}/deploy"
     OMNISLAM_TRACKER="$<TARGET_FILE:omnislam-tracker>")
   target_link_libraries(test_tracker_service PRIVATE omnislam::tracker_shell omnislam::transport
-                        nlohmann_json::nlohmann_json GTest::gtest_main)
+                        nlohmann_json::nlohmann_json GTest::gtest_main ${OpenCV_LIBS})
   add_dependencies(test_tracker_service omnislam-tracker)
   gtest_discover_tests(test_tracker_service PROPERTIES LABELS multiprocess RUN_SERIAL TRUE TIMEOUT 180)
 endif()

@@ -2,7 +2,10 @@
 // Apache-2.0; nuScenes v1.0-mini frame: CC BY-NC-SA 4.0, tests only) and on
 // exact synthetic motion (a real image turned by a known rotation through
 // the camera model: every feature's true new pixel is known).
+#include <filesystem>
 #include <set>
+
+#include <unistd.h>
 
 #include <Eigen/Geometry>
 
@@ -336,6 +339,36 @@ TEST(Tracker, UserMaskHidesTheRigBody) {
   auto bad = Tracker::create(nc.camera, 0, cfg, cv::Mat(10, 10, CV_8UC1, cv::Scalar(255)));
   ASSERT_FALSE(bad);
   EXPECT_NE(bad.message().find("size"), std::string::npos) << bad.message();
+}
+
+// tracker.mask_file is read as grey PNG or JPEG (common/image): the same valid
+// mask as the same pixels handed over in memory; a file that is not an image
+// is an error naming the key and the path.
+TEST(Tracker, MaskFileGivesTheSameMaskAsTheImageInMemory) {
+  const Camera cam(CameraModel(KannalaBrandt<double>(
+                       (KannalaBrandt<double>::VecN() << 150, 150, 159.5, 119.5, -0.02, 0.005, 0, 0).finished())),
+                   320, 240);
+  cv::Mat body(cam.height(), cam.width(), CV_8UC1, cv::Scalar(255));
+  body(cv::Rect(0, cam.height() / 2, cam.width(), cam.height() / 4)).setTo(0);
+  const auto dir = std::filesystem::temp_directory_path() / ("omnislam-mask-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string png = (dir / "body.png").string(), txt = (dir / "body.txt").string();
+  ASSERT_TRUE(cv::imwrite(png, body));
+  std::ofstream(txt) << "no image";
+  TrackerConfig cfg;
+  auto in_memory = Tracker::create(cam, 0, cfg, body);
+  ASSERT_TRUE(in_memory) << in_memory.message();
+  cfg.mask_file = png;
+  auto from_file = Tracker::create(cam, 0, cfg);
+  ASSERT_TRUE(from_file) << from_file.message();
+  EXPECT_EQ(cv::norm(from_file->valid_mask(), in_memory->valid_mask(), cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::countNonZero(from_file->valid_mask()(cv::Rect(0, cam.height() / 2, cam.width(), cam.height() / 4))), 0);
+  cfg.mask_file = txt;
+  auto bad = Tracker::create(cam, 0, cfg);
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.message().find("tracker.mask_file"), std::string::npos) << bad.message();
+  EXPECT_NE(bad.message().find("body.txt"), std::string::npos) << bad.message();
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -1,0 +1,164 @@
+#include "common/image/decode_gray.hpp"
+
+#include <csetjmp>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <vector>
+
+#include <fmt/format.h>
+#include <jpeglib.h>
+#include <png.h>
+
+#include "common/core/limits.hpp"
+
+namespace omnislam::image {
+namespace {
+
+Status check_size(const char* format, std::uint64_t w, std::uint64_t h) {
+  if (w == 0 || h == 0 || w > static_cast<std::uint64_t>(limits::kMaxImageSide) ||
+      h > static_cast<std::uint64_t>(limits::kMaxImageSide))
+    return fail(fmt::format("{} header claims {}x{} px (each side must be 1..{})", format, w, h,
+                            limits::kMaxImageSide));
+  return {};
+}
+
+// ---- PNG: the transformations of OpenCV 4.6 PngDecoder::readData for a
+// one-channel 8-bit destination, in its order.
+struct PngSource {
+  std::span<const std::uint8_t> bytes;
+  std::size_t pos = 0;
+};
+
+struct PngError {
+  char message[200] = "";
+};
+
+void png_read_bytes(png_structp png, png_bytep out, png_size_t n) {
+  auto* src = static_cast<PngSource*>(png_get_io_ptr(png));
+  if (src->bytes.size() - src->pos < n) png_error(png, "the data ends inside the image");
+  std::memcpy(out, src->bytes.data() + src->pos, n);
+  src->pos += n;
+}
+void png_on_error(png_structp png, png_const_charp msg) {
+  auto* e = static_cast<PngError*>(png_get_error_ptr(png));
+  std::snprintf(e->message, sizeof e->message, "%s", msg);
+  png_longjmp(png, 1);
+}
+void png_on_warning(png_structp, png_const_charp) {}
+
+Result<cv::Mat> decode_png(std::span<const std::uint8_t> bytes) {
+  if (bytes.size() < 8 || png_sig_cmp(bytes.data(), 0, 8) != 0) return fail("PNG: no PNG signature");
+  PngError err;
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &err, png_on_error, png_on_warning);
+  if (!png) return fail("PNG: out of memory");
+  png_infop info = png_create_info_struct(png);
+  if (!info) {
+    png_destroy_read_struct(&png, nullptr, nullptr);
+    return fail("PNG: out of memory");
+  }
+  PngSource src{bytes, 0};
+  png_set_read_fn(png, &src, png_read_bytes);
+  cv::Mat gray;  // declared before setjmp: assigned once, before anything can jump
+  std::vector<png_bytep> rows;
+  Status status;
+  if (setjmp(png_jmpbuf(png)) == 0) {
+    png_read_info(png, info);
+    png_uint_32 w = 0, h = 0;
+    int bit_depth = 0, color_type = 0;
+    png_get_IHDR(png, info, &w, &h, &bit_depth, &color_type, nullptr, nullptr, nullptr);
+    status = check_size("PNG", w, h);
+    if (status) {
+      gray.create(static_cast<int>(h), static_cast<int>(w), CV_8UC1);
+      if (bit_depth == 16) png_set_strip_16(png);
+      png_set_strip_alpha(png);
+      if (color_type == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(png);
+      if ((color_type & PNG_COLOR_MASK_COLOR) == 0 && bit_depth < 8) png_set_expand_gray_1_2_4_to_8(png);
+      png_set_rgb_to_gray(png, 1, 0.299, 0.587);
+      png_set_interlace_handling(png);
+      png_read_update_info(png, info);
+      if (png_get_rowbytes(png, info) != static_cast<png_size_t>(w)) png_error(png, "unexpected row size after conversion");
+      rows.resize(h);
+      for (png_uint_32 y = 0; y < h; ++y) rows[y] = gray.ptr<std::uint8_t>(static_cast<int>(y));
+      png_read_image(png, rows.data());
+      png_read_end(png, nullptr);
+    }
+  } else {
+    status = fail(fmt::format("PNG data does not decode: {}", err.message));
+  }
+  png_destroy_read_struct(&png, &info, nullptr);
+  if (!status) return status.error();
+  return gray;
+}
+
+// ---- JPEG: libjpeg with JCS_GRAYSCALE output (as OpenCV 4.6 JpegDecoder
+// for a one-channel destination and a source that is not CMYK).
+struct JpegError {
+  jpeg_error_mgr mgr;
+  std::jmp_buf jump;
+  char message[JMSG_LENGTH_MAX] = "";
+};
+
+void jpeg_on_error(j_common_ptr cinfo) {
+  auto* e = reinterpret_cast<JpegError*>(cinfo->err);
+  (*cinfo->err->format_message)(cinfo, e->message);
+  std::longjmp(e->jump, 1);
+}
+void jpeg_on_message(j_common_ptr, int) {}
+
+Result<cv::Mat> decode_jpeg(std::span<const std::uint8_t> bytes) {
+  if (bytes.size() < 3 || bytes[0] != 0xFF || bytes[1] != 0xD8) return fail("JPEG: no start-of-image marker");
+  jpeg_decompress_struct cinfo{};
+  JpegError err{};
+  cinfo.err = jpeg_std_error(&err.mgr);
+  err.mgr.error_exit = jpeg_on_error;
+  err.mgr.emit_message = jpeg_on_message;
+  cv::Mat gray;
+  Status status;
+  if (setjmp(err.jump) == 0) {
+    jpeg_create_decompress(&cinfo);
+    jpeg_mem_src(&cinfo, bytes.data(), static_cast<unsigned long>(bytes.size()));
+    jpeg_read_header(&cinfo, TRUE);
+    status = check_size("JPEG", cinfo.image_width, cinfo.image_height);
+    if (status && cinfo.num_components == 4) status = fail("JPEG: CMYK images are not supported");
+    if (status) {
+      cinfo.out_color_space = JCS_GRAYSCALE;
+      cinfo.out_color_components = 1;
+      jpeg_start_decompress(&cinfo);
+      gray.create(static_cast<int>(cinfo.output_height), static_cast<int>(cinfo.output_width), CV_8UC1);
+      while (cinfo.output_scanline < cinfo.output_height) {
+        JSAMPROW row = gray.ptr<std::uint8_t>(static_cast<int>(cinfo.output_scanline));
+        jpeg_read_scanlines(&cinfo, &row, 1);
+      }
+      jpeg_finish_decompress(&cinfo);
+    }
+  } else {
+    status = fail(fmt::format("JPEG data does not decode: {}", err.message));
+  }
+  jpeg_destroy_decompress(&cinfo);
+  if (!status) return status.error();
+  return gray;
+}
+
+}  // namespace
+
+Result<cv::Mat> decode_gray(std::span<const std::uint8_t> bytes, std::string_view encoding) {
+  if (encoding == "png") return decode_png(bytes);
+  if (encoding == "jpeg") return decode_jpeg(bytes);
+  return fail(fmt::format("image encoding '{}': expected png or jpeg", encoding));
+}
+
+Result<cv::Mat> read_gray_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return fail(fmt::format("{}: cannot open", path));
+  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const bool png = bytes.size() >= 8 && png_sig_cmp(bytes.data(), 0, 8) == 0;
+  const bool jpeg = bytes.size() >= 3 && bytes[0] == 0xFF && bytes[1] == 0xD8;
+  if (!png && !jpeg) return fail(fmt::format("{}: not a PNG or JPEG file", path));
+  auto gray = decode_gray(bytes, png ? "png" : "jpeg");
+  if (!gray) return gray.error().context(path);
+  return gray;
+}
+
+}  // namespace omnislam::image
