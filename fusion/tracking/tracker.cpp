@@ -9,10 +9,10 @@
 #include <Eigen/SVD>
 
 #include <fmt/format.h>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 
+#include "common/image/decode_gray.hpp"
 #include "fusion/tracking/bearing_ransac.hpp"
 #include "fusion/tracking/select.hpp"
 
@@ -80,9 +80,9 @@ Result<Tracker> Tracker::create(Camera camera, int camera_index, TrackerConfig c
   if (camera_index < 0 || camera_index > 255)
     return fail(fmt::format("tracker: camera index must be in [0, 255], got {}", camera_index));
   if (user_mask.empty() && !config.mask_file.empty()) {
-    user_mask = cv::imread(config.mask_file, cv::IMREAD_GRAYSCALE);
-    if (user_mask.empty())
-      return fail(fmt::format("tracker.mask_file: cannot read '{}' as an image", config.mask_file));
+    auto mask = image::read_gray_file(config.mask_file);
+    if (!mask) return mask.error().context("tracker.mask_file");
+    user_mask = std::move(*mask);
   }
   Tracker t;
   camera.prepare_fast_unprojection();
@@ -200,10 +200,14 @@ const std::vector<cv::Mat>& Tracker::photometric_reference(const std::vector<cv:
   out->photometric.gain = gain;
   out->photometric.fitted = true;
   if (std::fabs(gain - 1.0) <= config_.gain_compensation_min_change) return prev_pyramid_;
+  // The previous pyramid is not needed past this point (this frame tracks
+  // from the compensated one, and its buffers take the next frame's
+  // pyramid): build the compensated pyramid in its buffers. A pyramid of
+  // their own cost 13.4 MiB per 1616x1232 camera once any frame compensated.
   prev_pyramid_[0].convertTo(compensated_, CV_8U, gain, 0.0);
-  build_pyramid(compensated_, &compensated_pyramid_);
+  build_pyramid(compensated_, &prev_pyramid_);
   out->photometric.compensated = true;
-  return compensated_pyramid_;
+  return prev_pyramid_;
 }
 
 bool Tracker::predict_flow(std::vector<cv::Point2f>* prior) const {
