@@ -424,7 +424,7 @@ void Tracker::update_anchors(const cv::Mat& image, const std::vector<Feature>& l
     it = alive ? std::next(it) : anchors_.erase(it);
   }
   for (const auto& f : live) {
-    if (f.age != 0 || anchors_.count(f.id)) continue;
+    if (f.age != 0) continue;  // detected in this frame: a new id, no anchor yet
     AnchorPatch patch;
     if (patch.create(image, cv::Point2f(f.u, f.v), config_.anchor_window_px)) anchors_.emplace(f.id, std::move(patch));
   }
