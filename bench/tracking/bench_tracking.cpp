@@ -374,10 +374,8 @@ int main(int argc, char** argv) {
     cfg.klt_window_px = 21;
     rows.push_back(run("1616x1232 win 21", cam, frames, n, cfg, repeats));
     cfg = TrackerConfig{};
-    cfg.anchor_refinement = true;
-    rows.push_back(run("1616x1232 anchor_refinement", cam, frames, n, cfg, repeats));
-    cfg.fb_threshold_px = 0;
-    rows.push_back(run("1616x1232 anchor_refinement without forward-backward", cam, frames, n, cfg, repeats));
+    cfg.anchor_refinement = false;
+    rows.push_back(run("1616x1232 without anchor_refinement", cam, frames, n, cfg, repeats));
     cfg = TrackerConfig{};
     cfg.klt_iterations = 30;
     cfg.klt_epsilon_px = 0.01;
@@ -426,10 +424,8 @@ int main(int argc, char** argv) {
     }
     {
       TrackerConfig c;
-      c.anchor_refinement = true;
-      cases.emplace_back("anchor_refinement", c);
-      c.fb_threshold_px = 0;
-      cases.emplace_back("anchor_refinement, no forward-backward check", c);
+      c.anchor_refinement = false;
+      cases.emplace_back("without anchor_refinement", c);
     }
     for (const auto& [label, c] : cases) klt.push_back(run(label, cam, frames, n, c, repeats, &warps));
     std::printf("[K] KLT configurations at 1616x1232, one core, ratios against the first row (same run):\n");
@@ -461,10 +457,8 @@ int main(int argc, char** argv) {
     cfg.gain_compensation = false;
     rows.push_back(run("640x640 Theta S without gain_compensation", cam, frames, n, cfg, repeats));
     cfg = TrackerConfig{};
-    cfg.anchor_refinement = true;
-    rows.push_back(run("640x640 Theta S anchor_refinement", cam, frames, n, cfg, repeats));
-    cfg.fb_threshold_px = 0;
-    rows.push_back(run("640x640 Theta S anchor_refinement without forward-backward", cam, frames, n, cfg, repeats));
+    cfg.anchor_refinement = false;
+    rows.push_back(run("640x640 Theta S without anchor_refinement", cam, frames, n, cfg, repeats));
     cfg = TrackerConfig{};
     cfg.klt_iterations = 30;
     cfg.klt_epsilon_px = 0.01;

@@ -27,14 +27,43 @@ inline bool inside(const cv::Mat& image, double x, double y) {
 }  // namespace
 
 bool AnchorPatch::create(const cv::Mat& image, cv::Point2f at, int side) {
+  return capture(image, at, side) && prepare();
+}
+
+bool AnchorPatch::capture(const cv::Mat& image, cv::Point2f at, int side) {
   side_ = 0;
+  captured_side_ = 0;
   const int h = side / 2;
   const int wide = side + 2;  // one more pixel each side for the central differences
   if (!inside(image, at.x - h - 1, at.y - h - 1) || !inside(image, at.x + h + 1, at.y + h + 1)) return false;
-  std::vector<float> raw(static_cast<std::size_t>(wide) * wide);
+  raw_.resize(static_cast<std::size_t>(wide) * wide);
+  if (at.x == std::floor(at.x) && at.y == std::floor(at.y)) {
+    // A corner at a pixel (detection): the bilinear weights are 0, so the
+    // samples are the pixels themselves.
+    const int x0 = static_cast<int>(at.x) - h - 1, y0 = static_cast<int>(at.y) - h - 1;
+    for (int y = 0; y < wide; ++y) {
+      const std::uint8_t* row = image.ptr<std::uint8_t>(y0 + y) + x0;
+      for (int x = 0; x < wide; ++x) raw_[y * wide + x] = row[x];
+    }
+    captured_side_ = side;
+    return true;
+  }
   for (int y = -h - 1; y <= h + 1; ++y)
     for (int x = -h - 1; x <= h + 1; ++x)
-      raw[(y + h + 1) * wide + (x + h + 1)] = bilinear(image, at.x + x, at.y + y);
+      raw_[(y + h + 1) * wide + (x + h + 1)] = bilinear(image, at.x + x, at.y + y);
+  captured_side_ = side;
+  return true;
+}
+
+bool AnchorPatch::prepare() {
+  if (side_ > 0) return true;
+  if (captured_side_ == 0) return false;
+  const int side = captured_side_;
+  captured_side_ = 0;  // one attempt: an unusable patch stays unusable
+  const std::vector<float> raw = std::move(raw_);
+  raw_ = {};
+  const int h = side / 2;
+  const int wide = side + 2;
   const std::size_t n = static_cast<std::size_t>(side) * side;
   std::vector<float> t(n), gx(n), gy(n);
   for (int y = 0; y < side; ++y)
@@ -77,12 +106,14 @@ bool AnchorPatch::create(const cv::Mat& image, cv::Point2f at, int side) {
   Eigen::Matrix<double, 6, 6> hessian = Eigen::Matrix<double, 6, 6>::Zero();
   for (std::size_t i = 0; i < n; ++i) {
     const Eigen::Map<const Eigen::Matrix<double, 6, 1>> s(&sd[6 * i]);
-    hessian.noalias() += s * s.transpose();
+    hessian.selfadjointView<Eigen::Lower>().rankUpdate(s);
   }
+  hessian = hessian.selfadjointView<Eigen::Lower>();
   // Relative to the translation block, so the test does not depend on the
   // template's contrast: an edge (one gradient direction) fails here.
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(hessian);
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig_t(hessian.bottomRightCorner<2, 2>());
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(hessian, Eigen::EigenvaluesOnly);
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig_t(hessian.bottomRightCorner<2, 2>(),
+                                                             Eigen::EigenvaluesOnly);
   if (eig.info() != Eigen::Success || !(eig_t.eigenvalues()(0) > 1e-3 * eig_t.eigenvalues()(1)) ||
       !(eig.eigenvalues()(0) > 1e-9 * eig.eigenvalues()(5)))
     return false;

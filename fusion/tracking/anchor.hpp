@@ -29,7 +29,18 @@ class AnchorPatch {
   /// false when the patch (plus its one-pixel gradient border) leaves the
   /// image, has no texture (its grey-level standard deviation < 1), or its
   /// gradients do not constrain all six warp parameters.
+  /// = capture() + prepare().
   bool create(const cv::Mat& image, cv::Point2f at, int side);
+  /// The cheap half of create(): only samples the patch (false when it leaves
+  /// the image). The precomputation waits for prepare(), so a feature that is
+  /// lost before its first alignment (about half of the new corners at 6 Hz
+  /// on a full-size camera) never pays for it.
+  bool capture(const cv::Mat& image, cv::Point2f at, int side);
+  /// Precomputes the alignment from the captured patch, once; false when the
+  /// patch is unusable (no texture, or an edge: see create()), also on later
+  /// calls. align() requires a prepared patch.
+  bool prepare();
+  bool prepared() const { return side_ > 0; }
 
   struct Fit {
     bool converged = false;   ///< the last update moved the centre by < 0.01 px
@@ -55,7 +66,9 @@ class AnchorPatch {
   /// The patch warped by (A, t) lies inside `image` (bilinear support included).
   bool inside_warp(const cv::Mat& image, const Eigen::Matrix2d& A, const Eigen::Vector2d& t) const;
 
-  int side_ = 0;
+  int side_ = 0;           ///< > 0 once prepared
+  int captured_side_ = 0;  ///< > 0 while `raw_` holds a captured patch not yet prepared
+  std::vector<float> raw_;  ///< the captured (side + 2)^2 samples, until prepare()
   std::vector<float> template_;  ///< zero mean, unit standard deviation, row-major side x side
   std::vector<float> sd_;        ///< steepest-descent images, 6 per pixel, projected off {1, template}
   Eigen::Matrix<double, 6, 6> h_inv_ = Eigen::Matrix<double, 6, 6>::Zero();

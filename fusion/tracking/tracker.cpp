@@ -289,7 +289,10 @@ void Tracker::track(const std::vector<cv::Mat>& prev_pyr, const std::vector<cv::
     for (std::size_t k = 0; k < live_.size(); ++k) cur_pts[k] = prev_pts[k] + prior[k];
     cv::calcOpticalFlowPyrLK(prev_pyr, pyr, prev_pts, cur_pts, status, err, win, levels, crit,
                              cv::OPTFLOW_USE_INITIAL_FLOW, 1e-4);
-    if (fb) {
+    if (fb && config_.flow_prior_backward_from_scratch) {
+      cv::calcOpticalFlowPyrLK(pyr, prev_pyr, cur_pts, back_pts, back_status, err, win, config_.pyramid_levels,
+                               crit, 0, 1e-4);
+    } else if (fb) {
       back_pts.resize(live_.size());
       for (std::size_t k = 0; k < live_.size(); ++k) back_pts[k] = cur_pts[k] - prior[k];
       cv::calcOpticalFlowPyrLK(pyr, prev_pyr, cur_pts, back_pts, back_status, err, win, levels, crit,
@@ -386,7 +389,9 @@ void Tracker::refine_against_anchor(const cv::Mat& image, std::uint64_t id, cv::
                                     TrackerCounts* counts) {
   const cv::Point2f klt = *position;
   auto it = anchors_.find(id);
-  if (it != anchors_.end()) {
+  // An anchor is prepared at its first alignment (AnchorPatch::capture); one
+  // that turns out unusable (no texture, an edge) is as if there was none.
+  if (it != anchors_.end() && it->second.prepare()) {
     AnchorPatch& anchor = it->second;
     const AnchorPatch::Fit fit = anchor.align(image, klt, config_.anchor_iterations);
     const Eigen::JacobiSVD<Eigen::Matrix2d> svd(fit.A);
@@ -410,7 +415,7 @@ void Tracker::refine_against_anchor(const cv::Mat& image, std::uint64_t id, cv::
   // No anchor yet, or the alignment failed too often: keep KLT's position, anchor there.
   ++counts->reanchored;
   AnchorPatch fresh;
-  if (fresh.create(image, klt, config_.anchor_window_px)) anchors_[id] = std::move(fresh);
+  if (fresh.capture(image, klt, config_.anchor_window_px)) anchors_[id] = std::move(fresh);
   else anchors_.erase(id);
 }
 
@@ -426,7 +431,7 @@ void Tracker::update_anchors(const cv::Mat& image, const std::vector<Feature>& l
   for (const auto& f : live) {
     if (f.age != 0) continue;  // detected in this frame: a new id, no anchor yet
     AnchorPatch patch;
-    if (patch.create(image, cv::Point2f(f.u, f.v), config_.anchor_window_px)) anchors_.emplace(f.id, std::move(patch));
+    if (patch.capture(image, cv::Point2f(f.u, f.v), config_.anchor_window_px)) anchors_.emplace(f.id, std::move(patch));
   }
 }
 

@@ -45,6 +45,7 @@ const Setters& setters() {
       {"fb_levels", field<int>(&TrackerConfig::fb_levels)},
       {"flow_prior", field<bool>(&TrackerConfig::flow_prior)},
       {"flow_prior_levels", field<int>(&TrackerConfig::flow_prior_levels)},
+      {"flow_prior_backward_from_scratch", field<bool>(&TrackerConfig::flow_prior_backward_from_scratch)},
       {"anchor_refinement", field<bool>(&TrackerConfig::anchor_refinement)},
       {"anchor_window_px", field<int>(&TrackerConfig::anchor_window_px)},
       {"anchor_iterations", field<int>(&TrackerConfig::anchor_iterations)},

@@ -78,14 +78,20 @@ struct TrackerConfig {
   /// takes the median displacement of the tracks in its 3x3 grid cells (else
   /// of all tracks). The backward pass of the forward-backward check starts
   /// symmetrically (the new position minus the predicted displacement) on as
-  /// many levels. Tracks that fail this way (KLT or the check) are tracked
-  /// again as without a prior, so a wrong prediction costs time, not tracks.
+  /// many levels. A track that fails this way (KLT or the check) is lost, as
+  /// without a prior.
   /// false = every track from scratch on the full pyramid (fb_levels applies).
   bool flow_prior = false;
   /// Pyramid levels above the full image searched around the prediction
   /// (0 .. pyramid_levels). Each level is ~a quarter of the forward and
   /// backward KLT cost of the full pyramid.
   int flow_prior_levels = 0;
+  /// With flow_prior: the backward pass of the forward-backward check tracks
+  /// from scratch on the full pyramid, as without a prior, instead of
+  /// symmetrically around the prediction: only the forward pass is cheaper,
+  /// and the check is as strong as without a prior (a backward track started
+  /// near the right answer tends to confirm it).
+  bool flow_prior_backward_from_scratch = false;
 
   // --- anchored refinement (fusion/tracking/anchor.hpp) ---
   /// After KLT (and the forward-backward check), align each track's first
@@ -94,7 +100,7 @@ struct TrackerConfig {
   /// position: frame-to-frame errors then do not add up over the track's
   /// life. A track whose alignment fails a check below keeps its KLT position
   /// and is re-anchored there (its patch is sampled again from this image).
-  bool anchor_refinement = false;
+  bool anchor_refinement = true;
   /// Side of the anchor patch [px] (odd).
   int anchor_window_px = 15;
   /// Most alignment iterations per track and frame (it stops when the centre

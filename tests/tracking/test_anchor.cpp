@@ -209,10 +209,11 @@ ZoomRun run_zoom(TrackerConfig cfg, unsigned seed, const std::function<double(in
 // KLT alone accumulates its per-frame errors, the anchored tracks do not.
 TEST(AnchorRefinement, TracksDoNotDriftOverAZoom) {
   const auto constant = [](int) { return 1.0; };
-  TrackerConfig on;
-  on.anchor_refinement = true;
+  TrackerConfig on, off;
+  ASSERT_TRUE(on.anchor_refinement) << "the default";
+  off.anchor_refinement = false;
   for (unsigned seed : {1u, 2u, 3u}) {
-    const ZoomRun plain = run_zoom(TrackerConfig{}, seed, constant), anchor = run_zoom(on, seed, constant);
+    const ZoomRun plain = run_zoom(off, seed, constant), anchor = run_zoom(on, seed, constant);
     const double p50_plain = quantile(plain.err_last, 0.5), p50_anchor = quantile(anchor.err_last, 0.5);
     const double p90_plain = quantile(plain.err_last, 0.9), p90_anchor = quantile(anchor.err_last, 0.9);
     const double max_anchor = quantile(anchor.err_last, 1.0);
@@ -240,7 +241,7 @@ TEST(AnchorRefinement, TracksDoNotDriftOverAZoom) {
 TEST(AnchorRefinement, AnExposureGlitchDoesNotCostTheAnchorsWithPatience) {
   const auto glitch = [](int k) { return k == 20 || k == 21 ? 2.0 : 1.0; };
   TrackerConfig patient, impatient;
-  patient.anchor_refinement = impatient.anchor_refinement = true;
+  ASSERT_TRUE(patient.anchor_refinement) << "the default";
   impatient.anchor_patience_frames = 0;
   ASSERT_GE(patient.anchor_patience_frames, 2) << "the default patience must cover a two-frame glitch";
   for (unsigned seed : {1u, 2u}) {
@@ -267,10 +268,10 @@ TEST(AnchorRefinement, AnExposureGlitchDoesNotCostTheAnchorsWithPatience) {
 }
 
 TEST(AnchorRefinement, ConfigIsValidatedAndReadFromYaml) {
-  auto c = TrackerConfig::from_yaml("tracker: {anchor_refinement: true, anchor_window_px: 21, anchor_min_zncc: 0.9}",
+  auto c = TrackerConfig::from_yaml("tracker: {anchor_refinement: false, anchor_window_px: 21, anchor_min_zncc: 0.9}",
                                     "test");
   ASSERT_TRUE(c) << c.message();
-  EXPECT_TRUE(c->anchor_refinement);
+  EXPECT_FALSE(c->anchor_refinement) << "the off switch (on by default)";
   EXPECT_EQ(c->anchor_window_px, 21);
   EXPECT_DOUBLE_EQ(c->anchor_min_zncc, 0.9);
   struct Bad {

@@ -62,6 +62,11 @@ TrackRun track(const Camera& camera, const Rendered& r, bool compensation) {
   TrackerConfig cfg;
   cfg.gain_compensation = compensation;
   cfg.default_quota = 100000;
+  // KLT under the compensation: the anchored refinement (on by default) is
+  // gain invariant by construction and has its exposure test in
+  // test_anchor.cpp; with it, a track whose alignment passes in one run and
+  // not in the other differs by up to anchor_max_shift_px between the runs.
+  cfg.anchor_refinement = false;
   auto tr = Tracker::create(camera, 0, cfg);
   EXPECT_TRUE(tr) << tr.message();
   TrackRun run;

@@ -159,7 +159,7 @@ int main(int argc, char** argv) {
     s->tracked += c.tracked, s->detected += c.detected;
   };
   std::vector<double> ours_ms, ref_ms, klt_ours_ms, klt_ref_ms;
-  std::vector<double> pyr_ms, ransac_ms, detect_ms, orb_ms;  // ours per stage
+  std::vector<double> pyr_ms, ransac_ms, detect_ms, orb_ms, anchor_ms;  // ours per stage
   std::vector<double> first_ms;                              // ours, frames 0, 1, 2 (start-up)
   std::vector<int> live;  // live features carried into frame k (the reference tracks as many)
   for (std::size_t k = 0; k < images.size(); ++k) {
@@ -180,8 +180,6 @@ int main(int argc, char** argv) {
       add(&cmp_sum, g->counts);
     }
     if (f && k > 0) add(&ours_sum, f->counts);
-    {
-    }
     if (!f) {
       std::cerr << "omnislam-tracker-reference: frame " << k << ": " << f.message() << "\n";
       return 1;
@@ -195,6 +193,7 @@ int main(int argc, char** argv) {
     ransac_ms.push_back(f->timings.ransac_ms);
     detect_ms.push_back(f->timings.detect_ms);
     orb_ms.push_back(f->timings.orb_ms);
+    anchor_ms.push_back(f->timings.anchor_ms);
   }
 
   const cv::Size win(cfg.klt_window_px, cfg.klt_window_px);
@@ -252,6 +251,8 @@ int main(int argc, char** argv) {
               nearest_rank(ransac_ms, 90));
   std::printf("  %-46s %8.2f %8.2f\n", "ours detection", nearest_rank(detect_ms, 50), nearest_rank(detect_ms, 90));
   std::printf("  %-46s %8.2f %8.2f\n", "ours ORB", nearest_rank(orb_ms, 50), nearest_rank(orb_ms, 90));
+  std::printf("  %-46s %8.2f %8.2f\n", "ours anchored refinement", nearest_rank(anchor_ms, 50),
+              nearest_rank(anchor_ms, 90));
   std::printf("  %-46s %8.2f %8.2f\n", "reference (pyramid + FAST + KLT) total", ref, nearest_rank(ref_ms, 90));
   std::printf("  %-46s %8.2f %8.2f\n", "reference KLT (one direction)", nearest_rank(klt_ref_ms, 50),
               nearest_rank(klt_ref_ms, 90));
