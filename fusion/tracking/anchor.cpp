@@ -137,7 +137,8 @@ bool AnchorPatch::inside_warp(const cv::Mat& image, const Eigen::Matrix2d& A, co
   return true;
 }
 
-AnchorPatch::Fit AnchorPatch::align(const cv::Mat& image, cv::Point2f initial, int max_iterations) const {
+AnchorPatch::Fit AnchorPatch::align(const cv::Mat& image, cv::Point2f initial, int max_iterations,
+                                    double epsilon_px) const {
   Fit fit;
   fit.position = initial;
   if (side_ == 0) return fit;
@@ -183,8 +184,8 @@ AnchorPatch::Fit AnchorPatch::align(const cv::Mat& image, cv::Point2f initial, i
     A = A * dA_inv;
     t = t_new;
     fit.iterations = it + 1;
-    if (moved < 0.01) {
-      // The correlation was measured before this last (< 0.01 px) step.
+    if (moved < epsilon_px) {
+      // The correlation was measured before this last (< epsilon_px) step.
       fit.converged = true;
       break;
     }

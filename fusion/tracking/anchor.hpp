@@ -43,7 +43,7 @@ class AnchorPatch {
   bool prepared() const { return side_ > 0; }
 
   struct Fit {
-    bool converged = false;   ///< the last update moved the centre by < 0.01 px
+    bool converged = false;   ///< the last update moved the centre by < epsilon_px
     int iterations = 0;
     double zncc = -1;         ///< normalised correlation before the last step, -1..1 (-1 = not evaluated)
     cv::Point2f position;     ///< where the patch centre lies in `image`
@@ -51,7 +51,7 @@ class AnchorPatch {
   };
   /// Aligns the patch to `image` starting at `initial` with the current A.
   /// The result is not stored: accept() it when it passes the caller's checks.
-  Fit align(const cv::Mat& image, cv::Point2f initial, int max_iterations) const;
+  Fit align(const cv::Mat& image, cv::Point2f initial, int max_iterations, double epsilon_px = 0.01) const;
   void accept(const Fit& fit) {
     A_ = fit.A;
     failures_ = 0;

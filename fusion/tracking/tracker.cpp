@@ -393,7 +393,7 @@ void Tracker::refine_against_anchor(const cv::Mat& image, std::uint64_t id, cv::
   // that turns out unusable (no texture, an edge) is as if there was none.
   if (it != anchors_.end() && it->second.prepare()) {
     AnchorPatch& anchor = it->second;
-    const AnchorPatch::Fit fit = anchor.align(image, klt, config_.anchor_iterations);
+    const AnchorPatch::Fit fit = anchor.align(image, klt, config_.anchor_iterations, config_.anchor_epsilon_px);
     const Eigen::JacobiSVD<Eigen::Matrix2d> svd(fit.A);
     const double s_max = svd.singularValues()(0), s_min = svd.singularValues()(1);
     const double dx = fit.position.x - klt.x, dy = fit.position.y - klt.y;

@@ -49,6 +49,7 @@ const Setters& setters() {
       {"anchor_refinement", field<bool>(&TrackerConfig::anchor_refinement)},
       {"anchor_window_px", field<int>(&TrackerConfig::anchor_window_px)},
       {"anchor_iterations", field<int>(&TrackerConfig::anchor_iterations)},
+      {"anchor_epsilon_px", field<double>(&TrackerConfig::anchor_epsilon_px)},
       {"anchor_min_zncc", field<double>(&TrackerConfig::anchor_min_zncc)},
       {"anchor_max_shift_px", field<double>(&TrackerConfig::anchor_max_shift_px)},
       {"anchor_max_scale", field<double>(&TrackerConfig::anchor_max_scale)},
@@ -110,6 +111,8 @@ Status TrackerConfig::validate() const {
                                                border_margin_px, anchor_window_px));
   if (anchor_iterations < 1 || anchor_iterations > 100)
     return bad("anchor_iterations", fmt::format("must be in [1, 100], got {}", anchor_iterations));
+  if (!(anchor_epsilon_px > 0 && anchor_epsilon_px <= 1))
+    return bad("anchor_epsilon_px", fmt::format("must be in (0, 1] px, got {}", anchor_epsilon_px));
   if (!(anchor_min_zncc >= -1.0 && anchor_min_zncc <= 1.0))
     return bad("anchor_min_zncc", fmt::format("must be in [-1, 1], got {}", anchor_min_zncc));
   if (!(anchor_max_shift_px > 0.0 && std::isfinite(anchor_max_shift_px)))

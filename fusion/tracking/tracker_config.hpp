@@ -104,8 +104,13 @@ struct TrackerConfig {
   /// Side of the anchor patch [px] (odd).
   int anchor_window_px = 15;
   /// Most alignment iterations per track and frame (it stops when the centre
-  /// moves < 0.01 px; not converged = failed).
+  /// moves < anchor_epsilon_px; not converged = failed).
   int anchor_iterations = 10;
+  /// The alignment has converged when an update moves the centre by less
+  /// than this [px]. 0.03 (KLT's klt_epsilon_px) saves ~15 % of the
+  /// alignment's cost at full size, same poses there, but the 300 m loop at
+  /// x0.25 was not as good (docs/tracker.md).
+  double anchor_epsilon_px = 0.01;
   /// Smallest normalised cross-correlation of the aligned patch with its
   /// anchor [-1..1].
   double anchor_min_zncc = 0.85;

@@ -282,6 +282,7 @@ TEST(AnchorRefinement, ConfigIsValidatedAndReadFromYaml) {
                        Bad{"tracker: {anchor_window_px: 61}", "anchor_window_px"},
                        Bad{"tracker: {anchor_window_px: 41, border_margin_px: 20, orb_enabled: false}", "anchor_window_px"},
                        Bad{"tracker: {anchor_iterations: 0}", "anchor_iterations"},
+                       Bad{"tracker: {anchor_epsilon_px: 0}", "anchor_epsilon_px"},
                        Bad{"tracker: {anchor_min_zncc: 1.5}", "anchor_min_zncc"},
                        Bad{"tracker: {anchor_max_shift_px: 0}", "anchor_max_shift_px"},
                        Bad{"tracker: {anchor_max_scale: 1.0}", "anchor_max_scale"}}) {
