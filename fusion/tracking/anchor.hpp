@@ -33,14 +33,14 @@ class AnchorPatch {
   bool create(const cv::Mat& image, cv::Point2f at, int side);
   /// The cheap half of create(): only samples the patch (false when it leaves
   /// the image). The precomputation waits for prepare(), so a feature that is
-  /// lost before its first alignment (about half of the new corners at 6 Hz
-  /// on a full-size camera) never pays for it.
+  /// lost before its first alignment (at 6 Hz on a full-size camera the
+  /// forward-backward check drops ~370 of ~780 tracks per frame, most of the
+  /// ~450 corners detected per frame are new ones) never pays for it.
   bool capture(const cv::Mat& image, cv::Point2f at, int side);
   /// Precomputes the alignment from the captured patch, once; false when the
   /// patch is unusable (no texture, or an edge: see create()), also on later
   /// calls. align() requires a prepared patch.
   bool prepare();
-  bool prepared() const { return side_ > 0; }
 
   struct Fit {
     bool converged = false;   ///< the last update moved the centre by < epsilon_px
