@@ -75,6 +75,7 @@ double quantile(std::vector<double> v, double q) {
 }
 
 TEST(AnchorPatch, AlignsToAnAffineWarpUnderAGainAndOffset) {
+  OMNISLAM_NEEDS_TEST_DATA();  // a nuScenes image
   const cv::Mat img = smooth_front();
   const Eigen::Vector2d c(img.cols / 2.0, img.rows / 2.0);
   struct Case {
@@ -118,6 +119,7 @@ TEST(AnchorPatch, AlignsToAnAffineWarpUnderAGainAndOffset) {
 }
 
 TEST(AnchorPatch, RefusesFlatPatchesEdgesAndTheBorder) {
+  OMNISLAM_NEEDS_TEST_DATA();  // a nuScenes image
   cv::Mat flat(100, 100, CV_8UC1, cv::Scalar(128));
   AnchorPatch p;
   EXPECT_FALSE(p.create(flat, cv::Point2f(50, 50), 15)) << "flat";
@@ -208,6 +210,7 @@ ZoomRun run_zoom(TrackerConfig cfg, unsigned seed, const std::function<double(in
 
 // KLT alone accumulates its per-frame errors, the anchored tracks do not.
 TEST(AnchorRefinement, TracksDoNotDriftOverAZoom) {
+  OMNISLAM_NEEDS_TEST_DATA();  // a nuScenes image
   const auto constant = [](int) { return 1.0; };
   TrackerConfig on, off;
   ASSERT_TRUE(on.anchor_refinement) << "the default";
@@ -239,6 +242,7 @@ TEST(AnchorRefinement, TracksDoNotDriftOverAZoom) {
 // through it; re-anchored at the first failure (patience 0) they lose their
 // drift-free history there.
 TEST(AnchorRefinement, AnExposureGlitchDoesNotCostTheAnchorsWithPatience) {
+  OMNISLAM_NEEDS_TEST_DATA();  // a nuScenes image
   const auto glitch = [](int k) { return k == 20 || k == 21 ? 2.0 : 1.0; };
   TrackerConfig patient, impatient;
   ASSERT_TRUE(patient.anchor_refinement) << "the default";
