@@ -49,9 +49,11 @@ class AnchorPatch {
     cv::Point2f position;     ///< where the patch centre lies in `image`
     Eigen::Matrix2d A = Eigen::Matrix2d::Identity();  ///< the warp's linear part at the result
   };
-  /// Aligns the patch to `image` starting at `initial` with the current A.
+  /// Aligns the patch to `image` starting at `initial` with the current A,
+  /// until a step moves the centre by < `epsilon_px` (converged) or after
+  /// `max_iterations` (TrackerConfig::anchor_iterations / anchor_epsilon_px).
   /// The result is not stored: accept() it when it passes the caller's checks.
-  Fit align(const cv::Mat& image, cv::Point2f initial, int max_iterations, double epsilon_px = 0.01) const;
+  Fit align(const cv::Mat& image, cv::Point2f initial, int max_iterations, double epsilon_px) const;
   void accept(const Fit& fit) {
     A_ = fit.A;
     failures_ = 0;

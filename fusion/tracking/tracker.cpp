@@ -267,12 +267,16 @@ void Tracker::track(const std::vector<cv::Mat>& prev_pyr, const std::vector<cv::
   const bool fb = config_.fb_threshold_px > 0;
   std::vector<float> err;
   std::vector<cv::Point2f> prior;
+  // The backward pass of the check from scratch on the full pyramid.
+  const auto backward_from_scratch = [&] {
+    cv::calcOpticalFlowPyrLK(pyr, prev_pyr, cur_pts, back_pts, back_status, err, win, config_.pyramid_levels, crit,
+                             0, 1e-4);
+  };
   if (!config_.flow_prior || !predict_flow(&prior)) {
     cv::calcOpticalFlowPyrLK(prev_pyr, pyr, prev_pts, cur_pts, status, err, win, config_.pyramid_levels, crit, 0,
                              1e-4);
     if (fb && config_.fb_levels < 0) {
-      cv::calcOpticalFlowPyrLK(pyr, prev_pyr, cur_pts, back_pts, back_status, err, win, config_.pyramid_levels,
-                               crit, 0, 1e-4);
+      backward_from_scratch();
     } else if (fb) {
       back_pts = prev_pts;  // a consistent track lands where it started
       cv::calcOpticalFlowPyrLK(pyr, prev_pyr, cur_pts, back_pts, back_status, err, win, config_.fb_levels, crit,
@@ -290,8 +294,7 @@ void Tracker::track(const std::vector<cv::Mat>& prev_pyr, const std::vector<cv::
     cv::calcOpticalFlowPyrLK(prev_pyr, pyr, prev_pts, cur_pts, status, err, win, levels, crit,
                              cv::OPTFLOW_USE_INITIAL_FLOW, 1e-4);
     if (fb && config_.flow_prior_backward_from_scratch) {
-      cv::calcOpticalFlowPyrLK(pyr, prev_pyr, cur_pts, back_pts, back_status, err, win, config_.pyramid_levels,
-                               crit, 0, 1e-4);
+      backward_from_scratch();
     } else if (fb) {
       back_pts.resize(live_.size());
       for (std::size_t k = 0; k < live_.size(); ++k) back_pts[k] = cur_pts[k] - prior[k];

@@ -97,7 +97,7 @@ TEST(AnchorPatch, AlignsToAnAffineWarpUnderAGainAndOffset) {
       const Eigen::Vector2d truth = m(Eigen::Vector2d(p.x, p.y));
       // Started 0.8 px off, with the warp's linear part unknown (identity).
       const cv::Point2f start(static_cast<float>(truth.x() + 0.6), static_cast<float>(truth.y() - 0.53));
-      const AnchorPatch::Fit fit = patch.align(w, start, 10);
+      const AnchorPatch::Fit fit = patch.align(w, start, 10, TrackerConfig{}.anchor_epsilon_px);
       ++tried;
       if (!fit.converged || fit.zncc < 0.85) continue;
       ++converged;
@@ -133,11 +133,11 @@ TEST(AnchorPatch, RefusesFlatPatchesEdgesAndTheBorder) {
   ASSERT_FALSE(pts.empty());
   ASSERT_TRUE(p.create(img, pts[0], 15));
   // Aligning into a different place of the image: no good correlation.
-  const AnchorPatch::Fit far = p.align(img, cv::Point2f(pts[0].x + 40, pts[0].y + 40), 10);
+  const AnchorPatch::Fit far = p.align(img, cv::Point2f(pts[0].x + 40, pts[0].y + 40), 10, TrackerConfig{}.anchor_epsilon_px);
   EXPECT_TRUE(!far.converged || far.zncc < 0.85 || std::hypot(far.position.x - pts[0].x - 40,
                                                                far.position.y - pts[0].y - 40) > 1.5);
   // Aligning off the image fails without reading outside it.
-  const AnchorPatch::Fit off = p.align(img, cv::Point2f(3, 3), 10);
+  const AnchorPatch::Fit off = p.align(img, cv::Point2f(3, 3), 10, TrackerConfig{}.anchor_epsilon_px);
   EXPECT_FALSE(off.converged);
   EXPECT_EQ(off.zncc, -1);
 }
