@@ -7,6 +7,8 @@
 #
 #   omnislam-launch deploy/launch/realtime.yaml --dataset DIR --set recording=live.mcap
 #   omnislam-launch deploy/launch/realtime.yaml --dataset DIR --set recording=live.mcap --set speed=0.5
+#   omnislam-launch deploy/launch/realtime.yaml --dataset DIR --set recording=live.mcap \
+#       --set tracker_config=deploy/tracker-realtime.yaml    # a full-size rig on 2 cores
 #
 # Differences from the lockstep pipeline.yaml:
 # - the replayer is not in lockstep: frames go out at `speed` times the
@@ -32,11 +34,16 @@
 # pose and the recorder.
 #
 # Variables: dataset, recording, speed (real-time factor, default 1),
-# drain_s (default 3), max_in_flight (default 2; 0 = never skip).
+# drain_s (default 3), max_in_flight (default 2; 0 = never skip),
+# tracker_config (a YAML whose tracker: section every tracker uses instead of
+# the --config file's, e.g. deploy/tracker-realtime.yaml: half the tracker's
+# CPU for ~5 % of accuracy, docs/tracker.md "A tracker for real time";
+# default "": the --config file's tracker: section, else the defaults).
 vars:
   speed: "1"
   drain_s: "3"
   max_in_flight: "2"
+  tracker_config: ""
 launch:
   # no transport_config: the default profile, or the launcher's --config (as pipeline.yaml)
   stop_grace_s: 10
@@ -49,7 +56,7 @@ services:
     restart: never
   - name: tracker_{camera}
     exec: omnislam-tracker
-    args: [--camera, "{camera}"]
+    args: [--camera, "{camera}", --tracker-config, "${tracker_config}"]
     per_camera: true
     restart: {mode: on-failure, max_restarts: 3, backoff_initial_s: 0.5}
   - name: depth_registration

@@ -13,7 +13,8 @@ add_executable(test_tracking
   test_anchor.cpp)
 target_include_directories(test_tracking PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(test_tracking PRIVATE omnislam::test_data)
-target_compile_definitions(test_tracking PRIVATE OMNISLAM_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
+target_compile_definitions(test_tracking PRIVATE OMNISLAM_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs"
+                          OMNISLAM_DEPLOY_DIR="${PROJECT_SOURCE_DIR}/deploy")
 target_link_libraries(test_tracking PRIVATE omnislam::tracking omnislam::sim nlohmann_json::nlohmann_json
                       GTest::gtest_main ${OpenCV_LIBS})
 gtest_discover_tests(test_tracking PROPERTIES LABELS unit)

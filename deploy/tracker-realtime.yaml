@@ -1,0 +1,19 @@
+# Tracker settings for live operation of a full-size rig on a small computer
+# (docs/tracker.md, "A tracker for real time"): half the tracker's CPU of the
+# defaults, for ~5 % of trajectory accuracy on average (up to ~1.2x worse on
+# the full-size ladybug5, better on others). Every other key keeps its
+# default (docs/tracker.md lists them).
+#
+#   omnislam-launch deploy/launch/realtime.yaml --dataset DIR --set recording=live.mcap \
+#       --set tracker_config=deploy/tracker-realtime.yaml
+#   omnislam-tracker --camera 0 --tracker-config deploy/tracker-realtime.yaml
+#   omnislam-inprocess DIR --config deploy/tracker-realtime.yaml
+#   tools/bench-pipeline --modes live --config deploy/tracker-realtime.yaml
+tracker:
+  # each track starts at its predicted position (its displacement over the
+  # last frame) and is refined on the full image only: KLT ~0.35x
+  flow_prior: true
+  flow_prior_levels: 0
+  # an 11 px KLT window instead of 15: KLT ~0.5x more (the anchored
+  # refinement, on by default, keeps the 15 px patch for the final position)
+  klt_window_px: 11
