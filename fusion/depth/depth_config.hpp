@@ -81,8 +81,15 @@ struct DepthConfig {
   /// bin moves with the bin's pose [ns]. 0 = one pose per point.
   std::int64_t deskew_bin_ns = 500'000;
   /// Poses are extrapolated at constant velocity at most this far beyond
-  /// the newest (or before the oldest) known pose [ns].
-  std::int64_t max_extrapolation_ns = 200'000'000;
+  /// the newest (or before the oldest) known pose [ns]. A scan whose sweep
+  /// or exposure is not covered is not de-skewed at all, so this must reach
+  /// from the newest pose the pipeline has when a frame's features arrive
+  /// (the previous frame's: one camera period before the exposure) to the
+  /// end of the sweep covering the exposure (up to one LiDAR period after
+  /// it): 167 + 167 ms with a 6 Hz camera and a 6 Hz LiDAR, 167 + 100 ms
+  /// with a 10 Hz LiDAR. 200 ms (before 2026-12-18) left every scan of the
+  /// 6 Hz rigs uncorrected (docs/depth-registration.md).
+  std::int64_t max_extrapolation_ns = 400'000'000;
   /// Scans kept for time association.
   int scan_buffer = 4;
 

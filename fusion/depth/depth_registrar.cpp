@@ -516,6 +516,7 @@ Result<FrameDepth> DepthRegistrar::register_features(int camera_index, TimeNs ex
     return out;
   }
   auto view = camera_view(*scan, camera_index, exposure_ns);
+  out.motion_compensated = view->key != kNoMotionKey;
   for (std::size_t i = 0; i < bearing_cam.size(); ++i) {
     const Eigen::Vector3f& b = bearing_cam[i];
     const float nb = b.norm();

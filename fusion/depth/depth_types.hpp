@@ -47,6 +47,12 @@ struct FrameDepth {
   TimeNs scan_stamp_ns = 0;  ///< stamp of the scan used (0 when none)
   std::uint64_t scan_seq = 0;
   double radius_rad = 0;     ///< neighbourhood radius used
+  /// The scan's points were moved to the exposure time with the pose history
+  /// (de-skew and time alignment). false: no pose history covering the sweep
+  /// and the exposure (none received yet, or farther than
+  /// max_extrapolation_ns from the known poses), so the points are used as
+  /// the LiDAR measured them, each at its own time.
+  bool motion_compensated = false;
   std::vector<FeatureDepth> depths;  ///< one per input bearing, same order
 };
 

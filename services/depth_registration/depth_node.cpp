@@ -109,6 +109,8 @@ void DepthNode::on_pose(const msg::RigPose& m) {
   if (auto s = registrar_->add_pose(m.trace().exposure_ns(), *T); !s) {
     sink_.count("bad_poses", 1);
     sink_.warn(std::string(topics::kRigPose) + ": " + s.message());
+  } else {
+    received_pose_ = true;
   }
 }
 
@@ -127,6 +129,19 @@ msg::DepthSet DepthNode::answer(const msg::FeatureSet& m) {
     sink_.count("stale_scans", 1);
     sink_.warn(fmt::format("{}: frame {} (exposure {} ns): no scan within {} ms", topics::camera_features(m.camera_index()),
                            m.trace().frame_seq(), m.trace().exposure_ns(), options_.depth.max_scan_age_ns / 1'000'000));
+  }
+  if (res && d.scan_stamp_ns != 0 && !d.motion_compensated && received_pose_) {
+    // Poses arrive but do not reach the sweep or the exposure: the scan is
+    // used without de-skew (its points up to a sweep's motion off).
+    sink_.count("depth_sets_not_deskewed", 1);
+    if (!warned_not_deskewed_) {
+      warned_not_deskewed_ = true;
+      sink_.warn(fmt::format("{}: frame {} (exposure {} ns): scan {} not de-skewed: the poses received do not reach "
+                             "its sweep or the exposure within depth.max_extrapolation_ns ({} ms); counted in "
+                             "depth_sets_not_deskewed, warned once",
+                             topics::camera_features(m.camera_index()), m.trace().frame_seq(),
+                             m.trace().exposure_ns(), d.scan_seq, options_.depth.max_extrapolation_ns / 1'000'000));
+    }
   }
   sink_.count("features_in", bearings.size());
   sink_.count("features_with_depth", ok);

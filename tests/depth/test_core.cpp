@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <random>
 #include <set>
@@ -144,7 +145,10 @@ struct DeskewResult {
   std::size_t ok = 0;
 };
 
-DeskewResult deskew_run(bool with_poses, TimeNs exposure_offset) {
+// Poses every 10 ms from 50 ms before the scan's stamp to poses_until after it
+// (at most 250 ms); *compensated: the registrar de-skewed the scan.
+DeskewResult deskew_run(bool with_poses, TimeNs exposure_offset, TimeNs poses_until = 250'000'000,
+                        bool* compensated = nullptr) {
   testing::Scene scene = testing::box_room(12, 8, -6, 6);  // tall: mostly walls in view
   const Eigen::Isometry3d T_rig_cam = testing::looking(0.2, 0.0, {0.2, 0.0, 0.1});
   Eigen::Isometry3d T_rig_lidar = Eigen::Isometry3d::Identity();
@@ -159,13 +163,14 @@ DeskewResult deskew_run(bool with_poses, TimeNs exposure_offset) {
       scene, l, [&](TimeNs t) { return twist_pose(t) * T_rig_lidar; }, kStamp);
   EXPECT_TRUE((*reg)->add_scan(scan).ok());
   if (with_poses) {
-    for (TimeNs t = kStamp - 50'000'000; t <= kStamp + 250'000'000; t += 10'000'000)
+    for (TimeNs t = kStamp - 400'000'000; t <= kStamp + std::min<TimeNs>(poses_until, 250'000'000); t += 10'000'000)
       EXPECT_TRUE((*reg)->add_pose(t, twist_pose(t)).ok());
   }
   const TimeNs exposure = kStamp + exposure_offset;
   const auto grid = testing::feature_grid(cam, 16);
   auto res = (*reg)->register_features(0, exposure, grid.bearing_cam);
   EXPECT_TRUE(res.ok());
+  if (compensated) *compensated = res.ok() && res->motion_compensated;
   const Eigen::Isometry3d T_world_cam = twist_pose(exposure) * T_rig_cam;
   std::vector<double> rel;
   for (std::size_t i = 0; i < grid.bearing_cam.size(); ++i) {
@@ -202,6 +207,28 @@ TEST(Deskew, ExposureAfterTheSweepUsesTheInterpolatedPose) {
   ASSERT_GT(with.ok, 200u);
   EXPECT_LT(with.median_rel, 0.002);
   EXPECT_LT(with.p95_rel, 0.01);
+}
+
+TEST(Deskew, PosesAFrameOldAtSixHertzStillDeskewTheSweep) {
+  // The pipeline at 6 Hz: when frame k's features reach the depth stage the
+  // newest pose is frame k-1's, 167 ms before the exposure, and the scan
+  // covering the exposure may end a sweep (here 100 ms) after it: 267 ms
+  // beyond the newest pose. Extrapolated at constant velocity (exact for
+  // this motion) the scan is de-skewed as with poses all around it.
+  bool compensated = false, reference_compensated = false;
+  const DeskewResult old_pose = deskew_run(true, 0, -166'666'667, &compensated);
+  const DeskewResult all_poses = deskew_run(true, 0, 250'000'000, &reference_compensated);
+  const DeskewResult without = deskew_run(false, 0);
+  std::printf("poses a frame old: %zu ok, median %.5f, p95 %.5f; poses all around: %zu ok, median %.5f, p95 %.5f; "
+              "no poses: median %.5f\n",
+              old_pose.ok, old_pose.median_rel, old_pose.p95_rel, all_poses.ok, all_poses.median_rel,
+              all_poses.p95_rel, without.median_rel);
+  EXPECT_TRUE(compensated) << "DepthConfig::max_extrapolation_ns does not reach a sweep ending 267 ms after the newest pose";
+  EXPECT_TRUE(reference_compensated);
+  ASSERT_GT(old_pose.ok, 200u);
+  EXPECT_NEAR(old_pose.median_rel, all_poses.median_rel, 1e-4);
+  EXPECT_LT(old_pose.p95_rel, 2 * all_poses.p95_rel + 1e-4);
+  EXPECT_GT(without.median_rel, 5 * old_pose.median_rel);
 }
 
 // ---------------------------------------------------------------- time association, bad input
