@@ -192,7 +192,9 @@ INSTANTIATE_TEST_SUITE_P(SimPipeline, LoopSeeds, ::testing::Values(1u, 2u, 3u, 4
 // (seeds 1 / 2): RMSE 0.066 / 0.024 m, max 0.101 / 0.032 m, max / median
 // 1.6 / 1.3; the guard did not fire (the ladybug's 360 deg view keeps
 // enough inliers through the turn).
-constexpr double kTurnRmseBoundM = 0.12, kTurnMaxBoundM = 0.2;
+// Measured 2026-12-18 (after the depth stage's de-skew fix, docs/depth-registration.md):
+// RMSE 0.0160 / 0.0118 m, max 0.0276 / 0.0235 m (seeds 1 / 2); ~2x of the larger.
+constexpr double kTurnRmseBoundM = 0.035, kTurnMaxBoundM = 0.06;
 TEST(SimPipeline, TurnEntryAt6HzTracksOrDegrades) {
   for (const std::uint64_t seed : {1u, 2u}) {
     test::SimPipelineOptions po;
@@ -287,8 +289,9 @@ TEST(SimPipeline, ACalibrationErrorCostsLittle) {
     EXPECT_EQ(off.r.degraded, 0u) << "seed " << seed;
     EXPECT_LE(off.err.rmse(), 1.6 * truth.err.rmse()) << "seed " << seed;
     EXPECT_LE(off.err.max(), 2.0 * truth.err.max()) << "seed " << seed;
-    EXPECT_LE(truth.err.rmse(), 0.08) << "seed " << seed;  // measured 0.040 / 0.029 m
-    EXPECT_LE(truth.err.max(), 0.14) << "seed " << seed;   // measured 0.071 / 0.052 m
+    // measured 0.031 / 0.026 m, max 0.060 / 0.053 m (2026-12-18, after the de-skew fix)
+    EXPECT_LE(truth.err.rmse(), 0.06) << "seed " << seed;
+    EXPECT_LE(truth.err.max(), 0.12) << "seed " << seed;
   }
 }
 
