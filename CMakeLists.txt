@@ -39,6 +39,20 @@ if(OMNISLAM_SANITIZE)
   add_link_options(-fsanitize=${OMNISLAM_SANITIZE})
 endif()
 
+# libFuzzer targets (tests/fuzz, tools/run-fuzz; docs/robustness.md "Fuzzing"):
+# clang only, in a build folder of their own (build-fuzz). Every target is
+# instrumented for coverage with ASan + UBSan; the fuzz executables add the
+# libFuzzer driver (-fsanitize=fuzzer, tests/fuzz/CMakeLists.txt).
+option(OMNISLAM_FUZZ "Build the libFuzzer targets of tests/fuzz (needs clang; use a separate build folder)" OFF)
+if(OMNISLAM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang" OR NOT CMAKE_C_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "OMNISLAM_FUZZ=ON needs clang: -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ "
+                        "(found ${CMAKE_CXX_COMPILER_ID}); tools/run-fuzz configures it")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 
 # Dependencies every room uses. Heavy ones (OpenCV, PCL, Ceres, DDS) are found
@@ -77,6 +91,9 @@ if(OMNISLAM_BUILD_TESTS OR OMNISLAM_BUILD_BENCH)
 endif()
 if(OMNISLAM_BUILD_TESTS)
   add_subdirectory(tests)
+endif()
+if(OMNISLAM_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 if(OMNISLAM_BUILD_BENCH)
   find_package(benchmark QUIET)

@@ -1,0 +1,3 @@
+depth:
+  angular_radius_rad: 0.01
+  radius_per_beam_spacing: 1.5

@@ -1,0 +1,80 @@
+# Live operation, what a vehicle runs: the same services as pipeline.yaml,
+# but the source plays at the capture rate and nothing waits for anybody
+# (docs/launch.md, docs/bench-pipeline.md):
+#
+#   replayer (real time, --speed) -> tracker_<i> -> depth_registration (with a LiDAR)
+#            -> budget_manager (real-time waits) -> pose_optimiser -> recorder (no acks)
+#
+#   omnislam-launch deploy/launch/realtime.yaml --dataset DIR --set recording=live.mcap
+#   omnislam-launch deploy/launch/realtime.yaml --dataset DIR --set recording=live.mcap --set speed=0.5
+#
+# Differences from the lockstep pipeline.yaml:
+# - the replayer is not in lockstep: frames go out at `speed` times the
+#   recorded rate with the "sensor" QoS (best effort, newest wins), and no
+#   service acknowledges frames;
+# - the budget manager and depth registration keep their real-time defaults
+#   (a frame waits for its missing inputs 2 x the longest recent assembly
+#   time, within [150 ms, 1 s] (docs/budget.md), no wait for the previous
+#   frame's feedback; a FeatureSet waits at most 120 ms for its covering
+#   scan);
+# - admission at the input: when max_in_flight frames are published and not
+#   yet posed, the replayer skips the next frame whole (frames_skipped,
+#   Health warning), so a machine that cannot keep up loses whole frames at
+#   the source, never half frames downstream, and the latency stays bounded;
+# - the recorder records poses, feedback, features, depths, the budget's
+#   selections and Health, but no images and no scans (a vehicle does not
+#   store 6 MB frames; the features and depths carry the Trace stamps that
+#   omnislam-trace-stats splits by stage).
+# Measuring start: the replayer publishes the calibration at once and holds
+# frame 0 until every other service reports Health OK (as in pipeline.yaml),
+# so a run does not lose its first frames to discovery; after the last frame
+# the others run `drain_s` more seconds so frames still in flight reach the
+# pose and the recorder.
+#
+# Variables: dataset, recording, speed (real-time factor, default 1),
+# drain_s (default 3), max_in_flight (default 2; 0 = never skip).
+vars:
+  speed: "1"
+  drain_s: "3"
+  max_in_flight: "2"
+launch:
+  # no transport_config: the default profile, or the launcher's --config (as pipeline.yaml)
+  stop_grace_s: 10
+  health_timeout_s: 15
+services:
+  - name: recorder
+    exec: omnislam-record
+    args: ["${recording}", --cameras, "${num_cameras}",
+           --exclude, "omnislam/cam/<i>/image", --exclude, omnislam/lidar/scan]
+    restart: never
+  - name: tracker_{camera}
+    exec: omnislam-tracker
+    args: [--camera, "{camera}"]
+    per_camera: true
+    restart: {mode: on-failure, max_restarts: 3, backoff_initial_s: 0.5}
+  - name: depth_registration
+    exec: omnislam-depth-registration
+    when: lidar
+    restart: {mode: on-failure, max_restarts: 3, backoff_initial_s: 0.5}
+  - name: budget_manager
+    exec: omnislam-budget-manager
+    when: lidar
+    restart: {mode: on-failure, max_restarts: 3, backoff_initial_s: 0.5}
+  - name: budget_manager
+    exec: omnislam-budget-manager
+    when: no_lidar   # also a rig with a LiDAR launched with --no-lidar: no DepthSets to wait for
+    args: [--no-depth]
+    restart: {mode: on-failure, max_restarts: 3, backoff_initial_s: 0.5}
+  - name: pose_optimiser
+    exec: omnislam-pose-optimiser
+    restart: {mode: on-failure, max_restarts: 3, backoff_initial_s: 0.5}
+  - name: replayer
+    exec: omnislam-sensor-replayer
+    # one reader per image topic (its tracker; the recorder does not take images)
+    args: ["${dataset}", --speed, "${speed}", --max-in-flight, "${max_in_flight}", --start-paused,
+           --wait-readers, "1", --wait-timeout, "60"]
+    ends_launch: true
+    end_delay_s: ${drain_s}
+    restart: never
+    resume_when_ready: true
+    start_delay_s: 1
