@@ -9,6 +9,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "common/core/limits.hpp"
+#include "common/core/yaml_section.hpp"
 
 namespace omnislam {
 namespace {
@@ -62,6 +63,8 @@ Result<YAML::Node> load_yaml(const std::string& text, const std::string& source)
 }
 
 Result<YAML::Node> get(const YAML::Node& parent, const std::string& k, const Where& w) {
+  // operator[] on a scalar or a list throws (yaml-cpp): `mirror_parameters: 1.6`.
+  if (parent.IsScalar() || parent.IsSequence()) return w.error(fmt::format("expected a map (with key {})", k));
   const YAML::Node n = parent[k];
   if (!n) return w.key(k).error("missing key");
   return n;
@@ -331,13 +334,14 @@ Result<Eigen::Isometry3d> make_pose(const Eigen::Matrix4d& T, const std::string&
   return out;
 }
 
-Result<Rig> parse_kalibr_camchain(const std::string& text, const std::string& source,
+static Result<Rig> parse_kalibr_camchain_unguarded(const std::string& text, const std::string& source,
                                   const KalibrReadOptions& options, std::string* rig_frame) {
   auto root = load_yaml(text, source);
   if (!root) return root.error();
   const Where top{source, ""};
   if (!(*root)["cam0"]) return top.key("cam0").error("missing key (no camera in the file)");
   // camchain-imucam.yaml: cam0 has T_cam_imu, so the rig frame is the IMU's.
+  if (!(*root)["cam0"].IsMap()) return top.key("cam0").error("expected a map");
   const bool imu_frame = static_cast<bool>((*root)["cam0"]["T_cam_imu"]);
   Rig rig;
   Eigen::Isometry3d T_cnm1_rig = options.T_rig_cam0.inverse();
@@ -382,6 +386,11 @@ Result<Rig> parse_kalibr_camchain(const std::string& text, const std::string& so
   return rig;
 }
 
+Result<Rig> parse_kalibr_camchain(const std::string& text, const std::string& source,
+                                  const KalibrReadOptions& options, std::string* rig_frame) {
+  return yaml_section::guarded(source, [&] { return parse_kalibr_camchain_unguarded(text, source, options, rig_frame); });
+}
+
 Result<Rig> read_kalibr_camchain(const std::string& path, const KalibrReadOptions& options,
                                  std::string* rig_frame) {
   auto text = read_file(path);
@@ -389,7 +398,7 @@ Result<Rig> read_kalibr_camchain(const std::string& path, const KalibrReadOption
   return parse_kalibr_camchain(*text, path, options, rig_frame);
 }
 
-Result<Eigen::Isometry3d> read_yaml_pose(const std::string& path, const std::string& key) {
+static Result<Eigen::Isometry3d> read_yaml_pose_unguarded(const std::string& path, const std::string& key) {
   auto text = read_file(path);
   if (!text) return text.error();
   auto root = load_yaml(*text, path);
@@ -397,7 +406,11 @@ Result<Eigen::Isometry3d> read_yaml_pose(const std::string& path, const std::str
   return get_pose(*root, key, Where{path, ""});
 }
 
-Result<RigCamera> read_euroc_camera_yaml(const std::string& path, const std::string& name) {
+Result<Eigen::Isometry3d> read_yaml_pose(const std::string& path, const std::string& key) {
+  return yaml_section::guarded(path, [&] { return read_yaml_pose_unguarded(path, key); });
+}
+
+static Result<RigCamera> read_euroc_camera_yaml_unguarded(const std::string& path, const std::string& name) {
   auto text = read_file(path);
   if (!text) return text.error();
   auto root = load_yaml(*text, path);
@@ -440,7 +453,11 @@ Result<RigCamera> read_euroc_camera_yaml(const std::string& path, const std::str
   return RigCamera{name, std::move(*camera), *T_BS};
 }
 
-Result<LidarCameraExtrinsic> read_lidar_camera_yaml(const std::string& path) {
+Result<RigCamera> read_euroc_camera_yaml(const std::string& path, const std::string& name) {
+  return yaml_section::guarded(path, [&] { return read_euroc_camera_yaml_unguarded(path, name); });
+}
+
+static Result<LidarCameraExtrinsic> read_lidar_camera_yaml_unguarded(const std::string& path) {
   auto text = read_file(path);
   if (!text) return text.error();
   auto root = load_yaml(*text, path);
@@ -462,6 +479,10 @@ Result<LidarCameraExtrinsic> read_lidar_camera_yaml(const std::string& path) {
   if (!T) return T.error();
   out.T_cam_lidar = cam_lidar ? *T : T->inverse();
   return out;
+}
+
+Result<LidarCameraExtrinsic> read_lidar_camera_yaml(const std::string& path) {
+  return yaml_section::guarded(path, [&] { return read_lidar_camera_yaml_unguarded(path); });
 }
 
 Result<std::string> format_kalibr_camchain(const Rig& rig) {
@@ -499,7 +520,7 @@ Status write_kalibr_camchain(const Rig& rig, const std::string& path) {
   return write_file(path, *text);
 }
 
-Result<Rig> parse_rig_yaml(const std::string& text, const std::string& source) {
+static Result<Rig> parse_rig_yaml_unguarded(const std::string& text, const std::string& source) {
   auto root = load_yaml(text, source);
   if (!root) return root.error();
   const Where top{source, ""};
@@ -536,6 +557,10 @@ Result<Rig> parse_rig_yaml(const std::string& text, const std::string& source) {
     rig.lidar = RigLidar{*name, *T};
   }
   return rig;
+}
+
+Result<Rig> parse_rig_yaml(const std::string& text, const std::string& source) {
+  return yaml_section::guarded(source, [&] { return parse_rig_yaml_unguarded(text, source); });
 }
 
 Result<Rig> read_rig_yaml(const std::string& path) {
@@ -587,7 +612,7 @@ Status write_rig_yaml(const Rig& rig, const std::string& path) {
   return write_file(path, format_rig_yaml(rig));
 }
 
-Result<RigCamera> parse_camodocal_yaml(const std::string& text, const std::string& source) {
+static Result<RigCamera> parse_camodocal_yaml_unguarded(const std::string& text, const std::string& source) {
   auto root = load_yaml(text, source);
   if (!root) return root.error();
   const Where top{source, ""};
@@ -625,6 +650,10 @@ Result<RigCamera> parse_camodocal_yaml(const std::string& text, const std::strin
   auto cam = make_camera("mei", p, {static_cast<int>(size[0]), static_cast<int>(size[1])}, {}, top);
   if (!cam) return cam.error();
   return RigCamera{*name, std::move(*cam), Eigen::Isometry3d::Identity()};
+}
+
+Result<RigCamera> parse_camodocal_yaml(const std::string& text, const std::string& source) {
+  return yaml_section::guarded(source, [&] { return parse_camodocal_yaml_unguarded(text, source); });
 }
 
 Result<RigCamera> read_camodocal_yaml(const std::string& path) {

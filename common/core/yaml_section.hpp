@@ -23,6 +23,20 @@ using Setter = std::function<Status(Config&, const YAML::Node&)>;
 template <class Config>
 using Setters = std::map<std::string, Setter<Config>>;
 
+/// Runs `parse` (a reader walking YAML nodes) and turns a yaml-cpp exception
+/// it lets out (operator[] on a scalar, as<T>() of a map or of a key that is
+/// not a scalar, ...: what the reader's own checks did not foresee) into an
+/// error naming `source` and where yaml-cpp was; never an exception out of a
+/// reader (fuzzing found several: docs/robustness.md "Fuzzing").
+template <class F>
+auto guarded(const std::string& source, F&& parse) -> decltype(parse()) {
+  try {
+    return parse();
+  } catch (const YAML::Exception& e) {
+    return fail(fmt::format("{}: unexpected YAML structure: {}", source, e.what()));
+  }
+}
+
 /// Reads the scalar as T into `member` (static_cast to the field's type).
 template <class T, class Config, class Field>
 Setter<Config> field(Field Config::*member) {
@@ -47,8 +61,8 @@ std::vector<std::string> keys(const Setters<Config>& setters) {
 /// Defaults, overridden by `section:` of the YAML `text` (missing section:
 /// all defaults), then Config::validate().
 template <class Config>
-Result<Config> from_text(const std::string& text, const std::string& source, const std::string& section,
-                         const Setters<Config>& setters) {
+Result<Config> from_text_unguarded(const std::string& text, const std::string& source, const std::string& section,
+                                   const Setters<Config>& setters) {
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -71,6 +85,12 @@ Result<Config> from_text(const std::string& text, const std::string& source, con
   }
   if (auto s = config.validate(); !s) return s.error().context(source);
   return config;
+}
+
+template <class Config>
+Result<Config> from_text(const std::string& text, const std::string& source, const std::string& section,
+                         const Setters<Config>& setters) {
+  return guarded(source, [&] { return from_text_unguarded<Config>(text, source, section, setters); });
 }
 
 /// The same from a file; "cannot open the <section> config file" when unreadable.

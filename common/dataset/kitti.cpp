@@ -61,6 +61,12 @@ bool parse_kitti_time(const std::string& s, TimeNs& out) {
   if (std::sscanf(s.c_str(), "%d-%d-%d %d:%d:%d", &tm.tm_year, &tm.tm_mon, &tm.tm_mday,
                   &tm.tm_hour, &tm.tm_min, &tm.tm_sec) != 6)
     return false;
+  // Each field in its calendar range and the year in 1970..2261, so that the
+  // stamp fits int64 ns (fuzzing: year 20000 overflowed the multiplication).
+  if (tm.tm_year < 1970 || tm.tm_year > 2261 || tm.tm_mon < 1 || tm.tm_mon > 12 || tm.tm_mday < 1 ||
+      tm.tm_mday > 31 || tm.tm_hour < 0 || tm.tm_hour > 23 || tm.tm_min < 0 || tm.tm_min > 59 ||
+      tm.tm_sec < 0 || tm.tm_sec > 60)
+    return false;
   if (dot != std::string::npos) {
     for (std::size_t i = dot + 1; i < s.size() && std::isdigit(static_cast<unsigned char>(s[i])) && frac_digits < 9; ++i) {
       frac = frac * 10 + (s[i] - '0');

@@ -6,6 +6,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "common/core/yaml_section.hpp"
 namespace omnislam::transport {
 
 Result<Backend> parse_backend(std::string_view name) {
@@ -29,7 +30,7 @@ Status TransportConfig::validate() const {
   return {};
 }
 
-Result<TransportConfig> TransportConfig::from_yaml_file(const std::string& path) {
+static Result<TransportConfig> read_transport_config(const std::string& path) {
   TransportConfig cfg;
   YAML::Node root;
   if (std::ifstream probe(path); !probe) {  // yaml-cpp says only "bad file: <path>"
@@ -41,6 +42,7 @@ Result<TransportConfig> TransportConfig::from_yaml_file(const std::string& path)
   } catch (const YAML::Exception& e) {
     return fail(path + ": " + e.what());
   }
+  if (!root.IsMap() && !root.IsNull()) return fail(path + ": expected a YAML map (with a 'transport:' section)");
   const YAML::Node t = root["transport"];
   if (!t) return cfg;
   if (!t.IsMap()) return fail(path + ": 'transport' must be a map");
@@ -78,6 +80,10 @@ Result<TransportConfig> TransportConfig::from_yaml_file(const std::string& path)
   }
   if (auto s = cfg.validate(); !s) return s.error().context(path);
   return cfg;
+}
+
+Result<TransportConfig> TransportConfig::from_yaml_file(const std::string& path) {
+  return yaml_section::guarded(path, [&] { return read_transport_config(path); });
 }
 
 namespace {

@@ -4,6 +4,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "common/core/yaml_section.hpp"
+
 namespace omnislam::transport {
 
 Status QosProfile::validate() const {
@@ -46,14 +48,15 @@ Result<E> parse_enum(const YAML::Node& node, const std::string& where,
 }
 }  // namespace
 
-Result<QosLibrary> QosLibrary::from_yaml_file(const std::string& path) {
-  QosLibrary lib = builtin();
+static Result<QosLibrary> read_qos_profiles(const std::string& path) {
+  QosLibrary lib = QosLibrary::builtin();
   YAML::Node root;
   try {
     root = YAML::LoadFile(path);
   } catch (const YAML::Exception& e) {
     return fail(path + ": cannot read QoS profiles: " + e.what());
   }
+  if (!root.IsMap()) return fail(path + ": missing map 'profiles' (the file is not a YAML map)");
   const YAML::Node profiles = root["profiles"];
   if (!profiles || !profiles.IsMap()) return fail(path + ": missing map 'profiles'");
   static const std::map<std::string, Reliability> kRel{{"best_effort", Reliability::BestEffort},
@@ -103,6 +106,10 @@ Result<QosLibrary> QosLibrary::from_yaml_file(const std::string& path) {
     lib.set(p);
   }
   return lib;
+}
+
+Result<QosLibrary> QosLibrary::from_yaml_file(const std::string& path) {
+  return yaml_section::guarded(path, [&] { return read_qos_profiles(path); });
 }
 
 Result<QosProfile> QosLibrary::get(const std::string& name) const {

@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include "common/core/yaml_section.hpp"
 namespace omnislam::depth {
 namespace {
 
@@ -72,7 +73,7 @@ Status DepthConfig::validate() const {
   return {};
 }
 
-Result<DepthConfig> parse_depth_config(const std::string& text, const std::string& source) {
+static Result<DepthConfig> parse_depth_config_unguarded(const std::string& text, const std::string& source) {
   DepthConfig c;
   YAML::Node root;
   try {
@@ -80,6 +81,7 @@ Result<DepthConfig> parse_depth_config(const std::string& text, const std::strin
   } catch (const YAML::Exception& e) {
     return fail(source + ": " + e.what());
   }
+  if (!root.IsMap() && !root.IsNull()) return fail(source + ": expected a YAML map (with a 'depth:' section)");
   const YAML::Node d = root["depth"];
   if (!d) return c;
   if (!d.IsMap()) return fail(source + ": 'depth' must be a map");
@@ -128,6 +130,10 @@ Result<DepthConfig> parse_depth_config(const std::string& text, const std::strin
   }
   if (auto s = c.validate(); !s) return s.error().context(source);
   return c;
+}
+
+Result<DepthConfig> parse_depth_config(const std::string& text, const std::string& source) {
+  return yaml_section::guarded(source, [&] { return parse_depth_config_unguarded(text, source); });
 }
 
 Result<DepthConfig> read_depth_config(const std::string& path) {

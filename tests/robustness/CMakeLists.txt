@@ -22,3 +22,11 @@ target_link_libraries(test_robustness PRIVATE omnislam::dataset omnislam::camera
 add_dependencies(test_robustness omnislam-inprocess omnislam-sensor-replayer omnislam-record omnislam-convert
                  omnislam-simulate omnislam-cli)
 gtest_discover_tests(test_robustness TEST_PREFIX "robustness." PROPERTIES LABELS multiprocess RUN_SERIAL TRUE TIMEOUT 180)
+
+# What fuzzing found (tests/fuzz, docs/robustness.md "Fuzzing"): in-process
+# reader calls, no processes: label unit.
+add_executable(test_fuzz_regressions test_fuzz_regressions.cpp)
+target_include_directories(test_fuzz_regressions PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(test_fuzz_regressions PRIVATE omnislam::camera omnislam::dataset omnislam::transport
+                      omnislam::tracking omnislam::budget omnislam::depth omnislam_launch GTest::gtest_main)
+gtest_discover_tests(test_fuzz_regressions TEST_PREFIX "robustness." PROPERTIES LABELS unit)

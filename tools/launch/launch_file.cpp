@@ -7,6 +7,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "common/core/yaml_section.hpp"
 namespace omnislam::launch {
 
 namespace {
@@ -118,7 +119,7 @@ Result<std::string> substitute(const std::string& text, const LaunchContext& con
   return out;
 }
 
-Result<LaunchPlan> parse_launch_yaml(const std::string& text, const std::string& source,
+static Result<LaunchPlan> parse_launch_yaml_unguarded(const std::string& text, const std::string& source,
                                      const LaunchContext& context_in) {
   LaunchContext context = context_in;
   YAML::Node root;
@@ -300,6 +301,11 @@ Result<LaunchPlan> parse_launch_yaml(const std::string& text, const std::string&
   }
   if (plan.services.empty()) return fail(source + ": no service left to run after 'when' conditions");
   return plan;
+}
+
+Result<LaunchPlan> parse_launch_yaml(const std::string& text, const std::string& source,
+                                     const LaunchContext& context) {
+  return yaml_section::guarded(source, [&] { return parse_launch_yaml_unguarded(text, source, context); });
 }
 
 Result<LaunchPlan> read_launch_file(const std::string& path, LaunchContext context) {
