@@ -21,4 +21,12 @@ inline constexpr std::uint64_t kMaxMcapChunkBytes = 1ull << 30;
 /// columns is 0.5 M points; 16 M is 32 of those).
 inline constexpr std::uint64_t kMaxScanPoints = 16ull << 20;
 
+/// Largest working memory [bytes] libjpeg may use to decode one JPEG
+/// (common/image/decode_gray.cpp): a progressive JPEG keeps every DCT
+/// coefficient (2 bytes per pixel and component), so a 300-byte file claiming
+/// 16384 x 16384 asked for 0.8-1.5 GB and tens of seconds (fuzzing). 512 MB
+/// holds a progressive 16384 x 16384 grey or 8K x 8K 4:2:0 colour image;
+/// baseline JPEGs need a few MB whatever their size.
+inline constexpr long kMaxJpegDecodeBytes = 512L << 20;
+
 }  // namespace omnislam::limits

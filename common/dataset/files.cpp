@@ -3,20 +3,42 @@
 #include <cerrno>
 #include <charconv>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
 namespace omnislam::dataset::detail {
 
+namespace {
+// A folder opens as a stream and its first read throws (libstdc++:
+// basic_filebuf::underflow, "Is a directory"); a device such as /dev/zero
+// never ends. A data.csv line naming either made the readers abort or hang
+// (fuzzing, docs/robustness.md "Fuzzing"): only regular files are read.
+Status check_regular(const std::string& path) {
+  std::error_code ec;
+  const auto st = std::filesystem::status(path, ec);
+  if (!ec && std::filesystem::exists(st) && !std::filesystem::is_regular_file(st))
+    return fail(path + (std::filesystem::is_directory(st) ? ": is a folder" : ": not a regular file (a device or a pipe?)") +
+                "; not read");
+  return {};
+}
+}  // namespace
+
 Result<std::vector<std::uint8_t>> read_bytes(const std::string& path) {
+  if (auto s = check_regular(path); !s) return s.error();
   std::ifstream in(path, std::ios::binary);
   if (!in) return fail(path + ": cannot open: " + std::strerror(errno));
-  std::vector<std::uint8_t> b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) return fail(path + ": read error");
-  return b;
+  try {
+    std::vector<std::uint8_t> b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (in.bad()) return fail(path + ": read error");
+    return b;
+  } catch (const std::ios_base::failure& e) {
+    return fail(path + ": read error: " + e.what());
+  }
 }
 
 Result<std::string> read_text(const std::string& path) {
+  if (auto s = check_regular(path); !s) return s.error();
   std::ifstream in(path);
   if (!in) return fail(path + ": cannot open: " + std::strerror(errno));
   std::stringstream ss;
@@ -42,6 +64,7 @@ std::string trim(const std::string& s) {
 }  // namespace
 
 Result<std::vector<CsvLine>> read_csv(const std::string& path) {
+  if (auto s = check_regular(path); !s) return s.error();
   std::ifstream in(path);
   if (!in) return fail(path + ": cannot open: " + std::strerror(errno));
   std::vector<CsvLine> out;

@@ -9,6 +9,7 @@
 
 #include <fmt/format.h>
 #include <jpeglib.h>
+#include <jerror.h>
 #include <png.h>
 
 #include "common/core/limits.hpp"
@@ -105,7 +106,16 @@ void jpeg_on_error(j_common_ptr cinfo) {
   (*cinfo->err->format_message)(cinfo, e->message);
   std::longjmp(e->jump, 1);
 }
-void jpeg_on_message(j_common_ptr, int) {}
+// Warnings (level -1: corrupt data libjpeg works around) are ignored, but
+// two: the data ending before the image (the file, JWRN_JPEG_EOF, or its
+// entropy-coded segment, JWRN_HIT_MARKER). libjpeg then makes up the rest
+// (grey rows): a truncated image is an error, as for PNG, not a frame that
+// is partly invented. (A few hundred bytes claiming 16384 x 16384 px also
+// cost tens of seconds of decoding nothing: fuzzing.)
+void jpeg_on_message(j_common_ptr cinfo, int level) {
+  const int code = cinfo->err->msg_code;
+  if (level < 0 && (code == JWRN_JPEG_EOF || code == JWRN_HIT_MARKER)) jpeg_on_error(cinfo);
+}
 
 Result<cv::Mat> decode_jpeg(std::span<const std::uint8_t> bytes) {
   if (bytes.size() < 3 || bytes[0] != 0xFF || bytes[1] != 0xD8) return fail("JPEG: no start-of-image marker");
@@ -118,6 +128,9 @@ Result<cv::Mat> decode_jpeg(std::span<const std::uint8_t> bytes) {
   Status status;
   if (setjmp(err.jump) == 0) {
     jpeg_create_decompress(&cinfo);
+    // Beyond this libjpeg would need a backing store, which it has not: an
+    // error ("Backing store not supported") instead of the allocation.
+    cinfo.mem->max_memory_to_use = limits::kMaxJpegDecodeBytes;
     jpeg_mem_src(&cinfo, bytes.data(), static_cast<unsigned long>(bytes.size()));
     jpeg_read_header(&cinfo, TRUE);
     status = check_size("JPEG", cinfo.image_width, cinfo.image_height);
@@ -134,7 +147,12 @@ Result<cv::Mat> decode_jpeg(std::span<const std::uint8_t> bytes) {
       jpeg_finish_decompress(&cinfo);
     }
   } else {
-    status = fail(fmt::format("JPEG data does not decode: {}", err.message));
+    status = err.mgr.msg_code == JERR_NO_BACKING_STORE
+                 ? fail(fmt::format("JPEG of {}x{} px ({}) needs more than the {} MB a decode may use "
+                                    "(limits::kMaxJpegDecodeBytes); not decoded",
+                                    cinfo.image_width, cinfo.image_height,
+                                    cinfo.progressive_mode ? "progressive" : "baseline", limits::kMaxJpegDecodeBytes >> 20))
+                 : fail(fmt::format("JPEG data does not decode: {}", err.message));
   }
   jpeg_destroy_decompress(&cinfo);
   if (!status) return status.error();

@@ -28,5 +28,6 @@ gtest_discover_tests(test_robustness TEST_PREFIX "robustness." PROPERTIES LABELS
 add_executable(test_fuzz_regressions test_fuzz_regressions.cpp)
 target_include_directories(test_fuzz_regressions PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(test_fuzz_regressions PRIVATE omnislam::camera omnislam::dataset omnislam::transport
-                      omnislam::tracking omnislam::budget omnislam::depth omnislam_launch GTest::gtest_main)
+                      omnislam::tracking omnislam::budget omnislam::depth omnislam_launch omnislam::image
+                      opencv_core opencv_imgcodecs GTest::gtest_main)
 gtest_discover_tests(test_fuzz_regressions TEST_PREFIX "robustness." PROPERTIES LABELS unit)

@@ -11,7 +11,11 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
 #include "common/camera/rig_io.hpp"
+#include "common/image/decode_gray.hpp"
 #include "common/dataset/dataset.hpp"
 #include "common/transport/config.hpp"
 #include "common/transport/qos.hpp"
@@ -168,4 +172,97 @@ TEST(FuzzRegression, KittiTimestampOutsideInt64NsIsSkippedWithAWarning) {
   }
   EXPECT_EQ(images, 1);
   fs::remove_all(d);
+}
+
+// fuzz_euroc_dataset crash-2f3d5e29ae9d: a data.csv line whose file name is
+// "." (the data folder itself): the folder opened as a stream and its first
+// read threw (the replayer aborted). /dev/zero, named by an absolute path,
+// would never end. Both are skipped with a warning naming them; the good
+// image is delivered.
+TEST(FuzzRegression, EurocDataCsvNamingAFolderOrADeviceSkipsThatLine) {
+  const fs::path d = temp_dir("euroc");
+  Rig rig;
+  rig.cameras.push_back({"cam0", Camera(make_camera_model("pinhole-radtan", {45, 45, 32, 24, 0, 0, 0, 0}).value(), 64, 48),
+                         Eigen::Isometry3d::Identity()});
+  ASSERT_TRUE(write_rig_yaml(rig, (d / "rig.yaml").string()));
+  write(d / "mav0" / "cam0" / "data.csv", "#timestamp [ns],filename\n100,good.png\n200,.\n300,/dev/zero\n");
+  const unsigned char png[] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n', 0, 0, 0, 13, 'I', 'H', 'D', 'R',
+                               0, 0, 0, 64, 0, 0, 0, 48, 8, 0, 0, 0, 0, 0, 0, 0, 0};
+  write(d / "mav0" / "cam0" / "data" / "good.png", std::string(reinterpret_cast<const char*>(png), sizeof png));
+  auto reader = dataset::open_euroc(d.string());
+  ASSERT_TRUE(reader) << reader.message();
+  std::vector<TimeNs> stamps;
+  while (true) {
+    auto e = (*reader)->next();
+    ASSERT_TRUE(e) << e.message();
+    if (!*e) break;
+    if (const auto* im = std::get_if<dataset::ImageEvent>(&**e)) stamps.push_back(im->stamp_ns);
+  }
+  EXPECT_EQ(stamps, std::vector<TimeNs>{100});
+  int folder = 0, device = 0;
+  for (const auto& w : (*reader)->warnings()) {
+    folder += w.find("data/.: is a folder; not read; skipped") != std::string::npos;
+    device += w.find("/dev/zero (listed in ") != std::string::npos &&
+              w.find("not a regular file (a device or a pipe?); not read; skipped") != std::string::npos;
+  }
+  EXPECT_EQ(folder, 1);
+  EXPECT_EQ(device, 1);
+  fs::remove_all(d);
+}
+
+namespace {
+std::vector<std::uint8_t> jpeg_claiming(int side, bool progressive) {
+  cv::Mat m(8, 16, CV_8UC3);
+  for (int r = 0; r < m.rows; ++r)
+    for (int c = 0; c < m.cols; ++c) m.at<cv::Vec3b>(r, c) = cv::Vec3b(20 * r, 9 * c, 128);
+  std::vector<std::uint8_t> j;
+  EXPECT_TRUE(cv::imencode(".jpg", m, j, {cv::IMWRITE_JPEG_PROGRESSIVE, progressive ? 1 : 0}));
+  // SOF0 / SOF2: FF C0|C2, length (2), precision (1), height (2), width (2).
+  for (std::size_t i = 0; i + 9 < j.size(); ++i) {
+    if (j[i] == 0xFF && (j[i + 1] == 0xC0 || j[i + 1] == 0xC2)) {
+      j[i + 5] = j[i + 7] = static_cast<std::uint8_t>(side >> 8);
+      j[i + 6] = j[i + 8] = static_cast<std::uint8_t>(side & 0xFF);
+      return j;
+    }
+  }
+  ADD_FAILURE() << "no SOF marker";
+  return j;
+}
+}  // namespace
+
+// A 16x8 colour JPEG whose frame header claims 16384 x 16384 (within the
+// header guard): libjpeg decoded 16384 rows out of a few hundred bytes,
+// inventing grey for all but the first (seconds, 256 MB; under the fuzzer's
+// 10 s timeout, 25 s). Found by looking at the header-guard bound with the
+// fuzz target (fuzz_image_decode); now the data ending early is an error.
+TEST(FuzzRegression, BaselineJpegClaimingHugeSizeWithLittleDataIsAnError) {
+  const auto r = image::decode_gray(jpeg_claiming(16384, false), "jpeg");
+  EXPECT_EQ(error_of(r), "JPEG data does not decode: Corrupt JPEG data: premature end of data segment");
+}
+
+// The same as a progressive JPEG: libjpeg allocated (and zeroed) every DCT
+// coefficient of 16384 x 16384 x 3 components (0.9 GB) and decoded nothing
+// for 55 s. Now its working memory is bounded (limits::kMaxJpegDecodeBytes).
+TEST(FuzzRegression, ProgressiveJpegClaimingHugeSizeIsRefusedBeforeAllocating) {
+  const auto r = image::decode_gray(jpeg_claiming(16384, true), "jpeg");
+  EXPECT_EQ(error_of(r), "JPEG of 16384x16384 px (progressive) needs more than the 512 MB a decode may use "
+                         "(limits::kMaxJpegDecodeBytes); not decoded");
+  // Unchanged, the same image decodes.
+  cv::Mat m(8, 16, CV_8UC3, cv::Scalar(20, 90, 128));
+  std::vector<std::uint8_t> j;
+  ASSERT_TRUE(cv::imencode(".jpg", m, j, {cv::IMWRITE_JPEG_PROGRESSIVE, 1}));
+  const auto ok = image::decode_gray(j, "jpeg");
+  ASSERT_TRUE(ok) << ok.message();
+  EXPECT_EQ(ok->size(), cv::Size(16, 8));
+}
+
+// A JPEG cut to a third: was decoded with the missing rows grey (a frame
+// partly invented); now an error, as a cut PNG.
+TEST(FuzzRegression, TruncatedJpegIsAnError) {
+  cv::Mat m(93, 157, CV_8UC1);
+  cv::randu(m, 0, 255);
+  std::vector<std::uint8_t> j;
+  ASSERT_TRUE(cv::imencode(".jpg", m, j));
+  j.resize(j.size() / 3);
+  EXPECT_EQ(error_of(image::decode_gray(j, "jpeg")), "JPEG data does not decode: Premature end of JPEG file");
 }
