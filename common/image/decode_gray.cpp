@@ -49,6 +49,37 @@ void png_on_error(png_structp png, png_const_charp msg) {
 }
 void png_on_warning(png_structp, png_const_charp) {}
 
+// The libpng calls, under setjmp (libpng's error handler longjmps back
+// here). Strictly (C 7.13.2.1, [csetjmp.syn]), locals of the function that
+// calls setjmp that are changed before the longjmp are indeterminate after
+// it, and no object with a destructor may live between the two: so this
+// function only has trivial locals, none read after a jump, and what it
+// fills lives in the caller (no setjmp there), reached through pointers.
+// False: libpng failed (its message is in the error struct).
+bool png_decode_jumping(png_structp png, png_infop info, cv::Mat* gray, std::vector<png_bytep>* rows, Status* status) {
+  if (setjmp(png_jmpbuf(png)) != 0) return false;
+  png_read_info(png, info);
+  png_uint_32 w = 0, h = 0;
+  int bit_depth = 0, color_type = 0;
+  png_get_IHDR(png, info, &w, &h, &bit_depth, &color_type, nullptr, nullptr, nullptr);
+  *status = check_size("PNG", w, h);
+  if (!*status) return true;
+  gray->create(static_cast<int>(h), static_cast<int>(w), CV_8UC1);
+  if (bit_depth == 16) png_set_strip_16(png);
+  png_set_strip_alpha(png);
+  if (color_type == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(png);
+  if ((color_type & PNG_COLOR_MASK_COLOR) == 0 && bit_depth < 8) png_set_expand_gray_1_2_4_to_8(png);
+  png_set_rgb_to_gray(png, 1, 0.299, 0.587);
+  png_set_interlace_handling(png);
+  png_read_update_info(png, info);
+  if (png_get_rowbytes(png, info) != static_cast<png_size_t>(w)) png_error(png, "unexpected row size after conversion");
+  rows->resize(h);
+  for (png_uint_32 y = 0; y < h; ++y) (*rows)[y] = gray->ptr<std::uint8_t>(static_cast<int>(y));
+  png_read_image(png, rows->data());
+  png_read_end(png, nullptr);
+  return true;
+}
+
 Result<cv::Mat> decode_png(std::span<const std::uint8_t> bytes) {
   if (bytes.size() < 8 || png_sig_cmp(bytes.data(), 0, 8) != 0) return fail("PNG: no PNG signature");
   PngError err;
@@ -61,33 +92,12 @@ Result<cv::Mat> decode_png(std::span<const std::uint8_t> bytes) {
   }
   PngSource src{bytes, 0};
   png_set_read_fn(png, &src, png_read_bytes);
-  cv::Mat gray;  // declared before setjmp: assigned once, before anything can jump
+  // Filled by png_decode_jumping, which holds the setjmp (see there).
+  cv::Mat gray;
   std::vector<png_bytep> rows;
   Status status;
-  if (setjmp(png_jmpbuf(png)) == 0) {
-    png_read_info(png, info);
-    png_uint_32 w = 0, h = 0;
-    int bit_depth = 0, color_type = 0;
-    png_get_IHDR(png, info, &w, &h, &bit_depth, &color_type, nullptr, nullptr, nullptr);
-    status = check_size("PNG", w, h);
-    if (status) {
-      gray.create(static_cast<int>(h), static_cast<int>(w), CV_8UC1);
-      if (bit_depth == 16) png_set_strip_16(png);
-      png_set_strip_alpha(png);
-      if (color_type == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(png);
-      if ((color_type & PNG_COLOR_MASK_COLOR) == 0 && bit_depth < 8) png_set_expand_gray_1_2_4_to_8(png);
-      png_set_rgb_to_gray(png, 1, 0.299, 0.587);
-      png_set_interlace_handling(png);
-      png_read_update_info(png, info);
-      if (png_get_rowbytes(png, info) != static_cast<png_size_t>(w)) png_error(png, "unexpected row size after conversion");
-      rows.resize(h);
-      for (png_uint_32 y = 0; y < h; ++y) rows[y] = gray.ptr<std::uint8_t>(static_cast<int>(y));
-      png_read_image(png, rows.data());
-      png_read_end(png, nullptr);
-    }
-  } else {
+  if (!png_decode_jumping(png, info, &gray, &rows, &status))
     status = fail(fmt::format("PNG data does not decode: {}", err.message));
-  }
   png_destroy_read_struct(&png, &info, nullptr);
   if (!status) return status.error();
   return gray;
@@ -117,6 +127,33 @@ void jpeg_on_message(j_common_ptr cinfo, int level) {
   if (level < 0 && (code == JWRN_JPEG_EOF || code == JWRN_HIT_MARKER)) jpeg_on_error(cinfo);
 }
 
+// The libjpeg calls under setjmp (jpeg_on_error longjmps back here); the
+// same rules as png_decode_jumping. False: libjpeg failed (err->message).
+bool jpeg_decode_jumping(jpeg_decompress_struct* cinfo, JpegError* err, std::span<const std::uint8_t> bytes,
+                         cv::Mat* gray, Status* status) {
+  if (setjmp(err->jump) != 0) return false;
+  jpeg_create_decompress(cinfo);
+  // Beyond this libjpeg would need a backing store, which it has not: an
+  // error ("Backing store not supported") instead of the allocation.
+  cinfo->mem->max_memory_to_use = limits::kMaxJpegDecodeBytes;
+  jpeg_mem_src(cinfo, bytes.data(), static_cast<unsigned long>(bytes.size()));
+  jpeg_read_header(cinfo, TRUE);
+  *status = check_size("JPEG", cinfo->image_width, cinfo->image_height);
+  if (*status && cinfo->num_components == 4) *status = fail("JPEG: CMYK images are not supported");
+  if (*status) {
+    cinfo->out_color_space = JCS_GRAYSCALE;
+    cinfo->out_color_components = 1;
+    jpeg_start_decompress(cinfo);
+    gray->create(static_cast<int>(cinfo->output_height), static_cast<int>(cinfo->output_width), CV_8UC1);
+    while (cinfo->output_scanline < cinfo->output_height) {
+      JSAMPROW row = gray->ptr<std::uint8_t>(static_cast<int>(cinfo->output_scanline));
+      jpeg_read_scanlines(cinfo, &row, 1);
+    }
+    jpeg_finish_decompress(cinfo);
+  }
+  return true;
+}
+
 Result<cv::Mat> decode_jpeg(std::span<const std::uint8_t> bytes) {
   if (bytes.size() < 3 || bytes[0] != 0xFF || bytes[1] != 0xD8) return fail("JPEG: no start-of-image marker");
   jpeg_decompress_struct cinfo{};
@@ -124,29 +161,10 @@ Result<cv::Mat> decode_jpeg(std::span<const std::uint8_t> bytes) {
   cinfo.err = jpeg_std_error(&err.mgr);
   err.mgr.error_exit = jpeg_on_error;
   err.mgr.emit_message = jpeg_on_message;
+  // Filled by jpeg_decode_jumping, which holds the setjmp (as for PNG).
   cv::Mat gray;
   Status status;
-  if (setjmp(err.jump) == 0) {
-    jpeg_create_decompress(&cinfo);
-    // Beyond this libjpeg would need a backing store, which it has not: an
-    // error ("Backing store not supported") instead of the allocation.
-    cinfo.mem->max_memory_to_use = limits::kMaxJpegDecodeBytes;
-    jpeg_mem_src(&cinfo, bytes.data(), static_cast<unsigned long>(bytes.size()));
-    jpeg_read_header(&cinfo, TRUE);
-    status = check_size("JPEG", cinfo.image_width, cinfo.image_height);
-    if (status && cinfo.num_components == 4) status = fail("JPEG: CMYK images are not supported");
-    if (status) {
-      cinfo.out_color_space = JCS_GRAYSCALE;
-      cinfo.out_color_components = 1;
-      jpeg_start_decompress(&cinfo);
-      gray.create(static_cast<int>(cinfo.output_height), static_cast<int>(cinfo.output_width), CV_8UC1);
-      while (cinfo.output_scanline < cinfo.output_height) {
-        JSAMPROW row = gray.ptr<std::uint8_t>(static_cast<int>(cinfo.output_scanline));
-        jpeg_read_scanlines(&cinfo, &row, 1);
-      }
-      jpeg_finish_decompress(&cinfo);
-    }
-  } else {
+  if (!jpeg_decode_jumping(&cinfo, &err, bytes, &gray, &status)) {
     status = err.mgr.msg_code == JERR_NO_BACKING_STORE
                  ? fail(fmt::format("JPEG of {}x{} px ({}) needs more than the {} MB a decode may use "
                                     "(limits::kMaxJpegDecodeBytes); not decoded",
