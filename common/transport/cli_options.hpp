@@ -1,6 +1,7 @@
 // Command-line options for the transport, the same in every executable:
 //   --config FILE (default: OMNISLAM_TRANSPORT_CONFIG, else the default profile)  --dds fastdds|cyclone  --domain N
 //   --fastdds-profiles FILE  --cyclonedds-config FILE  --qos-profiles FILE
+//   --security-dir DIR  --security-identity NAME
 // CLI11 is header-only; include this only in main() files.
 #pragma once
 
@@ -30,6 +31,11 @@ inline void add_transport_options(CLI::App& app, TransportCli& cli) {
                 "Cyclone DDS XML config (env OMNISLAM_CYCLONEDDS_CONFIG)");
   g->add_option("--qos-profiles", cli.overrides.qos_profiles_file,
                 "QoS profiles YAML (env OMNISLAM_QOS_PROFILES)");
+  g->add_option("--security-dir", cli.overrides.security_dir,
+                "DDS Security folder from tools/security-init: the participant runs secured or not at all "
+                "(env OMNISLAM_SECURITY_DIR; docs/security.md)");
+  g->add_option("--security-identity", cli.overrides.security_identity,
+                "identity in the security folder (env OMNISLAM_SECURITY_IDENTITY; default: the participant name)");
 }
 
 /// Defaults < config file < environment < command line. The config file is

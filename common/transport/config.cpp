@@ -26,6 +26,9 @@ Status TransportConfig::validate() const {
       return fail("transport: file '" + *f + "' does not exist");
   }
   if (participant_name.empty()) return fail("transport.participant_name must not be empty");
+  if (!security_dir.empty() && !std::filesystem::is_directory(security_dir))
+    return fail("transport: security folder '" + security_dir +
+                "' does not exist (make it with tools/security-init --out " + security_dir + ")");
   return {};
 }
 
@@ -69,6 +72,10 @@ Result<TransportConfig> TransportConfig::from_yaml_file(const std::string& path)
         cfg.qos_profiles_file = resolve(kv.second.as<std::string>());
       } else if (key == "participant_name") {
         cfg.participant_name = kv.second.as<std::string>();
+      } else if (key == "security_dir") {
+        cfg.security_dir = resolve(kv.second.as<std::string>());
+      } else if (key == "security_identity") {
+        cfg.security_identity = kv.second.as<std::string>();
       } else {
         return fail(where + ": unknown key");
       }
@@ -124,6 +131,8 @@ Status TransportConfig::apply_environment() {
   if (const char* v = env("OMNISLAM_FASTDDS_PROFILE")) fastdds_participant_profile = v;
   if (const char* v = env("OMNISLAM_CYCLONEDDS_CONFIG")) cyclonedds_config = v;
   if (const char* v = env("OMNISLAM_QOS_PROFILES")) qos_profiles_file = v;
+  if (const char* v = env("OMNISLAM_SECURITY_DIR")) security_dir = v;
+  if (const char* v = env("OMNISLAM_SECURITY_IDENTITY")) security_identity = v;
   return validate();
 }
 
@@ -140,6 +149,8 @@ Status TransportOverrides::apply_to(TransportConfig& config) const {
   }
   if (cyclonedds_config) config.cyclonedds_config = *cyclonedds_config;
   if (qos_profiles_file) config.qos_profiles_file = *qos_profiles_file;
+  if (security_dir) config.security_dir = *security_dir;
+  if (security_identity) config.security_identity = *security_identity;
   return config.validate();
 }
 

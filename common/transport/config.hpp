@@ -13,6 +13,8 @@
 //   OMNISLAM_FASTDDS_PROFILE   participant profile name in it
 //   OMNISLAM_CYCLONEDDS_CONFIG Cyclone DDS XML config file
 //   OMNISLAM_QOS_PROFILES      QoS profiles YAML (deploy/qos_profiles.yaml)
+//   OMNISLAM_SECURITY_DIR      DDS Security folder (tools/security-init); set = secured
+//   OMNISLAM_SECURITY_IDENTITY identity in it (default: the participant name)
 #pragma once
 
 #include <optional>
@@ -45,6 +47,13 @@ struct TransportConfig {
   std::string qos_profiles_file;
   /// Participant name shown in discovery tools (the service name).
   std::string participant_name = "omnislam";
+  /// DDS Security folder made by tools/security-init (docs/security.md);
+  /// "" = an unsecured participant. When set, the participant is created
+  /// with authentication, access control and crypto, or not at all.
+  std::string security_dir;
+  /// The identity (sub-folder of security_dir) this participant uses;
+  /// "" = participant_name (what every service sets to its own name).
+  std::string security_identity;
 
   Status validate() const;
 
@@ -75,6 +84,8 @@ struct TransportOverrides {
   std::optional<std::string> fastdds_profiles_file;
   std::optional<std::string> cyclonedds_config;
   std::optional<std::string> qos_profiles_file;
+  std::optional<std::string> security_dir;
+  std::optional<std::string> security_identity;
 
   Status apply_to(TransportConfig& config) const;
 };

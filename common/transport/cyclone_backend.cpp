@@ -19,6 +19,7 @@
 #include <dds/ddsi/q_radmin.h>
 
 #include "common/transport/backends.hpp"
+#include "common/transport/security.hpp"
 
 namespace omnislam::transport {
 
@@ -417,12 +418,45 @@ class CycloneParticipant : public Participant {
       }
       ++entry.second;
     }
+    QosHolder pq;
+    std::string secured;  // "" = plain; else what the error message says about it
+    if (!cfg.security_dir.empty()) {
+      auto files = load_security_files(cfg.security_dir,
+                                       cfg.security_identity.empty() ? cfg.participant_name : cfg.security_identity);
+      if (!files) {
+        release_domain(cfg.domain_id);
+        return files.error();
+      }
+      // The plug-ins ship outside the library path (Debian: libddsc0debian/).
+      const std::string lib = OMNISLAM_CYCLONE_SECURITY_LIB_DIR;
+      auto plugin = [&](const char* name) { return lib.empty() ? std::string(name) : lib + "/lib" + name + ".so"; };
+      const std::pair<std::string, std::string> props[] = {
+          {"dds.sec.auth.library.path", plugin("dds_security_auth")},
+          {"dds.sec.auth.library.init", "init_authentication"},
+          {"dds.sec.auth.library.finalize", "finalize_authentication"},
+          {"dds.sec.crypto.library.path", plugin("dds_security_crypto")},
+          {"dds.sec.crypto.library.init", "init_crypto"},
+          {"dds.sec.crypto.library.finalize", "finalize_crypto"},
+          {"dds.sec.access.library.path", plugin("dds_security_ac")},
+          {"dds.sec.access.library.init", "init_access_control"},
+          {"dds.sec.access.library.finalize", "finalize_access_control"},
+          {"dds.sec.auth.identity_ca", file_uri(files->identity_ca)},
+          {"dds.sec.auth.identity_certificate", file_uri(files->identity_certificate)},
+          {"dds.sec.auth.private_key", file_uri(files->private_key)},
+          {"dds.sec.access.permissions_ca", file_uri(files->permissions_ca)},
+          {"dds.sec.access.governance", file_uri(files->governance)},
+          {"dds.sec.access.permissions", file_uri(files->permissions)},
+      };
+      for (const auto& [k, v] : props) dds_qset_prop(pq.q, k.c_str(), v.c_str());
+      secured = ", secured as '" + files->identity + "' from " + cfg.security_dir +
+                ": Cyclone refused its security files, the governance or the plug-ins in '" + lib + "'";
+    }
     const dds_entity_t p =
-        dds_create_participant(static_cast<dds_domainid_t>(cfg.domain_id), nullptr, nullptr);
+        dds_create_participant(static_cast<dds_domainid_t>(cfg.domain_id), pq.q, nullptr);
     if (p < 0) {
       release_domain(cfg.domain_id);
       return fail("Cyclone DDS: cannot create a participant in domain " +
-                  std::to_string(cfg.domain_id) + " (" + rc_text(p) + ")");
+                  std::to_string(cfg.domain_id) + " (" + rc_text(p) + ")" + secured);
     }
     auto part = std::unique_ptr<CycloneParticipant>(new CycloneParticipant(p, cfg.domain_id));
     part->qos_ = std::move(qos);

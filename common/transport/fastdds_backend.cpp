@@ -30,6 +30,7 @@
 #include <fastrtps/rtps/common/SerializedPayload.h>
 
 #include "common/transport/backends.hpp"
+#include "common/transport/security.hpp"
 
 namespace omnislam::transport {
 namespace dds = eprosima::fastdds::dds;
@@ -254,10 +255,29 @@ class FastDdsParticipant : public Participant {
       factory->get_default_participant_qos(pqos);
     }
     pqos.name(cfg.participant_name);
+    std::string secured;  // "" = plain; else what the error message says about it
+    if (!cfg.security_dir.empty()) {
+      auto files = load_security_files(cfg.security_dir,
+                                       cfg.security_identity.empty() ? cfg.participant_name : cfg.security_identity);
+      if (!files) return files.error();
+      auto& props = pqos.properties().properties();
+      const std::string auth = "dds.sec.auth.builtin.PKI-DH.", access = "dds.sec.access.builtin.Access-Permissions.";
+      props.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+      props.emplace_back(auth + "identity_ca", file_uri(files->identity_ca));
+      props.emplace_back(auth + "identity_certificate", file_uri(files->identity_certificate));
+      props.emplace_back(auth + "private_key", file_uri(files->private_key));
+      props.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+      props.emplace_back(access + "permissions_ca", file_uri(files->permissions_ca));
+      props.emplace_back(access + "governance", file_uri(files->governance));
+      props.emplace_back(access + "permissions", file_uri(files->permissions));
+      props.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+      secured = " secured as '" + files->identity + "' from " + cfg.security_dir +
+                " (Fast DDS refused its security files or the governance; its log above says why)";
+    }
     auto discovery = std::make_unique<DiscoveryListener>();
     p = factory->create_participant(cfg.domain_id, pqos, discovery.get(), dds::StatusMask::none());
     if (!p) return fail("Fast DDS: cannot create a participant in domain " +
-                        std::to_string(cfg.domain_id));
+                        std::to_string(cfg.domain_id) + secured);
     auto part = std::unique_ptr<FastDdsParticipant>(new FastDdsParticipant(p, cfg.domain_id));
     part->discovery_ = std::move(discovery);
     part->qos_ = std::move(qos);

@@ -135,6 +135,10 @@ int main(int argc, char** argv) {
     if (o.fastdds_profiles_file) setenv("OMNISLAM_FASTDDS_PROFILES", o.fastdds_profiles_file->c_str(), 1);
     if (o.cyclonedds_config) setenv("OMNISLAM_CYCLONEDDS_CONFIG", o.cyclonedds_config->c_str(), 1);
     if (o.qos_profiles_file) setenv("OMNISLAM_QOS_PROFILES", o.qos_profiles_file->c_str(), 1);
+    // Secured: every service finds its own identity in the folder by its
+    // participant name (--security-identity is the launcher's own only).
+    if (o.security_dir)
+      setenv("OMNISLAM_SECURITY_DIR", std::filesystem::absolute(*o.security_dir).string().c_str(), 1);
   }
   launch::SupervisorOptions sopt;
   sopt.bin_dirs = bin_dirs;
@@ -169,7 +173,14 @@ int main(int argc, char** argv) {
   if (!no_health) {
     tcli.config_file = plan->transport_config;  // "" = the default profile
     auto cfg = transport::resolve_transport(tcli);
+    if (cfg) cfg->participant_name = "launcher";  // its identity in a security folder
     auto part = cfg ? transport::create_participant(*cfg) : Result<std::unique_ptr<transport::Participant>>(cfg.error());
+    if (!part && cfg && !cfg->security_dir.empty()) {
+      // A secured system: no unsecured fallback, and a launcher that cannot
+      // join would not see the services it waits for.
+      std::cerr << "omnislam-launch: " << part.message() << "\n";
+      return 2;
+    }
     if (!part) {
       supervisor.say("not watching Health: " + part.message());
     } else {
