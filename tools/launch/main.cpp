@@ -175,7 +175,9 @@ int main(int argc, char** argv) {
     auto cfg = transport::resolve_transport(tcli);
     if (cfg) cfg->participant_name = "launcher";  // its identity in a security folder
     auto part = cfg ? transport::create_participant(*cfg) : Result<std::unique_ptr<transport::Participant>>(cfg.error());
-    if (!part && cfg && !cfg->security_dir.empty()) {
+    const bool secured = tcli.overrides.security_dir || std::getenv("OMNISLAM_SECURITY_DIR") ||
+                         (cfg && !cfg->security_dir.empty());
+    if (!part && secured) {
       // A secured system: no unsecured fallback, and a launcher that cannot
       // join would not see the services it waits for.
       std::cerr << "omnislam-launch: " << part.message() << "\n";
