@@ -26,9 +26,6 @@ Status TransportConfig::validate() const {
       return fail("transport: file '" + *f + "' does not exist");
   }
   if (participant_name.empty()) return fail("transport.participant_name must not be empty");
-  if (!security_dir.empty() && !std::filesystem::is_directory(security_dir))
-    return fail("transport: security folder '" + security_dir +
-                "' does not exist (make it with tools/security-init --out " + security_dir + ")");
   return {};
 }
 

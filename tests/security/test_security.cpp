@@ -103,14 +103,16 @@ std::vector<std::string> with_env(std::vector<std::string> vars, std::vector<std
 
 /// Launches pipeline.yaml on the sequence; returns the recorded poses.
 std::map<std::uint64_t, PoseRecord> launch(const std::string& tag, const std::string& backend, int domain,
-                                           std::vector<std::string> extra = {}) {
+                                           std::vector<std::string> extra = {}, std::vector<std::string> env = {}) {
   const std::string rec = work(tag + ".mcap");
   fs::remove(rec);
   std::vector<std::string> cmd = {OMNISLAM_LAUNCH, kDeploy + "/launch/pipeline.yaml", "--dataset", sequence(),
                                   "--set", "recording=" + rec, "--status-every", "0", "--log-dir",
                                   work(tag + "_logs")};
   for (auto& e : extra) cmd.push_back(std::move(e));
-  Child l(with_env({"OMNISLAM_DOMAIN_ID=" + std::to_string(domain), "OMNISLAM_DDS=" + backend}, cmd), {},
+  env.push_back("OMNISLAM_DOMAIN_ID=" + std::to_string(domain));
+  env.push_back("OMNISLAM_DDS=" + backend);
+  Child l(with_env(env, cmd), {},
           work(tag + "_launch.log"));
   EXPECT_TRUE(l.started());
   EXPECT_EQ(l.wait(300s), 0) << tag << ": " << l.output();
@@ -212,12 +214,15 @@ TEST(SecurePipeline, FastDdsSecuredGivesThePlainPosesAndOutsidersSeeNothing) {
   EXPECT_EQ(text.str().find("not watching Health"), std::string::npos) << text.str();
 }
 
-TEST(SecurePipeline, CycloneSecuredGivesTheInProcessPoses) {
+TEST(SecurePipeline, CycloneSecuredProfileGivesTheInProcessPoses) {
+  // The secured Cyclone profile, its folder from OMNISLAM_SECURITY_DIR (the profile names /etc/omnislam/security).
   const std::string dir = system_dir();
   const auto reference = reference_poses(sequence());
   Watcher outsider(config("cyclone", 204));
-  const auto secured =
-      while_watching({&outsider}, [&] { return launch("secured_cyclone", "cyclone", 204, {"--security-dir", dir}); });
+  const auto secured = while_watching({&outsider}, [&] {
+    return launch("secured_cyclone", "cyclone", 204, {"--config", kDeploy + "/transport-secure-cyclone.yaml"},
+                  {"OMNISLAM_SECURITY_DIR=" + dir});
+  });
   EXPECT_EQ(compare_exactly(reference, secured, "secured Cyclone launch vs in-process"), 0);
   EXPECT_EQ(outsider.pose_count, 0);
   EXPECT_TRUE(outsider.topics.empty()) << joined(outsider.topics);
@@ -446,7 +451,19 @@ TEST(Certificates, TheServicesRefuseToStartWithoutTheirFiles) {
                     "recording=" + work("none.mcap"), "--security-dir", work("no_such_folder")}),
           {}, work("no_folder_launch.log"));
   EXPECT_EQ(l.wait(60s), 2) << l.output();
-  EXPECT_NE(l.output().find(work("no_such_folder")), std::string::npos) << l.output();
+  EXPECT_NE(l.output().find(work("no_such_folder") + ": the security folder does not exist"), std::string::npos)
+      << l.output();
+  // The secured profiles without their folder (/etc/omnislam/security, absent on test machines).
+  if (!fs::exists("/etc/omnislam/security")) {
+    for (const std::string v : {"fastdds", "cyclone"}) {
+      Child p(with_env({"OMNISLAM_DOMAIN_ID=212"},
+                       {OMNISLAM_TRACKER, "--camera", "0", "--config", kDeploy + "/transport-secure-" + v + ".yaml"}),
+              {}, work("no_etc_" + v + ".log"));
+      EXPECT_EQ(p.wait(60s), 2) << p.output();
+      EXPECT_NE(p.output().find("/etc/omnislam/security: the security folder does not exist"), std::string::npos)
+          << p.output();
+    }
+  }
 }
 
 // ---------------------------------------------------------------------------
