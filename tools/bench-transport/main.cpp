@@ -5,6 +5,16 @@
 //
 // Our numbers include the whole typed path: fill an Image, CDR-encode,
 // DDS write, receive, CDR-decode (and for ping-pong the echo does it again).
+//
+// DDS Security (docs/security.md): the profiles `<profile>-secure` and
+// `<profile>-signed` run the same measurements secured with folders that
+// tools/security-init makes at start (in --security-root): "secure" encrypts
+// every payload (governance --sensors encrypt), "signed" only signs the
+// image payloads (--sensors sign). Samples of at least 64 kB go on an image
+// topic (omnislam/cam/9xx/image: the sensor rule), smaller ones on a state
+// topic (omnislam/bench/...: encrypted payload + signed submessages, as
+// poses), so each size is protected as the pipeline protects it. Their rows
+// end with the ratio to the plain profile of the same run.
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -45,13 +55,38 @@ struct Options {
   std::size_t size = 1024;
   std::string deploy = OMNISLAM_DEPLOY_DIR;
   bool ddsperf = true;
+  /// Folder with the "secure" and "signed" security folders (made by main).
+  std::string security_root = (std::filesystem::temp_directory_path() / "omnislam_bench_security").string();
 };
+
+/// "fastdds-udp-secure" -> {"fastdds-udp", "secure"}; a plain profile -> {profile, ""}.
+std::pair<std::string, std::string> split_security(const std::string& profile) {
+  for (const char* suffix : {"-secure", "-signed"}) {
+    const std::string sfx = suffix;
+    if (profile.size() > sfx.size() && profile.compare(profile.size() - sfx.size(), sfx.size(), sfx) == 0)
+      return {profile.substr(0, profile.size() - sfx.size()), sfx.substr(1)};
+  }
+  return {profile, ""};
+}
+
+/// The bench topic `role` (ping, pong, stream) for samples of `bytes`: an image topic for
+/// image-sized samples on a secured profile (the governance's sensor rule), else omnislam/bench/<role>.
+std::string bench_topic(const std::string& profile, const std::string& role, std::size_t bytes) {
+  if (split_security(profile).second.empty() || bytes < 65536) return "omnislam/bench/" + role;
+  const int index = role == "ping" ? 900 : role == "pong" ? 901 : 902;
+  return "omnislam/cam/" + std::to_string(index) + "/image";
+}
 
 volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
 
-Result<transport::TransportConfig> config_for(const Options& o, const std::string& profile) {
+Result<transport::TransportConfig> config_for(const Options& o, const std::string& secured_profile) {
+  const auto [profile, security] = split_security(secured_profile);
   transport::TransportConfig c;
+  if (!security.empty()) {
+    c.security_dir = o.security_root + "/" + security;
+    c.participant_name = "bench";
+  }
   c.domain_id = o.domain;
   c.qos_profiles_file = o.deploy + "/qos_profiles.yaml";
   c.cyclonedds_config = o.deploy + "/cyclonedds/loopback.xml";
@@ -66,7 +101,8 @@ Result<transport::TransportConfig> config_for(const Options& o, const std::strin
   } else if (profile == "cyclone-udp") {
     c.backend = transport::Backend::Cyclone;
   } else {
-    return fail("unknown profile '" + profile + "' (fastdds-udp, fastdds-shm, cyclone-udp)");
+    return fail("unknown profile '" + secured_profile +
+                "' (fastdds-udp, fastdds-shm, cyclone-udp, each also with -secure or -signed)");
   }
   return c;
 }
@@ -107,13 +143,13 @@ int run_pong(const Options& o) {
   if (!cfg) return 2;
   auto p = transport::create_participant(*cfg);
   if (!p) { std::fprintf(stderr, "%s\n", p.message().c_str()); return 2; }
-  auto pub = transport::Publisher<msg::Image>::create(**p, "omnislam/bench/pong", reliable_depth(4));
-  if (!pub) return 2;
+  auto pub = transport::Publisher<msg::Image>::create(**p, bench_topic(o.profile, "pong", o.size), reliable_depth(4));
+  if (!pub) { std::fprintf(stderr, "%s\n", pub.message().c_str()); return 2; }
   transport::Publisher<msg::Image>* out = pub->get();
   transport::Subscriber<msg::Image>::Options so;
   so.on_message = [out](msg::Image&& m) { (void)out->publish(m); };
-  auto sub = transport::Subscriber<msg::Image>::create(**p, "omnislam/bench/ping", reliable_depth(4), so);
-  if (!sub) return 2;
+  auto sub = transport::Subscriber<msg::Image>::create(**p, bench_topic(o.profile, "ping", o.size), reliable_depth(4), so);
+  if (!sub) { std::fprintf(stderr, "%s\n", sub.message().c_str()); return 2; }
   while (!g_stop) std::this_thread::sleep_for(20ms);
   return 0;
 }
@@ -122,7 +158,7 @@ int run_sink(const Options& o) {
   auto cfg = config_for(o, o.profile);
   if (!cfg) return 2;
   auto p = transport::create_participant(*cfg);
-  if (!p) return 2;
+  if (!p) { std::fprintf(stderr, "%s\n", p.message().c_str()); return 2; }
   std::atomic<std::uint64_t> bytes{0}, count{0};
   std::atomic<std::int64_t> first_ns{0}, last_ns{0};
   transport::Subscriber<msg::Image>::Options so;
@@ -132,7 +168,7 @@ int run_sink(const Options& o) {
     last_ns = now;
     bytes += m.data().size();
   };
-  auto sub = transport::Subscriber<msg::Image>::create(**p, "omnislam/bench/stream", lossless_for(o.size), so);
+  auto sub = transport::Subscriber<msg::Image>::create(**p, bench_topic(o.profile, "stream", o.size), lossless_for(o.size), so);
   if (!sub) return 2;
   while (!g_stop) std::this_thread::sleep_for(20ms);
   const double secs = (last_ns - first_ns) * 1e-9;
@@ -151,7 +187,7 @@ struct Latency {
 std::vector<std::string> child_args(const char* self, const Options& o, const std::string& role,
                                     const std::string& profile) {
   return {self, "--role", role, "--profile", profile, "--domain", std::to_string(o.domain),
-          "--deploy", o.deploy};
+          "--deploy", o.deploy, "--security-root", o.security_root};
 }
 
 double percentile(std::vector<double> v, double q) {
@@ -161,7 +197,9 @@ double percentile(std::vector<double> v, double q) {
 }
 
 Result<Latency> ping(const char* self, const Options& o, const std::string& profile, std::size_t size) {
-  Child pong(child_args(self, o, "pong", profile), {}, "/tmp/omnislam_bench_pong.log");
+  auto pong_args = child_args(self, o, "pong", profile);
+  pong_args.insert(pong_args.end(), {"--size", std::to_string(size)});
+  Child pong(pong_args, {}, "/tmp/omnislam_bench_pong.log");
   auto cfg = config_for(o, profile);
   if (!cfg) return cfg.error();
   auto p = transport::create_participant(*cfg);
@@ -189,9 +227,9 @@ Result<Latency> ping(const char* self, const Options& o, const std::string& prof
     last_progress = t1;
     if (running) send_next_locked();
   };
-  auto sub = transport::Subscriber<msg::Image>::create(**p, "omnislam/bench/pong", reliable_depth(4), so);
-  auto pub = transport::Publisher<msg::Image>::create(**p, "omnislam/bench/ping", reliable_depth(4));
-  if (!sub || !pub) return fail("cannot create bench endpoints");
+  auto sub = transport::Subscriber<msg::Image>::create(**p, bench_topic(profile, "pong", size), reliable_depth(4), so);
+  auto pub = transport::Publisher<msg::Image>::create(**p, bench_topic(profile, "ping", size), reliable_depth(4));
+  if (!sub || !pub) return fail("cannot create bench endpoints: " + (sub ? pub.message() : sub.message()));
   if (!(*pub)->wait_for_readers(1, 15s) || !(*sub)->wait_for_writers(1, 15s))
     return fail(profile + ": pong did not appear");
   out = pub->get();
@@ -234,7 +272,7 @@ Result<double> throughput_MBps(const char* self, const Options& o, const std::st
   if (!cfg) return cfg.error();
   auto p = transport::create_participant(*cfg);
   if (!p) return p.error();
-  auto pub = transport::Publisher<msg::Image>::create(**p, "omnislam/bench/stream", lossless_for(size));
+  auto pub = transport::Publisher<msg::Image>::create(**p, bench_topic(profile, "stream", size), lossless_for(size));
   if (!pub) return pub.error();
   if (!(*pub)->wait_for_readers(1, 15s)) return fail(profile + ": sink did not appear");
   std::this_thread::sleep_for(300ms);
@@ -344,12 +382,18 @@ int main(int argc, char** argv) {
   app.add_option("--role", o.role, "internal: main | pong | sink");
   app.add_option("--profile", o.profile, "internal: network profile of a child role");
   app.add_option("--size", o.size, "internal: payload size of a sink child role");
-  app.add_option("--profiles", o.profiles, "profiles to measure: fastdds-udp fastdds-shm cyclone-udp");
+  app.add_option("--profiles", o.profiles,
+                 "profiles to measure: fastdds-udp fastdds-shm cyclone-udp; <profile>-secure (DDS Security, every "
+                 "payload encrypted) and <profile>-signed (image payloads signed only), e.g. fastdds-udp "
+                 "fastdds-udp-secure fastdds-udp-signed: secured rows print their ratio to the plain one");
   app.add_option("--sizes", o.sizes, "payload sizes in bytes");
   app.add_option("--seconds", o.seconds, "duration of each measurement");
   app.add_option("--domain", o.domain, "DDS domain (ddsperf uses the next two)");
   app.add_option("--deploy", o.deploy, "deploy/ folder with the loopback profiles");
   app.add_flag("!--no-ddsperf", o.ddsperf, "skip the ddsperf reference runs");
+  app.add_option("--security-root", o.security_root,
+                 "where tools/security-init makes the secure/ and signed/ folders of the secured profiles")
+      ->capture_default_str();
   if (auto rc = omnislam::cli::parse(app, argc, argv)) return *rc;
   // Only the child roles stop on a signal flag; the main role keeps the
   // default handlers so that Ctrl-C or `timeout` end it (and its children).
@@ -361,9 +405,27 @@ int main(int argc, char** argv) {
   if (o.role == "pong") return run_pong(o);
   if (o.role == "sink") return run_sink(o);
 
+  bool any_secured = false;
+  for (const auto& p : o.profiles) any_secured = any_secured || !split_security(p).second.empty();
+  if (any_secured) {
+    std::filesystem::create_directories(o.security_root);
+    for (const auto& [kind, sensors] : {std::pair{"secure", "encrypt"}, std::pair{"signed", "sign"}}) {
+      const std::string dir = o.security_root + "/" + kind;
+      std::filesystem::remove_all(dir);
+      Child init({"/bin/bash", OMNISLAM_SECURITY_INIT, "--out", dir, "--no-services", "--client",
+                  "bench:pub=*:sub=*", "--sensors", sensors, "--state", "encrypt"},
+                 {}, dir + ".log");
+      if (init.wait(60s) != 0) {
+        std::fprintf(stderr, "omnislam-bench-transport: tools/security-init failed:\n%s\n", init.output().c_str());
+        return 2;
+      }
+    }
+  }
   std::printf("omnislam transport benchmark (%g s per point, loopback, two processes)\n", o.seconds);
-  std::printf("%-12s %-8s | %-10s %-10s | %-12s | %-28s | %s\n", "profile", "size", "rtt p50 us",
-              "rtt p99 us", "MB/s", "ddsperf p50/p99 us, MB/s", "ratio ours/ddsperf p50, MB/s");
+  std::printf("%-19s %-8s | %-10s %-10s | %-12s | %-28s | %-29s | %s\n", "profile", "size", "rtt p50 us",
+              "rtt p99 us", "MB/s", "ddsperf p50/p99 us, MB/s", "ratio ours/ddsperf p50, MB/s",
+              "secured/plain p50, p99, MB/s");
+  std::map<std::pair<std::string, std::size_t>, std::pair<Latency, double>> measured;  // plain rows, for the ratios
   std::map<std::size_t, std::pair<Result<Latency>, Result<double>>> reference;
   if (o.ddsperf) {
     for (auto size : o.sizes) reference.emplace(size, std::make_pair(ddsperf_ping(o, size), ddsperf_throughput_MBps(o, size)));
@@ -383,9 +445,15 @@ int main(int argc, char** argv) {
       } else if (it != reference.end()) {
         std::snprintf(ref, sizeof ref, "ddsperf failed");
       }
-      std::printf("%-12s %-8s | %-10.1f %-10.1f | %-12.0f | %-28s | %s\n", profile.c_str(),
+      char vs_plain[64] = "-";
+      const auto [base, security] = split_security(profile);
+      if (security.empty() && lat.ok() && thr.ok()) measured[{profile, size}] = {*lat, *thr};
+      if (auto b = measured.find({base, size}); !security.empty() && b != measured.end() && lat.ok() && thr.ok())
+        std::snprintf(vs_plain, sizeof vs_plain, "%.2fx, %.2fx, %.2fx", lat->p50_us / b->second.first.p50_us,
+                      lat->p99_us / b->second.first.p99_us, *thr / b->second.second);
+      std::printf("%-19s %-8s | %-10.1f %-10.1f | %-12.0f | %-28s | %-29s | %s\n", profile.c_str(),
                   human(size).c_str(), lat.ok() ? lat->p50_us : -1.0, lat.ok() ? lat->p99_us : -1.0,
-                  thr.ok() ? *thr : -1.0, ref, ratio);
+                  thr.ok() ? *thr : -1.0, ref, ratio, vs_plain);
       if (!lat.ok()) std::printf("  latency: %s\n", lat.message().c_str());
       if (!thr.ok()) std::printf("  throughput: %s\n", thr.message().c_str());
       std::fflush(stdout);
@@ -393,5 +461,9 @@ int main(int argc, char** argv) {
   }
   std::printf("rtt = round trip (ping -> pong -> ping) as ddsperf reports it; MB/s = payload bytes "
               "received per second, reliable.\n");
+  if (any_secured)
+    std::printf("secured/plain: the secured row against its plain profile in this run (rtt ratio > 1 = slower, "
+                "MB/s ratio < 1 = less throughput); -secure encrypts every payload, -signed signs image payloads "
+                "(>= 64 kB samples here) and encrypts the rest.\n");
   return 0;
 }
