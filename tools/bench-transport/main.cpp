@@ -422,9 +422,13 @@ int main(int argc, char** argv) {
     }
   }
   std::printf("omnislam transport benchmark (%g s per point, loopback, two processes)\n", o.seconds);
-  std::printf("%-19s %-8s | %-10s %-10s | %-12s | %-28s | %-29s | %s\n", "profile", "size", "rtt p50 us",
-              "rtt p99 us", "MB/s", "ddsperf p50/p99 us, MB/s", "ratio ours/ddsperf p50, MB/s",
-              "secured/plain p50, p99, MB/s");
+  // The secured/plain column only when a secured profile runs: the plain table keeps the five
+  // columns omnislam-bench-report parses.
+  const int w = any_secured ? 19 : 12;
+  std::printf("%-*s %-8s | %-10s %-10s | %-12s | %-28s | %s%s\n", w, "profile", "size", "rtt p50 us",
+              "rtt p99 us", "MB/s", "ddsperf p50/p99 us, MB/s",
+              any_secured ? "ratio ours/ddsperf p50, MB/s  | " : "ratio ours/ddsperf p50, MB/s",
+              any_secured ? "secured/plain p50, p99, MB/s" : "");
   std::map<std::pair<std::string, std::size_t>, std::pair<Latency, double>> measured;  // plain rows, for the ratios
   std::map<std::size_t, std::pair<Result<Latency>, Result<double>>> reference;
   if (o.ddsperf) {
@@ -451,9 +455,10 @@ int main(int argc, char** argv) {
       if (auto b = measured.find({base, size}); !security.empty() && b != measured.end() && lat.ok() && thr.ok())
         std::snprintf(vs_plain, sizeof vs_plain, "%.2fx, %.2fx, %.2fx", lat->p50_us / b->second.first.p50_us,
                       lat->p99_us / b->second.first.p99_us, *thr / b->second.second);
-      std::printf("%-19s %-8s | %-10.1f %-10.1f | %-12.0f | %-28s | %-29s | %s\n", profile.c_str(),
-                  human(size).c_str(), lat.ok() ? lat->p50_us : -1.0, lat.ok() ? lat->p99_us : -1.0,
-                  thr.ok() ? *thr : -1.0, ref, ratio, vs_plain);
+      std::printf("%-*s %-8s | %-10.1f %-10.1f | %-12.0f | %-28s | ", w, profile.c_str(), human(size).c_str(),
+                  lat.ok() ? lat->p50_us : -1.0, lat.ok() ? lat->p99_us : -1.0, thr.ok() ? *thr : -1.0, ref);
+      if (any_secured) std::printf("%-29s | %s\n", ratio, vs_plain);
+      else std::printf("%s\n", ratio);
       if (!lat.ok()) std::printf("  latency: %s\n", lat.message().c_str());
       if (!thr.ok()) std::printf("  throughput: %s\n", thr.message().c_str());
       std::fflush(stdout);
