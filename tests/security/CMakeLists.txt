@@ -2,6 +2,7 @@
 # secured vs plain vs in-process, outsiders, forged permissions, bad
 # certificates, secured cross-vendor exchange. Security folders are made at
 # test time by tools/security-init into this build folder; domains 200-219.
+# Run them apart: ctest --test-dir build -R "^security[.]"
 add_executable(test_security_pose_writer pose_writer.cpp)
 target_include_directories(test_security_pose_writer PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(test_security_pose_writer PRIVATE omnislam::transport CLI11::CLI11)
@@ -20,4 +21,4 @@ target_link_libraries(test_security PRIVATE omnislam::pipeline omnislam::transpo
 add_dependencies(test_security test_security_pose_writer omnislam-launch omnislam-simulate omnislam-bin-links
   omnislam-sensor-replayer omnislam-tracker omnislam-depth-registration omnislam-budget-manager
   omnislam-pose-optimiser omnislam-record)
-gtest_discover_tests(test_security PROPERTIES LABELS "integration;security" RUN_SERIAL TRUE TIMEOUT 300)
+gtest_discover_tests(test_security TEST_PREFIX "security." PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 300)
