@@ -61,6 +61,13 @@ void security_init(const std::vector<std::string>& args) {
 const std::string& system_dir() {
   static const std::string dir = [] {
     const std::string d = work("system");
+    // Made by the first test of a CTest run (each test is its own process);
+    // made again when tools/security-init changed since, or after a day.
+    const fs::path last = fs::path(d) / "observer" / "permissions.p7s";
+    std::error_code ec;
+    if (fs::exists(last, ec) && fs::last_write_time(last, ec) > fs::last_write_time(OMNISLAM_SECURITY_INIT, ec) &&
+        fs::file_time_type::clock::now() - fs::last_write_time(last, ec) < std::chrono::hours(24))
+      return d;
     fs::remove_all(d);
     fs::create_directories(kWork);
     security_init({"--out", d, "--cameras", "6", "--client", "observer", "--client", "intruder"});
