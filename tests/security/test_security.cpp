@@ -476,13 +476,12 @@ TEST(Certificates, TheServicesRefuseToStartWithoutTheirFiles) {
 // ---------------------------------------------------------------------------
 
 // Fast DDS 2.9 <-> Cyclone 0.10 secured: NOT interoperable, so disabled
-// (docs/security.md "Cross-vendor"). Measured here: the handshake succeeds
-// only when Cyclone sends the handshake request; when Fast DDS does, Cyclone
-// fails its reply ("Begin handshake reply failed: Failed to convert octet
-// sequence to ASN1 integer": the DH public key encoding differs; upstream
-// eclipse-cyclonedds/cyclonedds#701 and #1547, open). Which side requests
-// follows the participants' GUID order, so a mixed system loses some pairs.
-// Run it with --gtest_also_run_disabled_tests --gtest_filter='CrossVendor.*'.
+// (docs/security.md "Cross-vendor"). Measured here (three runs): Fast DDS
+// writer -> Cyclone reader delivers; Cyclone writer -> Fast DDS reader never
+// does, Cyclone failing the handshake reply ("Begin handshake reply failed:
+// Failed to convert octet sequence to ASN1 integer": it cannot decode Fast
+// DDS's DH public key; upstream eclipse-cyclonedds/cyclonedds#701, #1547,
+// open). Run it with --gtest_also_run_disabled_tests --gtest_filter='CrossVendor.*'.
 TEST(CrossVendor, DISABLED_SecuredFastDdsAndCycloneExchangePoses) {
   for (const auto& [writer_vendor, reader_vendor, domain] :
        {std::tuple{"fastdds", "cyclone", 213}, std::tuple{"cyclone", "fastdds", 214}}) {
