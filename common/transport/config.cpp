@@ -71,6 +71,10 @@ static Result<TransportConfig> read_transport_config(const std::string& path) {
         cfg.qos_profiles_file = resolve(kv.second.as<std::string>());
       } else if (key == "participant_name") {
         cfg.participant_name = kv.second.as<std::string>();
+      } else if (key == "security_dir") {
+        cfg.security_dir = resolve(kv.second.as<std::string>());
+      } else if (key == "security_identity") {
+        cfg.security_identity = kv.second.as<std::string>();
       } else {
         return fail(where + ": unknown key");
       }
@@ -130,6 +134,8 @@ Status TransportConfig::apply_environment() {
   if (const char* v = env("OMNISLAM_FASTDDS_PROFILE")) fastdds_participant_profile = v;
   if (const char* v = env("OMNISLAM_CYCLONEDDS_CONFIG")) cyclonedds_config = v;
   if (const char* v = env("OMNISLAM_QOS_PROFILES")) qos_profiles_file = v;
+  if (const char* v = env("OMNISLAM_SECURITY_DIR")) security_dir = v;
+  if (const char* v = env("OMNISLAM_SECURITY_IDENTITY")) security_identity = v;
   return validate();
 }
 
@@ -146,6 +152,8 @@ Status TransportOverrides::apply_to(TransportConfig& config) const {
   }
   if (cyclonedds_config) config.cyclonedds_config = *cyclonedds_config;
   if (qos_profiles_file) config.qos_profiles_file = *qos_profiles_file;
+  if (security_dir) config.security_dir = *security_dir;
+  if (security_identity) config.security_identity = *security_identity;
   return config.validate();
 }
 
