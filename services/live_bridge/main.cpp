@@ -198,6 +198,9 @@ class Bridge {
     const TimeNs now = now_ns();
     {
       std::lock_guard<std::mutex> lock(mutex_);
+      // A frame counter going back: a new run (replay restarted): a new path.
+      if (poses_ > 0 && p.trace().frame_seq() < last_frame_seq_) trajectory_ = live::Trajectory();
+      last_frame_seq_ = p.trace().frame_seq();
       trajectory_.add(p);
       trajectory_dirty_ = true;
       last_state_ = msg::name(p.state());
@@ -377,7 +380,7 @@ class Bridge {
   live::MapCloud map_;
   bool trajectory_dirty_ = false, map_dirty_ = false;
   std::map<std::string, std::uint64_t> counts_, counts_prev_;
-  std::uint64_t poses_ = 0;
+  std::uint64_t poses_ = 0, last_frame_seq_ = 0;
   std::string last_state_ = "-";
   double last_latency_ms_ = 0, latency_sum_ms_ = 0;
   std::uint64_t latency_n_ = 0;

@@ -95,6 +95,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
 
   void start(http::request<http::string_body> req) {
     ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
+    ws_.auto_fragment(false);  // one frame per message (valid either way; fewer frames)
     ws_.set_option(websocket::stream_base::decorator([](websocket::response_type& res) {
       res.set(http::field::sec_websocket_protocol, kSubprotocol);
       res.set(http::field::server, "omnislam-live-bridge");

@@ -131,9 +131,16 @@ function drawTop() {
   g.fillRect(0, 0, w, h);
   const pts = state.trajectory.map((p) => [p.position.x, p.position.y]);
   if (state.pose) pts.push([state.pose.position.x, state.pose.position.y]);
-  // Fit the trajectory (and the map points near it) with a margin.
-  let xs = pts.map((p) => p[0]), ys = pts.map((p) => p[1]);
-  if (state.map) for (let i = 0; i < state.map.length; i += 4) xs.push(state.map[i]), ys.push(state.map[i + 1]);
+  // Fit the trajectory and the central 90 % of the map points (a few far
+  // points would otherwise shrink the path to a dot).
+  const xs = pts.map((p) => p[0]), ys = pts.map((p) => p[1]);
+  if (state.map && state.map.length >= 4) {
+    const mx = [], my = [];
+    for (let i = 0; i < state.map.length; i += 4) mx.push(state.map[i]), my.push(state.map[i + 1]);
+    const q = (a, f) => a.sort((u, v) => u - v)[Math.floor(f * (a.length - 1))];
+    xs.push(q(mx, 0.05), q(mx, 0.95));
+    ys.push(q(my, 0.05), q(my, 0.95));
+  }
   if (!xs.length) return;
   const lo = (a) => a.reduce((m, v) => Math.min(m, v), Infinity), hi = (a) => a.reduce((m, v) => Math.max(m, v), -Infinity);
   const x0 = lo(xs), x1 = hi(xs), y0 = lo(ys), y1 = hi(ys);

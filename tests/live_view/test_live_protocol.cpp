@@ -1,0 +1,404 @@
+// Unit tests of the live view's DDS-free parts (services/live_bridge): the
+// foxglove.websocket.v1 framing against the bytes the protocol spec defines
+// (docs/spec.md of foxglove/ws-protocol), the client-message parser, base64
+// against RFC 4648's test vectors, the conversions to Foxglove's schemas
+// (values read back from the JSON, the point cloud's bytes decoded here
+// independently), and the thumbnails decoded by OpenCV's JPEG decoder.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "services/live_bridge/foxglove_convert.hpp"
+#include "services/live_bridge/foxglove_protocol.hpp"
+#include "services/live_bridge/thumbnail.hpp"
+
+namespace omnislam::live {
+namespace {
+
+using nlohmann::json;
+
+TEST(FoxgloveProtocol, MessageDataFrameIsOpcodeSubscriptionIdLogTimeLittleEndianThenPayload) {
+  const std::string f = message_data_frame(0x04030201u, 0x0807060504030201ull, "xyz");
+  const unsigned char expected[] = {0x01, 0x01, 0x02, 0x03, 0x04, 0x01, 0x02, 0x03, 0x04,
+                                    0x05, 0x06, 0x07, 0x08, 'x',  'y',  'z'};
+  ASSERT_EQ(f.size(), sizeof expected);
+  EXPECT_EQ(std::memcmp(f.data(), expected, sizeof expected), 0);
+  EXPECT_EQ(message_data_header(7, 0), std::string("\x01\x07\0\0\0\0\0\0\0\0\0\0\0", 13));
+  EXPECT_EQ(kMessageDataHeaderSize, 13u);
+}
+
+TEST(FoxgloveProtocol, ServerInfoAndAdvertiseCarryTheSpecsFieldNames) {
+  const json info = json::parse(server_info_json("omnislam", "42"));
+  EXPECT_EQ(info["op"], "serverInfo");
+  EXPECT_EQ(info["name"], "omnislam");
+  EXPECT_TRUE(info["capabilities"].is_array());
+  EXPECT_EQ(info["sessionId"], "42");
+
+  const Channel ch[2] = {{3, "omnislam/rig/pose", "cdr", "omnislam::msg::RigPose", "module m {};", "omgidl"},
+                         {4, "live/pose", "json", "foxglove.PoseInFrame", "{}", "jsonschema"}};
+  const json adv = json::parse(advertise_json(ch));
+  EXPECT_EQ(adv["op"], "advertise");
+  ASSERT_EQ(adv["channels"].size(), 2u);
+  const json& c = adv["channels"][0];
+  EXPECT_EQ(c["id"], 3);
+  EXPECT_EQ(c["topic"], "omnislam/rig/pose");
+  EXPECT_EQ(c["encoding"], "cdr");
+  EXPECT_EQ(c["schemaName"], "omnislam::msg::RigPose");
+  EXPECT_EQ(c["schema"], "module m {};");
+  EXPECT_EQ(c["schemaEncoding"], "omgidl");
+  EXPECT_EQ(adv["channels"][1]["schemaEncoding"], "jsonschema");
+
+  const std::uint32_t ids[] = {1, 2};
+  EXPECT_EQ(json::parse(unadvertise_json(ids)), json::parse(R"({"op":"unadvertise","channelIds":[1,2]})"));
+  EXPECT_EQ(json::parse(status_json(1, "slow")), json::parse(R"({"op":"status","level":1,"message":"slow"})"));
+}
+
+TEST(FoxgloveProtocol, ParsesTheSpecsSubscribeAndUnsubscribeExamples) {
+  auto s = parse_client_message(
+      R"({"op":"subscribe","subscriptions":[{"id":0,"channelId":3},{"id":1,"channelId":5}]})");
+  ASSERT_TRUE(s.ok()) << s.message();
+  const auto& sub = std::get<Subscribe>(*s);
+  ASSERT_EQ(sub.subscriptions.size(), 2u);
+  EXPECT_EQ(sub.subscriptions[0], (std::pair<std::uint32_t, std::uint32_t>{0, 3}));
+  EXPECT_EQ(sub.subscriptions[1], (std::pair<std::uint32_t, std::uint32_t>{1, 5}));
+
+  auto u = parse_client_message(R"({"op":"unsubscribe","subscriptionIds":[0,1]})");
+  ASSERT_TRUE(u.ok()) << u.message();
+  EXPECT_EQ(std::get<Unsubscribe>(*u).subscription_ids, (std::vector<std::uint32_t>{0, 1}));
+
+  auto other = parse_client_message(R"({"op":"advertise","channels":[]})");
+  ASSERT_TRUE(other.ok());
+  EXPECT_EQ(std::get<UnsupportedOp>(*other).op, "advertise");
+}
+
+TEST(FoxgloveProtocol, MalformedClientMessagesGetAnErrorNamingTheProblem) {
+  struct Case {
+    const char* text;
+    const char* says;
+  } cases[] = {
+      {"not json", "not JSON"},
+      {"[1,2]", "not a JSON object"},
+      {R"({"subscriptions":[]})", "no string \"op\""},
+      {R"({"op":"subscribe"})", "\"subscriptions\" must be an array"},
+      {R"({"op":"subscribe","subscriptions":[{"id":1}]})", "missing \"channelId\""},
+      {R"({"op":"subscribe","subscriptions":[{"id":-1,"channelId":2}]})", "\"id\" must be an integer"},
+      {R"({"op":"subscribe","subscriptions":[{"id":1.5,"channelId":2}]})", "\"id\" must be an integer"},
+      {R"({"op":"subscribe","subscriptions":[{"id":1,"channelId":4294967296}]})", "\"channelId\" must be an integer"},
+      {R"({"op":"unsubscribe","subscriptionIds":["a"]})", "subscriptionIds[0] must be an integer"},
+  };
+  for (const auto& c : cases) {
+    auto r = parse_client_message(c.text);
+    ASSERT_FALSE(r.ok()) << c.text;
+    EXPECT_NE(r.message().find(c.says), std::string::npos) << c.text << " -> " << r.message();
+  }
+}
+
+TEST(FoxgloveConvert, Base64MatchesRfc4648TestVectors) {
+  const std::pair<const char*, const char*> v[] = {{"", ""},         {"f", "Zg=="},     {"fo", "Zm8="},
+                                                   {"foo", "Zm9v"},  {"foob", "Zm9vYg=="}, {"fooba", "Zm9vYmE="},
+                                                   {"foobar", "Zm9vYmFy"}};
+  for (const auto& [in, out] : v) {
+    const std::string s(in);
+    EXPECT_EQ(base64(std::span(reinterpret_cast<const std::uint8_t*>(s.data()), s.size())), out) << in;
+  }
+  const std::uint8_t all[3] = {0xFF, 0xFE, 0x00};
+  EXPECT_EQ(base64(all), "//4A");
+}
+
+msg::RigPose pose(std::int64_t exposure_ns, double x, double y, msg::TrackingState state = msg::TRACKING_METRIC) {
+  msg::RigPose p;
+  p.trace().exposure_ns(exposure_ns);
+  p.T_world_rig().translation().x(x);
+  p.T_world_rig().translation().y(y);
+  p.T_world_rig().translation().z(0.1 / 3);
+  // a rotation about z by 0.3 rad (Hamilton, scalar last)
+  p.T_world_rig().rotation().z(std::sin(0.15));
+  p.T_world_rig().rotation().w(std::cos(0.15));
+  p.state(state);
+  return p;
+}
+
+TEST(FoxgloveConvert, PoseInFrameCarriesTheExactValuesAndTheExposureAsSecNsec) {
+  const msg::RigPose p = pose(1700000000123456789, 1.0 / 3, -2e-17);
+  const json j = json::parse(pose_in_frame(p, "world"));
+  EXPECT_EQ(j["timestamp"]["sec"], 1700000000);
+  EXPECT_EQ(j["timestamp"]["nsec"], 123456789);
+  EXPECT_EQ(j["frame_id"], "world");
+  EXPECT_EQ(j["pose"]["position"]["x"].get<double>(), 1.0 / 3);  // bit for bit through the JSON text
+  EXPECT_EQ(j["pose"]["position"]["y"].get<double>(), -2e-17);
+  EXPECT_EQ(j["pose"]["position"]["z"].get<double>(), 0.1 / 3);
+  EXPECT_EQ(j["pose"]["orientation"]["z"].get<double>(), std::sin(0.15));
+  EXPECT_EQ(j["pose"]["orientation"]["w"].get<double>(), std::cos(0.15));
+  EXPECT_EQ(j["pose"]["orientation"]["x"].get<double>(), 0.0);
+  EXPECT_EQ(j.size(), 3u);  // timestamp, frame_id, pose: nothing Foxglove's schema lacks
+
+  const json tf = json::parse(frame_transform(5, "world", "rig", p.T_world_rig()));
+  EXPECT_EQ(tf["parent_frame_id"], "world");
+  EXPECT_EQ(tf["child_frame_id"], "rig");
+  EXPECT_EQ(tf["translation"]["x"].get<double>(), 1.0 / 3);
+  EXPECT_EQ(tf["rotation"]["w"].get<double>(), std::cos(0.15));
+  EXPECT_EQ(tf["timestamp"]["nsec"], 5);
+}
+
+TEST(FoxgloveConvert, TrajectorySkipsUnusablePosesAndStaysBoundedKeepingTheNewest) {
+  Trajectory t(8);
+  t.add(pose(1, 0, 0, msg::TRACKING_INITIALISING));
+  t.add(pose(2, 0, 0, msg::TRACKING_LOST));
+  EXPECT_EQ(t.size(), 0u);
+  for (int i = 0; i < 100; ++i) t.add(pose(10 + i, i, 2 * i));
+  EXPECT_LE(t.size(), 8u);
+  EXPECT_GE(t.size(), 4u);
+  const json j = json::parse(t.poses_in_frame("world"));
+  EXPECT_EQ(j["poses"].size(), t.size());
+  EXPECT_EQ(j["poses"].back()["position"]["x"].get<double>(), 99.0);
+  EXPECT_EQ(j["poses"].back()["position"]["y"].get<double>(), 198.0);
+  EXPECT_EQ(j["poses"][0]["position"]["x"].get<double>(), 0.0);  // the start stays
+  EXPECT_EQ(j["timestamp"]["nsec"], 109);
+  // in order along the path
+  for (std::size_t i = 1; i < j["poses"].size(); ++i)
+    EXPECT_GT(j["poses"][i]["position"]["x"].get<double>(), j["poses"][i - 1]["position"]["x"].get<double>());
+}
+
+// Independent of the bridge's encoder: RFC 4648 decoding written out here.
+std::vector<std::uint8_t> unbase64(const std::string& s) {
+  auto val = [](char c) -> int {
+    if (c >= 'A' && c <= 'Z') return c - 'A';
+    if (c >= 'a' && c <= 'z') return c - 'a' + 26;
+    if (c >= '0' && c <= '9') return c - '0' + 52;
+    return c == '+' ? 62 : c == '/' ? 63 : -1;
+  };
+  std::vector<std::uint8_t> out;
+  int bits = 0, acc = 0;
+  for (char c : s) {
+    const int v = val(c);
+    if (v < 0) break;
+    acc = (acc << 6) | v;
+    bits += 6;
+    if (bits >= 8) {
+      bits -= 8;
+      out.push_back(static_cast<std::uint8_t>((acc >> bits) & 0xFF));
+    }
+  }
+  return out;
+}
+
+msg::MapPoint map_point(std::uint64_t id, double x, double y, double z, bool lidar) {
+  msg::MapPoint p;
+  p.id(id);
+  p.p_world().x(x);
+  p.p_world().y(y);
+  p.p_world().z(z);
+  p.from_lidar(lidar);
+  return p;
+}
+
+TEST(FoxgloveConvert, MapCloudFollowsSnapshotsAndDeltasAndPacksFloat32Points) {
+  MapCloud map;
+  msg::MapPoints snap;
+  snap.full_snapshot(true);
+  snap.map_version(1);
+  snap.stamp_ns(2'000'000'001);
+  snap.points({map_point(1, 1, 2, 3, true), map_point(2, -1, 0.5, 0, false), map_point(3, 9, 9, 9, true)});
+  map.apply(snap);
+  msg::MapPoints delta;
+  delta.map_version(2);
+  delta.stamp_ns(3'000'000'000);
+  delta.points({map_point(2, -1.25, 0.5, 4, false), map_point(4, 0, 0, -7, true)});
+  delta.removed_ids({3});
+  map.apply(delta);
+  ASSERT_EQ(map.size(), 3u);
+
+  const json j = json::parse(map.point_cloud("world"));
+  EXPECT_EQ(j["frame_id"], "world");
+  EXPECT_EQ(j["point_stride"], 16);
+  EXPECT_EQ(j["timestamp"]["sec"], 3);
+  ASSERT_EQ(j["fields"].size(), 4u);
+  const char* names[] = {"x", "y", "z", "from_lidar"};
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_EQ(j["fields"][i]["name"], names[i]);
+    EXPECT_EQ(j["fields"][i]["offset"], 4 * i);
+    EXPECT_EQ(j["fields"][i]["type"], 7);  // FLOAT32
+  }
+  EXPECT_EQ(j["pose"]["orientation"]["w"].get<double>(), 1.0);
+  const auto bytes = unbase64(j["data"].get<std::string>());
+  ASSERT_EQ(bytes.size(), 3u * 16);
+  auto f = [&](int point, int field) {
+    float v;
+    std::memcpy(&v, bytes.data() + point * 16 + field * 4, 4);
+    return v;
+  };
+  // ids in order 1, 2, 4: point 2 updated, point 3 removed, point 4 added
+  EXPECT_EQ(f(0, 0), 1.0f);
+  EXPECT_EQ(f(0, 2), 3.0f);
+  EXPECT_EQ(f(0, 3), 1.0f);
+  EXPECT_EQ(f(1, 0), -1.25f);
+  EXPECT_EQ(f(1, 2), 4.0f);
+  EXPECT_EQ(f(1, 3), 0.0f);
+  EXPECT_EQ(f(2, 2), -7.0f);
+  EXPECT_EQ(f(2, 3), 1.0f);
+
+  msg::MapPoints reset;
+  reset.full_snapshot(true);
+  reset.points({map_point(9, 0, 0, 0, false)});
+  map.apply(reset);
+  EXPECT_EQ(map.size(), 1u);
+}
+
+TEST(FoxgloveConvert, ImageAnnotationsPlaceOneCamerasFeaturesAtPixelCornersColouredByDepthSource) {
+  msg::SelectedFeatures s;
+  s.trace().exposure_ns(7);
+  auto obs = [](std::uint32_t cam, float u, float v, msg::DepthStatus st) {
+    msg::Observation o;
+    o.camera_index(cam);
+    o.u(u);
+    o.v(v);
+    o.depth_status(st);
+    return o;
+  };
+  s.observations({obs(0, 10, 20, msg::DEPTH_OK), obs(1, 5, 5, msg::DEPTH_OK), obs(0, 99.5f, 0, msg::DEPTH_NO_RETURN)});
+  const json j = json::parse(image_annotations(s, 0, 0.5));
+  ASSERT_EQ(j["points"].size(), 1u);
+  const json& a = j["points"][0];
+  EXPECT_EQ(a["type"], 1);  // POINTS
+  ASSERT_EQ(a["points"].size(), 2u);
+  EXPECT_DOUBLE_EQ(a["points"][0]["x"].get<double>(), 5.25);  // (10 + 0.5) * 0.5
+  EXPECT_DOUBLE_EQ(a["points"][0]["y"].get<double>(), 10.25);
+  EXPECT_DOUBLE_EQ(a["points"][1]["x"].get<double>(), 50.0);
+  ASSERT_EQ(a["outline_colors"].size(), 2u);
+  EXPECT_DOUBLE_EQ(a["outline_colors"][0]["g"].get<double>(), DepthColours::kLidar[1]);
+  EXPECT_DOUBLE_EQ(a["outline_colors"][1]["r"].get<double>(), DepthColours::kNoDepth[0]);
+  EXPECT_EQ(a["timestamp"]["nsec"], 7);
+  EXPECT_TRUE(j["circles"].empty());
+  EXPECT_TRUE(j["texts"].empty());
+  EXPECT_EQ(json::parse(image_annotations(s, 3, 1.0))["points"][0]["points"].size(), 0u);
+}
+
+// Every field a converted message carries is declared by the schema we advertise.
+void expect_fields_declared(const json& schema, const json& value, const std::string& path) {
+  if (value.is_object()) {
+    ASSERT_TRUE(schema.contains("properties")) << path;
+    for (const auto& [k, v] : value.items()) {
+      ASSERT_TRUE(schema["properties"].contains(k)) << path << "." << k << " not in the advertised schema";
+      expect_fields_declared(schema["properties"][k], v, path + "." + k);
+    }
+  } else if (value.is_array() && !value.empty()) {
+    expect_fields_declared(schema["items"], value[0], path + "[0]");
+  }
+}
+
+TEST(FoxgloveConvert, AdvertisedJsonSchemasDeclareEveryFieldSent) {
+  msg::RigCalibration cal;
+  msg::CameraCalibration cam;
+  cam.name("cam0");
+  cam.T_rig_cam().rotation().w(1);
+  cal.cameras({cam});
+  msg::SelectedFeatures sel;
+  msg::Observation o;
+  sel.observations({o});
+  MapCloud map;
+  Trajectory traj;
+  traj.add(pose(1, 1, 1));
+  const std::uint8_t jpg[3] = {1, 2, 3};
+  const std::pair<const char*, std::string> cases[] = {
+      {kPoseInFrame, pose_in_frame(pose(1, 2, 3), "world")},
+      {kPosesInFrame, traj.poses_in_frame("world")},
+      {kFrameTransform, frame_transform(1, "a", "b", pose(1, 2, 3).T_world_rig())},
+      {kFrameTransforms, camera_transforms(cal, "rig")},
+      {kPointCloud, map.point_cloud("world")},
+      {kImageAnnotations, image_annotations(sel, 0, 1.0)},
+      {kCompressedImage, compressed_image(1, "cam0", "jpeg", jpg)},
+  };
+  for (const auto& [name, text] : cases) {
+    const std::string schema_text = json_schema(name);
+    ASSERT_FALSE(schema_text.empty()) << name;
+    const json schema = json::parse(schema_text);
+    EXPECT_EQ(schema["title"], name);
+    expect_fields_declared(schema, json::parse(text), name);
+  }
+  EXPECT_TRUE(json_schema("foxglove.Nothing").empty());
+}
+
+msg::Image image(const std::string& encoding, std::uint32_t w, std::uint32_t h, int channels) {
+  msg::Image im;
+  im.encoding(encoding);
+  im.width(w);
+  im.height(h);
+  im.step(w * channels);
+  std::vector<std::uint8_t> d(static_cast<std::size_t>(w) * h * channels);
+  for (std::uint32_t y = 0; y < h; ++y)
+    for (std::uint32_t x = 0; x < w; ++x)
+      for (int c = 0; c < channels; ++c) d[(y * w + x) * channels + c] = static_cast<std::uint8_t>(c == 0 ? x / 3 : c * 100);
+  im.data(std::move(d));
+  return im;
+}
+
+TEST(Thumbnail, Mono8IsBoxScaledToTheWidthAndDecodesToTheSourceAverages) {
+  const msg::Image im = image("mono8", 640, 480, 1);
+  auto t = make_thumbnail(im, 320);
+  ASSERT_TRUE(t.ok()) << t.message();
+  EXPECT_EQ(t->format, "jpeg");
+  EXPECT_DOUBLE_EQ(t->scale, 0.5);
+  const cv::Mat d = cv::imdecode(t->data, cv::IMREAD_UNCHANGED);
+  ASSERT_FALSE(d.empty());
+  EXPECT_EQ(d.cols, 320);
+  EXPECT_EQ(d.rows, 240);
+  EXPECT_EQ(d.channels(), 1);
+  // pixel x of the thumbnail averages source columns 2x, 2x+1: (2x/3 + (2x+1)/3) / 2, truncated
+  double worst = 0;
+  for (int x = 0; x < 320; x += 7) {
+    const int expected = ((2 * x) / 3 + (2 * x + 1) / 3) / 2;
+    worst = std::max(worst, std::abs(static_cast<double>(d.at<std::uint8_t>(120, x)) - expected));
+  }
+  EXPECT_LE(worst, 4.0);  // JPEG quality 80 on a smooth ramp (measured 1)
+}
+
+TEST(Thumbnail, Bgr8BecomesRgbAndSmallImagesKeepTheirSize) {
+  msg::Image im = image("bgr8", 100, 60, 3);  // B = x/3, G = 100, R = 200
+  auto t = make_thumbnail(im, 320);
+  ASSERT_TRUE(t.ok()) << t.message();
+  EXPECT_DOUBLE_EQ(t->scale, 1.0);
+  const cv::Mat d = cv::imdecode(t->data, cv::IMREAD_COLOR);  // OpenCV gives BGR
+  ASSERT_EQ(d.cols, 100);
+  ASSERT_EQ(d.rows, 60);
+  const cv::Vec3b px = d.at<cv::Vec3b>(30, 60);
+  EXPECT_NEAR(px[0], 20, 6);   // B
+  EXPECT_NEAR(px[1], 100, 6);  // G
+  EXPECT_NEAR(px[2], 200, 6);  // R
+}
+
+TEST(Thumbnail, CompressedImagesPassThroughAndBadImagesGetAnError) {
+  msg::Image png;
+  png.encoding("png");
+  png.data({0x89, 'P', 'N', 'G'});
+  auto t = make_thumbnail(png, 320);
+  ASSERT_TRUE(t.ok());
+  EXPECT_EQ(t->format, "png");
+  EXPECT_EQ(t->data, png.data());
+
+  msg::Image shorter = image("mono8", 64, 48, 1);
+  auto d = shorter.data();
+  d.resize(100);
+  shorter.data(d);
+  auto e = make_thumbnail(shorter, 32);
+  ASSERT_FALSE(e.ok());
+  EXPECT_NE(e.message().find("step*height"), std::string::npos) << e.message();
+
+  msg::Image weird = image("mono8", 8, 8, 1);
+  weird.encoding("yuv422");
+  auto w = make_thumbnail(weird, 32);
+  ASSERT_FALSE(w.ok());
+  EXPECT_NE(w.message().find("'yuv422'"), std::string::npos) << w.message();
+
+  msg::Image narrow = image("rgb8", 8, 8, 3);
+  narrow.step(10);
+  auto n = make_thumbnail(narrow, 32);
+  ASSERT_FALSE(n.ok());
+  EXPECT_NE(n.message().find("step 10"), std::string::npos) << n.message();
+}
+
+}  // namespace
+}  // namespace omnislam::live

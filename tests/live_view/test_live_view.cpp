@@ -1,0 +1,442 @@
+// The live bridge during a short lockstep replay (deploy/launch/pipeline.yaml
+// through omnislam-launch, as tests/integration runs it), read by
+// independent clients:
+// - Foxglove's @foxglove/ws-protocol client (Node, client/ws_client.js) lists
+//   the channels, subscribes to all, decodes the CDR ones with
+//   @foxglove/omgidl-serialization from the advertised IDL and checks the
+//   JSON ones against Foxglove's published JSON Schemas; its RigPoses (and
+//   live/pose values) must be exactly the poses the recorder wrote;
+// - meanwhile a client that subscribes to everything and never reads: the
+//   bridge drops its messages (counted), the reading client still gets every
+//   pose and the pipeline still delivers every pose (counts, not time);
+// - the built-in page in headless Chromium (client/page_check.js): the
+//   trajectory and every camera panel update; a screenshot is saved in the
+//   build folder.
+// DDS domains 220 and 221.
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "common/core/subprocess.hpp"
+#include "common/mcap/reader.hpp"
+#include "common/msg/cdr.hpp"
+#include "common/msg/messages.hpp"
+
+namespace omnislam {
+namespace {
+
+using namespace std::chrono_literals;
+using nlohmann::json;
+
+std::string tmp(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / ("omnislam_live_view_" + name)).string();
+}
+
+/// A 2 s ladybug5 x0.25 sequence with LiDAR (20 frames of 6 cameras), rendered once.
+const std::string& sequence() {
+  static const std::string dir = [] {
+    const std::string d = tmp("seq_ladybug5");
+    if (!std::filesystem::exists(std::filesystem::path(d) / "rig.yaml")) {
+      std::filesystem::remove_all(d);
+      Child sim({OMNISLAM_SIMULATE, "--preset", "ladybug5", "--scale", "0.25", "--duration", "2", "--trajectory",
+                 "loop", "--seed", "7", "--lidar-beams", "32", "--out", d},
+                {}, d + ".log");
+      EXPECT_EQ(sim.wait(600s), 0) << sim.output();
+    }
+    return d;
+  }();
+  return dir;
+}
+
+int frames_in(const std::string& dataset) {
+  std::ifstream in(dataset + "/mav0/cam0/data.csv");
+  int n = 0;
+  for (std::string line; std::getline(in, line);) n += !line.empty() && line[0] != '#';
+  return n;
+}
+
+/// Polls the child's output until `pattern` matches; the first group, or "" on timeout.
+std::string wait_for(const Child& c, const std::regex& pattern, std::chrono::seconds timeout) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < end) {
+    std::smatch m;
+    const std::string out = c.output();
+    if (std::regex_search(out, m, pattern)) return m.size() > 1 ? m[1].str() : m[0].str();
+    std::this_thread::sleep_for(50ms);
+  }
+  return {};
+}
+
+struct Bridge {
+  std::unique_ptr<Child> child;
+  int port = 0;
+};
+Bridge start_bridge(int domain, const std::string& tag, std::vector<std::string> extra) {
+  Bridge b;
+  std::vector<std::string> cmd = {OMNISLAM_LIVE_BRIDGE, "--port", "0", "--log-level", "info"};
+  for (auto& e : extra) cmd.push_back(std::move(e));
+  b.child = std::make_unique<Child>(cmd, std::vector<std::string>{"OMNISLAM_DOMAIN_ID=" + std::to_string(domain)},
+                                    tmp(tag + "_bridge.log"));
+  const std::string port = wait_for(*b.child, std::regex("live view: http://127\\.0\\.0\\.1:([0-9]+)/"), 30s);
+  if (!port.empty()) b.port = std::stoi(port);
+  return b;
+}
+
+struct LaunchRun {
+  int code = 0;
+  std::string output, recording;
+};
+LaunchRun launch_pipeline(int domain, const std::string& tag) {
+  LaunchRun run;
+  run.recording = tmp(tag + ".mcap");
+  std::filesystem::remove(run.recording);
+  Child launch({OMNISLAM_LAUNCH, std::string(OMNISLAM_DEPLOY_DIR) + "/launch/pipeline.yaml", "--dataset", sequence(),
+                "--set", "recording=" + run.recording, "--status-every", "0", "--log-dir", tmp(tag + "_logs")},
+               {"OMNISLAM_DOMAIN_ID=" + std::to_string(domain)}, tmp(tag + "_launch.log"));
+  run.code = launch.wait(300s);
+  run.output = launch.output();
+  return run;
+}
+
+struct Pose {
+  std::int64_t exposure_ns = 0;
+  int state = 0;
+  double t[3] = {0, 0, 0}, q[4] = {0, 0, 0, 0};  // q: x y z w
+  std::uint32_t num_inliers = 0;
+  bool operator==(const Pose& o) const {
+    return exposure_ns == o.exposure_ns && state == o.state && num_inliers == o.num_inliers &&
+           std::equal(t, t + 3, o.t) && std::equal(q, q + 4, o.q);
+  }
+};
+std::ostream& operator<<(std::ostream& os, const Pose& p) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "exposure %lld state %d t (%.17g %.17g %.17g) q (%.17g %.17g %.17g %.17g) inliers %u",
+                static_cast<long long>(p.exposure_ns), p.state, p.t[0], p.t[1], p.t[2], p.q[0], p.q[1], p.q[2], p.q[3],
+                p.num_inliers);
+  return os << buf;
+}
+
+std::map<std::uint64_t, Pose> recorded_poses(const std::string& path) {
+  std::map<std::uint64_t, Pose> out;
+  auto r = mcap::Reader::open(path);
+  EXPECT_TRUE(r.ok()) << r.message();
+  if (!r.ok()) return out;
+  while (true) {
+    auto m = (*r)->next();
+    if (!m.ok() || !*m) break;
+    const auto& ch = (*r)->channels().at((*m)->channel_id);
+    if (ch.topic != "omnislam/rig/pose") continue;
+    auto p = msg::decode<msg::RigPose>((*m)->data, ch.topic);
+    EXPECT_TRUE(p.ok()) << p.message();
+    if (!p.ok()) continue;
+    Pose x;
+    x.exposure_ns = p->trace().exposure_ns();
+    x.state = static_cast<int>(p->state());
+    const auto& T = p->T_world_rig();
+    x.t[0] = T.translation().x(), x.t[1] = T.translation().y(), x.t[2] = T.translation().z();
+    x.q[0] = T.rotation().x(), x.q[1] = T.rotation().y(), x.q[2] = T.rotation().z(), x.q[3] = T.rotation().w();
+    x.num_inliers = p->num_inliers();
+    out[p->trace().frame_seq()] = x;
+  }
+  return out;
+}
+
+// ---- a WebSocket client that subscribes to everything and then never reads ----
+
+class StalledClient {
+ public:
+  explicit StalledClient(int port) {
+    fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
+    const int small = 4096;  // a tiny receive window: the bridge's writes stall at once
+    ::setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &small, sizeof small);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_port = htons(static_cast<std::uint16_t>(port));
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    if (::connect(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
+      error_ = "connect failed";
+      return;
+    }
+    const std::string req =
+        "GET / HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+        "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n"
+        "Sec-WebSocket-Protocol: foxglove.websocket.v1\r\n\r\n";
+    send_all(req);
+    while (buf_.find("\r\n\r\n") == std::string::npos)
+      if (!read_some(10s)) return;
+    const auto end = buf_.find("\r\n\r\n") + 4;
+    handshake_ = buf_.substr(0, end);
+    buf_.erase(0, end);
+  }
+  ~StalledClient() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  const std::string& handshake() const { return handshake_; }
+  const std::string& error() const { return error_; }
+
+  /// Reads text frames until an advertise names `topic`; returns every channel id advertised so far.
+  std::vector<int> read_channels_until(const std::string& topic, std::chrono::seconds timeout) {
+    const auto end = std::chrono::steady_clock::now() + timeout;
+    bool seen = false;
+    while (!seen && std::chrono::steady_clock::now() < end) {
+      std::string text;
+      if (!next_frame(text, 10s)) break;
+      const json j = json::parse(text, nullptr, false);
+      if (j.is_discarded() || j.value("op", "") != "advertise") continue;
+      for (const auto& c : j["channels"]) {
+        ids_.push_back(c["id"].get<int>());
+        seen = seen || c["topic"] == topic;
+      }
+    }
+    if (!seen) error_ = "no advertise of " + topic;
+    return ids_;
+  }
+
+  void subscribe_all() {
+    json subs = json::array();
+    for (int id : ids_) subs.push_back({{"id", id}, {"channelId", id}});
+    send_text(json{{"op", "subscribe"}, {"subscriptions", subs}}.dump());
+  }
+
+ private:
+  void send_all(const std::string& s) {
+    std::size_t at = 0;
+    while (at < s.size()) {
+      const ssize_t n = ::send(fd_, s.data() + at, s.size() - at, MSG_NOSIGNAL);
+      if (n <= 0) {
+        error_ = "send failed";
+        return;
+      }
+      at += static_cast<std::size_t>(n);
+    }
+  }
+  /// A masked text frame (RFC 6455 5.2: a client masks every frame).
+  void send_text(const std::string& payload) {
+    std::string f;
+    f.push_back(static_cast<char>(0x81));
+    const std::size_t n = payload.size();
+    if (n < 126) {
+      f.push_back(static_cast<char>(0x80 | n));
+    } else {
+      f.push_back(static_cast<char>(0x80 | 126));
+      f.push_back(static_cast<char>((n >> 8) & 0xFF));
+      f.push_back(static_cast<char>(n & 0xFF));
+    }
+    const unsigned char mask[4] = {0x12, 0x34, 0x56, 0x78};
+    f.append(reinterpret_cast<const char*>(mask), 4);
+    for (std::size_t i = 0; i < n; ++i) f.push_back(static_cast<char>(payload[i] ^ mask[i % 4]));
+    send_all(f);
+  }
+  bool read_some(std::chrono::seconds timeout) {
+    pollfd p{fd_, POLLIN, 0};
+    if (::poll(&p, 1, static_cast<int>(timeout.count() * 1000)) <= 0) {
+      error_ = "read timed out";
+      return false;
+    }
+    char tmp[65536];
+    const ssize_t n = ::recv(fd_, tmp, sizeof tmp, 0);
+    if (n <= 0) {
+      error_ = "connection closed";
+      return false;
+    }
+    buf_.append(tmp, static_cast<std::size_t>(n));
+    return true;
+  }
+  /// The next complete server message (unmasked frames, fragments joined);
+  /// `text` gets text payloads, binary ones give "".
+  bool next_frame(std::string& text, std::chrono::seconds timeout) {
+    std::string message;
+    bool is_text = false;
+    while (true) {
+      if (buf_.size() >= 2) {
+        const auto b0 = static_cast<unsigned char>(buf_[0]), b1 = static_cast<unsigned char>(buf_[1]);
+        std::size_t len = b1 & 0x7F, head = 2;
+        if (len == 126) {
+          head = buf_.size() >= 4 ? 4 : 0;
+          if (head) len = (static_cast<std::size_t>(static_cast<unsigned char>(buf_[2])) << 8) |
+                          static_cast<unsigned char>(buf_[3]);
+        } else if (len == 127) {
+          head = buf_.size() >= 10 ? 10 : 0;
+          if (head) {
+            len = 0;
+            for (int i = 0; i < 8; ++i) len = (len << 8) | static_cast<unsigned char>(buf_[2 + i]);
+          }
+        }
+        if (head && buf_.size() >= head + len) {
+          const int opcode = b0 & 0x0F;
+          if (opcode == 1 || opcode == 2) is_text = opcode == 1;
+          message += buf_.substr(head, len);
+          buf_.erase(0, head + len);
+          if (b0 & 0x80) {  // FIN
+            text = is_text ? message : std::string();
+            return true;
+          }
+          continue;
+        }
+      }
+      if (!read_some(timeout)) return false;
+    }
+  }
+
+  int fd_ = -1;
+  std::string buf_, handshake_, error_;
+  std::vector<int> ids_;
+};
+
+std::uint64_t dropped_from(const std::string& bridge_output) {
+  std::smatch m;
+  if (std::regex_search(bridge_output, m, std::regex("messages sent, ([0-9]+) dropped"))) return std::stoull(m[1]);
+  return 0;
+}
+
+TEST(LiveView, FoxgloveClientDecodesExactlyTheRecordedPosesWhileAClientThatNeverReadsIsDropped) {
+  const int domain = 220;
+  const int frames = frames_in(sequence());
+  ASSERT_GE(frames, 10);
+  // The raw images too, so the stalled client has far more than its queue to lose.
+  Bridge bridge = start_bridge(domain, "ws", {"--max-rate-hz", "0", "--client-queue", "32", "--topics",
+                                              "omnislam/rig/calibration", "omnislam/rig/pose", "omnislam/map/points",
+                                              "omnislam/budget/selected", "omnislam/cam/<i>/features",
+                                              "omnislam/cam/<i>/image", "omnislam/health", "omnislam/replay/ack"});
+  ASSERT_GT(bridge.port, 0) << bridge.child->output();
+  const std::string url = "ws://127.0.0.1:" + std::to_string(bridge.port);
+  const std::string out_json = tmp("ws_client.json");
+  std::filesystem::remove(out_json);
+  Child node({OMNISLAM_NODE, std::string(OMNISLAM_LIVE_CLIENT_DIR) + "/ws_client.js", url, out_json, "--poses",
+              std::to_string(frames), "--timeout", "240"},
+             {}, tmp("ws_client.log"));
+  ASSERT_FALSE(wait_for(node, std::regex("ws_client: subscribed to [0-9]+ channels"), 60s).empty()) << node.output();
+
+  StalledClient stalled(bridge.port);
+  ASSERT_TRUE(stalled.error().empty()) << stalled.error();
+  EXPECT_NE(stalled.handshake().find(" 101 "), std::string::npos) << stalled.handshake();
+  EXPECT_NE(stalled.handshake().find("foxglove.websocket.v1"), std::string::npos) << stalled.handshake();
+
+  LaunchRun run;
+  std::thread pipeline([&] { run = launch_pipeline(domain, "ws"); });
+  // Camera channels appear once the calibration is in: then subscribe to all, and read no more.
+  const auto ids = stalled.read_channels_until("omnislam/cam/0/image", 120s);
+  EXPECT_TRUE(stalled.error().empty()) << stalled.error();
+  stalled.subscribe_all();
+  pipeline.join();
+
+  ASSERT_EQ(run.code, 0) << run.output;
+  EXPECT_NE(run.output.find(" 0 ack timeouts"), std::string::npos) << run.output;
+  const auto recorded = recorded_poses(run.recording);
+  EXPECT_EQ(static_cast<int>(recorded.size()), frames) << "the pipeline delivered every pose despite the stalled client";
+
+  ASSERT_EQ(node.wait(120s), 0) << node.output();
+  std::ifstream in(out_json);
+  const json got = json::parse(in, nullptr, false);
+  ASSERT_FALSE(got.is_discarded()) << "no result from the Node client: " << node.output();
+  EXPECT_TRUE(got["complete"].get<bool>());
+  EXPECT_EQ(got["server"]["op"], "serverInfo");
+  EXPECT_TRUE(got["schema_errors"].empty()) << got["schema_errors"].dump(1);
+  EXPECT_TRUE(got["decode_errors"].empty()) << got["decode_errors"].dump(1);
+  EXPECT_TRUE(got["status"].empty()) << got["status"].dump(1);
+  // Channel list: our topics with their IDL, the converted ones with Foxglove's schema names.
+  std::map<std::string, std::pair<std::string, std::string>> channels;
+  for (const auto& c : got["channels"])
+    channels[c["topic"]] = {c["schemaName"].get<std::string>(), c["schemaEncoding"].get<std::string>()};
+  const std::map<std::string, std::string> expected_schema = {
+      {"omnislam/rig/pose", "omnislam::msg::RigPose"},      {"omnislam/cam/5/image", "omnislam::msg::Image"},
+      {"live/pose", "foxglove.PoseInFrame"},                {"live/trajectory", "foxglove.PosesInFrame"},
+      {"live/tf", "foxglove.FrameTransform"},               {"live/tf/cameras", "foxglove.FrameTransforms"},
+      {"live/map", "foxglove.PointCloud"},                  {"live/cam/5/image", "foxglove.CompressedImage"},
+      {"live/cam/5/features", "foxglove.ImageAnnotations"}};
+  for (const auto& [topic, schema] : expected_schema) {
+    ASSERT_TRUE(channels.count(topic)) << topic << " not advertised";
+    EXPECT_EQ(channels[topic].first, schema) << topic;
+    EXPECT_EQ(channels[topic].second, topic.rfind("live/", 0) == 0 ? "jsonschema" : "omgidl") << topic;
+  }
+  EXPECT_EQ(got["unsubscribed_topic"], "omnislam/replay/ack");
+  EXPECT_EQ(got["after_unsubscribe"].get<int>(), 0) << "messages kept coming after the unsubscribe";
+
+  // Every pose the recorder wrote, decoded by the independent client: the same values, bit for bit.
+  std::map<std::uint64_t, Pose> client;
+  for (const auto& p : got["poses"]) {
+    Pose x;
+    x.exposure_ns = std::stoll(p["exposure_ns"].get<std::string>());
+    x.state = p["state"].get<int>();
+    for (int i = 0; i < 3; ++i) x.t[i] = p["t"][i].get<double>();
+    for (int i = 0; i < 4; ++i) x.q[i] = p["q"][i].get<double>();
+    x.num_inliers = p["num_inliers"].get<std::uint32_t>();
+    client[std::stoull(p["frame_seq"].get<std::string>())] = x;
+  }
+  EXPECT_EQ(client.size(), recorded.size());
+  int differ = 0;
+  for (const auto& [k, ref] : recorded) {
+    auto it = client.find(k);
+    if (it == client.end()) {
+      if (++differ <= 3) ADD_FAILURE() << "frame " << k << ": no pose at the client";
+    } else if (!(it->second == ref)) {
+      if (++differ <= 3) ADD_FAILURE() << "frame " << k << ": client " << it->second << " recorded " << ref;
+    }
+  }
+  EXPECT_EQ(differ, 0);
+  // live/pose (foxglove.PoseInFrame, JSON) carries the same values for every usable pose.
+  std::map<std::int64_t, const Pose*> by_exposure;
+  for (const auto& [k, p] : recorded) by_exposure[p.exposure_ns] = &p;
+  int live_checked = 0;
+  for (const auto& p : got["live_poses"]) {
+    const std::int64_t stamp = p["sec"].get<std::int64_t>() * 1000000000 + p["nsec"].get<std::int64_t>();
+    auto it = by_exposure.find(stamp);
+    ASSERT_NE(it, by_exposure.end()) << "live/pose at " << stamp << " matches no recorded pose";
+    for (int i = 0; i < 3; ++i) EXPECT_EQ(p["t"][i].get<double>(), it->second->t[i]);
+    for (int i = 0; i < 4; ++i) EXPECT_EQ(p["q"][i].get<double>(), it->second->q[i]);
+    EXPECT_EQ(p["frame_id"], "world");
+    ++live_checked;
+  }
+  EXPECT_GE(live_checked, frames / 2);
+
+  bridge.child->terminate();
+  ASSERT_EQ(bridge.child->wait(30s), 0) << bridge.child->output();
+  const std::uint64_t dropped = dropped_from(bridge.child->output());
+  EXPECT_GT(dropped, 0u) << "the stalled client (subscribed to " << ids.size()
+                         << " channels) lost nothing?\n" << bridge.child->output();
+  std::printf("live view: %d poses compared, %d live/pose values, %llu messages dropped for the stalled client\n",
+              static_cast<int>(recorded.size()), live_checked, static_cast<unsigned long long>(dropped));
+}
+
+TEST(LiveView, BuiltInPageShowsTheTrajectoryAndCameraPanelsUpdatingInHeadlessChromium) {
+  const int domain = 221;
+  Bridge bridge = start_bridge(domain, "page", {});
+  ASSERT_GT(bridge.port, 0) << bridge.child->output();
+  const std::string shot = std::string(OMNISLAM_LIVE_OUT_DIR) + "/live_view_page.png";
+  const std::string out_json = tmp("page.json");
+  std::filesystem::remove(shot);
+  Child page({OMNISLAM_NODE, std::string(OMNISLAM_LIVE_CLIENT_DIR) + "/page_check.js",
+              "http://127.0.0.1:" + std::to_string(bridge.port) + "/", shot, out_json, "--cameras", "6", "--timeout",
+              "240"},
+             {}, tmp("page_check.log"));
+  ASSERT_FALSE(wait_for(page, std::regex("page_check: page open and connected"), 90s).empty()) << page.output();
+  const LaunchRun run = launch_pipeline(domain, "page");
+  ASSERT_EQ(run.code, 0) << run.output;
+  ASSERT_EQ(page.wait(120s), 0) << page.output();
+  std::ifstream in(out_json);
+  const json got = json::parse(in, nullptr, false);
+  ASSERT_FALSE(got.is_discarded()) << page.output();
+  EXPECT_GT(got["second"]["trajectoryPoses"].get<int>(), got["first"]["trajectoryPoses"].get<int>());
+  EXPECT_GT(got["trajectoryPixels"].get<int>(), 0);
+  EXPECT_GE(got["healthRows"].get<int>(), 1);
+  ASSERT_TRUE(std::filesystem::exists(shot));
+  EXPECT_GT(std::filesystem::file_size(shot), 10000u);
+  std::printf("live view page: %s\n  screenshot %s\n", page.output().c_str(), shot.c_str());
+  bridge.child->terminate();
+  EXPECT_EQ(bridge.child->wait(30s), 0) << bridge.child->output();
+}
+
+}  // namespace
+}  // namespace omnislam
