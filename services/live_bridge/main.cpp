@@ -4,8 +4,8 @@
 //   in:  the omnislam topics given by --topics (default: every topic but the
 //        images and LiDAR scans), plus what the converted channels need:
 //        omnislam/rig/calibration, omnislam/rig/pose, omnislam/map/points,
-//        omnislam/budget/selected, omnislam/health, omnislam/cam/<i>/image
-//        (only with --thumbnail-hz > 0, best effort)
+//        omnislam/budget/selected, omnislam/health; omnislam/cam/<i>/image
+//        (best effort) only while a client subscribes to live/cam/<i>/image
 //   out: (WebSocket) every bridged topic under its own name, encoding "cdr",
 //        schema = the contract's OMG IDL ("omgidl"); and, JSON-encoded with
 //        Foxglove's schemas: live/pose, live/trajectory, live/tf,
@@ -90,6 +90,7 @@ class Bridge {
       if (new_calibration_) cal = std::move(new_calibration_), new_calibration_.reset();
     }
     if (cal) on_calibration(*cal);
+    follow_thumbnail_subscriptions();
     encode_thumbnails();
     const TimeNs now = steady_now_ns();
     if (o_.aggregate_hz > 0 && now - last_aggregate_ns_ >= static_cast<TimeNs>(1e9 / o_.aggregate_hz)) {
@@ -118,8 +119,7 @@ class Bridge {
 
   bool needed_for_conversion(const std::string& topic) const {
     return topic == topics::kRigCalibration || topic == topics::kRigPose || topic == topics::kMapPoints ||
-           topic == topics::kSelectedFeatures || topic == topics::kHealth ||
-           (o_.thumbnail_hz > 0 && topics::topic_matches("omnislam/cam/<i>/image", topic));
+           topic == topics::kSelectedFeatures || topic == topics::kHealth;
   }
 
   Status ensure_reader(const std::string& topic) {
@@ -271,6 +271,39 @@ class Bridge {
     health_.set_state(msg::SERVICE_OK);
   }
 
+  /// Images are large: a camera's image topic is read for thumbnails only
+  /// while a client subscribes to its live/cam/<i>/image (unless --topics
+  /// bridges the images as CDR, which reads them all the time).
+  void follow_thumbnail_subscriptions() {
+    if (o_.thumbnail_hz <= 0) return;
+    std::vector<std::uint32_t> channels;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      for (const auto& c : cameras_) channels.push_back(c.image_channel);
+    }
+    for (std::size_t i = 0; i < channels.size(); ++i) {
+      const std::string topic = topics::camera_image(static_cast<int>(i));
+      if (readers_.count(topic)) continue;  // bridged as CDR: always read
+      const bool want = server_.has_subscribers(channels[i]);
+      auto it = thumbnail_readers_.find(topic);
+      if (want && it == thumbnail_readers_.end()) {
+        auto qos = part_.qos().get("sensor");
+        if (!qos) continue;
+        auto reader = part_.create_reader(topic, msg::type_name_v<msg::Image>, *qos,
+                                          [this, topic](transport::RawSample&& s) { on_sample(topic, msg::type_name_v<msg::Image>, 0, std::move(s)); });
+        if (!reader) {
+          health_.report_error(reader.message());
+          continue;
+        }
+        thumbnail_readers_[topic] = std::move(*reader);
+        log().info("reading {} for thumbnails", topic);
+      } else if (!want && it != thumbnail_readers_.end()) {
+        thumbnail_readers_.erase(it);  // no lock held: the reader's callbacks end here
+        log().info("no thumbnail subscriber: stopped reading {}", topic);
+      }
+    }
+  }
+
   double scale_for(std::uint32_t width) const {
     if (o_.thumbnail_width == 0 || width <= o_.thumbnail_width) return 1.0;
     return 1.0 / ((width + o_.thumbnail_width - 1) / o_.thumbnail_width);
@@ -386,6 +419,7 @@ class Bridge {
   std::uint64_t latency_n_ = 0;
   std::vector<std::pair<std::string, double>> last_stages_;
 
+  std::map<std::string, std::unique_ptr<transport::RawReader>> thumbnail_readers_;  // main loop only
   std::map<std::string, std::unique_ptr<transport::RawReader>> readers_;  // last: callbacks stop first
 };
 
@@ -418,7 +452,7 @@ int main(int argc, char** argv) {
   app.add_option("--thumbnail-width", o.thumbnail_width, "camera thumbnails (live/cam/<i>/image) at most this wide [px]")
       ->check(CLI::Range(16, 8192))->capture_default_str();
   app.add_option("--thumbnail-hz", o.thumbnail_hz,
-                 "thumbnails per camera and second, made only while a client subscribes (0 = none, no image reader)")
+                 "thumbnails per camera and second; a camera's images are read only while a client subscribes to its thumbnails (0 = no thumbnails)")
       ->check(cli::at_least(0))->capture_default_str();
   app.add_option("--aggregate-hz", o.aggregate_hz, "rate of live/trajectory and live/map (whole path and map each time)")
       ->check(cli::range(0.01, 100))->capture_default_str();
