@@ -94,7 +94,11 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
       : server_(server), ws_(std::move(ws)) {}
 
   void start(http::request<http::string_body> req) {
-    ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
+    // Pings at half the idle timeout: a client that reads answers them and
+    // stays; one that reads nothing for 300 s is disconnected.
+    auto timeouts = websocket::stream_base::timeout::suggested(beast::role_type::server);
+    timeouts.keep_alive_pings = true;
+    ws_.set_option(timeouts);
     ws_.auto_fragment(false);  // one frame per message (valid either way; fewer frames)
     ws_.set_option(websocket::stream_base::decorator([](websocket::response_type& res) {
       res.set(http::field::sec_websocket_protocol, kSubprotocol);
