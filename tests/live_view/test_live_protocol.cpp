@@ -353,7 +353,7 @@ TEST(Thumbnail, Mono8IsBoxScaledToTheWidthAndDecodesToTheSourceAverages) {
     const int expected = ((2 * x) / 3 + (2 * x + 1) / 3) / 2;
     worst = std::max(worst, std::abs(static_cast<double>(d.at<std::uint8_t>(120, x)) - expected));
   }
-  EXPECT_LE(worst, 4.0);  // JPEG quality 80 on a smooth ramp (measured 1)
+  EXPECT_LE(worst, 2.0);  // JPEG quality 80 on a smooth ramp (measured 1)
 }
 
 TEST(Thumbnail, Bgr8BecomesRgbAndSmallImagesKeepTheirSize) {
@@ -365,9 +365,10 @@ TEST(Thumbnail, Bgr8BecomesRgbAndSmallImagesKeepTheirSize) {
   ASSERT_EQ(d.cols, 100);
   ASSERT_EQ(d.rows, 60);
   const cv::Vec3b px = d.at<cv::Vec3b>(30, 60);
-  EXPECT_NEAR(px[0], 20, 6);   // B
-  EXPECT_NEAR(px[1], 100, 6);  // G
-  EXPECT_NEAR(px[2], 200, 6);  // R
+  // measured: B exactly 20, every channel within 2 of (20, 100, 200); a swapped channel is off by 80..180
+  EXPECT_NEAR(px[0], 20, 2);   // B
+  EXPECT_NEAR(px[1], 100, 2);  // G
+  EXPECT_NEAR(px[2], 200, 2);  // R
 }
 
 TEST(Thumbnail, CompressedImagesPassThroughAndBadImagesGetAnError) {
