@@ -24,6 +24,7 @@
 
 #include <atomic>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -475,14 +476,16 @@ TEST(Certificates, TheServicesRefuseToStartWithoutTheirFiles) {
 
 // ---------------------------------------------------------------------------
 
-// Fast DDS 2.9 <-> Cyclone 0.10 secured: NOT interoperable, so disabled
-// (docs/security.md "Cross-vendor"). Measured here (three runs): Fast DDS
-// writer -> Cyclone reader delivers; Cyclone writer -> Fast DDS reader never
-// does, Cyclone failing the handshake reply ("Begin handshake reply failed:
-// Failed to convert octet sequence to ASN1 integer": it cannot decode Fast
-// DDS's DH public key; upstream eclipse-cyclonedds/cyclonedds#701, #1547,
-// open). Run it with --gtest_also_run_disabled_tests --gtest_filter='CrossVendor.*'.
-TEST(CrossVendor, DISABLED_SecuredFastDdsAndCycloneExchangePoses) {
+// Fast DDS 2.9 <-> Cyclone 0.10 secured is one-way only (docs/security.md
+// "Cross-vendor"): a Fast DDS writer reaches a Cyclone reader, a Cyclone
+// writer never reaches a Fast DDS reader, Cyclone failing the handshake reply
+// ("Begin handshake reply failed: Failed to convert octet sequence to ASN1
+// integer": it cannot decode Fast DDS's DH public key; upstream
+// eclipse-cyclonedds/cyclonedds#701, #1547, open). This test records that
+// outcome as it is, so that a vendor update that changes it fails here: then
+// docs/security.md and this test say what works.
+TEST(CrossVendor, SecuredInteropIsOneWayFastDdsToCycloneOnly) {
+  std::map<std::string, std::size_t> received;
   for (const auto& [writer_vendor, reader_vendor, domain] :
        {std::tuple{"fastdds", "cyclone", 213}, std::tuple{"cyclone", "fastdds", 214}}) {
     PoseLog observer(config(reader_vendor, domain, system_dir(), "observer"));
@@ -491,8 +494,12 @@ TEST(CrossVendor, DISABLED_SecuredFastDdsAndCycloneExchangePoses) {
     auto s = publish_poses(**legit, 1, 60);
     ASSERT_TRUE(s.ok()) << s.message();
     std::this_thread::sleep_for(300ms);
-    EXPECT_GE(observer.count_in(1, 61), 30u) << writer_vendor << " -> " << reader_vendor << " secured";
+    received[std::string(writer_vendor) + " -> " + reader_vendor] = observer.count_in(1, 61);
   }
+  EXPECT_GE(received["fastdds -> cyclone"], 30u) << "a secured Fast DDS writer no longer reaches a Cyclone reader";
+  EXPECT_EQ(received["cyclone -> fastdds"], 0u)
+      << "a secured Cyclone writer now reaches a Fast DDS reader: cross-vendor secured interop works both ways, "
+         "update docs/security.md \"Cross-vendor\" and this test";
 }
 
 }  // namespace
