@@ -195,8 +195,12 @@ TEST(SecurePipeline, FastDdsSecuredGivesThePlainPosesAndOutsidersSeeNothing) {
   const auto plain = while_watching({&plain_watcher}, [&] { return launch("plain_fastdds", "fastdds", 202); });
   EXPECT_EQ(compare_exactly(reference, plain, "plain Fast DDS launch vs in-process"), 0);
   EXPECT_GE(plain_watcher.pose_count, 10) << "control: a plain reader receives the plain system's poses";
-  EXPECT_GE(plain_watcher.image_count, 1);
+  // (Not a count of images: they are best effort, and in a 10-frame lockstep
+  // run the replayer may send them all before this third reader has matched
+  // its writer — CI 2026-12-18 saw 0. That the image writer was discovered
+  // is the control for the outsiders' empty topic sets below.)
   EXPECT_TRUE(plain_watcher.topics.count(topics::kRigPose)) << joined(plain_watcher.topics);
+  EXPECT_TRUE(plain_watcher.topics.count(topics::camera_image(0))) << joined(plain_watcher.topics);
 
   // Secured run: outsiders of both vendors without a certificate, and an observer with one.
   Watcher outsider_fast(config("fastdds", 203));
