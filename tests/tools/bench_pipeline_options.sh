@@ -31,7 +31,10 @@ if [[ -n $report ]]; then
   cat > "$d/trace.json" <<JSON
 {"frames_published": 30, "poses_delivered": 30, "sustained_hz": 6.5, "warmup_frames": 0,
  "end_to_end": $stats, "stages": {"tracker": $stats}, "cameras": [], "publish_spread": $stats,
- "between_frames": $stats}
+ "between_frames": $stats,
+ "frames": [{"frame_seq": 0, "end_to_end_ns": 90000000, "tracker_ns": 80000000, "slowest_camera": 3},
+            {"frame_seq": 1, "end_to_end_ns": 20000000, "tracker_ns": null, "slowest_camera": -1},
+            {"frame_seq": 2, "end_to_end_ns": 40000000, "tracker_ns": 30000000, "slowest_camera": 1}]}
 JSON
   cat > "$d/usage.json" <<JSON
 {"services": [{"name": "tracker_0", "cpu_s": 2.5, "peak_rss_mib": 140.0}], "total": {"cpu_s": 2.5, "peak_rss_mib_sum": 140.0}}
@@ -45,6 +48,8 @@ TXT
     --live-trace "$d/trace.json" --live-usage "$d/usage.json" --transport-text "$d/transport.txt" --json "$d/all.json"
   check 0 "NO   lockstep >= 20 Hz" "$report" --lockstep-trace "$d/trace.json"
   check 0 "MET  live p99 <= 100 ms" "$report" --live-trace "$d/trace.json"
+  check 0 "live slowest frames (frame_seq, publish->pose ms): #0 90 (tracker 80, cam 3), #2 40 (tracker 30, cam 1), #1 20 (tracker -, cam -1)" \
+    "$report" --live-trace "$d/trace.json"
   check 0 "rtt p50 8093 us vs ddsperf 2653 us (3.05x), 222 vs 574 MB/s (0.39x)" "$report" --transport-text "$d/transport.txt"
   check 0 '"ratio_throughput": 0.39' cat "$d/all.json"
   check 1 "cannot read" "$report" --live-trace "$d/missing.json"

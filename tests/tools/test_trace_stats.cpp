@@ -75,6 +75,8 @@ TEST(TraceStats, PercentilesStagesAndCountsAreExact) {
   };
   std::vector<std::int64_t> e2e, tracker, depth, budget, optimiser, spread, between, pose_ns, first_pub;
   std::vector<std::vector<std::int64_t>> cam_tracker(kCameras), cam_depth(kCameras);
+  std::vector<std::uint64_t> posed;  // frame_seq of each pose, in order
+  std::vector<int> slowest;          // the camera whose FeatureSet came last
   {
     auto w = dataset::ContractMcapWriter::open(rec.string());
     ASSERT_TRUE(w.ok()) << w.message();
@@ -121,6 +123,8 @@ TEST(TraceStats, PercentilesStagesAndCountsAreExact) {
         dup.trace(trace(k, {{"replayer", pub[0]}, {"budget", bud}, {"optimiser", pose + 999'999'999}}));
         ASSERT_TRUE((*w)->write(topics::kRigPose, dup, static_cast<std::uint64_t>(pose + 1)).ok());
       }
+      posed.push_back(k);
+      slowest.push_back(trk[1] > trk[0] ? 1 : 0);
       e2e.push_back(pose - pub[0]);
       tracker.push_back(last_trk - pub[0]);
       depth.push_back(last_dep - last_trk);
@@ -134,7 +138,7 @@ TEST(TraceStats, PercentilesStagesAndCountsAreExact) {
     ASSERT_TRUE((*w)->close().ok());
   }
   const fs::path json = dir / "stats.json", log = dir / "out.txt";
-  Child child({OMNISLAM_TRACE_STATS, rec.string(), "--json", json.string()}, {}, log.string());
+  Child child({OMNISLAM_TRACE_STATS, rec.string(), "--json", json.string(), "--frames"}, {}, log.string());
   ASSERT_TRUE(child.started());
   ASSERT_EQ(child.wait(std::chrono::seconds(30)), 0) << slurp(log);
   const auto j = nlohmann::json::parse(slurp(json));
@@ -167,6 +171,20 @@ TEST(TraceStats, PercentilesStagesAndCountsAreExact) {
   // The stages of one frame add up to its end-to-end latency.
   for (std::size_t i = 0; i < e2e.size(); ++i)
     EXPECT_EQ(tracker[i] + depth[i] + budget[i] + optimiser[i], e2e[i]);
+  // Frame by frame: the same figures for every posed frame, in frame_seq order.
+  const auto& rows = j.at("frames");
+  ASSERT_EQ(rows.size(), posed.size());
+  for (std::size_t i = 0; i < posed.size(); ++i) {
+    const auto& f = rows[i];
+    EXPECT_EQ(f.at("frame_seq").get<std::uint64_t>(), posed[i]);
+    EXPECT_EQ(f.at("end_to_end_ns").get<std::int64_t>(), e2e[i]) << posed[i];
+    EXPECT_EQ(f.at("tracker_ns").get<std::int64_t>(), tracker[i]) << posed[i];
+    EXPECT_EQ(f.at("depth_ns").get<std::int64_t>(), depth[i]) << posed[i];
+    EXPECT_EQ(f.at("budget_ns").get<std::int64_t>(), budget[i]) << posed[i];
+    EXPECT_EQ(f.at("optimiser_ns").get<std::int64_t>(), optimiser[i]) << posed[i];
+    EXPECT_EQ(f.at("spread_ns").get<std::int64_t>(), spread[i]) << posed[i];
+    EXPECT_EQ(f.at("slowest_camera").get<int>(), slowest[i]) << posed[i];
+  }
 
   // The table prints the same numbers (ms, 3 decimals).
   const std::string table = slurp(log);
@@ -176,6 +194,13 @@ TEST(TraceStats, PercentilesStagesAndCountsAreExact) {
       << table;
   EXPECT_NE(table.find(p99), std::string::npos) << table;
   EXPECT_NE(table.find("missing frame_seq: 11"), std::string::npos) << table;
+  // --frames: one line per posed frame after the header, the worst one as in the JSON.
+  const auto worst = static_cast<std::size_t>(std::max_element(e2e.begin(), e2e.end()) - e2e.begin());
+  char line[64];
+  std::snprintf(line, sizeof line, "%9llu   %10.1f", static_cast<unsigned long long>(posed[worst]),
+                static_cast<double>(e2e[worst]) * 1e-6);
+  EXPECT_NE(table.find(line), std::string::npos) << table;
+  EXPECT_EQ(table.find("\n       11  "), std::string::npos) << "frame 11 has no pose:\n" << table;
 }
 
 TEST(TraceStats, WithoutFeatureSetsOnlyEndToEndAndTheOptionCount) {

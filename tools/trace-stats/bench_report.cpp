@@ -3,6 +3,7 @@
 // omnislam-trace-stats JSON of each mode, the launcher's --usage-json of
 // each launch, the omnislam-tracker-reference JSON and the
 // omnislam-bench-transport table. Prints the goals of issue [K] met or not.
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -200,6 +201,27 @@ int main(int argc, char** argv) {
       cams += "  cam" + std::to_string(c["camera"].get<int>()) + " " + std::to_string(c["feature_sets"].get<int>()) +
               " sets, " + fmt("%.1f", num(c["tracker"], "p50_ms")) + "/" + fmt("%.1f", num(c["tracker"], "p99_ms"));
     if (!cams.empty()) std::printf("%s trackers (image publish -> features p50/p99 ms):%s\n", name, cams.c_str());
+  }
+  // Where the high percentiles come from: the slowest frames by end-to-end latency.
+  for (const auto& [name, t] : {std::pair<const char*, const json*>{"lockstep", &lt}, {"live", &vt}}) {
+    if (t->is_null() || !t->contains("frames")) continue;
+    std::vector<const json*> rows;
+    for (const auto& f : (*t)["frames"])
+      if (f.contains("end_to_end_ns") && f["end_to_end_ns"].is_number()) rows.push_back(&f);
+    std::sort(rows.begin(), rows.end(), [](const json* a, const json* b) {
+      return (*a)["end_to_end_ns"].get<std::int64_t>() > (*b)["end_to_end_ns"].get<std::int64_t>();
+    });
+    std::string worst;
+    for (std::size_t i = 0; i < rows.size() && i < 4; ++i) {
+      const json& f = *rows[i];
+      auto ms_of = [&](const char* key) {
+        return f.contains(key) && f[key].is_number() ? fmt("%.0f", f[key].get<double>() * 1e-6) : std::string("-");
+      };
+      worst += std::string(i ? ", " : " ") + "#" + std::to_string(f["frame_seq"].get<std::uint64_t>()) + " " +
+               ms_of("end_to_end_ns") + " (tracker " + ms_of("tracker_ns") + ", cam " +
+               std::to_string(f.value("slowest_camera", -1)) + ")";
+    }
+    if (!worst.empty()) std::printf("%s slowest frames (frame_seq, publish->pose ms):%s\n", name, worst.c_str());
   }
 
   for (const auto& [name, key] : {std::pair<const char*, const char*>{"lockstep", "lockstep"}, {"live", "live"}}) {

@@ -18,7 +18,7 @@ int main(int argc, char** argv) {
                "(source publish -> pose, per stage, per camera) from the Trace stamps of a recording"};
   std::string recording, json_path;
   std::uint64_t frames = 0;
-  bool quiet = false;
+  bool quiet = false, per_frame = false;
   trace_stats::Options options;
   app.add_option("recording", recording, "MCAP written by omnislam-record (RigPose; FeatureSets/DepthSets for the stages)")
       ->required()->check(CLI::ExistingFile);
@@ -31,6 +31,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--json", json_path, "also write the figures as JSON to this file ('-' = stdout, no table)");
   app.add_flag("--quiet", quiet, "no table");
+  app.add_flag("--frames", per_frame,
+               "also print one line per posed frame (end to end, stages, publish spread, slowest camera): "
+               "which frames make a high percentile");
   if (auto rc = omnislam::cli::parse(app, argc, argv)) return *rc;
   if (fo->count()) options.frames_published = frames;
   auto r = trace_stats::analyse(recording, options);
@@ -44,6 +47,7 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (!quiet) std::cout << trace_stats::to_table(*r);
+  if (per_frame) std::cout << trace_stats::frames_table(*r);
   if (!json_path.empty()) {
     std::ofstream f(json_path);
     f << j.dump(2) << "\n";

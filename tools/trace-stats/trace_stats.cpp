@@ -196,11 +196,12 @@ Result<Report> analyse(const std::string& path, const Options& options) {
       if (row.depth) any_depth = true;
     }
   for (const auto& [k, p] : poses) {
-    if (k < options.warmup) continue;
-    if (p.source && p.pose) e2e.push_back(*p.pose - *p.source);
+    FrameRow fr;
+    fr.frame_seq = k;
     std::optional<std::int64_t> tracked, dep, first_pub, last_pub;
     if (auto it = frames.find(k); it != frames.end()) {
       for (const auto& [c, row] : it->second) {
+        if (row.tracked && (!tracked || *row.tracked > *tracked)) fr.slowest_camera = c;
         if (row.tracked) tracked = std::max(tracked.value_or(*row.tracked), *row.tracked);
         if (row.depth) dep = std::max(dep.value_or(*row.depth), *row.depth);
         if (row.published) {
@@ -209,12 +210,21 @@ Result<Report> analyse(const std::string& path, const Options& options) {
         }
       }
     }
-    if (first_pub && last_pub) spread.push_back(*last_pub - *first_pub);
-    if (p.source && tracked) tracker.push_back(*tracked - *p.source);
-    if (any_depth && tracked && dep) depth.push_back(*dep - *tracked);
+    if (p.source && p.pose) fr.end_to_end_ns = *p.pose - *p.source;
+    if (first_pub && last_pub) fr.spread_ns = *last_pub - *first_pub;
+    if (p.source && tracked) fr.tracker_ns = *tracked - *p.source;
+    if (any_depth && tracked && dep) fr.depth_ns = *dep - *tracked;
     const std::optional<std::int64_t> before_budget = any_depth ? dep : tracked;
-    if (before_budget && p.budget) budget.push_back(*p.budget - *before_budget);
-    if (p.budget && p.pose) optimiser.push_back(*p.pose - *p.budget);
+    if (before_budget && p.budget) fr.budget_ns = *p.budget - *before_budget;
+    if (p.budget && p.pose) fr.optimiser_ns = *p.pose - *p.budget;
+    r.frames.push_back(fr);
+    if (k < options.warmup) continue;
+    if (fr.end_to_end_ns) e2e.push_back(*fr.end_to_end_ns);
+    if (fr.spread_ns) spread.push_back(*fr.spread_ns);
+    if (fr.tracker_ns) tracker.push_back(*fr.tracker_ns);
+    if (fr.depth_ns) depth.push_back(*fr.depth_ns);
+    if (fr.budget_ns) budget.push_back(*fr.budget_ns);
+    if (fr.optimiser_ns) optimiser.push_back(*fr.optimiser_ns);
     if (auto next = poses.find(k + 1); next != poses.end() && p.pose && next->second.source)
       between.push_back(*next->second.source - *p.pose);
   }
@@ -304,6 +314,26 @@ std::string to_table(const Report& r) {
   return out;
 }
 
+std::string frames_table(const Report& r) {
+  std::string out = "frame_seq   end-to-end    tracker      depth     budget  optimiser     spread  slowest camera [ms]\n";
+  auto cell = [](const std::optional<std::int64_t>& v) {
+    char b[32];
+    if (v)
+      std::snprintf(b, sizeof b, " %10.1f", ms(*v));
+    else
+      std::snprintf(b, sizeof b, " %10s", "-");
+    return std::string(b);
+  };
+  for (const auto& f : r.frames) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%9llu  ", static_cast<unsigned long long>(f.frame_seq));
+    out += b + cell(f.end_to_end_ns) + cell(f.tracker_ns) + cell(f.depth_ns) + cell(f.budget_ns) + cell(f.optimiser_ns) +
+           cell(f.spread_ns) + "  " + (f.slowest_camera >= 0 ? std::to_string(f.slowest_camera) : std::string("-")) +
+           "\n";
+  }
+  return out;
+}
+
 nlohmann::json to_json(const Report& r) {
   nlohmann::json j;
   j["recording"] = r.recording;
@@ -330,6 +360,17 @@ nlohmann::json to_json(const Report& r) {
                             {"depth_sets", c.depth_sets},
                             {"tracker", json_of(c.tracker)},
                             {"depth", json_of(c.depth)}});
+  j["frames"] = nlohmann::json::array();
+  auto opt = [](const std::optional<std::int64_t>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); };
+  for (const auto& f : r.frames)
+    j["frames"].push_back({{"frame_seq", f.frame_seq},
+                           {"end_to_end_ns", opt(f.end_to_end_ns)},
+                           {"tracker_ns", opt(f.tracker_ns)},
+                           {"depth_ns", opt(f.depth_ns)},
+                           {"budget_ns", opt(f.budget_ns)},
+                           {"optimiser_ns", opt(f.optimiser_ns)},
+                           {"spread_ns", opt(f.spread_ns)},
+                           {"slowest_camera", f.slowest_camera}});
   j["notes"] = r.notes;
   return j;
 }

@@ -54,6 +54,14 @@ struct CameraStats {
   Stats tracker, depth;
 };
 
+/// One frame's figures (the same definitions as the statistics; a missing
+/// part is nullopt).
+struct FrameRow {
+  std::uint64_t frame_seq = 0;
+  std::optional<std::int64_t> end_to_end_ns, tracker_ns, depth_ns, budget_ns, optimiser_ns, spread_ns;
+  int slowest_camera = -1;  ///< the camera whose FeatureSet came last (-1: none recorded)
+};
+
 struct Report {
   std::string recording;
   std::uint64_t frames_published = 0;
@@ -77,6 +85,7 @@ struct Report {
   Stats publish_spread, between_frames;
   std::vector<std::string> notes;     ///< what could not be measured and why
   std::uint64_t warmup = 0;           ///< Options::warmup
+  std::vector<FrameRow> frames;       ///< every posed frame, warm-up included, by frame_seq
 };
 
 struct Options {
@@ -91,6 +100,9 @@ struct Options {
 Result<Report> analyse(const std::string& mcap_path, const Options& options = {});
 
 std::string to_table(const Report& r);
+/// One line per posed frame (frame_seq, end to end, the stages, publish
+/// spread, slowest camera) [ms]: where a high percentile comes from.
+std::string frames_table(const Report& r);
 nlohmann::json to_json(const Report& r);
 
 }  // namespace omnislam::trace_stats
