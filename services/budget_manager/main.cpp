@@ -12,6 +12,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "common/core/memory.hpp"
 #include "common/core/log.hpp"
 #include "common/transport/cli_options.hpp"
 #include "common/transport/health.hpp"
@@ -33,6 +34,7 @@ using Inbox = transport::Inbox<Event>;
 }  // namespace
 
 int main(int argc, char** argv) {
+  memory::keep_freed_memory();  // before the first image-sized allocation (common/core/memory.hpp)
   CLI::App app{"omnislam-budget-manager: selects the features for the optimiser and the trackers' quotas"};
   transport::TransportCli tcli;
   transport::add_transport_options(app, tcli);

@@ -10,6 +10,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "common/core/memory.hpp"
 #include "common/core/cli.hpp"
 
 #include "common/core/log.hpp"
@@ -33,6 +34,7 @@ using Inbox = transport::Inbox<Event>;
 }  // namespace
 
 int main(int argc, char** argv) {
+  memory::keep_freed_memory();  // before the first image-sized allocation (common/core/memory.hpp)
   CLI::App app{"omnislam-depth-registration: LiDAR depth (with sigma and reason codes) for visual features"};
   transport::TransportCli tcli;
   transport::add_transport_options(app, tcli);

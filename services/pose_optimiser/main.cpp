@@ -10,6 +10,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "common/core/memory.hpp"
 #include "common/core/log.hpp"
 #include "common/transport/cli_options.hpp"
 #include "common/transport/health.hpp"
@@ -37,6 +38,7 @@ std::unique_ptr<transport::Publisher<T>> publisher(transport::Participant& p, co
 }  // namespace
 
 int main(int argc, char** argv) {
+  memory::keep_freed_memory();  // before the first image-sized allocation (common/core/memory.hpp)
   CLI::App app{"omnislam-pose-optimiser: rig pose, keyframes and a local map from the selected features"};
   transport::TransportCli tcli;
   transport::add_transport_options(app, tcli);

@@ -9,6 +9,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include "common/core/memory.hpp"
 #include "common/core/cli.hpp"
 #include "common/core/log.hpp"
 #include "common/transport/cli_options.hpp"
@@ -24,6 +25,7 @@ void on_usr1(int) { g_toggle_pause = 1; }
 }  // namespace
 
 int main(int argc, char** argv) {
+  memory::keep_freed_memory();  // before the first image-sized allocation (common/core/memory.hpp)
   replay::ReplayerConfig c;
   transport::TransportCli tcli;
   std::string log_level = "info";

@@ -10,6 +10,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "common/core/memory.hpp"
 #include "common/core/cli.hpp"
 
 #include "common/core/log.hpp"
@@ -26,6 +27,7 @@ using namespace omnislam;
 using namespace std::chrono_literals;
 
 int main(int argc, char** argv) {
+  memory::keep_freed_memory();  // before the first image-sized allocation (common/core/memory.hpp)
   int camera = 0;
   std::string tracker_config_file, mask_file, log_level = "info";
   double calibration_timeout_s = 0;

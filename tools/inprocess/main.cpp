@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 #include <Eigen/Geometry>
 
+#include "common/core/memory.hpp"
 #include "common/core/cli.hpp"
 #include "common/core/log.hpp"
 #include "common/eval/evaluate.hpp"
@@ -53,6 +54,7 @@ double percentile(std::vector<double> v, double q) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  memory::keep_freed_memory();  // before the first image-sized allocation (common/core/memory.hpp)
   std::string input, config_path, out_path, stats_path, gt_path, digests_path, log_level = "warn";
   long budget = -1;
   bool no_lidar = false, single_centre = false;

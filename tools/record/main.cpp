@@ -3,6 +3,7 @@
 // the open chunk is written every 100 ms.
 #include <thread>
 
+#include "common/core/memory.hpp"
 #include "common/core/cli.hpp"
 #include "common/core/limits.hpp"
 
@@ -17,6 +18,7 @@
 using namespace omnislam;
 
 int main(int argc, char** argv) {
+  memory::keep_freed_memory();  // before the first image-sized allocation (common/core/memory.hpp)
   record::RecorderConfig c;
   transport::TransportCli tcli;
   std::string compression = "zstd", log_level = "info";

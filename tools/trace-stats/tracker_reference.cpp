@@ -31,6 +31,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "common/core/memory.hpp"
 #include "common/core/cli.hpp"
 #include <nlohmann/json.hpp>
 #include <opencv2/core/utility.hpp>
@@ -62,6 +63,7 @@ double nearest_rank(std::vector<double> v, double p) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  memory::keep_freed_memory();  // before the first image-sized allocation (common/core/memory.hpp)
   CLI::App app{"omnislam-tracker-reference: our tracker's CPU time per frame vs a plain OpenCV pyramid + FAST + KLT "
                "on the same images (one thread, thread CPU clock)"};
   std::string dataset, json_path, config_path, compare_path;
