@@ -187,8 +187,8 @@ TEST(TrackerFlowPrior, CheckStillRejectsTracksWhoseMatchWasReplaced) {
             static_cast<double>(scratch.replaced_kept) / scratch.replaced + 0.03);
 }
 
-// deploy/tracker-realtime.yaml (the flow prior + an 11 px KLT window, for a
-// full-size rig live on 2 cores) against the defaults: the file loads, and
+// deploy/tracker-realtime.yaml (the flow prior, an 11 px KLT window and at
+// most 400 live features, for a full-size rig live on 2 cores) against the defaults: the file loads, and
 // its tracks agree with the ground truth nearly as well and still lose the
 // tracks whose match was replaced.
 TEST(TrackerFlowPrior, TheRealtimeProfileTracksNearlyAsWellAsTheDefaults) {
@@ -207,8 +207,8 @@ TEST(TrackerFlowPrior, TheRealtimeProfileTracksNearlyAsWellAsTheDefaults) {
   ASSERT_GT(rt_paste.replaced, 50);
   const double f_def = static_cast<double>(def.within_1px) / def.checked;
   const double f_rt = static_cast<double>(rt.within_1px) / rt.checked;
-  // Measured: 709/755 (93.9 %) vs 696/749 (92.9 %) within 1 px, 7 vs 12 > 3 px, 1082 vs 1138 tracked,
-  // replaced matches kept 0/60 (the defaults keep 0/69).
+  // Measured: 713/753 (94.7 %) vs 696/749 (92.9 %) within 1 px, 5 vs 12 > 3 px, 1084 vs 1138 tracked,
+  // replaced matches kept 0/76 (the defaults keep 0/69); without the cap 709/755, 7 > 3 px, 1082, 0/60.
   EXPECT_GE(f_rt, f_def - 0.02);
   EXPECT_LE(static_cast<double>(rt.beyond_3px) / rt.checked,
             1.1 * static_cast<double>(def.beyond_3px) / def.checked + 0.005);
