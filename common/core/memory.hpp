@@ -9,10 +9,9 @@
 // each time the kernel hands out fresh pages, and every first touch of a
 // page is a page fault. Measured (`omnislam-tracker-reference` on the 5 s
 // ladybug5 x1 sequence, camera 0, deploy/tracker-realtime.yaml, thread CPU,
-// glibc's defaults vs these settings through its MALLOC_*_ environment
-// variables, two runs each): frame 0 34-35 vs 16-22 ms, frame 1 54-57 vs
-// 32-45 ms, p90 of the later frames 21.8-22.8 vs 16.3-21.5 ms
-// (docs/bench-pipeline.md, "Start-up").
+// three alternating pairs of runs, off = GLIBC_TUNABLES set): frame 0 21-22
+// vs 16-19 ms, frame 1 36-38 vs 33-34 ms, later frames unchanged (15.1-15.5
+// ms); the live bench's peak RSS unchanged (docs/tracker.md, "Start-up").
 #pragma once
 
 namespace omnislam::memory {
