@@ -77,6 +77,7 @@ TEST(TraceStats, PercentilesStagesAndCountsAreExact) {
   std::vector<std::vector<std::int64_t>> cam_tracker(kCameras), cam_depth(kCameras);
   std::vector<std::uint64_t> posed;  // frame_seq of each pose, in order
   std::vector<int> slowest;          // the camera whose FeatureSet came last
+  std::vector<std::vector<std::int64_t>> cam_pub(kCameras);  // by frame_seq
   {
     auto w = dataset::ContractMcapWriter::open(rec.string());
     ASSERT_TRUE(w.ok()) << w.message();
@@ -90,6 +91,7 @@ TEST(TraceStats, PercentilesStagesAndCountsAreExact) {
         trk[c] = pub[c] + ms_jitter(10'000, 200'000);
         dep[c] = trk[c] + ms_jitter(100, 8'000);
         cam_tracker[c].push_back(trk[c] - pub[c]);
+        cam_pub[c].push_back(pub[c]);
         cam_depth[c].push_back(dep[c] - trk[c]);
         msg::FeatureSet fs;
         fs.camera_index(c);
@@ -184,6 +186,13 @@ TEST(TraceStats, PercentilesStagesAndCountsAreExact) {
     EXPECT_EQ(f.at("optimiser_ns").get<std::int64_t>(), optimiser[i]) << posed[i];
     EXPECT_EQ(f.at("spread_ns").get<std::int64_t>(), spread[i]) << posed[i];
     EXPECT_EQ(f.at("slowest_camera").get<int>(), slowest[i]) << posed[i];
+    const std::int64_t first = std::min(cam_pub[0][posed[i]], cam_pub[1][posed[i]]);
+    for (int c = 0; c < kCameras; ++c) {
+      const std::string key = std::to_string(c);
+      EXPECT_EQ(f.at("camera_tracker_ns").at(key).get<std::int64_t>(), cam_tracker[c][posed[i]]) << posed[i];
+      EXPECT_EQ(f.at("camera_published_after_ns").at(key).get<std::int64_t>(), cam_pub[c][posed[i]] - first)
+          << posed[i];
+    }
   }
 
   // The table prints the same numbers (ms, 3 decimals).

@@ -210,6 +210,11 @@ Result<Report> analyse(const std::string& path, const Options& options) {
         }
       }
     }
+    if (auto it = frames.find(k); it != frames.end())
+      for (const auto& [c, row] : it->second) {
+        if (row.published && row.tracked) fr.camera_tracker_ns[c] = *row.tracked - *row.published;
+        if (row.published && first_pub) fr.camera_published_after_ns[c] = *row.published - *first_pub;
+      }
     if (p.source && p.pose) fr.end_to_end_ns = *p.pose - *p.source;
     if (first_pub && last_pub) fr.spread_ns = *last_pub - *first_pub;
     if (p.source && tracked) fr.tracker_ns = *tracked - *p.source;
@@ -362,6 +367,11 @@ nlohmann::json to_json(const Report& r) {
                             {"depth", json_of(c.depth)}});
   j["frames"] = nlohmann::json::array();
   auto opt = [](const std::optional<std::int64_t>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); };
+  auto cams_json = [](const std::map<int, std::int64_t>& m) {  // {"0": ns, ...}
+    nlohmann::json o = nlohmann::json::object();
+    for (const auto& [c, v] : m) o[std::to_string(c)] = v;
+    return o;
+  };
   for (const auto& f : r.frames)
     j["frames"].push_back({{"frame_seq", f.frame_seq},
                            {"end_to_end_ns", opt(f.end_to_end_ns)},
@@ -370,7 +380,9 @@ nlohmann::json to_json(const Report& r) {
                            {"budget_ns", opt(f.budget_ns)},
                            {"optimiser_ns", opt(f.optimiser_ns)},
                            {"spread_ns", opt(f.spread_ns)},
-                           {"slowest_camera", f.slowest_camera}});
+                           {"slowest_camera", f.slowest_camera},
+                           {"camera_tracker_ns", cams_json(f.camera_tracker_ns)},
+                           {"camera_published_after_ns", cams_json(f.camera_published_after_ns)}});
   j["notes"] = r.notes;
   return j;
 }

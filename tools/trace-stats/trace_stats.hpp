@@ -60,6 +60,10 @@ struct FrameRow {
   std::uint64_t frame_seq = 0;
   std::optional<std::int64_t> end_to_end_ns, tracker_ns, depth_ns, budget_ns, optimiser_ns, spread_ns;
   int slowest_camera = -1;  ///< the camera whose FeatureSet came last (-1: none recorded)
+  /// Per camera: its FeatureSet's tracker stamp - its own image's replayer
+  /// stamp (as CameraStats::tracker), and that replayer stamp - the frame's
+  /// first one (when the replayer published its image).
+  std::map<int, std::int64_t> camera_tracker_ns, camera_published_after_ns;
 };
 
 struct Report {
