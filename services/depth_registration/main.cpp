@@ -123,6 +123,9 @@ int main(int argc, char** argv) {
       }
       feature_subs.push_back(transport::subscribe_into<msg::FeatureSet>(part, topics::camera_features(i), "state", inbox, h));
     }
+    // The first scans' buffers from pages touched now (it faulted in ~12 MiB
+    // during the first frames of the full-size ladybug5; common/core/memory.hpp).
+    memory::prefault_heap(std::size_t{16} << 20);
     h.set_state(msg::SERVICE_OK);
     log().info("calibration v{} '{}': {} cameras", snap.version, snap.msg.rig_name().to_string(), n);
   };

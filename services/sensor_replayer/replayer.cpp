@@ -1,4 +1,6 @@
 #include "services/sensor_replayer/replayer.hpp"
+
+#include "common/core/memory.hpp"
 #include "services/sensor_replayer/image_wire.hpp"
 
 #include <cstdio>
@@ -326,6 +328,14 @@ Status Replayer::run() {
     return fail(config_.input + ": no calibration at the start of the data (" + input_->description() + ")");
   }
   if (auto s = setup(std::get<dataset::CalibrationEvent>((*first)->event)); !s) return s;
+  {
+    // The first frame's messages and DDS payloads from pages touched now
+    // (common/core/memory.hpp): 2 bytes per pixel of the rig's images.
+    std::size_t pixels = 0;
+    for (const auto& c : std::get<dataset::CalibrationEvent>((*first)->event).rig.cameras)
+      pixels += static_cast<std::size_t>(c.camera.width()) * static_cast<std::size_t>(c.camera.height());
+    memory::prefault_heap(2 * pixels);
+  }
   if (health_) health_->set_state(msg::SERVICE_OK);
   log().info("replaying {}{}", input_->description(), config_.lockstep ? " in lockstep" : "");
   progress_start_ = last_progress_ = steady_now_ns();

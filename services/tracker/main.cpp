@@ -99,6 +99,11 @@ int main(int argc, char** argv) {
       (*health)->report_error(s.message());
       return;
     }
+    // The first frames' buffers (the received image, ORB's scale pyramid,
+    // FAST's and KLT's scratch: ~11 MiB at 1616x1232) from pages touched now,
+    // after the tracker's own and before it reports ready (common/core/memory.hpp).
+    const auto& cam = snap.rig.cameras[camera].camera;
+    memory::prefault_heap(8 * static_cast<std::size_t>(cam.width()) * static_cast<std::size_t>(cam.height()));
     (*health)->set_state(msg::SERVICE_OK);
     log().info("tracking camera {} ({}), calibration version {}", camera, snap.rig.cameras[camera].name, version);
   };

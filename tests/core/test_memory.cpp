@@ -4,6 +4,7 @@
 // from the heap, and freed blocks stay in the process. Its own executable:
 // the settings are process-wide and cannot be undone.
 #include <malloc.h>
+#include <sys/resource.h>
 
 #include <cstdlib>
 #include <cstring>
@@ -48,6 +49,33 @@ TEST(Memory, KeepFreedMemoryServesLargeBlocksFromTheHeapAndKeepsThem) {
   EXPECT_EQ(after.arena, arena_with) << "the heap was trimmed: freed memory went back to the kernel";
   EXPECT_GE(after.fordblks, 3 * kBlock) << "the freed blocks are free heap memory for the next frame";
   std::free(mapped);
+}
+
+// prefault_heap leaves that much touched, free heap memory, and the next
+// image-sized allocations come out of it: the heap does not grow (no fresh
+// pages), and the process's page-fault count stays flat while they are touched.
+TEST(Memory, PrefaultHeapLeavesTouchedMemoryTheNextBuffersReuse) {
+  ASSERT_TRUE(memory::keep_freed_memory());
+  constexpr std::size_t kBytes = 64u << 20;  // more than any earlier test left free
+  memory::prefault_heap(kBytes);
+  const auto after_prefault = mallinfo2();
+  EXPECT_GE(after_prefault.fordblks, kBytes);
+  auto faults = [] {
+    struct rusage u {};
+    getrusage(RUSAGE_SELF, &u);
+    return u.ru_minflt;
+  };
+  const long faults_before = faults();
+  void* blocks[6];
+  for (auto& b : blocks) {
+    b = touched(kBlock);
+    ASSERT_NE(b, nullptr);
+  }
+  const long faults_after = faults();
+  EXPECT_EQ(mallinfo2().arena, after_prefault.arena) << "the heap grew: the blocks did not reuse the touched memory";
+  // Touching 48 MiB of fresh memory would be 12288 faults; a few stray ones are allowed.
+  EXPECT_LT(faults_after - faults_before, 64) << "the blocks' pages were not resident";
+  for (auto& b : blocks) std::free(b);
 }
 
 }  // namespace
