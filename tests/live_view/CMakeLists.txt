@@ -19,7 +19,8 @@ foreach(f package.json package-lock.json ws_client.js page_check.js schema_check
 endforeach()
 add_test(NAME live_view_npm_ci
   COMMAND ${CMAKE_COMMAND} -DNPM=${NPM_EXECUTABLE} -DDIR=${LIVE_CLIENT_DIR}
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/npm_ci.cmake)
+          "-DWHAT=the live view tests (tests/live_view/client)"
+          -P ${PROJECT_SOURCE_DIR}/tests/support/npm_ci.cmake)
 set_tests_properties(live_view_npm_ci PROPERTIES FIXTURES_SETUP live_view_npm LABELS multiprocess TIMEOUT 300)
 
 add_executable(test_live_view test_live_view.cpp)

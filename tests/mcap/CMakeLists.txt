@@ -15,7 +15,8 @@ if(OMNISLAM_WITH_DDS)
   endforeach()
   add_test(NAME mcap_npm_ci
     COMMAND ${CMAKE_COMMAND} -DNPM=${NPM_EXECUTABLE} -DDIR=${VALIDATOR_DIR}
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/npm_ci.cmake)
+            "-DWHAT=the MCAP validator (tests/mcap/validator)"
+            -P ${PROJECT_SOURCE_DIR}/tests/support/npm_ci.cmake)
   set_tests_properties(mcap_npm_ci PROPERTIES FIXTURES_SETUP mcap_npm LABELS unit TIMEOUT 300)
 
   add_executable(test_mcap_npm test_mcap_npm.cpp)
