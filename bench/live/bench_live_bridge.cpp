@@ -15,7 +15,6 @@
 #include <filesystem>
 #include <regex>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "common/core/subprocess.hpp"
@@ -71,17 +70,6 @@ RunStats stats_of(const std::string& mcap_path) {
   return s;
 }
 
-std::string wait_for(const Child& c, const std::regex& re, std::chrono::seconds timeout) {
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < end) {
-    std::smatch m;
-    const std::string out = c.output();
-    if (std::regex_search(out, m, re)) return m[1].str();
-    std::this_thread::sleep_for(50ms);
-  }
-  return {};
-}
-
 bool g_stalled = true;
 
 RunStats run(const std::string& dataset, int domain, bool with_bridge, bool raw_images, int index) {
@@ -100,12 +88,12 @@ RunStats run(const std::string& dataset, int domain, bool with_bridge, bool raw_
         cmd.push_back(t);
     }
     bridge = std::make_unique<Child>(cmd, env, tag + "_bridge.log");
-    const std::string port = wait_for(*bridge, std::regex("live view: http://127\\.0\\.0\\.1:([0-9]+)/"), 30s);
-    if (port.empty()) {
+    const auto port = wait_for_output(*bridge, "live view: http://127\\.0\\.0\\.1:([0-9]+)/", 30s);
+    if (!port) {
       std::fprintf(stderr, "the bridge did not start:\n%s\n", bridge->output().c_str());
       std::exit(1);
     }
-    if (g_stalled) stalled = std::make_unique<live::StalledClient>(std::stoi(port));
+    if (g_stalled) stalled = std::make_unique<live::StalledClient>(std::stoi(*port));
   }
   Child launch({OMNISLAM_LAUNCH, std::string(OMNISLAM_DEPLOY_DIR) + "/launch/pipeline.yaml", "--dataset", dataset,
                 "--set", "recording=" + rec, "--status-every", "0", "--no-usage"},

@@ -1,6 +1,7 @@
 // Child processes (multi-process tests, benchmarks, the launcher): spawn with arguments and extra
 // environment, capture stdout+stderr to a file, wait with a timeout (the
-// child is killed when it overstays).
+// child is killed when it overstays), poll the output for a line
+// (wait_for_output).
 #pragma once
 
 #include <fcntl.h>
@@ -12,6 +13,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -89,5 +91,15 @@ class Child {
   pid_t pid_ = -1;
   bool done_ = false;
 };
+
+/// Polls `child.output()` every 50 ms until the ECMAScript regular expression
+/// `pattern` matches somewhere in it, for at most `timeout` (e.g. a service's
+/// "listening on port N" line). Returns the first capture group of the match
+/// (the whole match when `pattern` has no group), or nullopt when `timeout`
+/// passed without a match. The child is neither stopped nor waited for: one
+/// that exits without printing the pattern costs the whole timeout.
+/// Throws std::regex_error for a malformed `pattern` (a programmer error).
+std::optional<std::string> wait_for_output(const Child& child, const std::string& pattern,
+                                           std::chrono::milliseconds timeout);
 
 }  // namespace omnislam

@@ -1,3 +1,8 @@
 add_executable(test_core test_result.cpp)
 target_link_libraries(test_core PRIVATE omnislam::core GTest::gtest_main)
 gtest_discover_tests(test_core PROPERTIES LABELS unit)
+
+# test_subprocess_output: wait_for_output against /bin/sh children (multiprocess: spawns processes).
+add_executable(test_subprocess_output test_subprocess_output.cpp)
+target_link_libraries(test_subprocess_output PRIVATE omnislam::core GTest::gtest_main)
+gtest_discover_tests(test_subprocess_output PROPERTIES LABELS multiprocess TIMEOUT 60)

@@ -324,9 +324,7 @@ TEST(LaunchTool, SigtermToTheLauncherStopsItsServicesCleanly) {
                   (dir / "logs").string()},
                  {}, (dir / "out.txt").string());
   ASSERT_TRUE(launcher.started());
-  const auto end = std::chrono::steady_clock::now() + 10s;
-  while (launcher.output().find("started sleeper_1") == std::string::npos && std::chrono::steady_clock::now() < end)
-    std::this_thread::sleep_for(20ms);
+  EXPECT_TRUE(wait_for_output(launcher, "started sleeper_1", 10s)) << launcher.output();
   launcher.terminate();
   EXPECT_EQ(launcher.wait(20s), 130) << launcher.output();
   const std::string out = launcher.output();

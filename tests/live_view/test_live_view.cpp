@@ -63,18 +63,6 @@ int frames_in(const std::string& dataset) {
   return n;
 }
 
-/// Polls the child's output until `pattern` matches; the first group, or "" on timeout.
-std::string wait_for(const Child& c, const std::regex& pattern, std::chrono::seconds timeout) {
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < end) {
-    std::smatch m;
-    const std::string out = c.output();
-    if (std::regex_search(out, m, pattern)) return m.size() > 1 ? m[1].str() : m[0].str();
-    std::this_thread::sleep_for(50ms);
-  }
-  return {};
-}
-
 struct Bridge {
   std::unique_ptr<Child> child;
   int port = 0;
@@ -85,8 +73,8 @@ Bridge start_bridge(int domain, const std::string& tag, std::vector<std::string>
   for (auto& e : extra) cmd.push_back(std::move(e));
   b.child = std::make_unique<Child>(cmd, std::vector<std::string>{"OMNISLAM_DOMAIN_ID=" + std::to_string(domain)},
                                     tmp(tag + "_bridge.log"));
-  const std::string port = wait_for(*b.child, std::regex("live view: http://127\\.0\\.0\\.1:([0-9]+)/"), 30s);
-  if (!port.empty()) b.port = std::stoi(port);
+  const auto port = wait_for_output(*b.child, "live view: http://127\\.0\\.0\\.1:([0-9]+)/", 30s);
+  if (port) b.port = std::stoi(*port);
   return b;
 }
 
@@ -171,7 +159,7 @@ TEST(LiveView, FoxgloveClientDecodesExactlyTheRecordedPosesWhileAClientThatNever
   Child node({OMNISLAM_NODE, std::string(OMNISLAM_LIVE_CLIENT_DIR) + "/ws_client.js", url, out_json, "--poses",
               std::to_string(frames), "--timeout", "240"},
              {}, tmp("ws_client.log"));
-  ASSERT_FALSE(wait_for(node, std::regex("ws_client: subscribed to [0-9]+ channels"), 60s).empty()) << node.output();
+  ASSERT_TRUE(wait_for_output(node, "ws_client: subscribed to [0-9]+ channels", 60s)) << node.output();
 
   live::StalledClient stalled(bridge.port);
   ASSERT_TRUE(stalled.error().empty()) << stalled.error();
@@ -275,7 +263,7 @@ TEST(LiveView, BuiltInPageShowsTheTrajectoryAndCameraPanelsUpdatingInHeadlessChr
               "http://127.0.0.1:" + std::to_string(bridge.port) + "/", shot, out_json, "--cameras", "6", "--timeout",
               "240"},
              {}, tmp("page_check.log"));
-  ASSERT_FALSE(wait_for(page, std::regex("page_check: page open and connected"), 90s).empty()) << page.output();
+  ASSERT_TRUE(wait_for_output(page, "page_check: page open and connected", 90s)) << page.output();
   const LaunchRun run = launch_pipeline(domain, "page");
   ASSERT_EQ(run.code, 0) << run.output;
   ASSERT_EQ(page.wait(120s), 0) << page.output();
