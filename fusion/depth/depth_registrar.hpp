@@ -59,6 +59,10 @@ class DepthRegistrar {
   Result<ScanReport> add_scan(LidarScan scan);
   /// A pose of the rig (e.g. from omnislam/rig/pose) for motion compensation.
   Status add_pose(TimeNs t, const Eigen::Isometry3d& T_world_rig);
+  /// True once add_pose() has accepted a pose (the history is never emptied,
+  /// only its oldest poses dropped): scans can be de-skewed where the poses
+  /// reach their sweep. False for a new registrar (a new calibration).
+  bool has_poses() const { return !poses_.empty(); }
 
   /// Fails only for an unknown camera index. Per-feature problems are
   /// statuses; no scan within max_scan_age_ns gives kStaleScan for all.

@@ -109,8 +109,6 @@ void DepthNode::on_pose(const msg::RigPose& m) {
   if (auto s = registrar_->add_pose(m.trace().exposure_ns(), *T); !s) {
     sink_.count("bad_poses", 1);
     sink_.warn(std::string(topics::kRigPose) + ": " + s.message());
-  } else {
-    received_pose_ = true;
   }
 }
 
@@ -130,7 +128,7 @@ msg::DepthSet DepthNode::answer(const msg::FeatureSet& m) {
     sink_.warn(fmt::format("{}: frame {} (exposure {} ns): no scan within {} ms", topics::camera_features(m.camera_index()),
                            m.trace().frame_seq(), m.trace().exposure_ns(), options_.depth.max_scan_age_ns / 1'000'000));
   }
-  if (res && d.scan_stamp_ns != 0 && !d.motion_compensated && received_pose_) {
+  if (res && d.scan_stamp_ns != 0 && !d.motion_compensated && registrar_->has_poses()) {
     // Poses arrive but do not reach the sweep or the exposure: the scan is
     // used without de-skew (its points up to a sweep's motion off).
     sink_.count("depth_sets_not_deskewed", 1);

@@ -86,7 +86,6 @@ class DepthNode {
   std::deque<Pending> pending_;
   std::optional<TimeNs> latest_pose_ns_;   ///< exposure of the newest pose seen
   std::deque<TimeNs> answered_;            ///< exposures answered lately (ascending, a few)
-  bool received_pose_ = false;             ///< a RigPose was added to the pose history
   bool warned_not_deskewed_ = false;       ///< the depth_sets_not_deskewed warning was given
 };
 

@@ -180,5 +180,47 @@ TEST(DepthNodePoseWait, AFeatureSetWaitsForThePoseOfTheFrameBeforeIt) {
   }
 }
 
+// depth_sets_not_deskewed counts sets answered from a scan used without
+// de-skew although poses arrive, and warns once; with no pose at all (start-up,
+// no optimiser, or a new calibration, which drops the poses) nothing is counted.
+// The reference is the pose history's reach: a pose 10 s before the scan is
+// beyond max_extrapolation_ns of its sweep, one at the scan's stamp reaches it.
+TEST_F(Node, ScanUsedWithoutDeskewIsCountedOnlyWhenPosesArriveAndWarnedOnce) {
+  const auto not_deskewed = [&] { return rec_.counters["depth_sets_not_deskewed"]; };
+  const auto deskew_warnings = [&] {
+    int n = 0;
+    for (const auto& w : rec_.warnings) n += w.find("not de-skewed") != std::string::npos;
+    return n;
+  };
+  node_->on_scan(frame_.scan);
+  const msg::FeatureSet& fs = frame_.feature_sets[0];
+  // No pose yet: no de-skew, as expected; not counted.
+  ASSERT_EQ(node_->on_features(fs, 0).size(), 1u);
+  EXPECT_EQ(not_deskewed(), 0u);
+  // A pose that does not reach the sweep: counted per set, warned once.
+  node_->on_pose(pose_at(kFrameStamp - 10'000'000'000));
+  ASSERT_EQ(rec_.counters["bad_poses"], 0u);
+  ASSERT_EQ(node_->on_features(at(fs, fs.trace().exposure_ns() + 1), 0).size(), 1u);
+  ASSERT_EQ(node_->on_features(at(fs, fs.trace().exposure_ns() + 2), 0).size(), 1u);
+  EXPECT_EQ(not_deskewed(), 2u);
+  EXPECT_EQ(deskew_warnings(), 1) << ::testing::PrintToString(rec_.warnings);
+  // A pose at the scan: the sweep is de-skewed, the counter stays.
+  node_->on_pose(pose_at(kFrameStamp));
+  ASSERT_EQ(node_->on_features(at(fs, fs.trace().exposure_ns() + 3), 0).size(), 1u);
+  EXPECT_EQ(not_deskewed(), 2u);
+  // A new calibration drops scans and poses: again no pose, not counted.
+  auto rig = msg::from_msg(frame_.calibration, "calibration");
+  ASSERT_TRUE(rig.ok());
+  ASSERT_TRUE(node_->set_rig(*rig).ok());
+  node_->on_scan(frame_.scan);
+  ASSERT_EQ(node_->on_features(at(fs, fs.trace().exposure_ns() + 4), 0).size(), 1u);
+  EXPECT_EQ(not_deskewed(), 2u);
+  // The far pose again: counted, and still warned only once in the node's life.
+  node_->on_pose(pose_at(kFrameStamp - 10'000'000'000));
+  ASSERT_EQ(node_->on_features(at(fs, fs.trace().exposure_ns() + 5), 0).size(), 1u);
+  EXPECT_EQ(not_deskewed(), 3u);
+  EXPECT_EQ(deskew_warnings(), 1) << ::testing::PrintToString(rec_.warnings);
+}
+
 }  // namespace
 }  // namespace omnislam::depth
