@@ -3,6 +3,7 @@
 # port, fed by the pipeline's topics.
 #   omnislam_live      : conversions to Foxglove schemas, protocol framing, thumbnails (no DDS, no sockets)
 #   omnislam_live_server: the HTTP + WebSocket server (Boost.Beast; no DDS)
+#   omnislam-live-bridge: bridge.cpp (DDS readers -> server channels) and main.cpp (the service shell)
 find_package(Boost 1.74 REQUIRED)
 find_package(JPEG REQUIRED)
 
@@ -30,7 +31,7 @@ add_library(omnislam::live_server ALIAS omnislam_live_server)
 target_include_directories(omnislam_live_server PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(omnislam_live_server PUBLIC omnislam::live omnislam::core Boost::headers Threads::Threads)
 
-add_executable(omnislam-live-bridge main.cpp)
+add_executable(omnislam-live-bridge main.cpp bridge.cpp)
 target_link_libraries(omnislam-live-bridge PRIVATE omnislam::live_server omnislam::transport omnislam::msg_idl
                       CLI11::CLI11 fmt::fmt)
 install(TARGETS omnislam-live-bridge RUNTIME DESTINATION bin)

@@ -6,7 +6,7 @@
 //
 // Frames: "world" (the map frame of RigPose), "rig", and one per camera
 // (RigCalibration.cameras[i].name, the optical frame). Time: {sec, nsec}.
-// No DDS here: the bridge (main.cpp) and the unit tests use the same code.
+// No DDS here: the bridge (bridge.cpp) and the unit tests use the same code.
 #pragma once
 
 #include <cstdint>

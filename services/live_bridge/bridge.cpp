@@ -1,0 +1,341 @@
+#include "services/live_bridge/bridge.hpp"
+
+#include <algorithm>
+#include <cstdlib>
+
+#include <nlohmann/json.hpp>
+
+#include "common/core/log.hpp"
+#include "common/msg/enum_names.hpp"
+#include "common/msg/idl_text.hpp"
+#include "common/transport/topic_registry.hpp"
+#include "common/transport/topics.hpp"
+#include "services/live_bridge/thumbnail.hpp"
+
+namespace omnislam::live {
+
+std::string camera_topic(const std::string& pattern, int i) {
+  const auto at = pattern.find("<i>");
+  return at == std::string::npos ? pattern : pattern.substr(0, at) + std::to_string(i) + pattern.substr(at + 3);
+}
+
+Status Bridge::start() {
+  // Converted channels that do not depend on the camera count.
+  ch_pose_ = add_json("live/pose", kPoseInFrame);
+  ch_traj_ = add_json("live/trajectory", kPosesInFrame);
+  ch_tf_ = add_json("live/tf", kFrameTransform);
+  ch_tf_cams_ = add_json("live/tf/cameras", kFrameTransforms);
+  ch_map_ = add_json("live/map", kPointCloud);
+  ch_health_ = add_json("live/health", kLiveHealth);
+  ch_stats_ = add_json("live/stats", kLiveStats);
+  // Fixed topics: bridged ones, plus the ones the conversions read.
+  for (const auto& t : topics::known_topics()) {
+    if (t.pattern.find("<i>") != std::string::npos) continue;
+    if (auto s = ensure_reader(t.pattern); !s) return s;
+  }
+  return ok_status();
+}
+
+void Bridge::tick() {
+  std::optional<msg::RigCalibration> cal;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (new_calibration_) cal = std::move(new_calibration_), new_calibration_.reset();
+  }
+  if (cal) on_calibration(*cal);
+  follow_thumbnail_subscriptions();
+  encode_thumbnails();
+  const TimeNs now = steady_now_ns();
+  if (o_.aggregate_hz > 0 && now - last_aggregate_ns_ >= static_cast<TimeNs>(1e9 / o_.aggregate_hz)) {
+    last_aggregate_ns_ = now;
+    publish_aggregates();
+  }
+  if (now - last_stats_ns_ >= 1'000'000'000) {
+    publish_stats(now - last_stats_ns_);
+    last_stats_ns_ = now;
+  }
+}
+
+std::uint32_t Bridge::add_json(const std::string& topic, const char* schema) {
+  return server_.add_channel({0, topic, "json", schema, json_schema(schema), "jsonschema"});
+}
+
+bool Bridge::wanted_as_cdr(const std::string& topic) const {
+  if (o_.topics.empty()) {
+    return !topics::topic_matches("omnislam/cam/<i>/image", topic) && topic != topics::kLidarScan;
+  }
+  for (const auto& p : o_.topics)
+    if (topics::topic_matches(p, topic)) return true;
+  return false;
+}
+
+bool Bridge::needed_for_conversion(const std::string& topic) const {
+  return topic == topics::kRigCalibration || topic == topics::kRigPose || topic == topics::kMapPoints ||
+         topic == topics::kSelectedFeatures || topic == topics::kHealth;
+}
+
+Status Bridge::ensure_reader(const std::string& topic) {
+  if (readers_.count(topic)) return ok_status();
+  const bool cdr = wanted_as_cdr(topic);
+  if (!cdr && !needed_for_conversion(topic)) return ok_status();
+  const auto info = topics::find_topic(topic);
+  if (!info) return fail("--topics: '" + topic + "' is not an omnislam topic (docs/topics.md)");
+  auto qos = part_.qos().get(info->qos_profile);
+  if (!qos) return qos.error().context(topic);
+  std::uint32_t channel = 0;
+  if (cdr) channel = server_.add_channel({0, topic, "cdr", info->type_name, msg::idl_text(), "omgidl"});
+  const std::string type = info->type_name;
+  auto reader = part_.create_reader(topic, type, *qos, [this, topic, type, channel](transport::RawSample&& s) {
+    on_sample(topic, type, channel, std::move(s));
+  });
+  if (!reader) return reader.error();
+  readers_[topic] = std::move(*reader);
+  log().info("bridging {}{}", topic, cdr ? " (cdr)" : " (converted only)");
+  return ok_status();
+}
+
+void Bridge::on_sample(const std::string& topic, const std::string& type, std::uint32_t channel, transport::RawSample&& s) {
+  const auto log_time = static_cast<std::uint64_t>(now_ns());
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++counts_[topic];
+  }
+  // Always handed to the server: it keeps every channel's last message for
+  // late subscribers (the calibration is published once).
+  if (channel) server_.publish(channel, log_time, std::string(s.cdr.begin(), s.cdr.end()));
+  if (type == msg::type_name_v<msg::Image>) {
+    on_image(topic, std::move(s));
+    return;
+  }
+  convert(topic, type, s, log_time);
+}
+
+void Bridge::convert(const std::string& topic, const std::string& type, const transport::RawSample& s,
+                     std::uint64_t log_time) {
+  if (type == msg::type_name_v<msg::RigPose>) {
+    auto p = msg::decode<msg::RigPose>(s.cdr, topic);
+    if (!p) return decode_error(p.message());
+    on_pose(*p, log_time);
+  } else if (type == msg::type_name_v<msg::MapPoints>) {
+    auto m = msg::decode<msg::MapPoints>(s.cdr, topic);
+    if (!m) return decode_error(m.message());
+    std::lock_guard<std::mutex> lock(mutex_);
+    map_.apply(*m);
+    map_dirty_ = true;
+  } else if (type == msg::type_name_v<msg::SelectedFeatures>) {
+    auto m = msg::decode<msg::SelectedFeatures>(s.cdr, topic);
+    if (!m) return decode_error(m.message());
+    std::vector<std::pair<std::uint32_t, double>> cams;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      for (std::size_t i = 0; i < cameras_.size(); ++i) cams.emplace_back(cameras_[i].features_channel, cameras_[i].scale);
+    }
+    for (std::size_t i = 0; i < cams.size(); ++i)
+      server_.publish(cams[i].first, log_time, image_annotations(*m, static_cast<std::uint32_t>(i), cams[i].second));
+  } else if (type == msg::type_name_v<msg::Health>) {
+    auto h = msg::decode<msg::Health>(s.cdr, topic);
+    if (!h) return decode_error(h.message());
+    server_.publish(ch_health_, log_time, health_json(*h));
+  } else if (type == msg::type_name_v<msg::RigCalibration>) {
+    auto c = msg::decode<msg::RigCalibration>(s.cdr, topic);
+    if (!c) return decode_error(c.message());
+    server_.publish(ch_tf_cams_, log_time, camera_transforms(*c, o_.rig_frame));
+    std::lock_guard<std::mutex> lock(mutex_);
+    new_calibration_ = std::move(*c);
+  }
+}
+
+void Bridge::on_pose(const msg::RigPose& p, std::uint64_t log_time) {
+  const TimeNs now = now_ns();
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    // A frame counter going back: a new run (replay restarted): a new path.
+    if (poses_ > 0 && p.trace().frame_seq() < last_frame_seq_) trajectory_ = Trajectory();
+    last_frame_seq_ = p.trace().frame_seq();
+    trajectory_.add(p);
+    trajectory_dirty_ = true;
+    last_state_ = msg::name(p.state());
+    ++poses_;
+    const auto& st = p.trace().stages();
+    if (!st.empty()) {
+      last_latency_ms_ = static_cast<double>(now - st.front().stamp_ns()) / 1e6;
+      latency_sum_ms_ += last_latency_ms_;
+      ++latency_n_;
+      last_stages_.clear();
+      for (const auto& stage : st)
+        last_stages_.emplace_back(stage.stage().to_string(), static_cast<double>(stage.stamp_ns() - st.front().stamp_ns()) / 1e6);
+    }
+  }
+  if (!has_usable_pose(p)) return;
+  server_.publish(ch_pose_, log_time, pose_in_frame(p, o_.world_frame));
+  server_.publish(ch_tf_, log_time,
+                  frame_transform(p.trace().exposure_ns(), o_.world_frame, o_.rig_frame, p.T_world_rig()));
+}
+
+void Bridge::on_image(const std::string& topic, transport::RawSample&& s) {
+  if (o_.thumbnail_hz <= 0) return;
+  const std::string digits = topic.substr(std::string("omnislam/cam/").size());
+  const int cam = std::atoi(digits.c_str());
+  const TimeNs now = steady_now_ns();
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (cam < 0 || static_cast<std::size_t>(cam) >= cameras_.size()) return;
+  auto& c = cameras_[static_cast<std::size_t>(cam)];
+  if (!server_.has_subscribers(c.image_channel)) return;
+  if (now - c.last_thumbnail_ns < static_cast<TimeNs>(1e9 / o_.thumbnail_hz)) return;
+  c.last_thumbnail_ns = now;
+  c.pending = std::move(s.cdr);  // newest wins: the main loop encodes it
+}
+
+void Bridge::decode_error(const std::string& m) {
+  health_.add("decode_errors");
+  health_.report_error(m);
+}
+
+void Bridge::on_calibration(const msg::RigCalibration& cal) {
+  const std::size_t n = cal.cameras().size();
+  std::size_t have = 0;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    have = cameras_.size();
+    for (std::size_t i = 0; i < std::min(n, have); ++i) cameras_[i].scale = scale_for(cal.cameras()[i].width());
+  }
+  for (std::size_t i = have; i < n; ++i) {
+    Camera c;
+    c.name = cal.cameras()[i].name().to_string();
+    c.scale = scale_for(cal.cameras()[i].width());
+    c.image_channel = server_.add_channel({0, "live/cam/" + std::to_string(i) + "/image", "json", kCompressedImage,
+                                           json_schema(kCompressedImage), "jsonschema"});
+    c.features_channel = server_.add_channel({0, "live/cam/" + std::to_string(i) + "/features", "json",
+                                              kImageAnnotations, json_schema(kImageAnnotations),
+                                              "jsonschema"});
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      cameras_.push_back(std::move(c));
+    }
+    for (const auto& t : topics::known_topics()) {
+      if (t.pattern.find("<i>") == std::string::npos) continue;
+      if (auto s = ensure_reader(camera_topic(t.pattern, static_cast<int>(i))); !s) health_.report_error(s.message());
+    }
+  }
+  log().info("calibration '{}': {} cameras", cal.rig_name().to_string(), n);
+  health_.set_state(msg::SERVICE_OK);
+}
+
+void Bridge::follow_thumbnail_subscriptions() {
+  if (o_.thumbnail_hz <= 0) return;
+  std::vector<std::uint32_t> channels;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& c : cameras_) channels.push_back(c.image_channel);
+  }
+  for (std::size_t i = 0; i < channels.size(); ++i) {
+    const std::string topic = topics::camera_image(static_cast<int>(i));
+    if (readers_.count(topic)) continue;  // bridged as CDR: always read
+    const bool want = server_.has_subscribers(channels[i]);
+    auto it = thumbnail_readers_.find(topic);
+    if (want && it == thumbnail_readers_.end()) {
+      auto qos = part_.qos().get("sensor");
+      if (!qos) continue;
+      auto reader = part_.create_reader(topic, msg::type_name_v<msg::Image>, *qos,
+                                        [this, topic](transport::RawSample&& s) { on_sample(topic, msg::type_name_v<msg::Image>, 0, std::move(s)); });
+      if (!reader) {
+        health_.report_error(reader.message());
+        continue;
+      }
+      thumbnail_readers_[topic] = std::move(*reader);
+      log().info("reading {} for thumbnails", topic);
+    } else if (!want && it != thumbnail_readers_.end()) {
+      thumbnail_readers_.erase(it);  // no lock held: the reader's callbacks end here
+      log().info("no thumbnail subscriber: stopped reading {}", topic);
+    }
+  }
+}
+
+double Bridge::scale_for(std::uint32_t width) const {
+  if (o_.thumbnail_width == 0 || width <= o_.thumbnail_width) return 1.0;
+  return 1.0 / ((width + o_.thumbnail_width - 1) / o_.thumbnail_width);
+}
+
+void Bridge::encode_thumbnails() {
+  std::vector<std::pair<std::size_t, std::vector<std::uint8_t>>> todo;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (std::size_t i = 0; i < cameras_.size(); ++i)
+      if (!cameras_[i].pending.empty()) todo.emplace_back(i, std::move(cameras_[i].pending)), cameras_[i].pending.clear();
+  }
+  for (auto& [i, cdr] : todo) {
+    const std::string topic = topics::camera_image(static_cast<int>(i));
+    auto im = msg::decode<msg::Image>(cdr, topic);
+    if (!im) {
+      decode_error(im.message());
+      continue;
+    }
+    auto t = make_thumbnail(*im, o_.thumbnail_width);
+    if (!t) {
+      health_.add("bad_images");
+      health_.report_error(topic + ": " + t.message());
+      continue;
+    }
+    std::uint32_t channel = 0;
+    std::string frame;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      cameras_[i].scale = t->scale;
+      channel = cameras_[i].image_channel;
+      frame = cameras_[i].name;
+    }
+    server_.publish(channel, static_cast<std::uint64_t>(now_ns()),
+                    compressed_image(im->trace().exposure_ns(), frame, t->format, t->data));
+    health_.add("thumbnails");
+  }
+}
+
+void Bridge::publish_aggregates() {
+  std::optional<std::string> traj, map;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (trajectory_dirty_) traj = trajectory_.poses_in_frame(o_.world_frame), trajectory_dirty_ = false;
+    if (map_dirty_) map = map_.point_cloud(o_.world_frame), map_dirty_ = false;
+  }
+  const auto t = static_cast<std::uint64_t>(now_ns());
+  if (traj) server_.publish(ch_traj_, t, std::move(*traj));
+  if (map) server_.publish(ch_map_, t, std::move(*map));
+}
+
+void Bridge::publish_stats(TimeNs period_ns) {
+  nlohmann::json j;
+  const auto st = server_.stats();
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    nlohmann::json rates = nlohmann::json::object();
+    for (const auto& [topic, n] : counts_) {
+      const std::uint64_t before = counts_prev_[topic];
+      rates[topic] = {{"count", n}, {"hz", static_cast<double>(n - before) * 1e9 / static_cast<double>(period_ns)}};
+    }
+    counts_prev_ = counts_;
+    nlohmann::json stages = nlohmann::json::array();
+    for (const auto& [name, ms] : last_stages_) stages.push_back({{"stage", name}, {"ms", ms}});
+    j = {{"stamp_ns", now_ns()},
+         {"topics", std::move(rates)},
+         {"poses", poses_},
+         {"tracking_state", last_state_},
+         {"latency_ms", {{"last", last_latency_ms_}, {"mean", latency_n_ ? latency_sum_ms_ / latency_n_ : 0.0}}},
+         {"last_pose_stages_ms", std::move(stages)},
+         {"map_points", map_.size()},
+         {"trajectory_poses", trajectory_.size()},
+         {"clients", st.clients},
+         {"sent", st.sent},
+         {"dropped", st.dropped},
+         {"throttled", st.throttled}};
+  }
+  server_.publish(ch_stats_, static_cast<std::uint64_t>(now_ns()), j.dump());
+  health_.set("clients", st.clients);
+  health_.set("clients_total", st.clients_total);
+  health_.set("messages_sent", st.sent);
+  health_.set("messages_dropped", st.dropped);
+  health_.set("messages_throttled", st.throttled);
+  health_.set("bad_client_requests", st.bad_requests);
+  health_.set("http_requests", st.http_requests);
+}
+
+}  // namespace omnislam::live
