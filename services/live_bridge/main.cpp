@@ -8,6 +8,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "common/core/memory.hpp"
 #include "common/core/cli.hpp"
 #include "common/core/log.hpp"
 #include "common/transport/cli_options.hpp"
@@ -32,6 +33,7 @@ struct Options {
 }  // namespace
 
 int main(int argc, char** argv) {
+  memory::keep_freed_memory();  // before the first image-sized allocation (common/core/memory.hpp)
   Options o;
   transport::TransportCli tcli;
   std::string log_level = "info";
