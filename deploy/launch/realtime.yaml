@@ -8,9 +8,12 @@
 #   omnislam-launch deploy/launch/realtime.yaml --dataset DIR --set recording=live.mcap
 #   omnislam-launch deploy/launch/realtime.yaml --dataset DIR --set recording=live.mcap --set speed=0.5
 #   omnislam-launch deploy/launch/realtime.yaml --dataset DIR --set recording=live.mcap \
-#       --set tracker_config=deploy/tracker-realtime.yaml    # a full-size rig on 2 cores
+#       --set tracker_config=                      # the trackers' defaults (or --config's tracker:)
 #
 # Differences from the lockstep pipeline.yaml:
+# - the trackers run deploy/tracker-realtime.yaml (0.35x the default
+#   tracker's CPU at full size, no less accurate: docs/tracker.md "A tracker
+#   for real time"): the full-size ladybug5 then keeps up live on 2 cores;
 # - the replayer is not in lockstep: frames go out at `speed` times the
 #   recorded rate with the "sensor" QoS (best effort, newest wins), and no
 #   service acknowledges frames;
@@ -36,14 +39,13 @@
 # Variables: dataset, recording, speed (real-time factor, default 1),
 # drain_s (default 3), max_in_flight (default 2; 0 = never skip),
 # tracker_config (a YAML whose tracker: section every tracker uses instead of
-# the --config file's, e.g. deploy/tracker-realtime.yaml: half the tracker's
-# CPU for ~5 % of accuracy, docs/tracker.md "A tracker for real time";
-# default "": the --config file's tracker: section, else the defaults).
+# the --config file's; default deploy/tracker-realtime.yaml beside this
+# folder; "" = the --config file's tracker: section, else the defaults).
 vars:
   speed: "1"
   drain_s: "3"
   max_in_flight: "2"
-  tracker_config: ""
+  tracker_config: ${launch_dir}/../tracker-realtime.yaml
 launch:
   # no transport_config: the default profile, or the launcher's --config (as pipeline.yaml)
   stop_grace_s: 10

@@ -95,13 +95,13 @@ RunResult run_plan(const LaunchPlan& plan, std::function<void()> tick = {},
 
 TEST(LaunchFile, PerCameraServicesAreExpandedAndLidarOnlyServicesFollowTheRig) {
   const std::string yaml = R"(
-vars: {record: "true", dataset: /default/ignored}
+vars: {record: "true", dataset: /default/ignored, tracker_config: "${launch_dir}/../tracker.yaml"}
 launch:
   transport_config: ${launch_dir}/t.yaml
 services:
   - name: replayer
     exec: omnislam-sensor-replayer
-    args: [--dataset, "${dataset}"]
+    args: [--dataset, "${dataset}", --config, "${tracker_config}"]
     ends_launch: true
     restart: never
   - name: tracker_{camera}
@@ -123,7 +123,9 @@ services:
   LaunchPlan p = plan_of(yaml, ctx);
   ASSERT_EQ(p.services.size(), 4u);
   EXPECT_EQ(p.transport_config, "/deploy/t.yaml");
-  EXPECT_EQ(p.services[0].args, (std::vector<std::string>{"--dataset", "/data/seq1"}));
+  // A variable's default may name the launch file's folder.
+  EXPECT_EQ(p.services[0].args,
+            (std::vector<std::string>{"--dataset", "/data/seq1", "--config", "/deploy/../tracker.yaml"}));
   EXPECT_TRUE(p.services[0].ends_launch);
   EXPECT_EQ(p.services[0].restart.mode, RestartPolicy::Mode::never);
   for (int c = 0; c < 3; ++c) {

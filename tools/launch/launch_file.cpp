@@ -103,7 +103,17 @@ Result<std::string> substitute(const std::string& text, const LaunchContext& con
       } else if (name == "lidar") {
         out += context.has_lidar ? "true" : "false";
       } else if (auto it = context.vars.find(name); it != context.vars.end()) {
-        out += it->second;
+        // A variable's value may name the launch file's folder (a default file
+        // beside it); other variables are not expanded inside values.
+        const std::string& v = it->second;
+        for (std::size_t j = 0; j < v.size();) {
+          if (v.compare(j, 13, "${launch_dir}") == 0) {
+            out += context.launch_dir;
+            j += 13;
+          } else {
+            out += v[j++];
+          }
+        }
       } else {
         return fail(where + ": unknown variable '${" + name + "}' (set it with --set " + name + "=VALUE)");
       }

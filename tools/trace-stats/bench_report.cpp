@@ -166,8 +166,10 @@ int main(int argc, char** argv) {
               param("preset").c_str(), param("scale").c_str(), param("cameras").c_str(), param("image").c_str(),
               param("camera_rate_hz").c_str(), param("duration_s").c_str(), param("frames").c_str(),
               param("dds").c_str(), param("commit").c_str());
-  std::printf("   machine: %s, %s cores, load average (1/5/15 min) %s at start, %s at end\n\n", param("host").c_str(),
+  std::printf("   machine: %s, %s cores, load average (1/5/15 min) %s at start, %s at end\n", param("host").c_str(),
               param("cores").c_str(), param("loadavg_start").c_str(), param("loadavg_end").c_str());
+  std::printf("   tracker settings: lockstep %s, live %s\n\n", param("tracker_lockstep").c_str(),
+              param("tracker_live").c_str());
 
   std::printf("%-9s %6s %6s %9s %9s | %-34s | %s\n", "mode", "frames", "poses", "rate_hz", "source_hz",
               "publish->pose p50/p90/p99/max ms", "per stage p50 / p99 ms");
