@@ -2,6 +2,8 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+
 #include "common/core/log.hpp"
 #include "common/core/time.hpp"
 
@@ -11,17 +13,19 @@ Result<std::unique_ptr<HealthReporter>> HealthReporter::create(Participant& part
                                                                const std::string& service,
                                                                Options options) {
   if (service.empty()) return fail("health: empty service name");
+  if (options.min_visible.count() < 0 || options.stop_linger.count() < 0)
+    return fail("health: min_visible and stop_linger must not be negative");
   auto pub = Publisher<msg::Health>::create(participant, options.topic, "health");
   if (!pub) return pub.error();
   auto r = std::unique_ptr<HealthReporter>(
-      new HealthReporter(std::move(*pub), service, std::move(options)));
+      new HealthReporter(participant, std::move(*pub), service, std::move(options)));
   r->thread_ = std::thread([p = r.get()] { p->run(); });
   return r;
 }
 
-HealthReporter::HealthReporter(std::unique_ptr<Publisher<msg::Health>> pub, std::string service,
-                               Options o)
-    : pub_(std::move(pub)), service_(std::move(service)), options_(std::move(o)) {
+HealthReporter::HealthReporter(Participant& participant, std::unique_ptr<Publisher<msg::Health>> pub,
+                               std::string service, Options o)
+    : participant_(participant), pub_(std::move(pub)), service_(std::move(service)), options_(std::move(o)) {
   char name[256] = {0};
   if (gethostname(name, sizeof(name) - 1) == 0) host_ = name;
 }
@@ -35,7 +39,29 @@ HealthReporter::~HealthReporter() {
   cv_.notify_all();
   if (thread_.joinable()) thread_.join();
   (void)publish();
-  (void)pub_->wait_for_acks(std::chrono::milliseconds(500));
+  deliver_last_health();
+}
+
+int HealthReporter::discovered_readers() {
+  for (const auto& t : participant_.discovered_topics())
+    if (t.topic == options_.topic) return t.readers;
+  return 0;
+}
+
+void HealthReporter::deliver_last_health() {
+  using Clock = std::chrono::steady_clock;
+  const auto deadline = Clock::now() + options_.stop_linger;
+  const auto visible_until = created_ + options_.min_visible;
+  // 1 and 2: discovery (polled; both vendors report it only through their
+  // discovery callbacks / built-in topics, which the participant collects).
+  while (Clock::now() < deadline) {
+    if (Clock::now() >= visible_until && pub_->matched_readers() >= discovered_readers()) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  // 3: acknowledgements, in the time that is left (a zero wait still
+  // returns at once when every matched reader has acknowledged).
+  const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
+  (void)pub_->wait_for_acks(std::max(left, std::chrono::milliseconds(0)));
 }
 
 void HealthReporter::set_state(msg::ServiceState state) {

@@ -112,10 +112,12 @@ TEST(DefaultProfile, TheCliWithNoOptionsSeesAPipelineLaunchedWithNoOptions) {
   const int pose_code = pose.wait(60s);
   // `status --follow` prints its table once a second: let it print once more
   // after every service has gone. A 10-frame replay can start and end
-  // between two tables (the replayer starts last and lives < 1 s: seen
+  // between two tables (the replayer starts last and lives ~1.5 s: seen
   // missing from the table once in CI, 2026-12-17); its Health is in the
   // client's table by now (the launch has waited for it to stop, and a
-  // stopping reporter waits for its last Health to be acknowledged).
+  // stopping reporter keeps its participant until its readers matched and
+  // acknowledged its last Health: docs/transport.md "Health of a stopping
+  // service", tests/transport/test_short_lived.cpp).
   std::this_thread::sleep_for(1500ms);
   status.terminate();
   status.wait(20s);

@@ -42,3 +42,17 @@ target_link_libraries(test_service PRIVATE omnislam::transport GTest::gtest_main
 # The stop-flag case raises SIGTERM in the process: one case per process is
 # what gtest_discover_tests gives; RUN_SERIAL keeps domain 42 to one user.
 gtest_discover_tests(test_service PROPERTIES LABELS dds RUN_SERIAL TRUE TIMEOUT 60)
+
+# A service that lives a moment is seen by a Health reader started with it
+# (issue #18): a helper service process and an in-process reader, both vendors.
+add_executable(omnislam-test-short-lived-service short_lived_service.cpp)
+target_include_directories(omnislam-test-short-lived-service PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(omnislam-test-short-lived-service PRIVATE omnislam::transport CLI11::CLI11)
+add_executable(test_short_lived test_short_lived.cpp)
+target_include_directories(test_short_lived PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(test_short_lived PRIVATE
+  OMNISLAM_DEPLOY_DIR="${OMNISLAM_DEPLOY_DIR}"
+  OMNISLAM_SHORT_LIVED_SERVICE="$<TARGET_FILE:omnislam-test-short-lived-service>")
+target_link_libraries(test_short_lived PRIVATE omnislam::transport GTest::gtest_main)
+add_dependencies(test_short_lived omnislam-test-short-lived-service)
+gtest_discover_tests(test_short_lived PROPERTIES LABELS multiprocess TIMEOUT 120)
