@@ -1,6 +1,9 @@
 // Child processes (multi-process tests, benchmarks, the launcher): spawn with arguments and extra
 // environment, capture stdout+stderr to a file, wait with a timeout (the
-// child is killed when it overstays).
+// child is killed when it overstays). A child that cannot start (its log
+// folder is missing, the executable is not there) is not started(): error()
+// says why, naming the folder or the program, wait() returns kNotStarted and
+// output() returns that message.
 #pragma once
 
 #include <fcntl.h>
@@ -10,7 +13,10 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cerrno>
 #include <cstdlib>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -23,9 +29,22 @@ namespace omnislam {
 
 class Child {
  public:
+  /// wait() of a child that never started.
+  static constexpr int kNotStarted = -3;
+
   Child(const std::vector<std::string>& argv, const std::vector<std::string>& extra_env,
         const std::string& log_path)
       : log_path_(log_path) {
+    if (argv.empty()) {
+      error_ = "cannot start a child: no program given";
+      return;
+    }
+    const std::filesystem::path folder = std::filesystem::path(log_path).parent_path();
+    std::error_code ec;
+    if (!folder.empty() && !std::filesystem::is_directory(folder, ec)) {
+      error_ = "cannot start " + argv[0] + ": its log folder " + folder.string() + " does not exist";
+      return;
+    }
     std::vector<char*> args;
     for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
     args.push_back(nullptr);
@@ -43,7 +62,11 @@ class Child {
     // stdin from /dev/null, never closed: a closed fd 0 is handed to the
     // child's first socket, and Cyclone DDS then loses Health samples.
     posix_spawn_file_actions_addopen(&fa, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-    if (posix_spawn(&pid_, args[0], &fa, nullptr, args.data(), env.data()) != 0) pid_ = -1;
+    const int rc = posix_spawn(&pid_, args[0], &fa, nullptr, args.data(), env.data());
+    if (rc != 0) {
+      pid_ = -1;
+      error_ = "cannot start " + argv[0] + " (log " + log_path + "): " + std::strerror(rc);
+    }
     posix_spawn_file_actions_destroy(&fa);
   }
   ~Child() {
@@ -54,8 +77,12 @@ class Child {
   }
   bool started() const { return pid_ > 0; }
   pid_t pid() const { return pid_; }
-  /// Exit code, or -1 on timeout (child killed) / -2 when killed by a signal.
+  /// Why the child did not start ("" when it did).
+  const std::string& error() const { return error_; }
+  /// Exit code, or -1 on timeout (child killed) / -2 when killed by a signal /
+  /// kNotStarted when it never started (never a wait for, or a kill of, any other process).
   int wait(std::chrono::milliseconds timeout) {
+    if (pid_ <= 0) return kNotStarted;
     const auto end = std::chrono::steady_clock::now() + timeout;
     while (true) {
       int status = 0;
@@ -77,7 +104,9 @@ class Child {
   void terminate() {
     if (pid_ > 0 && !done_) kill(pid_, SIGTERM);
   }
+  /// What the child wrote (stdout and stderr); error() when it never started.
   std::string output() const {
+    if (pid_ <= 0) return error_;
     std::ifstream in(log_path_);
     std::stringstream ss;
     ss << in.rdbuf();
@@ -86,6 +115,7 @@ class Child {
 
  private:
   std::string log_path_;
+  std::string error_;
   pid_t pid_ = -1;
   bool done_ = false;
 };
