@@ -50,8 +50,9 @@ struct ResumeState {
   Eigen::Isometry3d T_world_rig = Eigen::Isometry3d::Identity();
   estimation::Matrix6d recent_covariance = estimation::Matrix6d::Zero();  ///< of recent.back()
   std::vector<std::pair<TimeNs, Eigen::Isometry3d>> recent;  ///< (stamp_ns, T_world_rig), older first, at most 2
-
-  bool operator==(const ResumeState&) const = default;
+  // No operator==: Eigen::Isometry3d has none (a defaulted one is deleted,
+  // clang -Wdefaulted-function-deleted), and poses read back from the file
+  // compare with a tolerance (tests/optimiser/test_resume.cpp expect_same).
 };
 
 /// Writes `path` atomically (path + ".tmp", then rename). The error names the file.
