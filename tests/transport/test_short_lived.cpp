@@ -11,6 +11,8 @@
 // reliable, transient-local writer deleted before any reader matched it
 // delivered nothing: the reader then had no Health from that pid at all.
 // Both vendors, and across vendors; domains 215-218, one per case.
+// And the stop is bounded: a Health reader the service discovers but can
+// never match (another type on the topic) does not hang it (domain 219).
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -103,6 +105,39 @@ TEST_P(ShortLivedService, AHealthReaderStartedWithItReceivesItsLastHealth) {
     EXPECT_EQ(from_service.back().state(), msg::SERVICE_STOPPING) << "received:" << got.str();
     EXPECT_EQ(from_service.back().pid(), service.pid()) << "received:" << got.str();
     std::cout << name << ": first Health " << first_ms << " ms after the spawn; " << service.output();  // stop_ms=...
+  }
+}
+
+TEST(ShortLivedServiceStop, AHealthReaderThatNeverMatchesDoesNotHangTheStop) {
+  const int domain = 219;
+  for (const Backend b : {Backend::FastDds, Backend::Cyclone}) {
+    SCOPED_TRACE(vendor(b));
+    auto part = transport::create_participant(fixtures::loopback_config(b, domain));
+    ASSERT_TRUE(part.ok()) << part.message();
+    auto qos = (*part)->qos().get("health");
+    ASSERT_TRUE(qos.ok()) << qos.message();
+    // Same topic, another type: discovered by the service's participant, never matched.
+    auto stranger = (*part)->create_reader(topics::kHealth, "omnislam::test::NotHealth", *qos, [](transport::RawSample&&) {});
+    ASSERT_TRUE(stranger.ok()) << stranger.message();
+    const std::string name = std::string("short_lived_stranger_") + vendor(b);
+    Child service({OMNISLAM_SHORT_LIVED_SERVICE, "--config",
+                   std::string(OMNISLAM_DEPLOY_DIR) + "/transport-loopback-fastdds.yaml", "--dds", vendor(b),
+                   "--domain", std::to_string(domain), "--service", name, "--lifetime-ms", "0"},
+                  {}, ::testing::TempDir() + "omnislam_" + name + ".log");
+    ASSERT_TRUE(service.started()) << service.error();
+    // Not vacuous: the two participants did discover each other (the
+    // service's Health writer is known here).
+    bool writer_seen = false;
+    transport::detail::wait_until([&] {
+      for (const auto& t : (*part)->discovered_topics())
+        if (t.topic == topics::kHealth && t.writers > 0) writer_seen = true;
+      return writer_seen;
+    }, 10000ms);
+    // Bounded by HealthReporter::Options::stop_linger (4 s); 30 s means a hang.
+    const int code = service.wait(30s);
+    EXPECT_EQ(code, 0) << "the service did not stop (-1: still running after 30 s):\n" << service.output();
+    EXPECT_TRUE(writer_seen) << "the service and this participant never discovered each other";
+    std::cout << name << ": " << service.output();  // stop_ms=...
   }
 }
 
