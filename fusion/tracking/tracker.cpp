@@ -160,6 +160,8 @@ void Tracker::build_pyramid(const cv::Mat& gray, std::vector<cv::Mat>* pyr) cons
 void Tracker::reset() {
   // The pyramid buffers stay (warmed in create()): only "no previous frame".
   have_previous_ = false;
+  prev_stamp_ns_ = prev_interval_ns_ = 0;
+  flow_scale_ = 1.0f;
   live_.clear();
   anchors_.clear();
   cell_count_after_scan_.assign(cell_usable_.size(), -1);
@@ -222,6 +224,7 @@ bool Tracker::predict_flow(std::vector<cv::Point2f>* prior) const {
     all.emplace_back(f.flow_u, f.flow_v);
   }
   if (all.empty()) return false;  // nothing tracked yet: no motion to go by
+  if (flow_scale_ <= 0.0f) return false;  // after an outage: from scratch
   auto median = [](std::vector<cv::Point2f> v) {
     std::vector<float> x(v.size()), y(v.size());
     for (std::size_t i = 0; i < v.size(); ++i) x[i] = v[i].x, y[i] = v[i].y;
@@ -248,6 +251,8 @@ bool Tracker::predict_flow(std::vector<cv::Point2f>* prior) const {
       }
     if (!near.empty()) (*prior)[k] = median(near);
   }
+  if (flow_scale_ != 1.0f)
+    for (auto& d : *prior) d *= flow_scale_;
   return true;
 }
 
@@ -590,6 +595,24 @@ Result<TrackerFrame> Tracker::process(const cv::Mat& gray, TimeNs stamp_ns,
                                          : config_.gain_compensation ? photometric_reference(pyr, &out)
                                                                      : prev_pyramid_;
   out.timings.pyramid_ms = now_ms(clock_) - t0;
+
+  // The flow prior over a gap: intervals within kFlowGapRatio of each other
+  // (the jitter of a steady rate) keep the displacements as they are; a
+  // longer or shorter one scales them; beyond kFlowGapMax intervals (an
+  // outage: constant velocity in the image means little) the frame is
+  // tracked from scratch on the full pyramid, as without a prior.
+  constexpr double kFlowGapRatio = 0.25, kFlowGapMax = 3.0;
+  const TimeNs interval = have_previous_ ? stamp_ns - prev_stamp_ns_ : 0;
+  flow_scale_ = 1.0f;
+  if (interval > 0 && prev_interval_ns_ > 0) {
+    const double r = static_cast<double>(interval) / static_cast<double>(prev_interval_ns_);
+    if (r > kFlowGapMax)
+      flow_scale_ = 0.0f;
+    else if (std::abs(r - 1.0) > kFlowGapRatio)
+      flow_scale_ = static_cast<float>(r);
+  }
+  prev_interval_ns_ = interval > 0 ? interval : 0;
+  prev_stamp_ns_ = stamp_ns;
 
   if (occupancy_.size() != gray.size()) occupancy_.create(gray.size(), CV_8UC1);
   occupancy_.setTo(0);

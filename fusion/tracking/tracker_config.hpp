@@ -79,7 +79,10 @@ struct TrackerConfig {
   /// of all tracks). The backward pass of the forward-backward check starts
   /// symmetrically (the new position minus the predicted displacement) on as
   /// many levels. A track that fails this way (KLT or the check) is lost, as
-  /// without a prior.
+  /// without a prior. The displacements cover the previous frame interval: a
+  /// frame after a longer or shorter one (more than 25 % off: a frame skipped
+  /// or dropped) scales them by the ratio of the intervals, and a frame more
+  /// than 3 intervals after the last (an outage) is tracked from scratch.
   /// false = every track from scratch on the full pyramid (fb_levels applies).
   bool flow_prior = false;
   /// Pyramid levels above the full image searched around the prediction

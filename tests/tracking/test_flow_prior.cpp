@@ -218,3 +218,47 @@ TEST(TrackerFlowPrior, TheRealtimeProfileTracksNearlyAsWellAsTheDefaults) {
 
 }  // namespace
 }  // namespace omnislam::tracking
+
+namespace omnislam::tracking {
+namespace {
+
+// Tracks carried into the frame after a gap: frames 0-4, then 6 on (one
+// frame skipped, as a live input skips it when it cannot keep up, or a
+// newest-wins reader drops it), returns counts.tracked at frame 6 and
+// counts.tracked_in (the live features of frame 4).
+std::pair<int, int> tracked_across_a_gap(const TrackerConfig& cfg) {
+  const SimFrames& sf = sim_frames();
+  auto tr = Tracker::create(sf.camera, 0, cfg);
+  EXPECT_TRUE(tr) << tr.message();
+  if (!tr || sf.frames.size() < 9) return {0, 0};
+  std::pair<int, int> at_gap{0, 0};
+  for (std::size_t k : {0u, 1u, 2u, 3u, 4u, 6u, 7u}) {
+    auto out = tr->process(to_mat(sf.frames[k].images[0]), sf.frames[k].stamp_ns);
+    EXPECT_TRUE(out) << out.message();
+    if (!out) return {0, 0};
+    if (k == 6) at_gap = {out->counts.tracked, out->counts.tracked_in};
+  }
+  return at_gap;
+}
+
+// The flow prior scales the last displacements by the ratio of the frame
+// intervals: deploy/tracker-realtime.yaml (prior on the full image only)
+// keeps its tracks across a skipped frame about as well as tracking from
+// scratch on the pyramid (the reference), instead of losing most of them
+// (its prediction would be half the motion).
+TEST(TrackerFlowPrior, AFrameGapScalesThePrediction) {
+  auto realtime = TrackerConfig::from_yaml_file(std::string(OMNISLAM_DEPLOY_DIR) + "/tracker-realtime.yaml");
+  ASSERT_TRUE(realtime) << realtime.message();
+  TrackerConfig scratch = *realtime;
+  scratch.flow_prior = false;
+  const auto [prior_tracked, prior_in] = tracked_across_a_gap(*realtime);
+  const auto [scratch_tracked, scratch_in] = tracked_across_a_gap(scratch);
+  std::printf("across a skipped frame: prior %d of %d tracked, from scratch %d of %d\n", prior_tracked, prior_in,
+              scratch_tracked, scratch_in);
+  // Measured: prior 77 of 183, from scratch 72 of 186; without the scaling the prior kept 21.
+  ASSERT_GT(scratch_tracked, 50);
+  EXPECT_GE(prior_tracked, 0.8 * scratch_tracked);
+}
+
+}  // namespace
+}  // namespace omnislam::tracking
