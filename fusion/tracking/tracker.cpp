@@ -161,7 +161,6 @@ void Tracker::reset() {
   // The pyramid buffers stay (warmed in create()): only "no previous frame".
   have_previous_ = false;
   prev_stamp_ns_ = prev_interval_ns_ = 0;
-  flow_scale_ = 1.0f;
   live_.clear();
   anchors_.clear();
   cell_count_after_scan_.assign(cell_usable_.size(), -1);
@@ -212,7 +211,7 @@ const std::vector<cv::Mat>& Tracker::photometric_reference(const std::vector<cv:
   return prev_pyramid_;
 }
 
-bool Tracker::predict_flow(std::vector<cv::Point2f>* prior) const {
+bool Tracker::predict_flow(float scale, std::vector<cv::Point2f>* prior) const {
   // The displacement of every feature tracked into the last frame, binned on
   // the grid; new features take the median of their 3x3 cells, else of all.
   std::vector<std::vector<cv::Point2f>> cell_flow(cell_usable_.size());
@@ -224,7 +223,7 @@ bool Tracker::predict_flow(std::vector<cv::Point2f>* prior) const {
     all.emplace_back(f.flow_u, f.flow_v);
   }
   if (all.empty()) return false;  // nothing tracked yet: no motion to go by
-  if (flow_scale_ <= 0.0f) return false;  // after an outage: from scratch
+  if (scale <= 0.0f) return false;  // after an outage: from scratch
   auto median = [](std::vector<cv::Point2f> v) {
     std::vector<float> x(v.size()), y(v.size());
     for (std::size_t i = 0; i < v.size(); ++i) x[i] = v[i].x, y[i] = v[i].y;
@@ -251,13 +250,13 @@ bool Tracker::predict_flow(std::vector<cv::Point2f>* prior) const {
       }
     if (!near.empty()) (*prior)[k] = median(near);
   }
-  if (flow_scale_ != 1.0f)
-    for (auto& d : *prior) d *= flow_scale_;
+  if (scale != 1.0f)
+    for (auto& d : *prior) d *= scale;
   return true;
 }
 
-void Tracker::track(const std::vector<cv::Mat>& prev_pyr, const std::vector<cv::Mat>& pyr, TrackerFrame* out,
-                    std::vector<Feature>* kept) {
+void Tracker::track(const std::vector<cv::Mat>& prev_pyr, const std::vector<cv::Mat>& pyr, float flow_scale,
+                    TrackerFrame* out, std::vector<Feature>* kept) {
   auto& counts = out->counts;
   counts.tracked_in = static_cast<int>(live_.size());
   if (live_.empty() || prev_pyr.empty()) return;
@@ -277,7 +276,7 @@ void Tracker::track(const std::vector<cv::Mat>& prev_pyr, const std::vector<cv::
     cv::calcOpticalFlowPyrLK(pyr, prev_pyr, cur_pts, back_pts, back_status, err, win, config_.pyramid_levels, crit,
                              0, 1e-4);
   };
-  if (!config_.flow_prior || !predict_flow(&prior)) {
+  if (!config_.flow_prior || !predict_flow(flow_scale, &prior)) {
     cv::calcOpticalFlowPyrLK(prev_pyr, pyr, prev_pts, cur_pts, status, err, win, config_.pyramid_levels, crit, 0,
                              1e-4);
     if (fb && config_.fb_levels < 0) {
@@ -575,6 +574,25 @@ void Tracker::describe(const cv::Mat& image, std::vector<Feature>* live, const s
   store(kps, desc);
 }
 
+float Tracker::flow_gap_scale(TimeNs stamp_ns) {
+  // Intervals within kFlowGapRatio of each other (the jitter of a steady
+  // rate) keep the displacements as they are; beyond kFlowGapMax intervals
+  // constant velocity in the image means little.
+  constexpr double kFlowGapRatio = 0.25, kFlowGapMax = 3.0;
+  const TimeNs interval = have_previous_ ? stamp_ns - prev_stamp_ns_ : 0;
+  float scale = 1.0f;
+  if (interval > 0 && prev_interval_ns_ > 0) {
+    const double r = static_cast<double>(interval) / static_cast<double>(prev_interval_ns_);
+    if (r > kFlowGapMax)
+      scale = 0.0f;
+    else if (std::abs(r - 1.0) > kFlowGapRatio)
+      scale = static_cast<float>(r);
+  }
+  prev_interval_ns_ = interval > 0 ? interval : 0;
+  prev_stamp_ns_ = stamp_ns;
+  return scale;
+}
+
 Result<TrackerFrame> Tracker::process(const cv::Mat& gray, TimeNs stamp_ns,
                                       std::optional<std::uint32_t> quota) {
   if (auto s = check_image(gray); !s) return s.error().context(fmt::format("camera {}", camera_index_));
@@ -596,28 +614,10 @@ Result<TrackerFrame> Tracker::process(const cv::Mat& gray, TimeNs stamp_ns,
                                                                      : prev_pyramid_;
   out.timings.pyramid_ms = now_ms(clock_) - t0;
 
-  // The flow prior over a gap: intervals within kFlowGapRatio of each other
-  // (the jitter of a steady rate) keep the displacements as they are; a
-  // longer or shorter one scales them; beyond kFlowGapMax intervals (an
-  // outage: constant velocity in the image means little) the frame is
-  // tracked from scratch on the full pyramid, as without a prior.
-  constexpr double kFlowGapRatio = 0.25, kFlowGapMax = 3.0;
-  const TimeNs interval = have_previous_ ? stamp_ns - prev_stamp_ns_ : 0;
-  flow_scale_ = 1.0f;
-  if (interval > 0 && prev_interval_ns_ > 0) {
-    const double r = static_cast<double>(interval) / static_cast<double>(prev_interval_ns_);
-    if (r > kFlowGapMax)
-      flow_scale_ = 0.0f;
-    else if (std::abs(r - 1.0) > kFlowGapRatio)
-      flow_scale_ = static_cast<float>(r);
-  }
-  prev_interval_ns_ = interval > 0 ? interval : 0;
-  prev_stamp_ns_ = stamp_ns;
-
   if (occupancy_.size() != gray.size()) occupancy_.create(gray.size(), CV_8UC1);
   occupancy_.setTo(0);
   std::vector<Feature> live;
-  track(prev_pyr, pyr, &out, &live);
+  track(prev_pyr, pyr, flow_gap_scale(stamp_ns), &out, &live);
 
   t0 = now_ms(clock_);
   std::vector<int> fresh;

@@ -69,12 +69,19 @@ class Tracker {
 
  private:
   Tracker() = default;
-  void track(const std::vector<cv::Mat>& prev_pyr, const std::vector<cv::Mat>& pyr, TrackerFrame* out,
-             std::vector<Feature>* kept);
+  /// flow_scale: the flow prior's factor for this frame (flow_gap_scale).
+  void track(const std::vector<cv::Mat>& prev_pyr, const std::vector<cv::Mat>& pyr, float flow_scale,
+             TrackerFrame* out, std::vector<Feature>* kept);
+  /// The flow prior over a frame gap: the last displacements cover the
+  /// previous frame interval; a frame after a longer or shorter one (a frame
+  /// skipped at the input, dropped on the way) scales them by the ratio of
+  /// the intervals; after more than 3 intervals (an outage) the frame is
+  /// tracked from scratch (returns 0). Advances the interval bookkeeping.
+  float flow_gap_scale(TimeNs stamp_ns);
   /// Predicted displacement of every live feature into the next frame
-  /// (config_.flow_prior), times flow_scale_; false when nothing was tracked
-  /// into the last frame.
-  bool predict_flow(std::vector<cv::Point2f>* prior) const;
+  /// (config_.flow_prior), times `scale`; false when nothing was tracked
+  /// into the last frame or `scale` is 0.
+  bool predict_flow(float scale, std::vector<cv::Point2f>* prior) const;
   /// The previous pyramid to track from into `pyr`: prev_pyramid_, after
   /// replacing it by the pyramid of the previous image times the fitted gain
   /// when that gain is applied (prev_pyramid_ is not used after tracking).
@@ -109,13 +116,8 @@ class Tracker {
   std::vector<Feature> live_;
   std::unordered_map<std::uint64_t, AnchorPatch> anchors_;  ///< by feature id (config_.anchor_refinement)
   std::uint64_t next_id_ = 0;
-  /// Flow prior over a frame gap: the last displacements cover the previous
-  /// frame interval; a frame that comes after a longer or shorter one (a
-  /// frame skipped at the input, dropped on the way) scales them by the
-  /// ratio of the intervals; after more than 3 intervals (an outage) the
-  /// frame is tracked from scratch (0 = no prior; tracker.cpp, process()).
+  /// The last frame's stamp and the interval before it (flow_gap_scale).
   TimeNs prev_stamp_ns_ = 0, prev_interval_ns_ = 0;
-  float flow_scale_ = 1.0f;
   TimingClock clock_ = TimingClock::Wall;
   cv::Mat occupancy_;  ///< scratch: 255 where a feature already sits (min_distance_px)
 };

@@ -47,14 +47,6 @@ const std::string& sequence() {
   return dir;
 }
 
-/// Frames of the sequence (rows of mav0/cam0/data.csv).
-int frame_count(const std::string& dataset) {
-  std::ifstream in(dataset + "/mav0/cam0/data.csv");
-  int n = 0;
-  for (std::string line; std::getline(in, line);) n += !line.empty() && line[0] != '#';
-  return n;
-}
-
 /// `command` with no DDS settings from this environment but the domain.
 std::vector<std::string> with_defaults(int domain, std::vector<std::string> command) {
   std::vector<std::string> argv = {"/usr/bin/env"};

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <string>
 #include <vector>
@@ -150,6 +151,14 @@ inline std::string simulate(const std::string& dir, double duration_s, int seed)
             {}, dir + ".log");
   EXPECT_EQ(sim.wait(std::chrono::seconds(600)), 0) << sim.output();
   return dir;
+}
+
+/// Frames of a sequence (rows of mav0/cam0/data.csv).
+inline int frame_count(const std::string& dataset) {
+  std::ifstream in(dataset + "/mav0/cam0/data.csv");
+  int n = 0;
+  for (std::string line; std::getline(in, line);) n += !line.empty() && line[0] != '#';
+  return n;
 }
 
 /// The in-process reference: every pose by frame_seq (and, with `stages`, every stage's messages).

@@ -33,7 +33,8 @@ target_compile_definitions(test_live_view PRIVATE
   OMNISLAM_NODE="${NODE_EXECUTABLE}"
   OMNISLAM_LIVE_CLIENT_DIR="${LIVE_CLIENT_DIR}"
   OMNISLAM_LIVE_OUT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
-target_link_libraries(test_live_view PRIVATE omnislam::mcap omnislam::msg nlohmann_json::nlohmann_json GTest::gtest_main)
+target_link_libraries(test_live_view PRIVATE omnislam::pipeline omnislam::mcap omnislam::msg nlohmann_json::nlohmann_json
+  GTest::gtest_main)
 add_dependencies(test_live_view omnislam-live-bridge omnislam-launch omnislam-simulate omnislam-bin-links
   omnislam-sensor-replayer omnislam-tracker omnislam-depth-registration omnislam-budget-manager
   omnislam-pose-optimiser omnislam-record)

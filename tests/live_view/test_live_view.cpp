@@ -28,6 +28,7 @@
 #include "common/mcap/reader.hpp"
 #include "common/msg/cdr.hpp"
 #include "common/msg/messages.hpp"
+#include "tests/integration/pipeline_fixture.hpp"
 #include "tests/live_view/stalled_client.hpp"
 
 namespace omnislam {
@@ -42,25 +43,8 @@ std::string tmp(const std::string& name) {
 
 /// A 2 s ladybug5 x0.25 sequence with LiDAR (20 frames of 6 cameras), rendered once.
 const std::string& sequence() {
-  static const std::string dir = [] {
-    const std::string d = tmp("seq_ladybug5");
-    if (!std::filesystem::exists(std::filesystem::path(d) / "rig.yaml")) {
-      std::filesystem::remove_all(d);
-      Child sim({OMNISLAM_SIMULATE, "--preset", "ladybug5", "--scale", "0.25", "--duration", "2", "--trajectory",
-                 "loop", "--seed", "7", "--lidar-beams", "32", "--out", d},
-                {}, d + ".log");
-      EXPECT_EQ(sim.wait(600s), 0) << sim.output();
-    }
-    return d;
-  }();
+  static const std::string dir = integration::simulate(tmp("seq_ladybug5"), 2.0, 7);
   return dir;
-}
-
-int frames_in(const std::string& dataset) {
-  std::ifstream in(dataset + "/mav0/cam0/data.csv");
-  int n = 0;
-  for (std::string line; std::getline(in, line);) n += !line.empty() && line[0] != '#';
-  return n;
 }
 
 struct Bridge {
@@ -94,49 +78,6 @@ LaunchRun launch_pipeline(int domain, const std::string& tag) {
   return run;
 }
 
-struct Pose {
-  std::int64_t exposure_ns = 0;
-  int state = 0;
-  double t[3] = {0, 0, 0}, q[4] = {0, 0, 0, 0};  // q: x y z w
-  std::uint32_t num_inliers = 0;
-  bool operator==(const Pose& o) const {
-    return exposure_ns == o.exposure_ns && state == o.state && num_inliers == o.num_inliers &&
-           std::equal(t, t + 3, o.t) && std::equal(q, q + 4, o.q);
-  }
-};
-std::ostream& operator<<(std::ostream& os, const Pose& p) {
-  char buf[256];
-  std::snprintf(buf, sizeof buf, "exposure %lld state %d t (%.17g %.17g %.17g) q (%.17g %.17g %.17g %.17g) inliers %u",
-                static_cast<long long>(p.exposure_ns), p.state, p.t[0], p.t[1], p.t[2], p.q[0], p.q[1], p.q[2], p.q[3],
-                p.num_inliers);
-  return os << buf;
-}
-
-std::map<std::uint64_t, Pose> recorded_poses(const std::string& path) {
-  std::map<std::uint64_t, Pose> out;
-  auto r = mcap::Reader::open(path);
-  EXPECT_TRUE(r.ok()) << r.message();
-  if (!r.ok()) return out;
-  while (true) {
-    auto m = (*r)->next();
-    if (!m.ok() || !*m) break;
-    const auto& ch = (*r)->channels().at((*m)->channel_id);
-    if (ch.topic != "omnislam/rig/pose") continue;
-    auto p = msg::decode<msg::RigPose>((*m)->data, ch.topic);
-    EXPECT_TRUE(p.ok()) << p.message();
-    if (!p.ok()) continue;
-    Pose x;
-    x.exposure_ns = p->trace().exposure_ns();
-    x.state = static_cast<int>(p->state());
-    const auto& T = p->T_world_rig();
-    x.t[0] = T.translation().x(), x.t[1] = T.translation().y(), x.t[2] = T.translation().z();
-    x.q[0] = T.rotation().x(), x.q[1] = T.rotation().y(), x.q[2] = T.rotation().z(), x.q[3] = T.rotation().w();
-    x.num_inliers = p->num_inliers();
-    out[p->trace().frame_seq()] = x;
-  }
-  return out;
-}
-
 std::uint64_t dropped_from(const std::string& bridge_output) {
   std::smatch m;
   if (std::regex_search(bridge_output, m, std::regex("messages sent, ([0-9]+) dropped"))) return std::stoull(m[1]);
@@ -145,7 +86,7 @@ std::uint64_t dropped_from(const std::string& bridge_output) {
 
 TEST(LiveView, FoxgloveClientDecodesExactlyTheRecordedPosesWhileAClientThatNeverReadsIsDropped) {
   const int domain = 220;
-  const int frames = frames_in(sequence());
+  const int frames = integration::frame_count(sequence());
   ASSERT_GE(frames, 10);
   // The raw images too, so the stalled client has far more than its queue to lose.
   Bridge bridge = start_bridge(domain, "ws", {"--max-rate-hz", "0", "--client-queue", "32", "--topics",
@@ -176,7 +117,7 @@ TEST(LiveView, FoxgloveClientDecodesExactlyTheRecordedPosesWhileAClientThatNever
 
   ASSERT_EQ(run.code, 0) << run.output;
   EXPECT_NE(run.output.find(" 0 ack timeouts"), std::string::npos) << run.output;
-  const auto recorded = recorded_poses(run.recording);
+  const auto recorded = integration::recorded_poses(run.recording);
   EXPECT_EQ(static_cast<int>(recorded.size()), frames) << "the pipeline delivered every pose despite the stalled client";
 
   ASSERT_EQ(node.wait(120s), 0) << node.output();
@@ -207,29 +148,22 @@ TEST(LiveView, FoxgloveClientDecodesExactlyTheRecordedPosesWhileAClientThatNever
   EXPECT_EQ(got["after_unsubscribe"].get<int>(), 0) << "messages kept coming after the unsubscribe";
 
   // Every pose the recorder wrote, decoded by the independent client: the same values, bit for bit.
-  std::map<std::uint64_t, Pose> client;
+  // The client's q is x y z w, PoseRecord's w x y z.
+  std::map<std::uint64_t, integration::PoseRecord> client;
   for (const auto& p : got["poses"]) {
-    Pose x;
+    integration::PoseRecord x;
+    x.frame_seq = std::stoull(p["frame_seq"].get<std::string>());
     x.exposure_ns = std::stoll(p["exposure_ns"].get<std::string>());
     x.state = p["state"].get<int>();
     for (int i = 0; i < 3; ++i) x.t[i] = p["t"][i].get<double>();
-    for (int i = 0; i < 4; ++i) x.q[i] = p["q"][i].get<double>();
+    for (int i = 0; i < 4; ++i) x.q[(i + 1) % 4] = p["q"][i].get<double>();
     x.num_inliers = p["num_inliers"].get<std::uint32_t>();
-    client[std::stoull(p["frame_seq"].get<std::string>())] = x;
+    client[x.frame_seq] = x;
   }
   EXPECT_EQ(client.size(), recorded.size());
-  int differ = 0;
-  for (const auto& [k, ref] : recorded) {
-    auto it = client.find(k);
-    if (it == client.end()) {
-      if (++differ <= 3) ADD_FAILURE() << "frame " << k << ": no pose at the client";
-    } else if (!(it->second == ref)) {
-      if (++differ <= 3) ADD_FAILURE() << "frame " << k << ": client " << it->second << " recorded " << ref;
-    }
-  }
-  EXPECT_EQ(differ, 0);
+  EXPECT_EQ(integration::compare_exactly(recorded, client, "the Foxglove client's poses"), 0);
   // live/pose (foxglove.PoseInFrame, JSON) carries the same values for every usable pose.
-  std::map<std::int64_t, const Pose*> by_exposure;
+  std::map<std::int64_t, const integration::PoseRecord*> by_exposure;
   for (const auto& [k, p] : recorded) by_exposure[p.exposure_ns] = &p;
   int live_checked = 0;
   for (const auto& p : got["live_poses"]) {
@@ -237,7 +171,7 @@ TEST(LiveView, FoxgloveClientDecodesExactlyTheRecordedPosesWhileAClientThatNever
     auto it = by_exposure.find(stamp);
     ASSERT_NE(it, by_exposure.end()) << "live/pose at " << stamp << " matches no recorded pose";
     for (int i = 0; i < 3; ++i) EXPECT_EQ(p["t"][i].get<double>(), it->second->t[i]);
-    for (int i = 0; i < 4; ++i) EXPECT_EQ(p["q"][i].get<double>(), it->second->q[i]);
+    for (int i = 0; i < 4; ++i) EXPECT_EQ(p["q"][i].get<double>(), it->second->q[(i + 1) % 4]);  // x y z w
     EXPECT_EQ(p["frame_id"], "world");
     ++live_checked;
   }

@@ -207,14 +207,12 @@ Result<Report> analyse(const std::string& path, const Options& options) {
         if (row.published) {
           first_pub = std::min(first_pub.value_or(*row.published), *row.published);
           last_pub = std::max(last_pub.value_or(*row.published), *row.published);
+          fr.camera_published_after_ns[c] = *row.published;  // made relative to first_pub below
+          if (row.tracked) fr.camera_tracker_ns[c] = *row.tracked - *row.published;
         }
       }
+      for (auto& [c, t] : fr.camera_published_after_ns) t -= *first_pub;
     }
-    if (auto it = frames.find(k); it != frames.end())
-      for (const auto& [c, row] : it->second) {
-        if (row.published && row.tracked) fr.camera_tracker_ns[c] = *row.tracked - *row.published;
-        if (row.published && first_pub) fr.camera_published_after_ns[c] = *row.published - *first_pub;
-      }
     if (p.source && p.pose) fr.end_to_end_ns = *p.pose - *p.source;
     if (first_pub && last_pub) fr.spread_ns = *last_pub - *first_pub;
     if (p.source && tracked) fr.tracker_ns = *tracked - *p.source;
