@@ -12,6 +12,7 @@ add_library(omnislam_estimation STATIC
   triangulation.cpp
   local_ba.cpp
   motion_model.cpp
+  extrinsics_refinement.cpp
   # PanoramicOdometry: process() in panoramic_odometry.cpp, one file per step.
   panoramic_odometry.cpp
   odometry_options.cpp

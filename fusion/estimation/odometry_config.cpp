@@ -134,6 +134,16 @@ const std::map<std::string, Section>& sections() {
            {"function_tolerance", OMNI_FIELD(double, local_ba.function_tolerance)},
            {"range_loss_sigmas", OMNI_FIELD(double, local_ba.range_loss_sigmas)},
        }},
+      {"extrinsics_refinement",
+       {
+           {"enabled", OMNI_FIELD(bool, extrinsics_refinement.enabled)},
+           {"prior_sigma_rad", OMNI_FIELD(double, extrinsics_refinement.prior_sigma_rad)},
+           {"gauge_sigma_rad", OMNI_FIELD(double, extrinsics_refinement.gauge_sigma_rad)},
+           {"max_sigma_rad", OMNI_FIELD(double, extrinsics_refinement.max_sigma_rad)},
+           {"min_frames", OMNI_FIELD(int, extrinsics_refinement.min_frames)},
+           {"huber_sigmas", OMNI_FIELD(double, extrinsics_refinement.huber_sigmas)},
+           {"max_correction_rad", OMNI_FIELD(double, extrinsics_refinement.max_correction_rad)},
+       }},
   };
   return s;
 }

@@ -20,6 +20,7 @@ void PanoramicOdometry::add_lidar_point(const FrameFeature& f, const Eigen::Isom
   mp.last_seen_frame = frame_index_;
   mp.has_descriptor = f.has_descriptor;
   mp.descriptor = f.descriptor;
+  set_origin(&mp, f.camera_index, T_world_rig);
   map_[f.feature_id] = mp;
 }
 

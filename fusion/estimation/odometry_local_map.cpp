@@ -123,6 +123,7 @@ void PanoramicOdometry::triangulate_new_points(const std::vector<FrameFeature>& 
     if (!ranged) mp.views = std::move(t.views);
     mp.has_descriptor = f.has_descriptor;
     mp.descriptor = f.descriptor;
+    if (ranged) set_origin(&mp, f.camera_index, T_world_rig);
     map_[f.feature_id] = mp;
     tracks_.erase(f.feature_id);
     ++(ranged ? out->new_points_lidar : out->new_points_triangulated);
@@ -145,6 +146,51 @@ void PanoramicOdometry::cull(OdometryOutput* out) {
   }
   for (auto it = tracks_.begin(); it != tracks_.end();)
     it = frame_index_ - it->second.last_seen_frame > 2 ? tracks_.erase(it) : std::next(it);
+}
+
+// Only ranged points get an origin: a LiDAR point is the ray of one camera
+// at one pose, so a rotation of that camera turns it about that centre. A
+// point triangulated from bearings alone moves otherwise (its rays from
+// several centres turn); given origins too, they made the real-sensor loop
+// worse (0.040 -> 0.048 m, docs/estimation.md).
+void PanoramicOdometry::set_origin(OdometryMapPoint* mp, std::uint32_t camera,
+                                   const Eigen::Isometry3d& T_world_rig) const {
+  if (!refiner_.enabled()) return;
+  mp->has_origin = true;
+  mp->origin_camera = camera;
+  mp->p_origin_world = mp->p_world;
+  mp->c_origin_world = (T_world_rig * T_rig_cam_[camera]).translation();
+  mp->R_world_rig_origin = T_world_rig.linear();
+  mp->eps_origin = refiner_.correction(camera);
+  mp->origin_range_sigma_m = mp->sigma_m;
+}
+
+void PanoramicOdometry::refine_extrinsics(const Association& assoc, const PoseEstimate& est, OdometryOutput* out) {
+  std::vector<RefinementObservation> obs;
+  obs.reserve(assoc.obs.size());
+  for (std::size_t k = 0; k < assoc.obs.size(); ++k) {
+    if (!est.inlier[k]) continue;
+    const auto it = map_.find(assoc.obs[k].feature_id);
+    if (it == map_.end() || !it->second.has_origin) continue;
+    const OdometryMapPoint& mp = it->second;
+    obs.push_back({assoc.obs[k].camera_index, assoc.obs[k].bearing_cam, mp.origin_camera, mp.p_origin_world,
+                   mp.c_origin_world, mp.R_world_rig_origin, mp.eps_origin, mp.origin_range_sigma_m});
+  }
+  refiner_.add_frame(obs, est.T_world_rig);
+  std::vector<Eigen::Vector3d> before(T_rig_cam_.size());
+  for (std::size_t c = 0; c < T_rig_cam_.size(); ++c) before[c] = refiner_.correction(c);
+  if (!refiner_.update()) return;
+  for (std::size_t c = 0; c < T_rig_cam_.size(); ++c) T_rig_cam_[c].linear() = refiner_.T_rig_cam()[c].linear();
+  // The map follows: a ranged point turns about its origin centre with its
+  // camera's change (the refiner's model), so the points already made agree
+  // with the new rotations instead of pulling the next poses back.
+  for (auto& [id, mp] : map_) {
+    if (!mp.has_origin) continue;
+    const Eigen::Vector3d change = refiner_.correction(mp.origin_camera) - before[mp.origin_camera];
+    if (change.isZero(0.0)) continue;
+    mp.p_world = mp.c_origin_world + so3_exp(mp.R_world_rig_origin * change) * (mp.p_world - mp.c_origin_world);
+  }
+  out->extrinsics_refined = true;
 }
 
 }  // namespace omnislam::estimation

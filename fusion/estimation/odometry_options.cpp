@@ -8,6 +8,7 @@ Status OdometryOptions::validate() const {
   if (Status s = pose.validate(); !s) return fail("odometry." + s.message());
   if (Status s = ransac.validate(); !s) return fail("odometry." + s.message());
   if (Status s = triangulation.validate(); !s) return fail("odometry." + s.message());
+  if (Status s = extrinsics_refinement.validate(); !s) return fail("odometry." + s.message());
   const std::string p = "odometry.";
   auto pos = [](double v) { return std::isfinite(v) && v > 0.0; };
   auto non_neg = [](double v) { return std::isfinite(v) && v >= 0.0; };

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "common/core/result.hpp"
+#include "fusion/estimation/extrinsics_refinement.hpp"
 #include "fusion/estimation/local_ba.hpp"
 #include "fusion/estimation/pose_optimizer.hpp"
 #include "fusion/estimation/ransac_pose.hpp"
@@ -116,6 +117,8 @@ struct OdometryOptions {
   /// A degraded pose's covariance: the solver's times this, and at least the
   /// squared gates on the diagonal. >= 1.
   double guard_covariance_inflation = 100.0;
+  /// Online refinement of the cameras' rotations (extrinsics_refinement.hpp).
+  ExtrinsicsRefinementOptions extrinsics_refinement;
 
   Status validate() const;  ///< names the bad key ("odometry.<key>: ..."; nested pose_optimizer./ransac_pose./triangulation.)
 };

@@ -87,6 +87,8 @@ struct OdometryOutput {
   bool ba_started = false;    ///< a local BA was started at this keyframe
   bool ba_applied = false;    ///< a local BA result (poses + points) was applied in this frame
   double ba_wait_ms = 0.0;    ///< wall time this frame waited for the BA worker to finish [ms] (0 when it had)
+  /// The extrinsics refinement changed the cameras' rotations after this frame.
+  bool extrinsics_refined = false;
 };
 
 /// A point of the local map (cf. msg::MapPoint).
@@ -103,6 +105,16 @@ struct OdometryMapPoint {
   std::vector<TriangulationView> views;  ///< triangulated points: the views of the last fit
   bool has_descriptor = false;           ///< descriptor is valid
   std::array<std::uint8_t, 32> descriptor{};  ///< ORB of the latest inlier observation with one
+  /// The point as it was made, for the extrinsics refinement
+  /// (extrinsics_refinement.hpp): the camera that made it, its centre and
+  /// the rig's rotation then, the position then, that camera's correction then.
+  bool has_origin = false;
+  std::uint32_t origin_camera = 0;
+  Eigen::Vector3d p_origin_world = Eigen::Vector3d::Zero();
+  Eigen::Vector3d c_origin_world = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d R_world_rig_origin = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d eps_origin = Eigen::Vector3d::Zero();
+  double origin_range_sigma_m = 0.0;
 };
 
 }  // namespace omnislam::estimation

@@ -21,7 +21,9 @@ const char* to_string(TrackingStatus status) {
 }
 
 PanoramicOdometry::PanoramicOdometry(RigExtrinsics T_rig_cam, OdometryOptions options)
-    : T_rig_cam_(std::move(T_rig_cam)), options_(std::move(options)) {}
+    : T_rig_cam_(std::move(T_rig_cam)),
+      options_(std::move(options)),
+      refiner_(T_rig_cam_, options_.extrinsics_refinement, options_.pose.bearing_sigma_rad) {}
 PanoramicOdometry::PanoramicOdometry(PanoramicOdometry&&) noexcept = default;
 PanoramicOdometry& PanoramicOdometry::operator=(PanoramicOdometry&&) noexcept = default;
 PanoramicOdometry::~PanoramicOdometry() = default;
@@ -92,6 +94,7 @@ Result<OdometryOutput> PanoramicOdometry::process(const OdometryFrame& frame) {
   if (out.is_keyframe && options_.local_ba_keyframes >= 2)
     T_world_rig_final = schedule_local_ba(features, est.T_world_rig, frame.stamp, &out);
   cull(&out);
+  if (refiner_.enabled()) refine_extrinsics(assoc, est, &out);
 
   if (out.new_points_lidar + out.new_points_triangulated + out.culled_points > 0) ++map_version_;
   out.map_version = map_version_;

@@ -14,6 +14,8 @@
 //   recover      odometry_recovery.cpp     lost: extrapolate, re-initialise
 //   map          odometry_local_map.cpp    statistics, refine, fuse, triangulate, cull
 //   keyframe     odometry_keyframes.cpp    keyframe decision, local BA scheduling
+//   extrinsics   odometry_local_map.cpp    online refinement of the camera
+//                rotations (extrinsics_refinement.hpp; off by default)
 // Its output carries what RigPose and TrackingFeedback publish.
 //
 // Without LiDAR: a two-view initialisation on bearings, then tracking up to
@@ -35,6 +37,7 @@
 #include "common/core/result.hpp"
 #include "common/core/time.hpp"
 #include "fusion/estimation/bearing_observation.hpp"
+#include "fusion/estimation/extrinsics_refinement.hpp"
 #include "fusion/estimation/motion_model.hpp"
 #include "fusion/estimation/odometry_options.hpp"
 #include "fusion/estimation/odometry_types.hpp"
@@ -69,6 +72,10 @@ class PanoramicOdometry {
   const OdometryOptions& options() const { return options_; }
   /// The accepted poses the prediction extrapolates (the last two tracked).
   const MotionModel& motion_model() const { return motion_; }
+  /// The extrinsics in use: the calibration's, with the refined rotations
+  /// once extrinsics_refinement has applied them.
+  const RigExtrinsics& extrinsics() const { return T_rig_cam_; }
+  const ExtrinsicsRefiner& extrinsics_refiner() const { return refiner_; }
 
  private:
   PanoramicOdometry(RigExtrinsics T_rig_cam, OdometryOptions options);
@@ -149,6 +156,10 @@ class PanoramicOdometry {
                               OdometryOutput* out);
   /// Points that keep failing, points and tracks not seen lately.
   void cull(OdometryOutput* out);
+  /// Records where a new map point came from (the extrinsics refinement's model).
+  void set_origin(OdometryMapPoint* mp, std::uint32_t camera, const Eigen::Isometry3d& T_world_rig) const;
+  /// The frame's inliers to the refiner; new rotations into T_rig_cam_.
+  void refine_extrinsics(const Association& assoc, const PoseEstimate& est, OdometryOutput* out);
 
   // ---- Keyframes and local BA (odometry_keyframes.cpp).
   /// Keyframe when the interval, the parallax or an inlier drop says so.
@@ -181,6 +192,7 @@ class PanoramicOdometry {
 
   RigExtrinsics T_rig_cam_;
   OdometryOptions options_;
+  ExtrinsicsRefiner refiner_;
   std::unordered_map<std::uint64_t, OdometryMapPoint> map_;
   std::unordered_map<std::uint64_t, Track> tracks_;
   bool initialised_ = false;

@@ -247,6 +247,9 @@ Result<RunResult> run_dataset(const std::string& input, const PipelineOptions& o
     }
   }
   if (auto s = close_frame(); !s) return s.error();
+  if (const estimation::PanoramicOdometry* odo = (*pipe)->optimiser().odometry();
+      odo && odo->extrinsics_refiner().enabled())
+    result.extrinsics_refinement = odo->extrinsics_refiner().summary();
   return result;
 }
 

@@ -77,6 +77,7 @@ class InProcessPipeline {
   /// A (new) calibration: every node starts afresh.
   Status set_rig(const Rig& rig);
   const std::optional<Rig>& rig() const { return rig_; }
+  const optimiser::OptimiserNode& optimiser() const { return *optimiser_; }
 
   /// One rig frame: its images (one per camera, same stamp; as published
   /// by the replayer) and the scans the replayer publishes with it. Fails
@@ -116,6 +117,9 @@ struct RunResult {
   /// Stamps of the first and last event of the data (whatever --start/--end
   /// kept): "--start is past the end" is said with them. 0 = no data.
   TimeNs first_stamp_ns = 0, last_stamp_ns = 0;
+  /// The extrinsics refinement at the end (ExtrinsicsRefiner::summary());
+  /// empty when it is off.
+  std::string extrinsics_refinement;
 };
 
 /// Reads a dataset (EuRoC/KITTI folder or MCAP, dataset::open_dataset) and

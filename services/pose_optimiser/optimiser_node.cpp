@@ -91,6 +91,7 @@ Status OptimiserNode::set_rig(const Rig& rig) {
   }
   const bool restart = odometry_.has_value();
   odometry_.emplace(std::move(*odo));
+  last_extrinsics_report_.reset();
   T_rig_cam_ = std::move(T);
   if (restart) {
     // The new map's world = the rig at its initialising frame; anchor it at
@@ -326,6 +327,7 @@ std::optional<OptimiserOutput> OptimiserNode::on_selected(const msg::SelectedFea
   if (res) {
     out = std::move(*res);
     if (out.ranges_beyond_max > 0) bump("ranges_beyond_max", out.ranges_beyond_max);
+    if (out.extrinsics_refined) report_extrinsics(stamp);
   } else {
     // Never stop publishing: hold the last pose, state LOST.
     bump("odometry_errors");
@@ -460,6 +462,21 @@ std::optional<ResumeState> OptimiserNode::resume_state() const {
   if (recent.prev()) s.recent.push_back(*recent.prev());
   if (recent.last()) s.recent.push_back(*recent.last());
   return s;
+}
+
+// Counted on every change; said on the first and then at most every
+// kExtrinsicsReportInterval of data (the values settle slowly).
+void OptimiserNode::report_extrinsics(TimeNs stamp) {
+  constexpr TimeNs kExtrinsicsReportInterval = 30'000'000'000;
+  bump("extrinsics_updates");
+  const estimation::ExtrinsicsRefiner& r = odometry_->extrinsics_refiner();
+  std::uint64_t applied = 0;
+  for (std::size_t c = 0; c < T_rig_cam_.size(); ++c) applied += r.applied(c);
+  set_gauge("extrinsics_refined_cameras", applied);
+  if (last_extrinsics_report_ && stamp - *last_extrinsics_report_ < kExtrinsicsReportInterval) return;
+  last_extrinsics_report_ = stamp;
+  sink_.warn(fmt::format("extrinsics refinement (camera rotations in the rig, against the calibration): {}",
+                         r.summary()));
 }
 
 }  // namespace omnislam::optimiser

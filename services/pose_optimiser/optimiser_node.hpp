@@ -126,12 +126,15 @@ class OptimiserNode {
   std::optional<msg::MapPoints> map_update(TimeNs stamp);
   void update_descriptors(const std::vector<estimation::FrameFeature>& features);
   void start_resumed(TimeNs stamp, std::uint64_t frame_seq);  ///< the first frame after resume()
+  /// The odometry refined the extrinsics: counted, and said now and then.
+  void report_extrinsics(TimeNs stamp);
 
   Options options_;
   NodeSink sink_;
   std::optional<estimation::PanoramicOdometry> odometry_;
   estimation::RigExtrinsics T_rig_cam_;
   std::map<std::string, std::uint64_t> counters_;
+  std::optional<TimeNs> last_extrinsics_report_;  // the last time report_extrinsics() said the values
   std::optional<TimeNs> last_stamp_;
   std::int64_t frames_ = 0;
   // Continuity across map restarts.

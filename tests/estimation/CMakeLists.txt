@@ -17,6 +17,7 @@ target_link_libraries(test_estimation PRIVATE omnislam::estimation omnislam::cam
 gtest_discover_tests(test_estimation PROPERTIES LABELS unit)
 # odometry_config: YAML keys, errors, every key documented in docs/estimation.md.
 target_sources(test_estimation PRIVATE test_odometry_config.cpp)
+target_sources(test_estimation PRIVATE test_extrinsics_refinement.cpp)
 target_compile_definitions(test_estimation PRIVATE OMNISLAM_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
 target_link_libraries(test_estimation PRIVATE yaml-cpp)
 # common/geometry: relative pose from bearings (essential decomposition, cheirality).

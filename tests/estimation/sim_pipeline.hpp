@@ -101,6 +101,12 @@ struct SimPipelineResult {
   std::size_t frames = 0, tracked = 0, lost = 0, keyframes = 0, with_range = 0, features = 0;
   double odometry_ms = 0.0;  // wall time in PanoramicOdometry::process, total
   BearingErrorStats bearing_error;
+  // The cameras' extrinsics: true (the simulator's), the calibration's (what
+  // the estimator was given), and the estimator's at the end (refined when
+  // odometry.extrinsics_refinement.enabled), with which cameras it refined.
+  RigExtrinsics T_rig_cam_true, T_rig_cam_calibration, T_rig_cam_final;
+  std::vector<bool> extrinsics_refined;
+  std::vector<double> extrinsics_sigma_rad;  // ExtrinsicsRefiner::sigma_rad at the end
   bool ok = false;
   std::string error;
 };
@@ -259,6 +265,13 @@ inline SimPipelineResult run_sim_pipeline(const SimPipelineOptions& po) {
                    out->status == TrackingStatus::tracking_up_to_scale || out->status == TrackingStatus::relocalised;
     res.lost += out->status == TrackingStatus::lost;
     res.keyframes += out->is_keyframe;
+  }
+  for (std::size_t c = 0; c < rig.cameras.size(); ++c) {
+    res.T_rig_cam_true.push_back(seq->rig().rig.cameras[c].T_rig_cam);
+    res.T_rig_cam_calibration.push_back(rig.cameras[c].T_rig_cam);
+    res.T_rig_cam_final.push_back(odo->extrinsics()[c]);
+    res.extrinsics_refined.push_back(odo->extrinsics_refiner().applied(c));
+    res.extrinsics_sigma_rad.push_back(odo->extrinsics_refiner().sigma_rad(c));
   }
   res.ok = true;
   return res;

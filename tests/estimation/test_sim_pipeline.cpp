@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "fusion/estimation/se3.hpp"
 #include "sim_pipeline.hpp"
 
 #ifndef OMNISLAM_LONG
@@ -292,6 +293,71 @@ TEST(SimPipeline, ACalibrationErrorCostsLittle) {
     // measured 0.031 / 0.026 m, max 0.060 / 0.053 m (2026-12-18, after the de-skew fix)
     EXPECT_LE(truth.err.rmse(), 0.06) << "seed " << seed;
     EXPECT_LE(truth.err.max(), 0.12) << "seed " << seed;
+  }
+}
+
+// Online refinement of the cameras' rotations ([S] item 2,
+// extrinsics_refinement.hpp): the 0.3 deg / 1 cm calibration error of the
+// test above at x0.5 for 12 s (83 m), refined. Against the simulator's true
+// rotations, with the common rotation of the refined cameras removed (the
+// gauge: the refiner holds their mean at the calibration's, a common
+// rotation being the rig's own): the error the refinement can remove,
+// before and after. Measured (2026-12-18; seeds 1 / 2): mean 0.286 -> 0.048
+// / 0.269 -> 0.043 deg, max after 0.066 / 0.056 deg; ATE RMSE 0.0330 ->
+// 0.0359 / 0.0251 -> 0.0159 m, max 0.054 -> 0.060 / 0.050 -> 0.032 m (in
+// 12 s the first 30 frames are not yet corrected; on the 240 m real-sensor
+// loop the ATE falls 0.122 -> 0.038 m, docs/estimation.md). ~160 s. The top camera sees (almost) no LiDAR point and is
+// not refined.
+TEST(SimPipeline, RefinedCameraRotationsApproachTheTruth) {
+  constexpr double kDeg = 180.0 / M_PI;
+  for (const std::uint64_t seed : {1u, 2u}) {
+    test::SimPipelineOptions po = ladybug(seed, 6.0);
+    po.duration_s = 12.0;
+    po.scale = 0.5;
+    po.calibration_error.camera_rotation_deg = 0.3;
+    po.calibration_error.camera_translation_m = 0.01;
+    const SimRun off = run("calibration off 0.3 deg / 1 cm", po);
+    po.odometry.extrinsics_refinement.enabled = true;
+    const SimRun refined = run("calibration off 0.3 deg / 1 cm, refined online", po);
+    ASSERT_TRUE(off.r.ok && refined.r.ok);
+    const test::SimPipelineResult& r = refined.r;
+    std::vector<std::size_t> cams;
+    for (std::size_t c = 0; c < r.extrinsics_refined.size(); ++c) {
+      std::printf("  seed %llu cam%zu: %s, sigma %.4f deg\n", static_cast<unsigned long long>(seed), c,
+                  r.extrinsics_refined[c] ? "refined" : "not refined", r.extrinsics_sigma_rad[c] * kDeg);
+      if (r.extrinsics_refined[c]) cams.push_back(c);
+    }
+    ASSERT_GE(cams.size(), 5u) << "seed " << seed;  // the five side cameras
+    auto eps = [](const Eigen::Isometry3d& T_true, const Eigen::Isometry3d& T) {
+      return so3_log(T_true.linear() * T.linear().transpose());  // T_true = Exp(eps) T, rig frame
+    };
+    Eigen::Vector3d mean_before = Eigen::Vector3d::Zero(), mean_after = Eigen::Vector3d::Zero();
+    for (std::size_t c : cams) {
+      mean_before += eps(r.T_rig_cam_true[c], r.T_rig_cam_calibration[c]) / static_cast<double>(cams.size());
+      mean_after += eps(r.T_rig_cam_true[c], r.T_rig_cam_final[c]) / static_cast<double>(cams.size());
+    }
+    double sum_before = 0, sum_after = 0, max_after = 0;
+    for (std::size_t c : cams) {
+      const double before = (eps(r.T_rig_cam_true[c], r.T_rig_cam_calibration[c]) - mean_before).norm() * kDeg;
+      const double after = (eps(r.T_rig_cam_true[c], r.T_rig_cam_final[c]) - mean_after).norm() * kDeg;
+      std::printf("  seed %llu cam%zu: rotation error (common part removed) %.3f -> %.3f deg\n",
+                  static_cast<unsigned long long>(seed), c, before, after);
+      sum_before += before;
+      sum_after += after;
+      max_after = std::max(max_after, after);
+    }
+    const double n = static_cast<double>(cams.size());
+    std::printf("  seed %llu: mean %.3f -> %.3f deg, max after %.3f deg; ATE %.4f -> %.4f m, max %.4f -> %.4f m\n",
+                static_cast<unsigned long long>(seed), sum_before / n, sum_after / n, max_after, off.err.rmse(),
+                refined.err.rmse(), off.err.max(), refined.err.max());
+    EXPECT_EQ(refined.r.lost, 0u) << "seed " << seed;
+    EXPECT_EQ(refined.r.degraded, 0u) << "seed " << seed;
+    EXPECT_LE(sum_after, 0.35 * sum_before) << "seed " << seed;
+    EXPECT_LE(max_after, 0.13) << "seed " << seed;
+    // A refinement that misleads the trajectory fails here (the ATE gain
+    // needs the long loop: docs/estimation.md).
+    EXPECT_LE(refined.err.rmse(), 1.5 * off.err.rmse()) << "seed " << seed;
+    EXPECT_LE(refined.err.max(), 1.5 * off.err.max()) << "seed " << seed;
   }
 }
 

@@ -235,6 +235,9 @@ int main(int argc, char** argv) {
               static_cast<double>(result->frames.size()) / std::max(wall, 1e-9));
   if (result->bad_images)
     std::printf("images skipped (unreadable, warned above): %zu\n", result->bad_images);
+  if (!result->extrinsics_refinement.empty())
+    std::printf("extrinsics refinement (camera rotations against the calibration): %s\n",
+                result->extrinsics_refinement.c_str());
   const bool never_tracked = tracked + degraded + lost == 0;
   if (never_tracked)
     std::printf("tracking never initialised: no frame of the %zu has a tracked pose (all INITIALISING)\n",
