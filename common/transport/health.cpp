@@ -30,9 +30,12 @@ HealthReporter::HealthReporter(Participant& participant, std::unique_ptr<Publish
   if (gethostname(name, sizeof(name) - 1) == 0) host_ = name;
 }
 
-HealthReporter::~HealthReporter() {
+HealthReporter::~HealthReporter() { stop(); }
+
+void HealthReporter::stop() {
   {
     std::lock_guard<std::mutex> lock(mutex_);
+    if (stop_) return;  // stopped before (the service called stop(), then the destructor runs)
     stop_ = true;
     state_ = msg::SERVICE_STOPPING;
   }
@@ -68,6 +71,7 @@ void HealthReporter::set_state(msg::ServiceState state) {
   bool changed;
   {
     std::lock_guard<std::mutex> lock(mutex_);
+    if (stop_) return;
     changed = state_ != state;
     state_ = state;
   }

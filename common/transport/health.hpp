@@ -18,6 +18,14 @@
 // and never later than `stop_linger` after the stop began (a stuck or
 // incompatible peer cannot hang a stop). A service that lived longer than
 // `min_visible` with no Health reader anywhere stops at once, as before.
+//
+// The linger keeps the participant; it keeps the service's data writers only
+// if the service calls stop() before deleting them (the sensor replayer
+// does: its calibration, image and scan writers then stay discoverable, and
+// the transient-local calibration deliverable, as long as its Health). A
+// short-lived service that stops by destroying its writers first is seen by
+// a client started beside it only through its Health (issue #18: a 10-frame
+// replay whose writers a third reader never discovered, CI 2026-12-18).
 // docs/transport.md "Health of a stopping service".
 #pragma once
 
@@ -61,9 +69,14 @@ class HealthReporter {
   }
   /// Stops the periodic thread, publishes SERVICE_STOPPING once and waits
   /// (at most Options::stop_linger) until it was delivered (see the top of
-  /// this file). The participant must outlive the reporter.
+  /// this file). Call it before deleting the service's data writers so that
+  /// they live as long as the linger; later calls (and the destructor) do
+  /// nothing more (a second call returns at once).
+  void stop();
+  /// stop() if it was not called. The participant must outlive the reporter.
   ~HealthReporter();
 
+  /// Ignored once stop() began: a stopping service stays SERVICE_STOPPING.
   void set_state(msg::ServiceState state);
   void add(const std::string& counter, std::uint64_t n = 1);
   void set(const std::string& counter, std::uint64_t value);

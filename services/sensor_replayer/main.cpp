@@ -121,6 +121,12 @@ int main(int argc, char** argv) {
   const bool stopped = transport::stop_requested();  // by a signal or 'q', not by the end of the data
   transport::request_stop();
   control.join();
+  // The Health linger (common/transport/health.hpp) while the replayer and
+  // its writers still exist: a client started beside a short replay then
+  // discovers the calibration, image and scan writers and receives the
+  // calibration, not only the Health (issue #18). Bounded by stop_linger;
+  // no wait at all for a replay longer than min_visible with no Health reader.
+  (*health)->stop();
   if (!s) {
     log().error("{}", s.message());
     return 1;

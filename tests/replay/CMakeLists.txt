@@ -22,3 +22,15 @@ target_include_directories(test_replayer PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(test_replayer PRIVATE OMNISLAM_DEPLOY_DIR="${OMNISLAM_DEPLOY_DIR}")
 target_link_libraries(test_replayer PRIVATE omnislam::replayer GTest::gtest_main ${OpenCV_LIBS})
 gtest_discover_tests(test_replayer PROPERTIES LABELS dds RUN_SERIAL TRUE TIMEOUT 120)
+
+# A replay that lasts a moment is seen whole (calibration, image and scan
+# writers, the calibration itself) by a client started with it (issue #18):
+# the replayer process and an in-process watcher, both vendors (domains 200-201).
+add_executable(test_short_replay test_short_replay.cpp)
+target_include_directories(test_short_replay PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(test_short_replay PRIVATE
+  OMNISLAM_DEPLOY_DIR="${OMNISLAM_DEPLOY_DIR}"
+  OMNISLAM_REPLAYER="$<TARGET_FILE:omnislam-sensor-replayer>")
+target_link_libraries(test_short_replay PRIVATE omnislam::transport omnislam::camera GTest::gtest_main ${OpenCV_LIBS})
+add_dependencies(test_short_replay omnislam-sensor-replayer)
+gtest_discover_tests(test_short_replay PROPERTIES LABELS multiprocess RUN_SERIAL TRUE TIMEOUT 120)

@@ -198,9 +198,14 @@ TEST(SecurePipeline, FastDdsSecuredGivesThePlainPosesAndOutsidersSeeNothing) {
   // (Not a count of images: they are best effort, and in a 10-frame lockstep
   // run the replayer may send them all before this third reader has matched
   // its writer — CI 2026-12-18 saw 0. That the image writer was discovered
-  // is the control for the outsiders' empty topic sets below.)
+  // is the control for the outsiders' empty topic sets below. It holds
+  // because the replayer keeps its writers through its Health linger, at
+  // least HealthReporter::Options::min_visible after its start (issue #18:
+  // before, it deleted them first, and CI saw this watcher discover neither
+  // the image nor the calibration writer; tests/replay/test_short_replay).)
   EXPECT_TRUE(plain_watcher.topics.count(topics::kRigPose)) << joined(plain_watcher.topics);
   EXPECT_TRUE(plain_watcher.topics.count(topics::camera_image(0))) << joined(plain_watcher.topics);
+  EXPECT_TRUE(plain_watcher.topics.count(topics::kRigCalibration)) << joined(plain_watcher.topics);
 
   // Secured run: outsiders of both vendors without a certificate, and an observer with one.
   Watcher outsider_fast(config("fastdds", 203));
