@@ -91,6 +91,7 @@ class Child {
       const pid_t r = waitpid(pid_, &status, WNOHANG);
       if (r == pid_) {
         done_ = true;
+        if (WIFSIGNALED(status)) signal_ = WTERMSIG(status);
         return WIFEXITED(status) ? WEXITSTATUS(status) : -2;
       }
       if (std::chrono::steady_clock::now() > end) {
@@ -102,6 +103,9 @@ class Child {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
   }
+  /// The signal that ended the child when wait() returned -2 (SIGSEGV, ...);
+  /// 0 otherwise (an exit, still running, or killed by wait()'s timeout).
+  int term_signal() const { return signal_; }
   /// Asks the child to stop (SIGTERM).
   void terminate() {
     if (pid_ > 0 && !done_) kill(pid_, SIGTERM);
@@ -120,6 +124,7 @@ class Child {
   std::string error_;
   pid_t pid_ = -1;
   bool done_ = false;
+  int signal_ = 0;
 };
 
 /// Polls `child.output()` every 50 ms until the ECMAScript regular expression

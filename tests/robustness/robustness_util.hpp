@@ -1,25 +1,27 @@
 // Helpers of the robustness tests: run an executable and see exactly how it
 // ended (exit code, or the signal that killed it), make bad inputs in a
 // temporary folder, and a small simulated dataset to damage.
+// Processes are started and waited for by omnislam::Child
+// (common/core/subprocess.hpp), as everywhere else in the tests.
 #pragma once
 
-#include <fcntl.h>
-#include <signal.h>
 #include <sys/resource.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <csignal>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <optional>
 #include <sstream>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
+
+#include "common/core/subprocess.hpp"
 
 namespace omnislam::robustness {
 
@@ -27,16 +29,19 @@ namespace fs = std::filesystem;
 
 /// How a child process ended.
 struct Outcome {
-  int status = 0;
-  bool timed_out = false;
-  std::string output;  ///< stdout and stderr, interleaved
-  bool signalled() const { return !timed_out && WIFSIGNALED(status); }
-  bool exited() const { return !timed_out && WIFEXITED(status); }
-  int code() const { return exited() ? WEXITSTATUS(status) : -1; }
+  int exit_code = -1;      ///< its exit code when it exited
+  int signal = 0;          ///< the signal that killed it (0: none)
+  bool timed_out = false;  ///< killed by run() at the timeout
+  bool started = true;     ///< false: it could not be started (output says why)
+  std::string output;      ///< stdout and stderr, interleaved
+  bool signalled() const { return !timed_out && signal != 0; }
+  bool exited() const { return started && !timed_out && signal == 0; }
+  int code() const { return exited() ? exit_code : -1; }
   std::string describe() const {
     std::ostringstream s;
-    if (timed_out) s << "timed out";
-    else if (signalled()) s << "killed by signal " << WTERMSIG(status);
+    if (!started) s << "not started";
+    else if (timed_out) s << "timed out";
+    else if (signalled()) s << "killed by signal " << signal;
     else s << "exit " << code();
     s << "; output:\n" << output;
     return s.str();
@@ -50,59 +55,44 @@ struct RunLimits {
     return l;
   }
   std::chrono::seconds timeout{60};
-  std::optional<uid_t> as_user;             ///< setuid/setgid before exec (root only)
-  std::optional<rlim_t> max_file_bytes;     ///< RLIMIT_FSIZE, with SIGXFSZ ignored (writes fail with EFBIG)
+  /// Run as this uid (and gid, no supplementary groups) through setpriv(1): root only.
+  std::optional<uid_t> as_user;
+  /// RLIMIT_FSIZE through prlimit(1), with SIGXFSZ ignored (writes past it fail with EFBIG).
+  std::optional<rlim_t> max_file_bytes;
 };
 
-/// Runs argv[0] (a path) with stdin from /dev/null; waits up to the timeout
-/// (then SIGKILL, timed_out). Nothing but async-signal-safe calls after fork.
+/// Runs argv[0] (a path) as a Child (stdin /dev/null, stdout+stderr to `log`
+/// or a temporary file); waits up to the timeout (then SIGKILL, timed_out).
+/// The limits are set by util-linux's prlimit and setpriv (Essential in
+/// Debian), which exec argv[0] in their own process: the exit code or the
+/// signal is argv[0]'s.
 inline Outcome run(const std::vector<std::string>& argv, const RunLimits& limits = {},
                    const fs::path& log = {}) {
   static int counter = 0;
   const fs::path log_path = log.empty() ? fs::temp_directory_path() / ("omnislam_robust_" + std::to_string(getpid()) +
                                                                        "_" + std::to_string(counter++) + ".log")
                                         : log;
-  std::vector<char*> args;
-  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  const std::string lp = log_path.string();
-  const pid_t pid = fork();
-  if (pid == 0) {
-    const int fd = ::open(lp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int in = ::open("/dev/null", O_RDONLY);
-    if (fd >= 0) {
-      dup2(fd, STDOUT_FILENO);
-      dup2(fd, STDERR_FILENO);
-    }
-    if (in >= 0) dup2(in, STDIN_FILENO);
-    if (limits.max_file_bytes) {
-      signal(SIGXFSZ, SIG_IGN);  // inherited across exec: a write past the limit fails with EFBIG
-      rlimit r{*limits.max_file_bytes, *limits.max_file_bytes};
-      setrlimit(RLIMIT_FSIZE, &r);
-    }
-    if (limits.as_user) {
-      if (setgid(*limits.as_user) != 0 || setuid(*limits.as_user) != 0) _exit(126);
-    }
-    execv(args[0], args.data());
-    _exit(127);
+  std::vector<std::string> cmd;
+  if (limits.max_file_bytes) {
+    // An ignored signal stays ignored through posix_spawn and exec (so in
+    // argv[0]); this test process has no file size limit, so it loses nothing.
+    std::signal(SIGXFSZ, SIG_IGN);
+    const std::string n = std::to_string(*limits.max_file_bytes);
+    cmd = {"/usr/bin/prlimit", "--fsize=" + n + ":" + n, "--"};
   }
+  if (limits.as_user) {
+    const std::string id = std::to_string(*limits.as_user);
+    cmd.insert(cmd.end(), {"/usr/bin/setpriv", "--reuid=" + id, "--regid=" + id, "--clear-groups", "--"});
+  }
+  cmd.insert(cmd.end(), argv.begin(), argv.end());
+  Child child(cmd, {}, log_path.string());
   Outcome o;
-  const auto end = std::chrono::steady_clock::now() + limits.timeout;
-  while (true) {
-    const pid_t r = waitpid(pid, &o.status, WNOHANG);
-    if (r == pid) break;
-    if (std::chrono::steady_clock::now() > end) {
-      kill(pid, SIGKILL);
-      waitpid(pid, &o.status, 0);
-      o.timed_out = true;
-      break;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  std::ifstream f(log_path);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  o.output = ss.str();
+  const int rc = child.wait(limits.timeout);
+  if (rc == Child::kNotStarted) o.started = false;
+  else if (rc == -1) o.timed_out = true;
+  else if (rc == -2) o.signal = child.term_signal();
+  else o.exit_code = rc;
+  o.output = child.output();
   if (log.empty()) fs::remove(log_path);
   return o;
 }
