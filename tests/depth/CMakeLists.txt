@@ -21,7 +21,8 @@ if(OMNISLAM_WITH_DDS)
 endif()
 
 if(OMNISLAM_WITH_DDS)
-  # test_depth_service: omnislam-depth-registration over DDS == DepthNode in-process (domains 100-101).
+  # test_depth_service: omnislam-depth-registration over DDS == DepthNode in-process (domains 100-101;
+  # OMNISLAM_DOMAIN_ID=N: N and N+1, tests/transport/loopback.hpp test_domain).
   add_executable(test_depth_service test_service.cpp)
   target_include_directories(test_depth_service PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(test_depth_service PRIVATE

@@ -3,7 +3,9 @@
 // scan and two FeatureSets (Fast DDS) and checks that the DepthSets it gets
 // back equal, field by field and bit for bit, what DepthNode computes here
 // from the same messages; a FeatureSet with a camera index the rig does not
-// have must give a Health warning and no DepthSet. Domains 100-101.
+// have must give a Health warning and no DepthSet. Domains 100-101, or
+// OMNISLAM_DOMAIN_ID and the one after it when that is set
+// (fixtures::test_domain).
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -142,8 +144,8 @@ void run(const std::string& service_vendor, int domain) {
   EXPECT_EQ(service.wait(20s), 0) << service.output();
 }
 
-TEST(DepthService, FastDdsServiceEqualsInProcess) { run("fastdds", 100); }
-TEST(DepthService, CycloneServiceEqualsInProcessAcrossVendors) { run("cyclone", 101); }
+TEST(DepthService, FastDdsServiceEqualsInProcess) { run("fastdds", fixtures::test_domain(100, 0)); }
+TEST(DepthService, CycloneServiceEqualsInProcessAcrossVendors) { run("cyclone", fixtures::test_domain(101, 1)); }
 
 }  // namespace
 }  // namespace omnislam::depth

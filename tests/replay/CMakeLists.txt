@@ -25,7 +25,7 @@ gtest_discover_tests(test_replayer PROPERTIES LABELS dds RUN_SERIAL TRUE TIMEOUT
 
 # A replay that lasts a moment is seen whole (calibration, image and scan
 # writers, the calibration itself) by a client started with it (issue #18):
-# the replayer process and an in-process watcher, both vendors (domains 200-201).
+# the replayer process and an in-process watcher, both vendors (domains 200-201, or OMNISLAM_DOMAIN_ID and the next).
 add_executable(test_short_replay test_short_replay.cpp)
 target_include_directories(test_short_replay PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(test_short_replay PRIVATE

@@ -15,7 +15,8 @@
 // calibration of the folder's rig.yaml. The control: it saw the replayer's
 // Health writer (which lingered before the fix too). Against the old order
 // (writers deleted before the linger), Fast DDS failed 6 of 9 rounds.
-// Fast DDS and Cyclone; domains 200 (Fast DDS) and 201 (Cyclone).
+// Fast DDS and Cyclone; domains 200 (Fast DDS) and 201 (Cyclone), or
+// OMNISLAM_DOMAIN_ID and the next one when set (fixtures::test_domain).
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -32,6 +33,7 @@
 #include "common/transport/topics.hpp"
 #include "common/transport/typed.hpp"
 #include "tests/dataset/dataset_fixtures.hpp"
+#include "tests/transport/loopback.hpp"
 
 using namespace omnislam;
 using namespace std::chrono_literals;
@@ -45,15 +47,6 @@ namespace {
 constexpr int kRounds = 3;
 const std::string kDeploy = OMNISLAM_DEPLOY_DIR;
 
-transport::TransportConfig loopback(const std::string& vendor, int domain) {
-  auto c = transport::TransportConfig::from_yaml_file(kDeploy + "/transport-loopback-" + vendor + ".yaml");
-  EXPECT_TRUE(c.ok()) << c.message();
-  transport::TransportConfig cfg = c.ok() ? *c : transport::TransportConfig{};
-  cfg.domain_id = domain;
-  cfg.participant_name = "short_replay_watcher";
-  return cfg;
-}
-
 std::string joined(const std::set<std::string>& s) {
   std::string o;
   for (const auto& t : s) o += t + " ";
@@ -62,15 +55,19 @@ std::string joined(const std::set<std::string>& s) {
 
 struct Case {
   std::string vendor;
-  int domain;
+  int domain;  ///< its own; OMNISLAM_DOMAIN_ID + index when set
+  int index;
 };
 
-std::ostream& operator<<(std::ostream& o, const Case& c) { return o << c.vendor << ", domain " << c.domain; }
+std::ostream& operator<<(std::ostream& o, const Case& c) {
+  return o << c.vendor << ", domain " << c.domain << " (or OMNISLAM_DOMAIN_ID + " << c.index << ")";
+}
 
 class ShortReplay : public ::testing::TestWithParam<Case> {};
 
 TEST_P(ShortReplay, AClientStartedWithItSeesEveryWriterAndGetsTheCalibration) {
   const Case c = GetParam();
+  const int domain = fixtures::test_domain(c.domain, c.index);
   omnislam::testing::FolderSpec spec;  // 2 cameras, 4 frames at 20 Hz, 2 scans
   const auto root = std::filesystem::path(::testing::TempDir()) / ("omnislam_short_replay_" + c.vendor);
   omnislam::testing::write_euroc_folder(root, spec);
@@ -83,10 +80,11 @@ TEST_P(ShortReplay, AClientStartedWithItSeesEveryWriterAndGetsTheCalibration) {
     SCOPED_TRACE("round " + std::to_string(round));
     const auto spawned = std::chrono::steady_clock::now();
     Child replayer({OMNISLAM_REPLAYER, root.string(), "--speed", "50", "--progress", "0", "--config",
-                    kDeploy + "/transport-loopback-" + c.vendor + ".yaml", "--domain", std::to_string(c.domain)},
+                    kDeploy + "/transport-loopback-" + c.vendor + ".yaml", "--domain", std::to_string(domain)},
                    {}, ::testing::TempDir() + "omnislam_short_replay_" + c.vendor + ".log");
     ASSERT_TRUE(replayer.started()) << replayer.error();
-    auto part = transport::create_participant(loopback(c.vendor, c.domain));
+    auto part = transport::create_participant(fixtures::loopback_config(
+        c.vendor == "fastdds" ? transport::Backend::FastDds : transport::Backend::Cyclone, domain));
     ASSERT_TRUE(part.ok()) << part.message();
     std::mutex mutex;
     std::set<std::string> seen;  // topics on which a writer was discovered
@@ -144,7 +142,7 @@ TEST_P(ShortReplay, AClientStartedWithItSeesEveryWriterAndGetsTheCalibration) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Vendors, ShortReplay,
-                         ::testing::Values(Case{"fastdds", 200}, Case{"cyclone", 201}),
+                         ::testing::Values(Case{"fastdds", 200, 0}, Case{"cyclone", 201, 1}),
                          [](const ::testing::TestParamInfo<Case>& i) { return i.param.vendor; });
 
 }  // namespace
