@@ -12,7 +12,8 @@
 // delivered nothing: the reader then had no Health from that pid at all.
 // Both vendors, and across vendors; domains 215-218, one per case.
 // And the stop is bounded: a Health reader the service discovers but can
-// never match (another type on the topic) does not hang it (domain 219).
+// never match (another type on the topic) does not hang it (domain 219),
+// and a reporter stopped explicitly stays stopping (domain 219).
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -24,6 +25,7 @@
 
 #include "common/core/subprocess.hpp"
 #include "common/msg/enum_names.hpp"
+#include "common/transport/health.hpp"
 #include "common/transport/topics.hpp"
 #include "common/transport/typed.hpp"
 #include "tests/transport/loopback.hpp"
@@ -139,6 +141,28 @@ TEST(ShortLivedServiceStop, AHealthReaderThatNeverMatchesDoesNotHangTheStop) {
     EXPECT_TRUE(writer_seen) << "the service and this participant never discovered each other";
     std::cout << name << ": " << service.output();  // stop_ms=...
   }
+}
+
+// stop() before the service deletes its data writers (the sensor replayer,
+// issue #18): the reporter stays SERVICE_STOPPING whatever the service still
+// reports, and the destructor after it does not stop again. Domain 219.
+TEST(HealthReporterStop, AStoppedReporterStaysStopping) {
+  auto part = transport::create_participant(fixtures::loopback_config(Backend::FastDds, 219));
+  ASSERT_TRUE(part.ok()) << part.message();
+  transport::HealthReporter::Options o;
+  o.min_visible = 0ms;  // nobody to wait for: the stop returns after the ack wait
+  auto h = transport::HealthReporter::create(**part, "stop_twice", o);
+  ASSERT_TRUE(h.ok()) << h.message();
+  (*h)->set_state(msg::SERVICE_OK);
+  EXPECT_EQ((*h)->snapshot().state(), msg::SERVICE_OK);  // control: set_state works before the stop
+  (*h)->stop();
+  EXPECT_EQ((*h)->snapshot().state(), msg::SERVICE_STOPPING);
+  (*h)->set_state(msg::SERVICE_OK);  // e.g. a callback of a still-existing writer's service
+  (*h)->report_error("late problem");
+  EXPECT_EQ((*h)->snapshot().state(), msg::SERVICE_STOPPING);
+  (*h)->stop();
+  EXPECT_EQ((*h)->snapshot().state(), msg::SERVICE_STOPPING);
+  h->reset();  // the destructor after stop(): no second stop, no crash
 }
 
 INSTANTIATE_TEST_SUITE_P(Vendors, ShortLivedService,
