@@ -2,9 +2,11 @@
 // does not start and says so naming the folder; waiting for it neither
 // reports success nor waits for (or reaps) another child of this process.
 // The control: the same child with an existing folder runs and exits 0.
+// A child killed by a signal names it (term_signal).
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <csignal>
 #include <filesystem>
 #include <string>
 
@@ -54,6 +56,21 @@ TEST(Child, AMissingProgramFailsNamingTheProgram) {
   EXPECT_FALSE(c.started());
   EXPECT_NE(c.error().find("/nonexistent/omnislam-no-such-program"), std::string::npos) << c.error();
   EXPECT_EQ(c.wait(5s), Child::kNotStarted);
+}
+
+TEST(Child, NamesTheSignalThatEndedIt) {
+  // The shell kills itself: the kernel's own report (wait status) is the reference.
+  Child segv({"/bin/sh", "-c", "kill -SEGV $$"}, {}, (scratch() / "segv.log").string());
+  ASSERT_TRUE(segv.started()) << segv.error();
+  EXPECT_EQ(segv.wait(20s), -2);
+  EXPECT_EQ(segv.term_signal(), SIGSEGV);
+  // Controls: an exit and a kill by wait()'s timeout name no signal.
+  Child exits({"/bin/sh", "-c", "exit 3"}, {}, (scratch() / "exit3.log").string());
+  EXPECT_EQ(exits.wait(20s), 3);
+  EXPECT_EQ(exits.term_signal(), 0);
+  Child slow({"/bin/sleep", "30"}, {}, (scratch() / "slow.log").string());
+  EXPECT_EQ(slow.wait(100ms), -1);
+  EXPECT_EQ(slow.term_signal(), 0);
 }
 
 }  // namespace
