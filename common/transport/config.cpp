@@ -99,6 +99,15 @@ const char* env(const char* name) {
 
 const char* default_profile_file() { return OMNISLAM_DEFAULT_TRANSPORT_CONFIG; }
 
+Result<std::optional<int>> domain_id_from_environment() {
+  const char* v = env("OMNISLAM_DOMAIN_ID");
+  if (!v) return std::optional<int>{};
+  char* end = nullptr;
+  const long d = std::strtol(v, &end, 10);
+  if (*end != '\0') return fail(std::string("OMNISLAM_DOMAIN_ID: '") + v + "' is not a number");
+  return std::optional<int>{static_cast<int>(d)};
+}
+
 Result<std::string> default_config_file() {
   if (const char* v = env("OMNISLAM_TRANSPORT_CONFIG")) {
     if (!std::filesystem::exists(v))
@@ -119,12 +128,9 @@ Status TransportConfig::apply_environment() {
     if (!b) return b.error().context("OMNISLAM_DDS");
     backend = *b;
   }
-  if (const char* v = env("OMNISLAM_DOMAIN_ID")) {
-    char* end = nullptr;
-    long d = std::strtol(v, &end, 10);
-    if (*end != '\0') return fail(std::string("OMNISLAM_DOMAIN_ID: '") + v + "' is not a number");
-    domain_id = static_cast<int>(d);
-  }
+  auto d = domain_id_from_environment();
+  if (!d) return d.error();
+  if (*d) domain_id = **d;
   // A participant profile name belongs to its file: another file without a
   // name means that file's default profile.
   if (const char* v = env("OMNISLAM_FASTDDS_PROFILES"); v && fastdds_profiles_file != v) {

@@ -77,6 +77,11 @@ const char* default_profile_file();
 /// An error names the missing file and where its name came from.
 Result<std::string> default_config_file();
 
+/// OMNISLAM_DOMAIN_ID as a number (nullopt when unset or empty); an error
+/// names the variable and its value. The one reader of it
+/// (TransportConfig::apply_environment, the tests' fixtures::test_domain).
+Result<std::optional<int>> domain_id_from_environment();
+
 /// Command-line overrides; unset fields leave the config as it is.
 struct TransportOverrides {
   std::optional<std::string> backend;

@@ -42,15 +42,16 @@ void ExtrinsicsRefiner::add_frame(const std::vector<RefinementObservation>& obs,
   Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
   const Eigen::Matrix3d R_rig_world = T_world_rig.linear().transpose();
   const double huber = options_.huber_sigmas;
-  Eigen::MatrixXd J(2, n);
-  for (const RefinementObservation& o : obs) {
-    const Eigen::Index b = 3 * static_cast<Eigen::Index>(o.camera_index);
-    const Eigen::Index a = 3 * static_cast<Eigen::Index>(o.origin_camera);
+  Eigen::MatrixXd J(2, n), JtW(n, 2);
+  for (const RefinementObservation& ob : obs) {
+    const PointOrigin& o = ob.origin;
+    const Eigen::Index b = 3 * static_cast<Eigen::Index>(ob.camera_index);
+    const Eigen::Index a = 3 * static_cast<Eigen::Index>(o.camera);
     // The point at the current linearisation: turned about the origin
     // centre by the origin camera's correction since it was made.
-    const Eigen::Vector3d turn = o.R_world_rig_origin * (eps_.segment<3>(a) - o.eps_origin);
-    const Eigen::Vector3d p = o.c_origin_world + so3_exp(turn) * (o.p_origin_world - o.c_origin_world);
-    const Eigen::Isometry3d& T_rig_cam = current_[o.camera_index];
+    const Eigen::Vector3d turn = o.R_world_rig * (eps_.segment<3>(a) - o.eps);
+    const Eigen::Vector3d p = o.c_world + so3_exp(turn) * (o.p_world - o.c_world);
+    const Eigen::Isometry3d& T_rig_cam = current_[ob.camera_index];
     const Eigen::Vector3d q = R_rig_world * (p - T_world_rig.translation());  // rig frame
     const Eigen::Vector3d w = q - T_rig_cam.translation();
     const Eigen::Matrix3d R_cam_rig = T_rig_cam.linear().transpose();
@@ -58,8 +59,8 @@ void ExtrinsicsRefiner::add_frame(const std::vector<RefinementObservation>& obs,
     const double range = v.norm();
     if (!(range > 1e-6)) continue;
     const Eigen::Vector3d u = v / range;
-    const Eigen::Matrix<double, 3, 2> E = tangent_basis(o.bearing_cam);
-    const Eigen::Vector2d r = E.transpose() * (u - o.bearing_cam) / sigma_;
+    const Eigen::Matrix<double, 3, 2> E = tangent_basis(ob.bearing_cam);
+    const Eigen::Vector2d r = E.transpose() * (u - ob.bearing_cam) / sigma_;
     // d r / d v, whitened.
     const Eigen::Matrix<double, 2, 3> D =
         E.transpose() * (Eigen::Matrix3d::Identity() - u * u.transpose()) / (range * sigma_);
@@ -71,13 +72,13 @@ void ExtrinsicsRefiner::add_frame(const std::vector<RefinementObservation>& obs,
     J.block<2, 3>(0, 6 + b) += D * R_cam_rig * skew(w);
     // Origin camera: the point turns about the origin centre, dp = (R0 d) x (p - c0).
     J.block<2, 3>(0, 6 + a) +=
-        D * R_cam_rig * R_rig_world * (-skew(p - o.c_origin_world)) * o.R_world_rig_origin;
+        D * R_cam_rig * R_rig_world * (-skew(p - o.c_world)) * o.R_world_rig;
     // The point's own error, marginalised: along the origin ray its range's
     // sigma, across it the origin bearing's (range x bearing sigma; seen
     // from afar it moves the bearing as much as the observation's noise,
     // and through parallax it would pass for a rotation). Covariance of the
     // whitened residual: I + j_d s_d^2 j_d^T + J_t s_t^2 J_t^T.
-    const Eigen::Vector3d along = p - o.c_origin_world;
+    const Eigen::Vector3d along = p - o.c_world;
     const double range0 = along.norm();
     const Eigen::Vector3d ray = along / range0;
     const Eigen::Matrix<double, 2, 3> D_world = D * R_cam_rig * R_rig_world;
@@ -91,7 +92,7 @@ void ExtrinsicsRefiner::add_frame(const std::vector<RefinementObservation>& obs,
     const double weight = e <= huber ? 1.0 : huber / e;
     // Absolute form: J (x - x_lin) + r = 0, x_lin = (0 pose, eps).
     const Eigen::Vector2d y = J.rightCols(ne) * eps_ - r;
-    const Eigen::MatrixXd JtW = weight * J.transpose() * W;
+    JtW.noalias() = weight * J.transpose() * W;
     H.noalias() += JtW * J;
     g.noalias() += JtW * y;
   }

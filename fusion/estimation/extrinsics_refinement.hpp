@@ -65,18 +65,24 @@ struct ExtrinsicsRefinementOptions {
   Status validate() const;  ///< names the bad key ("extrinsics_refinement.<key>: ...")
 };
 
-/// One inlier observation with its map point's origin (see the file comment).
-struct RefinementObservation {
-  std::uint32_t camera_index = 0;            ///< observing camera (B)
-  Eigen::Vector3d bearing_cam = Eigen::Vector3d::UnitZ();  ///< unit, in B
-  std::uint32_t origin_camera = 0;           ///< the camera that made the point (A)
-  Eigen::Vector3d p_origin_world = Eigen::Vector3d::Zero();  ///< the point as made [m]
-  Eigen::Vector3d c_origin_world = Eigen::Vector3d::Zero();  ///< A's centre then [m]
-  Eigen::Matrix3d R_world_rig_origin = Eigen::Matrix3d::Identity();  ///< the rig's rotation then
-  Eigen::Vector3d eps_origin = Eigen::Vector3d::Zero();  ///< A's correction then [rad]
+/// Where a map point came from (see the file comment); kept with the point
+/// (OdometryMapPoint::origin).
+struct PointOrigin {
+  std::uint32_t camera = 0;                                   ///< the camera that made the point (A)
+  Eigen::Vector3d p_world = Eigen::Vector3d::Zero();          ///< the point as made [m]
+  Eigen::Vector3d c_world = Eigen::Vector3d::Zero();          ///< A's centre then [m]
+  Eigen::Matrix3d R_world_rig = Eigen::Matrix3d::Identity();  ///< the rig's rotation then
+  Eigen::Vector3d eps = Eigen::Vector3d::Zero();              ///< A's correction then [rad]
   /// 1-sigma of the point along its origin ray (the LiDAR range's) [m]: a
   /// residual that a range error explains weighs less.
   double range_sigma_m = 0.0;
+};
+
+/// One inlier observation of a map point with its origin.
+struct RefinementObservation {
+  std::uint32_t camera_index = 0;                          ///< observing camera (B)
+  Eigen::Vector3d bearing_cam = Eigen::Vector3d::UnitZ();  ///< unit, in B
+  PointOrigin origin;
 };
 
 class ExtrinsicsRefiner {

@@ -156,13 +156,12 @@ void PanoramicOdometry::cull(OdometryOutput* out) {
 void PanoramicOdometry::set_origin(OdometryMapPoint* mp, std::uint32_t camera,
                                    const Eigen::Isometry3d& T_world_rig) const {
   if (!refiner_.enabled()) return;
-  mp->has_origin = true;
-  mp->origin_camera = camera;
-  mp->p_origin_world = mp->p_world;
-  mp->c_origin_world = (T_world_rig * T_rig_cam_[camera]).translation();
-  mp->R_world_rig_origin = T_world_rig.linear();
-  mp->eps_origin = refiner_.correction(camera);
-  mp->origin_range_sigma_m = mp->sigma_m;
+  mp->origin = PointOrigin{camera,
+                           mp->p_world,
+                           (T_world_rig * T_rig_cam_[camera]).translation(),
+                           T_world_rig.linear(),
+                           refiner_.correction(camera),
+                           mp->sigma_m};
 }
 
 void PanoramicOdometry::refine_extrinsics(const Association& assoc, const PoseEstimate& est, OdometryOutput* out) {
@@ -171,10 +170,8 @@ void PanoramicOdometry::refine_extrinsics(const Association& assoc, const PoseEs
   for (std::size_t k = 0; k < assoc.obs.size(); ++k) {
     if (!est.inlier[k]) continue;
     const auto it = map_.find(assoc.obs[k].feature_id);
-    if (it == map_.end() || !it->second.has_origin) continue;
-    const OdometryMapPoint& mp = it->second;
-    obs.push_back({assoc.obs[k].camera_index, assoc.obs[k].bearing_cam, mp.origin_camera, mp.p_origin_world,
-                   mp.c_origin_world, mp.R_world_rig_origin, mp.eps_origin, mp.origin_range_sigma_m});
+    if (it == map_.end() || !it->second.origin) continue;
+    obs.push_back({assoc.obs[k].camera_index, assoc.obs[k].bearing_cam, *it->second.origin});
   }
   refiner_.add_frame(obs, est.T_world_rig);
   std::vector<Eigen::Vector3d> before(T_rig_cam_.size());
@@ -185,10 +182,11 @@ void PanoramicOdometry::refine_extrinsics(const Association& assoc, const PoseEs
   // camera's change (the refiner's model), so the points already made agree
   // with the new rotations instead of pulling the next poses back.
   for (auto& [id, mp] : map_) {
-    if (!mp.has_origin) continue;
-    const Eigen::Vector3d change = refiner_.correction(mp.origin_camera) - before[mp.origin_camera];
+    if (!mp.origin) continue;
+    const PointOrigin& o = *mp.origin;
+    const Eigen::Vector3d change = refiner_.correction(o.camera) - before[o.camera];
     if (change.isZero(0.0)) continue;
-    mp.p_world = mp.c_origin_world + so3_exp(mp.R_world_rig_origin * change) * (mp.p_world - mp.c_origin_world);
+    mp.p_world = o.c_world + so3_exp(o.R_world_rig * change) * (mp.p_world - o.c_world);
   }
   out->extrinsics_refined = true;
 }

@@ -11,6 +11,7 @@
 #include <Eigen/Geometry>
 
 #include "common/core/time.hpp"
+#include "fusion/estimation/extrinsics_refinement.hpp"
 #include "fusion/estimation/se3.hpp"
 #include "fusion/estimation/triangulation.hpp"
 
@@ -105,16 +106,9 @@ struct OdometryMapPoint {
   std::vector<TriangulationView> views;  ///< triangulated points: the views of the last fit
   bool has_descriptor = false;           ///< descriptor is valid
   std::array<std::uint8_t, 32> descriptor{};  ///< ORB of the latest inlier observation with one
-  /// The point as it was made, for the extrinsics refinement
-  /// (extrinsics_refinement.hpp): the camera that made it, its centre and
-  /// the rig's rotation then, the position then, that camera's correction then.
-  bool has_origin = false;
-  std::uint32_t origin_camera = 0;
-  Eigen::Vector3d p_origin_world = Eigen::Vector3d::Zero();
-  Eigen::Vector3d c_origin_world = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d R_world_rig_origin = Eigen::Matrix3d::Identity();
-  Eigen::Vector3d eps_origin = Eigen::Vector3d::Zero();
-  double origin_range_sigma_m = 0.0;
+  /// The point as it was made, for the extrinsics refinement (set for
+  /// ranged points while it is enabled).
+  std::optional<PointOrigin> origin;
 };
 
 }  // namespace omnislam::estimation

@@ -124,11 +124,11 @@ Feed feed(const Scenario& s, const ExtrinsicsRefinementOptions& options, std::ui
           // Made as the odometry makes a LiDAR point: the true range along
           // the calibrated ray, from the calibrated camera centre.
           const Eigen::Isometry3d T_world_cam_file = T * s.file[c];
-          RefinementObservation& o = origin[i].o;
-          o.origin_camera = c;
-          o.c_origin_world = T_world_cam_file.translation();
-          o.p_origin_world = T_world_cam_file * Eigen::Vector3d(range * b);
-          o.R_world_rig_origin = T.linear();
+          PointOrigin& o = origin[i].o.origin;
+          o.camera = c;
+          o.c_world = T_world_cam_file.translation();
+          o.p_world = T_world_cam_file * Eigen::Vector3d(range * b);
+          o.R_world_rig = T.linear();
           o.range_sigma_m = 0.05;
           origin[i].made = true;
           break;  // one camera per point per frame
@@ -137,7 +137,7 @@ Feed feed(const Scenario& s, const ExtrinsicsRefinementOptions& options, std::ui
         o.camera_index = c;
         o.bearing_cam = b;
         obs.push_back(o);
-        run.cross += c != o.origin_camera;
+        run.cross += c != o.origin.camera;
         break;
       }
     }

@@ -33,15 +33,14 @@ inline transport::TransportConfig loopback_config(transport::Backend backend, in
 /// A value that is not a whole number with value + index in 0..232 throws
 /// std::runtime_error naming the variable and the value (the test fails).
 inline int test_domain(int fallback, int index = 0) {
-  const char* v = std::getenv("OMNISLAM_DOMAIN_ID");
-  if (!v || !*v) return fallback;
-  char* end = nullptr;
-  const long base = std::strtol(v, &end, 10);
-  if (*end != '\0' || base < 0 || base + index > 232)
-    throw std::runtime_error(std::string("OMNISLAM_DOMAIN_ID='") + v + "': not a domain id for this test: a whole " +
-                             "number from 0 to " + std::to_string(232 - index) + " (the test uses that domain + " +
-                             std::to_string(index) + ")");
-  return static_cast<int>(base) + index;
+  const auto base = transport::domain_id_from_environment();
+  if (base && !*base) return fallback;
+  if (!base || **base < 0 || **base + index > 232)
+    throw std::runtime_error("OMNISLAM_DOMAIN_ID='" + std::string(std::getenv("OMNISLAM_DOMAIN_ID")) +
+                             "': not a domain id for this test: a whole number from 0 to " +
+                             std::to_string(232 - index) + " (the test uses that domain + " + std::to_string(index) +
+                             ")");
+  return **base + index;
 }
 
 }  // namespace omnislam::fixtures
