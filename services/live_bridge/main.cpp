@@ -49,10 +49,10 @@ int main(int argc, char** argv) {
                  "per client and channel: at most this many messages per second (0 = every message)")
       ->check(cli::at_least(0))->capture_default_str();
   app.add_option("--client-queue", o.server.queue_messages,
-                 "per client: messages queued before the oldest is dropped (a slow client loses messages, never "
-                 "slows the pipeline)")
+                 "per client: messages queued before one is dropped (a slow client loses messages, images and "
+                 "point clouds first and never a channel's newest; it never slows the pipeline)")
       ->check(CLI::Range(1, 1000000))->capture_default_str();
-  app.add_option("--client-queue-mb", o.client_queue_mb, "per client: MB queued before the oldest message is dropped")
+  app.add_option("--client-queue-mb", o.client_queue_mb, "per client: MB queued before a message is dropped")
       ->check(cli::range(0.01, 4096))->capture_default_str();
   app.add_option("--topics", o.bridge.topics,
                  "omnislam topics offered as CDR with their OMG IDL schema; patterns like omnislam/cam/<i>/features "

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <deque>
 #include <map>
 #include <mutex>
 #include <set>
@@ -14,6 +13,7 @@
 #include <boost/beast/websocket.hpp>
 
 #include "common/core/log.hpp"
+#include "services/live_bridge/send_queue.hpp"
 
 namespace omnislam::live {
 
@@ -39,14 +39,6 @@ std::int64_t steady_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
       .count();
 }
-
-/// One queued message: the per-client header, then the shared payload.
-struct Outgoing {
-  bool text = false;
-  std::string header;  ///< Message Data header (binary) or the whole text message
-  std::shared_ptr<const std::string> payload;
-  std::size_t size() const { return header.size() + (payload ? payload->size() : 0); }
-};
 
 struct Subscription {
   std::uint32_t id = 0;
@@ -121,13 +113,13 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
       return;
     }
     it->second.last_sent_ns = now;
-    push_locked(Outgoing{false, message_data_header(it->second.id, log_time_ns), payload});
+    push_locked(Outgoing{false, channel, message_data_header(it->second.id, log_time_ns), payload});
   }
 
   void send_text(std::string text) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (closed_) return;
-    push_locked(Outgoing{true, std::move(text), nullptr});
+    push_locked(Outgoing{true, 0, std::move(text), nullptr});
   }
 
   void close() {
@@ -139,18 +131,8 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
 
  private:
   void push_locked(Outgoing m) {
-    // Text (control) messages are never dropped: they are few and small.
-    const bool is_text = m.text;
-    queued_bytes_ += m.size();
-    queue_.push_back(std::move(m));
-    while (queue_.size() > 1 &&
-           (queue_.size() > server_.options.queue_messages || queued_bytes_ > server_.options.queue_bytes)) {
-      auto victim = std::find_if(queue_.begin(), queue_.end(), [](const Outgoing& o) { return !o.text; });
-      if (victim == queue_.end() || (std::next(victim) == queue_.end() && !is_text)) break;
-      queued_bytes_ -= victim->size();
-      queue_.erase(victim);
-      ++server_.dropped;
-    }
+    // Over a limit, the bulky streams' superseded messages go first (send_queue.hpp).
+    server_.dropped += queue_.push(std::move(m));
     if (!writing_ && accepted_) {
       writing_ = true;
       asio::post(ws_.get_executor(), [self = shared_from_this()] { self->write_next(); });
@@ -267,9 +249,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
         writing_ = false;
         return;
       }
-      in_flight_ = std::move(queue_.front());
-      queue_.pop_front();
-      queued_bytes_ -= in_flight_.size();
+      in_flight_ = queue_.pop();
       m = &in_flight_;
     }
     ws_.text(m->text);
@@ -293,7 +273,6 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
       closed_ = true;
       subs.swap(subs_by_channel_);
       queue_.clear();
-      queued_bytes_ = 0;
     }
     for (const auto& [channel, s] : subs) server_.on_subscribed(channel, -1);
     beast::error_code ec;
@@ -309,8 +288,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
 
   std::mutex mutex_;
   bool accepted_ = false, writing_ = false, closed_ = false;
-  std::deque<Outgoing> queue_;
-  std::size_t queued_bytes_ = 0;
+  SendQueue queue_{server_.options.queue_messages, server_.options.queue_bytes};
   Outgoing in_flight_;
   std::map<std::uint32_t, std::uint32_t> sub_ids_;           // subscription id -> channel
   std::map<std::uint32_t, Subscription> subs_by_channel_;    // channel -> subscription

@@ -4,8 +4,9 @@
 //
 // publish() never blocks on a client: it hands the payload to every
 // subscribed client's bounded send queue and returns. A client slower than
-// the data loses the oldest queued messages (counted in Stats::dropped); a
-// stalled client only ever holds its own queue. Per client and channel, at
+// the data loses queued messages, the bulky streams' superseded ones first
+// (send_queue.hpp; counted in Stats::dropped); a stalled client only ever
+// holds its own queue. Per client and channel, at
 // most `max_rate_hz` messages per second are queued (the rest are counted
 // in Stats::throttled). The last message of every channel is kept and sent
 // to a new subscriber at once (the calibration, the map and the trajectory
@@ -34,8 +35,8 @@ struct ServerOptions {
   std::string bind_address = "127.0.0.1";  ///< interface address to listen on; 0.0.0.0 = every interface
   std::uint16_t port = 8765;               ///< TCP port; 0 = any free port (see LiveServer::port())
   double max_rate_hz = 0;                  ///< per client and channel; 0 = no limit
-  std::size_t queue_messages = 256;        ///< per client: queued messages before the oldest is dropped
-  std::size_t queue_bytes = 32u << 20;     ///< per client: queued bytes before the oldest is dropped
+  std::size_t queue_messages = 256;        ///< per client: queued messages before one is dropped (send_queue.hpp)
+  std::size_t queue_bytes = 32u << 20;     ///< per client: queued bytes before one is dropped
   std::string name = "omnislam-live-bridge";
   Status validate() const;
 };

@@ -3,17 +3,22 @@
 // (docs/spec.md of foxglove/ws-protocol), the client-message parser, base64
 // against RFC 4648's test vectors, the conversions to Foxglove's schemas
 // (values read back from the JSON, the point cloud's bytes decoded here
-// independently), and the thumbnails decoded by OpenCV's JPEG decoder.
+// independently), the thumbnails decoded by OpenCV's JPEG decoder, and the
+// per-client send queue's drop policy (against the plain drop-oldest queue
+// it replaced, on the same lagging client).
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstring>
+#include <deque>
+#include <map>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "services/live_bridge/foxglove_convert.hpp"
 #include "services/live_bridge/foxglove_protocol.hpp"
+#include "services/live_bridge/send_queue.hpp"
 #include "services/live_bridge/thumbnail.hpp"
 
 namespace omnislam::live {
@@ -399,6 +404,150 @@ TEST(Thumbnail, CompressedImagesPassThroughAndBadImagesGetAnError) {
   auto n = make_thumbnail(narrow, 32);
   ASSERT_FALSE(n.ok());
   EXPECT_NE(n.message().find("step 10"), std::string::npos) << n.message();
+}
+
+// ---------------------------------------------------------------- send queue
+
+Outgoing binary(std::uint32_t channel, std::size_t bytes, int seq) {
+  return Outgoing{false, channel, std::to_string(seq), std::make_shared<const std::string>(bytes, 'x')};
+}
+Outgoing text(const std::string& t) { return Outgoing{true, 0, t, nullptr}; }
+std::vector<std::string> order(const SendQueue& q) {
+  std::vector<std::string> v;
+  for (const auto& m : q.messages()) v.push_back(m.text ? m.header : std::to_string(m.channel) + ":" + m.header);
+  return v;
+}
+
+TEST(SendQueue, SupersededMessagesOfTheBulkiestChannelGoFirstAndEveryChannelKeepsItsNewest) {
+  SendQueue q(4, 1 << 20);
+  EXPECT_EQ(q.push(binary(1, 1000, 1)), 0u);  // image
+  EXPECT_EQ(q.push(binary(2, 100, 1)), 0u);   // pose
+  EXPECT_EQ(q.push(binary(1, 1000, 2)), 0u);
+  EXPECT_EQ(q.push(binary(2, 100, 2)), 0u);
+  EXPECT_EQ(q.push(binary(3, 5000, 1)), 1u);  // map: the oldest image goes, not the oldest message (a pose)
+  EXPECT_EQ(order(q), (std::vector<std::string>{"2:1", "1:2", "2:2", "3:1"}));
+  EXPECT_EQ(q.push(binary(2, 100, 3)), 1u);  // the map holds the most bytes but only its newest: a pose goes
+  EXPECT_EQ(order(q), (std::vector<std::string>{"1:2", "2:2", "3:1", "2:3"}));
+  EXPECT_EQ(q.bytes(), 1000u + 5000u + 2 * 100u + 4u);  // + the four one-byte headers
+  // Every channel down to its newest: the oldest of the bulkiest channel.
+  SendQueue r(2, 1 << 20);
+  r.push(binary(1, 10, 1));
+  r.push(binary(2, 500, 1));
+  EXPECT_EQ(r.push(binary(3, 20, 1)), 1u);
+  EXPECT_EQ(order(r), (std::vector<std::string>{"1:1", "3:1"}));
+}
+
+TEST(SendQueue, ControlMessagesAreNeverDroppedAndAMessageOverTheByteLimitStillGoesAlone) {
+  SendQueue q(2, 1024);
+  q.push(text("advertise"));
+  q.push(text("status"));
+  EXPECT_EQ(q.push(text("status2")), 0u) << "control messages are never dropped, even over the count";
+  EXPECT_EQ(q.push(binary(1, 4096, 1)), 0u) << "one binary message is always kept";
+  EXPECT_EQ(order(q), (std::vector<std::string>{"advertise", "status", "status2", "1:1"}));
+  EXPECT_EQ(q.push(binary(2, 10, 1)), 1u);  // over the bytes: the big one goes, the text stays
+  EXPECT_EQ(order(q), (std::vector<std::string>{"advertise", "status", "status2", "2:1"}));
+  EXPECT_EQ(q.pop().header, "advertise");
+  EXPECT_EQ(q.bytes(), std::string("status").size() + std::string("status2").size() + 1 + 10);
+  q.clear();
+  EXPECT_TRUE(q.empty());
+  EXPECT_EQ(q.bytes(), 0u);
+}
+
+// The live view's traffic per frame (tests/live_view, ladybug5 x0.25 with raw
+// images): 6 raw images and 6 thumbnails, 12 feature annotations, the pose,
+// its JSON form and the transform, the map every 5th frame, statistics every
+// 6th: 27 to 29 messages. The client reads `reads` messages per frame, spread
+// over the burst, fewer than arrive: it lags.
+struct Traffic {
+  std::size_t poses_sent = 0, poses_received = 0, maps_sent = 0, maps_received = 0, dropped = 0;
+  int last_map_sent = -1, last_map_received = -1;
+};
+template <class Queue>
+Traffic lagging_client(Queue& q, int frames, int reads, std::uint64_t seed) {
+  enum : std::uint32_t { kPose = 1, kLivePose = 2, kTf = 3, kMap = 4, kStats = 5, kImage = 10, kThumb = 20, kFeat = 30 };
+  std::uint64_t s = seed;
+  auto jitter = [&](std::size_t n) {  // sizes vary a little, as real messages do
+    s = s * 6364136223846793005ull + 1442695040888963407ull;
+    return n + (s >> 33) % (n / 4 + 1);
+  };
+  Traffic t;
+  auto pop = [&] {
+    if (q.empty()) return;
+    const Outgoing m = q.pop();
+    if (m.channel == kPose) ++t.poses_received;
+    if (m.channel == kMap) ++t.maps_received, t.last_map_received = std::stoi(m.header);
+  };
+  for (int f = 0; f < frames; ++f) {
+    std::vector<Outgoing> burst;
+    for (std::uint32_t c = 0; c < 6; ++c) {
+      burst.push_back(binary(kImage + c, jitter(124000), f));
+      burst.push_back(binary(kFeat + c, jitter(3000), f));
+      burst.push_back(binary(kThumb + c, jitter(9000), f));
+      burst.push_back(binary(kFeat + 6 + c, jitter(6000), f));
+    }
+    burst.push_back(binary(kPose, 380, f));
+    burst.push_back(binary(kLivePose, jitter(250), f));
+    burst.push_back(binary(kTf, jitter(700), f));
+    if (f % 5 == 0) burst.push_back(binary(kMap, jitter(200000), f)), ++t.maps_sent, t.last_map_sent = f;
+    if (f % 6 == 0) burst.push_back(binary(kStats, jitter(1500), f));
+    ++t.poses_sent;
+    // `reads` reads spread over the burst.
+    const std::size_t n = burst.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      t.dropped += q.push(std::move(burst[i]));
+      for (std::size_t r = i * reads / n; r < (i + 1) * reads / n; ++r) pop();
+    }
+  }
+  while (!q.empty()) pop();
+  return t;
+}
+
+/// The queue this one replaced: over a limit, the oldest binary message goes.
+struct DropOldestQueue {
+  std::size_t max_messages, max_bytes, bytes = 0;
+  std::deque<Outgoing> queue;
+  std::size_t push(Outgoing m) {
+    bytes += m.size();
+    queue.push_back(std::move(m));
+    std::size_t n = 0;
+    while (queue.size() > 1 && (queue.size() > max_messages || bytes > max_bytes)) {
+      bytes -= queue.front().size();
+      queue.pop_front();
+      ++n;
+    }
+    return n;
+  }
+  Outgoing pop() {
+    Outgoing m = std::move(queue.front());
+    queue.pop_front();
+    bytes -= m.size();
+    return m;
+  }
+  bool empty() const { return queue.empty(); }
+};
+
+TEST(SendQueue, ALaggingClientOfTheLiveViewLosesImagesButNoPoseAndNotTheNewestMap) {
+  // 60 frames = 10 s at the reference rig's 6 Hz; the test's queue of 32 messages and the default 256;
+  // the client reading half and a quarter of what arrives.
+  for (const std::uint64_t seed : {1u, 2u, 3u}) {
+    for (const std::size_t queue_messages : {32u, 256u}) {
+      for (const int reads : {14, 7}) {
+        SCOPED_TRACE("seed " + std::to_string(seed) + ", queue " + std::to_string(queue_messages) + ", reads " +
+                     std::to_string(reads) + " of ~28 per frame");
+        SendQueue q(queue_messages, 32u << 20);
+        const Traffic t = lagging_client(q, 60, reads, seed);
+        DropOldestQueue fifo{queue_messages, 32u << 20, 0, {}};
+        const Traffic ref = lagging_client(fifo, 60, reads, seed);
+        EXPECT_GT(t.dropped, 0u) << "the client lags: something must be dropped";
+        EXPECT_GT(ref.poses_sent - ref.poses_received, 0u) << "dropping the oldest loses poses here";
+        EXPECT_EQ(t.poses_received, t.poses_sent) << "no pose lost while images can go";
+        // The map comes every 5th frame; the newest map is never dropped, so a map is lost only
+        // when a newer one is queued behind it, and the last one arrives.
+        EXPECT_GE(t.maps_received, 1u);
+        EXPECT_EQ(t.last_map_received, t.last_map_sent);
+      }
+    }
+  }
 }
 
 }  // namespace

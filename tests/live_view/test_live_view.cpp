@@ -120,7 +120,13 @@ TEST(LiveView, FoxgloveClientDecodesExactlyTheRecordedPosesWhileAClientThatNever
   const auto recorded = integration::recorded_poses(run.recording);
   EXPECT_EQ(static_cast<int>(recorded.size()), frames) << "the pipeline delivered every pose despite the stalled client";
 
-  ASSERT_EQ(node.wait(120s), 0) << node.output();
+  // The client ends 1 s after its last pose; if it has not, it says what it is missing on SIGTERM.
+  if (!wait_for_output(node, "ws_client: [0-9]+ of [0-9]+ poses", 60s)) {
+    ADD_FAILURE() << "the Node client had not ended 60 s after the pipeline";
+    node.terminate();
+  }
+  const int node_code = node.wait(10s);
+  ASSERT_EQ(node_code, 0) << node.output() << "\nbridge:\n" << bridge.child->output();
   std::ifstream in(out_json);
   const json got = json::parse(in, nullptr, false);
   ASSERT_FALSE(got.is_discarded()) << "no result from the Node client: " << node.output();

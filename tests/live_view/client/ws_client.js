@@ -6,7 +6,7 @@
 // checks every JSON message of a foxglove.* channel against Foxglove's
 // published JSON Schema (@foxglove/schemas), unsubscribes from one channel
 // and counts what still arrives. Ends when N RigPoses and a message of every
-// converted channel arrived (or at the timeout) and writes OUT.json:
+// converted channel arrived (or at the timeout, or on SIGTERM) and writes OUT.json:
 //   { channels, counts, poses: [{frame_seq, exposure_ns, state, t, q, num_inliers}],
 //     live_poses: [...], schema_errors, decode_errors, after_unsubscribe, status }
 "use strict";
@@ -141,8 +141,11 @@ function finish(code) {
   finished = true;
   out.complete = complete();
   fs.writeFileSync(outPath, JSON.stringify(out, null, 1));
-  console.log(`ws_client: ${out.poses.length} poses, ${out.channels.length} channels, ` +
-    `${out.schema_errors.length} schema errors, ${out.decode_errors.length} decode errors`);
+  const missing = needConverted.filter((t) => !(out.counts[t] > 0));
+  console.log(`ws_client: ${out.poses.length} of ${expectedPoses} poses, ${out.channels.length} channels, ` +
+    `${out.schema_errors.length} schema errors, ${out.decode_errors.length} decode errors` +
+    (missing.length ? `; nothing received on ${missing.join(", ")}` : "") +
+    `; messages per topic ${JSON.stringify(out.counts)}`);
   try { client.close(); } catch (e) {}
   process.exit(code);
 }
@@ -152,3 +155,5 @@ function maybeDone() {
   if (!doneTimer && complete()) doneTimer = setTimeout(() => finish(0), 1000);
 }
 setTimeout(() => finish(complete() ? 0 : 1), timeoutS * 1000);
+// Stopped from outside (the test gave up waiting): say what was received.
+process.on("SIGTERM", () => finish(complete() ? 0 : 1));
