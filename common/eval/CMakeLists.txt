@@ -4,6 +4,7 @@ add_library(omnislam_eval STATIC
   trajectory_io.cpp
   associate.cpp
   align.cpp
+  start_alignment.cpp
   metrics.cpp
   evaluate.cpp
   report.cpp

@@ -334,4 +334,10 @@ Result<Trajectory> read_trajectory(const std::string& path, TrajectoryFormat for
   return fail(path + ": unknown format");
 }
 
+Result<Trajectory> read_trajectory(const std::string& path) {
+  auto f = detect_format(path);
+  if (!f) return f.error();
+  return read_trajectory(path, *f);
+}
+
 }  // namespace omnislam::eval

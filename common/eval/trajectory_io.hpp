@@ -60,4 +60,8 @@ Result<Trajectory> read_trajectory(const std::string& path, TrajectoryFormat for
                                    const std::optional<std::string>& kitti_times = std::nullopt,
                                    const ReadOptions& options = {});
 
+/// Reads `path` in the format detect_format() finds (a reference trajectory
+/// shown beside a run: the launcher's progress line, the live view).
+Result<Trajectory> read_trajectory(const std::string& path);
+
 }  // namespace omnislam::eval

@@ -15,7 +15,9 @@
 #
 # Variables: dataset (folder or MCAP; its rig.yaml gives the cameras and the
 # LiDAR), recording (MCAP written by the recorder), ack_timeout (s a frame
-# may wait for its pose before the replay goes on).
+# may wait for its pose before the replay goes on), live_view (true: also
+# run the live view, omnislam-live-bridge), live_port, live_bind,
+# live_ground_truth.
 #
 # Transport: no transport_config here, so every service and the launcher run
 # on the default profile (docs/deploy.md: OMNISLAM_TRANSPORT_CONFIG, else
@@ -28,6 +30,10 @@
 # the services.
 vars:
   ack_timeout: "20"
+  live_view: "false"
+  live_port: "8765"
+  live_bind: 127.0.0.1
+  live_ground_truth: ""
 launch:
   stop_grace_s: 10
   health_timeout_s: 15
@@ -65,6 +71,16 @@ services:
     restart: {mode: on-failure, max_restarts: 3, backoff_initial_s: 0.5}
   - name: pose_optimiser
     exec: omnislam-pose-optimiser
+    restart: {mode: on-failure, max_restarts: 3, backoff_initial_s: 0.5}
+  # The live view (docs/live-view.md), with --set live_view=true: the web page
+  # and Foxglove's WebSocket on live_port (0 = any free port, printed), this
+  # host only unless --set live_bind=0.0.0.0; live_ground_truth: a reference
+  # trajectory drawn beside the estimate. It reads no image unless a client
+  # shows a camera, and never slows the pipeline.
+  - name: live_bridge
+    exec: omnislam-live-bridge
+    when: "${live_view}"
+    args: [--port, "${live_port}", --bind, "${live_bind}", --ground-truth, "${live_ground_truth}"]
     restart: {mode: on-failure, max_restarts: 3, backoff_initial_s: 0.5}
   - name: replayer
     exec: omnislam-sensor-replayer

@@ -40,9 +40,15 @@
 # drain_s (default 3), max_in_flight (default 2; 0 = never skip),
 # tracker_config (a YAML whose tracker: section every tracker uses instead of
 # the --config file's; default deploy/tracker-realtime.yaml beside this
-# folder; "" = the --config file's tracker: section, else the defaults).
+# folder; "" = the --config file's tracker: section, else the defaults),
+# live_view (true: also run the live view, omnislam-live-bridge), live_port,
+# live_bind, live_ground_truth.
 vars:
   speed: "1"
+  live_view: "false"
+  live_port: "8765"
+  live_bind: 127.0.0.1
+  live_ground_truth: ""
   drain_s: "3"
   max_in_flight: "2"
   tracker_config: ${launch_dir}/../tracker-realtime.yaml
@@ -76,6 +82,16 @@ services:
     restart: {mode: on-failure, max_restarts: 3, backoff_initial_s: 0.5}
   - name: pose_optimiser
     exec: omnislam-pose-optimiser
+    restart: {mode: on-failure, max_restarts: 3, backoff_initial_s: 0.5}
+  # The live view (docs/live-view.md), with --set live_view=true: the web page
+  # and Foxglove's WebSocket on live_port (0 = any free port, printed), this
+  # host only unless --set live_bind=0.0.0.0; live_ground_truth: a reference
+  # trajectory drawn beside the estimate. It reads no image unless a client
+  # shows a camera, and never slows the pipeline.
+  - name: live_bridge
+    exec: omnislam-live-bridge
+    when: "${live_view}"
+    args: [--port, "${live_port}", --bind, "${live_bind}", --ground-truth, "${live_ground_truth}"]
     restart: {mode: on-failure, max_restarts: 3, backoff_initial_s: 0.5}
   - name: replayer
     exec: omnislam-sensor-replayer

@@ -1,17 +1,19 @@
 # omnislam-live-bridge: the live view (docs/live-view.md). A Foxglove
 # WebSocket server (foxglove.websocket.v1) and a built-in web page on one
 # port, fed by the pipeline's topics.
-#   omnislam_live      : conversions to Foxglove schemas, protocol framing, thumbnails, the per-client
+#   omnislam_live      : conversions to Foxglove schemas (LiveConverter: also omnislam-convert --foxglove),
+#                        protocol framing, thumbnails, the per-client
 #                        send queue and its drop policy (no DDS, no sockets)
 #   omnislam_live_server: the HTTP + WebSocket server (Boost.Beast; no DDS)
 #   omnislam-live-bridge: bridge.cpp (DDS readers -> server channels) and main.cpp (the service shell)
 find_package(Boost 1.74 REQUIRED)
 find_package(JPEG REQUIRED)
 
-add_library(omnislam_live STATIC foxglove_protocol.cpp foxglove_convert.cpp thumbnail.cpp send_queue.cpp)
+add_library(omnislam_live STATIC foxglove_protocol.cpp foxglove_convert.cpp thumbnail.cpp live_converter.cpp send_queue.cpp)
 add_library(omnislam::live ALIAS omnislam_live)
 target_include_directories(omnislam_live PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(omnislam_live PUBLIC omnislam::msg nlohmann_json::nlohmann_json PRIVATE JPEG::JPEG)
+target_link_libraries(omnislam_live PUBLIC omnislam::msg omnislam::msg_rig omnislam::eval nlohmann_json::nlohmann_json
+                      PRIVATE JPEG::JPEG)
 
 set(_web_files index.html app.js)
 set(_web_deps "")

@@ -20,14 +20,9 @@ std::string camera_topic(const std::string& pattern, int i) {
 }
 
 Status Bridge::start() {
-  // Converted channels that do not depend on the camera count.
-  ch_pose_ = add_json("live/pose", kPoseInFrame);
-  ch_traj_ = add_json("live/trajectory", kPosesInFrame);
-  ch_tf_ = add_json("live/tf", kFrameTransform);
-  ch_tf_cams_ = add_json("live/tf/cameras", kFrameTransforms);
-  ch_map_ = add_json("live/map", kPointCloud);
-  ch_health_ = add_json("live/health", kLiveHealth);
-  ch_stats_ = add_json("live/stats", kLiveStats);
+  // Converted channels that do not depend on the camera count, and the bridge's own statistics.
+  for (const auto& c : fixed_live_channels(converter_.has_ground_truth())) add_json(c);
+  ch_stats_ = server_.add_channel({0, "live/stats", "json", kLiveStats, json_schema(kLiveStats), "jsonschema"});
   // Fixed topics: bridged ones, plus the ones the conversions read.
   for (const auto& t : topics::known_topics()) {
     if (t.pattern.find("<i>") != std::string::npos) continue;
@@ -56,8 +51,21 @@ void Bridge::tick() {
   }
 }
 
-std::uint32_t Bridge::add_json(const std::string& topic, const char* schema) {
-  return server_.add_channel({0, topic, "json", schema, json_schema(schema), "jsonschema"});
+void Bridge::add_json(const LiveChannel& c) {
+  const std::uint32_t id = server_.add_channel({0, c.topic, "json", c.schema, json_schema(c.schema), "jsonschema"});
+  std::lock_guard<std::mutex> lock(mutex_);
+  channels_[c.topic] = id;
+}
+
+void Bridge::publish(std::uint64_t log_time, const std::vector<LiveMessage>& messages) {
+  for (const auto& m : messages) {
+    std::uint32_t channel = 0;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (auto it = channels_.find(m.topic); it != channels_.end()) channel = it->second;
+    }
+    if (channel) server_.publish(channel, log_time, m.payload);
+  }
 }
 
 bool Bridge::wanted_as_cdr(const std::string& topic) const {
@@ -116,44 +124,33 @@ void Bridge::convert(const std::string& topic, const std::string& type, const tr
     auto p = msg::decode<msg::RigPose>(s.cdr, topic);
     if (!p) return decode_error(p.message());
     on_pose(*p, log_time);
-  } else if (type == msg::type_name_v<msg::MapPoints>) {
-    auto m = msg::decode<msg::MapPoints>(s.cdr, topic);
-    if (!m) return decode_error(m.message());
-    std::lock_guard<std::mutex> lock(mutex_);
-    map_.apply(*m);
-    map_dirty_ = true;
-  } else if (type == msg::type_name_v<msg::SelectedFeatures>) {
-    auto m = msg::decode<msg::SelectedFeatures>(s.cdr, topic);
-    if (!m) return decode_error(m.message());
-    std::vector<std::pair<std::uint32_t, double>> cams;
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      for (std::size_t i = 0; i < cameras_.size(); ++i) cams.emplace_back(cameras_[i].features_channel, cameras_[i].scale);
-    }
-    for (std::size_t i = 0; i < cams.size(); ++i)
-      server_.publish(cams[i].first, log_time, image_annotations(*m, static_cast<std::uint32_t>(i), cams[i].second));
-  } else if (type == msg::type_name_v<msg::Health>) {
-    auto h = msg::decode<msg::Health>(s.cdr, topic);
-    if (!h) return decode_error(h.message());
-    server_.publish(ch_health_, log_time, health_json(*h));
-  } else if (type == msg::type_name_v<msg::RigCalibration>) {
-    auto c = msg::decode<msg::RigCalibration>(s.cdr, topic);
-    if (!c) return decode_error(c.message());
-    server_.publish(ch_tf_cams_, log_time, camera_transforms(*c, o_.rig_frame));
-    std::lock_guard<std::mutex> lock(mutex_);
-    new_calibration_ = std::move(*c);
+    return;
   }
+  // The camera channels are added on the main loop (on_calibration), before
+  // any of their messages can be sent.
+  Result<std::vector<LiveMessage>> out = std::vector<LiveMessage>{};
+  std::optional<msg::RigCalibration> cal;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (type == msg::type_name_v<msg::RigCalibration>) {
+      auto c = msg::decode<msg::RigCalibration>(s.cdr, topic);
+      if (!c) return decode_error(c.message());
+      out = converter_.on_calibration(*c);
+      new_calibration_ = std::move(*c);
+    } else {
+      out = converter_.convert(topic, type, s.cdr);
+    }
+  }
+  if (!out) return decode_error(out.message());
+  publish(log_time, *out);
 }
 
 void Bridge::on_pose(const msg::RigPose& p, std::uint64_t log_time) {
   const TimeNs now = now_ns();
+  std::vector<LiveMessage> out;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    // A frame counter going back: a new run (replay restarted): a new path.
-    if (poses_ > 0 && p.trace().frame_seq() < last_frame_seq_) trajectory_ = Trajectory();
-    last_frame_seq_ = p.trace().frame_seq();
-    trajectory_.add(p);
-    trajectory_dirty_ = true;
+    out = converter_.on_pose(p);
     last_state_ = msg::name(p.state());
     ++poses_;
     const auto& st = p.trace().stages();
@@ -166,10 +163,7 @@ void Bridge::on_pose(const msg::RigPose& p, std::uint64_t log_time) {
         last_stages_.emplace_back(stage.stage().to_string(), static_cast<double>(stage.stamp_ns() - st.front().stamp_ns()) / 1e6);
     }
   }
-  if (!has_usable_pose(p)) return;
-  server_.publish(ch_pose_, log_time, pose_in_frame(p, o_.world_frame));
-  server_.publish(ch_tf_, log_time,
-                  frame_transform(p.trace().exposure_ns(), o_.world_frame, o_.rig_frame, p.T_world_rig()));
+  publish(log_time, out);
 }
 
 void Bridge::on_image(const std::string& topic, transport::RawSample&& s) {
@@ -192,24 +186,20 @@ void Bridge::decode_error(const std::string& m) {
 }
 
 void Bridge::on_calibration(const msg::RigCalibration& cal) {
+  // The converter took the calibration on the DDS thread; here the camera channels and readers.
   const std::size_t n = cal.cameras().size();
   std::size_t have = 0;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     have = cameras_.size();
-    for (std::size_t i = 0; i < std::min(n, have); ++i) cameras_[i].scale = scale_for(cal.cameras()[i].width());
   }
   for (std::size_t i = have; i < n; ++i) {
     Camera c;
     c.name = cal.cameras()[i].name().to_string();
-    c.scale = scale_for(cal.cameras()[i].width());
-    c.image_channel = server_.add_channel({0, "live/cam/" + std::to_string(i) + "/image", "json", kCompressedImage,
-                                           json_schema(kCompressedImage), "jsonschema"});
-    c.features_channel = server_.add_channel({0, "live/cam/" + std::to_string(i) + "/features", "json",
-                                              kImageAnnotations, json_schema(kImageAnnotations),
-                                              "jsonschema"});
+    for (const auto& ch : camera_live_channels(i)) add_json(ch);
     {
       std::lock_guard<std::mutex> lock(mutex_);
+      c.image_channel = channels_.at(camera_live_channels(i)[0].topic);
       cameras_.push_back(std::move(c));
     }
     for (const auto& t : topics::known_topics()) {
@@ -251,11 +241,6 @@ void Bridge::follow_thumbnail_subscriptions() {
   }
 }
 
-double Bridge::scale_for(std::uint32_t width) const {
-  if (o_.thumbnail_width == 0 || width <= o_.thumbnail_width) return 1.0;
-  return 1.0 / ((width + o_.thumbnail_width - 1) / o_.thumbnail_width);
-}
-
 void Bridge::encode_thumbnails() {
   std::vector<std::pair<std::size_t, std::vector<std::uint8_t>>> todo;
   {
@@ -270,36 +255,33 @@ void Bridge::encode_thumbnails() {
       decode_error(im.message());
       continue;
     }
-    auto t = make_thumbnail(*im, o_.thumbnail_width);
+    std::string frame;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      frame = cameras_[i].name;
+    }
+    auto t = LiveConverter::thumbnail_of(i, frame, *im, o_.thumbnail_width);  // encoded outside the lock
     if (!t) {
       health_.add("bad_images");
       health_.report_error(topic + ": " + t.message());
       continue;
     }
-    std::uint32_t channel = 0;
-    std::string frame;
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      cameras_[i].scale = t->scale;
-      channel = cameras_[i].image_channel;
-      frame = cameras_[i].name;
+      converter_.set_scale(i, t->scale);
     }
-    server_.publish(channel, static_cast<std::uint64_t>(now_ns()),
-                    compressed_image(im->trace().exposure_ns(), frame, t->format, t->data));
+    publish(static_cast<std::uint64_t>(now_ns()), {t->message});
     health_.add("thumbnails");
   }
 }
 
 void Bridge::publish_aggregates() {
-  std::optional<std::string> traj, map;
+  std::vector<LiveMessage> out;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (trajectory_dirty_) traj = trajectory_.poses_in_frame(o_.world_frame), trajectory_dirty_ = false;
-    if (map_dirty_) map = map_.point_cloud(o_.world_frame), map_dirty_ = false;
+    out = converter_.aggregates();
   }
-  const auto t = static_cast<std::uint64_t>(now_ns());
-  if (traj) server_.publish(ch_traj_, t, std::move(*traj));
-  if (map) server_.publish(ch_map_, t, std::move(*map));
+  publish(static_cast<std::uint64_t>(now_ns()), out);
 }
 
 void Bridge::publish_stats(TimeNs period_ns) {
@@ -321,8 +303,9 @@ void Bridge::publish_stats(TimeNs period_ns) {
          {"tracking_state", last_state_},
          {"latency_ms", {{"last", last_latency_ms_}, {"mean", latency_n_ ? latency_sum_ms_ / latency_n_ : 0.0}}},
          {"last_pose_stages_ms", std::move(stages)},
-         {"map_points", map_.size()},
-         {"trajectory_poses", trajectory_.size()},
+         {"map_points", converter_.map_points()},
+         {"pose_error_m", converter_.pose_error_m() ? nlohmann::json(*converter_.pose_error_m()) : nlohmann::json()},
+         {"trajectory_poses", converter_.trajectory_poses()},
          {"clients", st.clients},
          {"sent", st.sent},
          {"dropped", st.dropped},

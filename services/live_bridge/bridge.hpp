@@ -10,7 +10,8 @@
 //   out: (WebSocket) every bridged topic under its own name, encoding "cdr",
 //        schema = the contract's OMG IDL ("omgidl"); and, JSON-encoded with
 //        Foxglove's schemas: live/pose, live/trajectory, live/tf,
-//        live/tf/cameras, live/map, live/cam/<i>/image, live/cam/<i>/features;
+//        live/tf/cameras, live/scene, live/map, live/cam/<i>/image,
+//        live/cam/<i>/features, with a reference trajectory live/ground_truth;
 //        for the page: live/health, live/stats.
 //        (DDS) through the HealthReporter given: counters decode_errors,
 //        bad_images, thumbnails, clients, clients_total, messages_sent,
@@ -33,7 +34,7 @@
 #include "common/msg/messages.hpp"
 #include "common/transport/health.hpp"
 #include "common/transport/participant.hpp"
-#include "services/live_bridge/foxglove_convert.hpp"
+#include "services/live_bridge/live_converter.hpp"
 #include "services/live_bridge/ws_server.hpp"
 
 namespace omnislam::live {
@@ -56,7 +57,11 @@ std::string camera_topic(const std::string& pattern, int i);
 class Bridge {
  public:
   Bridge(transport::Participant& part, LiveServer& server, transport::HealthReporter& health, BridgeOptions o)
-      : part_(part), server_(server), health_(health), o_(std::move(o)) {}
+      : part_(part), server_(server), health_(health), o_(std::move(o)),
+        converter_({o_.thumbnail_width, o_.world_frame, o_.rig_frame}) {}
+
+  /// A reference trajectory for live/ground_truth (LiveConverter::set_ground_truth); before start().
+  void set_ground_truth(eval::Trajectory reference) { converter_.set_ground_truth(std::move(reference)); }
 
   /// Adds the converted channels and the readers of the fixed topics; fails
   /// for a --topics entry that is not an omnislam topic or a QoS profile
@@ -68,7 +73,8 @@ class Bridge {
   void tick();
 
  private:
-  std::uint32_t add_json(const std::string& topic, const char* schema);
+  void add_json(const LiveChannel& c);
+  void publish(std::uint64_t log_time, const std::vector<LiveMessage>& messages);
   bool wanted_as_cdr(const std::string& topic) const;
   bool needed_for_conversion(const std::string& topic) const;
   Status ensure_reader(const std::string& topic);
@@ -79,6 +85,7 @@ class Bridge {
                std::uint64_t log_time);
   void on_pose(const msg::RigPose& p, std::uint64_t log_time);
   void on_image(const std::string& topic, transport::RawSample&& s);
+  void on_calibration_sample(const msg::RigCalibration& cal, std::uint64_t log_time);
   void decode_error(const std::string& m);
 
   // ---- main loop ----
@@ -87,15 +94,13 @@ class Bridge {
   /// while a client subscribes to its live/cam/<i>/image (unless --topics
   /// bridges the images as CDR, which reads them all the time).
   void follow_thumbnail_subscriptions();
-  double scale_for(std::uint32_t width) const;
   void encode_thumbnails();
   void publish_aggregates();
   void publish_stats(TimeNs period_ns);
 
   struct Camera {
     std::string name;
-    std::uint32_t image_channel = 0, features_channel = 0;
-    double scale = 1.0;
+    std::uint32_t image_channel = 0;
     TimeNs last_thumbnail_ns = 0;
     std::vector<std::uint8_t> pending;
   };
@@ -104,17 +109,16 @@ class Bridge {
   LiveServer& server_;
   transport::HealthReporter& health_;
   BridgeOptions o_;
-  std::uint32_t ch_pose_ = 0, ch_traj_ = 0, ch_tf_ = 0, ch_tf_cams_ = 0, ch_map_ = 0, ch_health_ = 0, ch_stats_ = 0;
+  std::uint32_t ch_stats_ = 0;
   TimeNs last_aggregate_ns_ = 0, last_stats_ns_ = steady_now_ns();
 
   std::mutex mutex_;  // everything below
+  LiveConverter converter_;
+  std::map<std::string, std::uint32_t> channels_;  // converted topic -> server channel
   std::vector<Camera> cameras_;
   std::optional<msg::RigCalibration> new_calibration_;
-  Trajectory trajectory_;
-  MapCloud map_;
-  bool trajectory_dirty_ = false, map_dirty_ = false;
   std::map<std::string, std::uint64_t> counts_, counts_prev_;
-  std::uint64_t poses_ = 0, last_frame_seq_ = 0;
+  std::uint64_t poses_ = 0;
   std::string last_state_ = "-";
   double last_latency_ms_ = 0, latency_sum_ms_ = 0;
   std::uint64_t latency_n_ = 0;

@@ -1,5 +1,6 @@
 #include "services/live_bridge/foxglove_convert.hpp"
 
+#include <cmath>
 #include <cstring>
 
 #include "common/msg/enum_names.hpp"
@@ -92,6 +93,41 @@ std::string json_schema(std::string_view name) {
   } else if (name == kCompressedImage) {
     s = object_of({{"timestamp", time_schema()}, {"frame_id", str()}, {"data", bytes()}, {"format", str()}},
                   kCompressedImage);
+  } else if (name == kSceneUpdate) {
+    json any_object = obj({{"type", "object"}});
+    json kv = object_of({{"key", str()}, {"value", str()}}, "foxglove.KeyValuePair");
+    json arrow = object_of({{"pose", pose_schema()},
+                            {"shaft_length", num()},
+                            {"shaft_diameter", num()},
+                            {"head_length", num()},
+                            {"head_diameter", num()},
+                            {"color", color_schema()}},
+                           "foxglove.ArrowPrimitive");
+    json text = object_of({{"pose", pose_schema()},
+                           {"billboard", obj({{"type", "boolean"}})},
+                           {"font_size", num()},
+                           {"scale_invariant", obj({{"type", "boolean"}})},
+                           {"color", color_schema()},
+                           {"text", str()}},
+                          "foxglove.TextPrimitive");
+    json entity = object_of({{"timestamp", time_schema()},
+                             {"frame_id", str()},
+                             {"id", str()},
+                             {"lifetime", object_of({{"sec", integer()}, {"nsec", integer()}}, "duration")},
+                             {"frame_locked", obj({{"type", "boolean"}})},
+                             {"metadata", array_of(kv)},
+                             {"arrows", array_of(arrow)},
+                             {"cubes", array_of(any_object)},
+                             {"spheres", array_of(any_object)},
+                             {"cylinders", array_of(any_object)},
+                             {"lines", array_of(any_object)},
+                             {"triangles", array_of(any_object)},
+                             {"texts", array_of(text)},
+                             {"models", array_of(any_object)}},
+                            "foxglove.SceneEntity");
+    json deletion = object_of({{"timestamp", time_schema()}, {"type", integer()}, {"id", str()}},
+                              "foxglove.SceneEntityDeletion");
+    s = object_of({{"deletions", array_of(deletion)}, {"entities", array_of(entity)}}, kSceneUpdate);
   } else if (name == kLiveHealth) {
     s = object_of({{"stamp_ns", integer()},
                    {"service", str()},
@@ -182,6 +218,56 @@ std::string camera_transforms(const msg::RigCalibration& calibration, const std:
   return json{{"transforms", std::move(list)}}.dump();
 }
 
+std::string camera_scene(const msg::RigCalibration& calibration) {
+  const json stamp = time_json(calibration.stamp_ns());
+  json entities = json::array();
+  const double kArrowColour[4] = {1.0, 0.85, 0.1, 1.0}, kWhite[4] = {1, 1, 1, 1};
+  // The arrow's +x onto the camera's optical axis +z: a rotation of -90 deg about y.
+  const json along_z = {{"position", {{"x", 0.0}, {"y", 0.0}, {"z", 0.0}}},
+                        {"orientation", {{"x", 0.0}, {"y", -std::sqrt(0.5)}, {"z", 0.0}, {"w", std::sqrt(0.5)}}}};
+  const json label_at = {{"position", {{"x", 0.0}, {"y", 0.0}, {"z", 0.25}}},
+                         {"orientation", {{"x", 0.0}, {"y", 0.0}, {"z", 0.0}, {"w", 1.0}}}};
+  for (const auto& c : calibration.cameras()) {
+    const std::string name = c.name().to_string();
+    entities.push_back({{"timestamp", stamp},
+                        {"frame_id", name},
+                        {"id", "camera/" + name},
+                        {"lifetime", {{"sec", 0}, {"nsec", 0}}},
+                        {"frame_locked", true},
+                        {"metadata", json::array({{{"key", "model"}, {"value", c.model().to_string()}}})},
+                        {"arrows",
+                         json::array({{{"pose", along_z},
+                                       {"shaft_length", 0.15},
+                                       {"shaft_diameter", 0.01},
+                                       {"head_length", 0.05},
+                                       {"head_diameter", 0.03},
+                                       {"color", color(kArrowColour)}}})},
+                        {"cubes", json::array()},
+                        {"spheres", json::array()},
+                        {"cylinders", json::array()},
+                        {"lines", json::array()},
+                        {"triangles", json::array()},
+                        {"texts", json::array({{{"pose", label_at},
+                                                {"billboard", true},
+                                                {"font_size", 12.0},
+                                                {"scale_invariant", true},
+                                                {"color", color(kWhite)},
+                                                {"text", name}}})},
+                        {"models", json::array()}});
+  }
+  constexpr int kAll = 1;  // foxglove.SceneEntityDeletionType ALL: what an earlier calibration drew
+  return json{{"deletions", json::array({{{"timestamp", stamp}, {"type", kAll}, {"id", ""}}})},
+              {"entities", std::move(entities)}}
+      .dump();
+}
+
+std::string poses_in_frame(std::int64_t stamp_ns, const std::string& world_frame,
+                           const std::vector<msg::Transform>& poses) {
+  json list = json::array();
+  for (const auto& T : poses) list.push_back(pose_json(T));
+  return json{{"timestamp", time_json(stamp_ns)}, {"frame_id", world_frame}, {"poses", std::move(list)}}.dump();
+}
+
 void Trajectory::add(const msg::RigPose& pose) {
   if (!has_usable_pose(pose)) return;
   last_stamp_ns_ = pose.trace().exposure_ns();
@@ -197,9 +283,7 @@ void Trajectory::add(const msg::RigPose& pose) {
 }
 
 std::string Trajectory::poses_in_frame(const std::string& world_frame) const {
-  json poses = json::array();
-  for (const auto& T : poses_) poses.push_back(pose_json(T));
-  return json{{"timestamp", time_json(last_stamp_ns_)}, {"frame_id", world_frame}, {"poses", std::move(poses)}}.dump();
+  return live::poses_in_frame(last_stamp_ns_, world_frame, poses_);
 }
 
 void MapCloud::apply(const msg::MapPoints& m) {

@@ -30,6 +30,7 @@ inline constexpr const char* kFrameTransforms = "foxglove.FrameTransforms";
 inline constexpr const char* kPointCloud = "foxglove.PointCloud";
 inline constexpr const char* kImageAnnotations = "foxglove.ImageAnnotations";
 inline constexpr const char* kCompressedImage = "foxglove.CompressedImage";
+inline constexpr const char* kSceneUpdate = "foxglove.SceneUpdate";
 /// Our own JSON channels for the web page (not Foxglove schemas).
 inline constexpr const char* kLiveHealth = "omnislam.live.Health";
 inline constexpr const char* kLiveStats = "omnislam.live.Stats";
@@ -58,6 +59,16 @@ std::string frame_transform(std::int64_t stamp_ns, const std::string& parent, co
 /// foxglove.FrameTransforms: rig <- camera (T_rig_cam) for every camera of
 /// the calibration, child frame = the camera's name.
 std::string camera_transforms(const msg::RigCalibration& calibration, const std::string& rig_frame);
+
+/// foxglove.SceneUpdate drawing the rig's cameras: per camera an entity in
+/// the camera's frame (frame_locked: it follows live/tf and live/tf/cameras)
+/// with an arrow along the optical axis (+z) and its name; the entities of
+/// an earlier calibration are deleted.
+std::string camera_scene(const msg::RigCalibration& calibration);
+
+/// foxglove.PosesInFrame of `poses` (T_world_body) in `world_frame`, stamp `stamp_ns`.
+std::string poses_in_frame(std::int64_t stamp_ns, const std::string& world_frame,
+                           const std::vector<msg::Transform>& poses);
 
 /// The rig's path: every usable pose, in order. Beyond `max_poses` every
 /// second pose is dropped (the path keeps its shape, the message stays bounded).

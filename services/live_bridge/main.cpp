@@ -11,6 +11,7 @@
 #include "common/core/memory.hpp"
 #include "common/core/cli.hpp"
 #include "common/core/log.hpp"
+#include "common/eval/trajectory_io.hpp"
 #include "common/transport/cli_options.hpp"
 #include "common/transport/health.hpp"
 #include "common/transport/service.hpp"
@@ -64,6 +65,10 @@ int main(int argc, char** argv) {
       ->check(cli::at_least(0))->capture_default_str();
   app.add_option("--aggregate-hz", o.bridge.aggregate_hz, "rate of live/trajectory and live/map (whole path and map each time)")
       ->check(cli::range(0.01, 100))->capture_default_str();
+  std::string ground_truth;
+  app.add_option("--ground-truth", ground_truth,
+                 "reference trajectory (TUM or EuRoC CSV, with time stamps) drawn as live/ground_truth and on the page, "
+                 "start-aligned: put onto the estimate at its first metric pose (\"\" = none)");
   app.add_option("--world-frame", o.bridge.world_frame, "frame id of poses, trajectory and map")->capture_default_str();
   app.add_option("--rig-frame", o.bridge.rig_frame, "frame id of the rig (child of live/tf)")->capture_default_str();
   cli::add_log_level(app, log_level);
@@ -85,6 +90,19 @@ int main(int argc, char** argv) {
     log().error("{}", cfg.message());
     return 2;
   }
+  std::optional<eval::Trajectory> reference;
+  if (!ground_truth.empty()) {
+    auto t = eval::read_trajectory(ground_truth);
+    if (!t) {
+      log().error("--ground-truth: {}", t.message());
+      return 2;
+    }
+    if (t->poses.empty() || !t->has_stamps) {
+      log().error("--ground-truth: {}: {}", ground_truth, t->poses.empty() ? "no poses" : "no time stamps (KITTI without times)");
+      return 2;
+    }
+    reference = std::move(*t);
+  }
   auto server = live::LiveServer::start(o.server, live::web_pages());
   if (!server) {
     log().error("{}", server.message());
@@ -96,6 +114,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   live::Bridge bridge(*shell->participant, **server, *shell->health, o.bridge);
+  if (reference) bridge.set_ground_truth(std::move(*reference));
   if (auto s = bridge.start(); !s) {
     log().error("{}", s.message());
     return 2;

@@ -1,6 +1,7 @@
 // The command-line tools end to end (no DDS): omnislam-convert folder ->
 // MCAP -> folder, omnislam-mcap-info on a complete, a truncated and a
-// foreign file.
+// foreign file, omnislam-convert --foxglove on a complete and a truncated
+// file and on inputs it cannot take.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -103,6 +104,63 @@ TEST(Tools, ConvertRoundTripAndMcapInfoOnCompleteAndTruncatedFiles) {
   auto bad = run({OMNISLAM_CONVERT, (dir / "nothing").string(), (dir / "x.mcap").string()}, (dir / "convert3.log").string());
   EXPECT_EQ(bad.rc, 2);
   EXPECT_NE(bad.out.find((dir / "nothing").string() + ": does not exist"), std::string::npos) << bad.out;
+}
+
+TEST(Tools, ConvertForFoxgloveAddsTheLiveChannelsKeepsEverythingAndNamesWhatItCannotTake) {
+  // (tests/live_view checks the converted channels of a whole pipeline's recording with Foxglove's
+  // own MCAP library; here the tool's own behaviour on a dataset MCAP: calibration and images only.)
+  const fs::path dir = fs::path(::testing::TempDir()) / "omnislam_tools_foxglove";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  omnislam::testing::FolderSpec spec;
+  spec.frames = 6;
+  omnislam::testing::write_euroc_folder(dir / "src", spec);
+  const std::string mcap = (dir / "in.mcap").string(), out = (dir / "fox.mcap").string();
+  ASSERT_EQ(run({OMNISLAM_CONVERT, (dir / "src").string(), mcap}, (dir / "c1.log").string()).rc, 0);
+  // Every image is 50 ms after the last: at --thumbnail-hz 10, every second one.
+  auto fox = run({OMNISLAM_CONVERT, "--foxglove", mcap, out, "--thumbnail-hz", "10"}, (dir / "c2.log").string());
+  ASSERT_EQ(fox.rc, 0) << fox.out;
+  EXPECT_NE(fox.out.find("15 messages copied"), std::string::npos) << fox.out;
+  EXPECT_NE(fox.out.find("live/tf/cameras: 1\n"), std::string::npos) << fox.out;
+  EXPECT_NE(fox.out.find("live/scene: 1\n"), std::string::npos) << fox.out;
+  EXPECT_NE(fox.out.find("live/cam/0/image: 3\n"), std::string::npos) << fox.out;
+  EXPECT_NE(fox.out.find("live/cam/1/image: 3\n"), std::string::npos) << fox.out;
+  auto info = run({OMNISLAM_MCAP_INFO, out, "--verify"}, (dir / "i1.log").string());
+  ASSERT_EQ(info.rc, 0) << info.out;
+  EXPECT_EQ(info.out.find("warning"), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("messages:    23"), std::string::npos) << info.out;  // 15 + 2 (cameras, scene) + 2 x 3
+  EXPECT_NE(info.out.find("attachments: 2"), std::string::npos) << info.out;   // rig.yaml, camchain.yaml kept
+  EXPECT_TRUE(std::regex_search(info.out, std::regex("live/cam/1/image +foxglove.CompressedImage \\(jsonschema\\) +3 ")))
+      << info.out;
+  EXPECT_TRUE(std::regex_search(info.out, std::regex("omnislam/cam/1/image +omnislam::msg::Image \\(omgidl\\) +6 ")))
+      << info.out;
+
+  // A recording cut short: what is complete is converted, the cut is named; the output is whole.
+  auto bytes = omnislam::testing::file_bytes(mcap);
+  const std::string cut = (dir / "cut.mcap").string();
+  std::ofstream(cut, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), bytes.size() / 2);
+  auto part = run({OMNISLAM_CONVERT, "--foxglove", cut, (dir / "cut_fox.mcap").string()}, (dir / "c3.log").string());
+  ASSERT_EQ(part.rc, 0) << part.out;
+  EXPECT_NE(part.out.find("warning: " + cut), std::string::npos) << part.out;
+  EXPECT_EQ(run({OMNISLAM_MCAP_INFO, (dir / "cut_fox.mcap").string(), "--verify"}, (dir / "i2.log").string()).rc, 0);
+
+  // Inputs it cannot take: exit 2, the input named, no output left behind.
+  auto folder = run({OMNISLAM_CONVERT, "--foxglove", (dir / "src").string(), (dir / "x.mcap").string()},
+                    (dir / "c4.log").string());
+  EXPECT_EQ(folder.rc, 2);
+  EXPECT_NE(folder.out.find((dir / "src").string() + " is not an MCAP file"), std::string::npos) << folder.out;
+  auto foreign = run({OMNISLAM_CONVERT, "--foxglove", (dir / "src" / "rig.yaml").string(), (dir / "y.mcap").string()},
+                     (dir / "c5.log").string());
+  EXPECT_EQ(foreign.rc, 1);
+  EXPECT_NE(foreign.out.find("rig.yaml"), std::string::npos) << foreign.out;
+  EXPECT_NE(foreign.out.find("not an MCAP file"), std::string::npos) << foreign.out;
+  auto to_folder = run({OMNISLAM_CONVERT, "--foxglove", mcap, (dir / "folder").string()}, (dir / "c6.log").string());
+  EXPECT_EQ(to_folder.rc, 2);
+  EXPECT_NE(to_folder.out.find("must be an MCAP file"), std::string::npos) << to_folder.out;
+  auto no_mode = run({OMNISLAM_CONVERT, mcap, (dir / "z.mcap").string(), "--thumbnail-hz", "1"}, (dir / "c7.log").string());
+  EXPECT_NE(no_mode.rc, 0);
+  EXPECT_NE(no_mode.out.find("--thumbnail-hz requires --foxglove"), std::string::npos) << no_mode.out;
+  for (const char* f : {"x.mcap", "y.mcap", "folder", "z.mcap"}) EXPECT_FALSE(fs::exists(dir / f)) << f;
 }
 
 TEST(Tools, ConvertToRawPixelsIntoTheInputFolderAttachesNotItself) {

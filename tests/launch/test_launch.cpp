@@ -399,6 +399,39 @@ TEST(LaunchTool, DryRunPrintsTheExpandedCommandsAndBadFilesFailWithTheirName) {
   fs::remove_all(dir);
 }
 
+TEST(LaunchTool, TheDeployLaunchFilesRunTheLiveViewOnlyWhenAsked) {
+  const fs::path dir = temp_dir("live");
+  for (const char* file : {"pipeline.yaml", "realtime.yaml"}) {
+    auto dry = [&](std::vector<std::string> extra) {
+      std::vector<std::string> argv = {OMNISLAM_LAUNCH_EXE, std::string(OMNISLAM_DEPLOY_DIR) + "/launch/" + file,
+                                       "--cameras", "2", "--no-lidar", "--set", "dataset=d", "--set", "recording=r",
+                                       "--dry-run"};
+      argv.insert(argv.end(), extra.begin(), extra.end());
+      Child c(argv, {}, (dir / "out.txt").string());
+      EXPECT_EQ(c.wait(20s), 0) << file << ": " << c.output();
+      return c.output();
+    };
+    const std::string plain = dry({});
+    EXPECT_NE(plain.find("replayer: omnislam-sensor-replayer"), std::string::npos) << file << ": " << plain;
+    EXPECT_EQ(plain.find("live_bridge"), std::string::npos) << file << ": " << plain;
+    const std::string live = dry({"--set", "live_view=true"});
+    EXPECT_NE(live.find("live_bridge: omnislam-live-bridge --port 8765 --bind 127.0.0.1 --ground-truth \n"),
+              std::string::npos)
+        << file << ": " << live;  // an empty --ground-truth: none
+    const std::string other = dry({"--set", "live_view=true", "--set", "live_port=0", "--set", "live_bind=0.0.0.0",
+                                   "--set", "live_ground_truth=/data/gt.txt"});
+    EXPECT_NE(other.find("live_bridge: omnislam-live-bridge --port 0 --bind 0.0.0.0 --ground-truth /data/gt.txt\n"),
+              std::string::npos)
+        << file << ": " << other;
+    Child bad({OMNISLAM_LAUNCH_EXE, std::string(OMNISLAM_DEPLOY_DIR) + "/launch/" + file, "--cameras", "2",
+               "--set", "dataset=d", "--set", "recording=r", "--set", "live_view=maybe", "--dry-run"},
+              {}, (dir / "bad.txt").string());
+    EXPECT_EQ(bad.wait(20s), 2) << bad.output();
+    EXPECT_NE(bad.output().find("maybe"), std::string::npos) << bad.output();
+  }
+  fs::remove_all(dir);
+}
+
 // The launcher's transport options are the whole system's: --config
 // replaces the launch file's transport_config for every service, --dds and
 // --domain reach them as OMNISLAM_DDS / OMNISLAM_DOMAIN_ID; a launch file

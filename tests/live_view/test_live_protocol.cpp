@@ -16,8 +16,12 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "common/msg/cdr.hpp"
+#include "common/msg/rig_calibration.hpp"
+
 #include "services/live_bridge/foxglove_convert.hpp"
 #include "services/live_bridge/foxglove_protocol.hpp"
+#include "services/live_bridge/live_converter.hpp"
 #include "services/live_bridge/send_queue.hpp"
 #include "services/live_bridge/thumbnail.hpp"
 
@@ -316,6 +320,7 @@ TEST(FoxgloveConvert, AdvertisedJsonSchemasDeclareEveryFieldSent) {
       {kPointCloud, map.point_cloud("world")},
       {kImageAnnotations, image_annotations(sel, 0, 1.0)},
       {kCompressedImage, compressed_image(1, "cam0", "jpeg", jpg)},
+      {kSceneUpdate, camera_scene(cal)},
   };
   for (const auto& [name, text] : cases) {
     const std::string schema_text = json_schema(name);
@@ -404,6 +409,200 @@ TEST(Thumbnail, CompressedImagesPassThroughAndBadImagesGetAnError) {
   auto n = make_thumbnail(narrow, 32);
   ASSERT_FALSE(n.ok());
   EXPECT_NE(n.message().find("step 10"), std::string::npos) << n.message();
+}
+
+// ---------------------------------------------------------------- live converter
+
+std::map<std::string, json> by_topic(const std::vector<LiveMessage>& ms) {
+  std::map<std::string, json> out;
+  for (const auto& m : ms) out[m.topic] = json::parse(m.payload);
+  return out;
+}
+
+TEST(LiveConverter, FollowsTheCalibrationTheRunAndTheMapAndSendsAggregatesOnlyWhenChanged) {
+  LiveConverter c({320, "world", "rig"});
+  // Before a calibration: no camera, so no overlay.
+  msg::SelectedFeatures sel;
+  msg::Observation o;
+  o.camera_index(0);
+  o.u(100);
+  o.v(50);
+  sel.observations({o});
+  EXPECT_TRUE(c.on_selected(sel).empty());
+  msg::RigCalibration cal;
+  msg::CameraCalibration wide, small;
+  wide.name("front");
+  wide.width(1616);  // -> thumbnails 1/6 (1616 / 320 rounded up)
+  small.name("top");
+  small.width(300);  // narrower than the thumbnails: scale 1
+  cal.cameras({wide, small});
+  const auto tf = by_topic(c.on_calibration(cal));
+  ASSERT_TRUE(tf.count("live/tf/cameras"));
+  EXPECT_EQ(tf.at("live/tf/cameras")["transforms"][1]["child_frame_id"], "top");
+  ASSERT_EQ(c.cameras(), 2u);
+  EXPECT_EQ(c.camera_name(1), "top");
+  const auto feats = by_topic(c.on_selected(sel));
+  ASSERT_EQ(feats.size(), 2u);
+  EXPECT_DOUBLE_EQ(feats.at("live/cam/0/features")["points"][0]["points"][0]["x"].get<double>(), 100.5 / 6);
+  EXPECT_TRUE(feats.at("live/cam/1/features")["points"][0]["points"].empty());
+
+  // Poses: usable ones give live/pose and live/tf; the trajectory is sent once per change.
+  EXPECT_TRUE(c.aggregates().empty());
+  EXPECT_TRUE(c.on_pose(pose(1, 0, 0, msg::TRACKING_INITIALISING)).empty());
+  EXPECT_TRUE(c.aggregates().empty()) << "an unusable pose changes no path";
+  auto p1 = pose(2, 1, 2);
+  p1.trace().frame_seq(5);
+  const auto out = by_topic(c.on_pose(p1));
+  EXPECT_EQ(out.size(), 2u);
+  EXPECT_EQ(out.at("live/pose")["pose"]["position"]["y"].get<double>(), 2.0);
+  EXPECT_EQ(out.at("live/tf")["child_frame_id"], "rig");
+  auto agg = by_topic(c.aggregates());
+  ASSERT_EQ(agg.size(), 1u);
+  EXPECT_EQ(agg.at("live/trajectory")["poses"].size(), 1u);
+  EXPECT_TRUE(c.aggregates().empty());
+  auto p2 = pose(3, 2, 2);
+  p2.trace().frame_seq(6);
+  c.on_pose(p2);
+  EXPECT_EQ(by_topic(c.aggregates()).at("live/trajectory")["poses"].size(), 2u);
+  auto again = pose(4, 9, 9);
+  again.trace().frame_seq(0);  // the replay restarted: a new path
+  c.on_pose(again);
+  EXPECT_EQ(c.trajectory_poses(), 1u);
+  EXPECT_EQ(by_topic(c.aggregates()).at("live/trajectory")["poses"][0]["position"]["x"].get<double>(), 9.0);
+
+  // The map: snapshot, then a delta; sent by aggregates().
+  msg::MapPoints snap;
+  snap.full_snapshot(true);
+  snap.points({map_point(1, 0, 0, 0, true), map_point(2, 1, 0, 0, false)});
+  c.on_map(snap);
+  msg::MapPoints delta;
+  delta.removed_ids({1});
+  delta.points({map_point(3, 0, 1, 0, false)});
+  c.on_map(delta);
+  agg = by_topic(c.aggregates());
+  ASSERT_TRUE(agg.count("live/map"));
+  EXPECT_EQ(unbase64(agg.at("live/map")["data"].get<std::string>()).size(), 2u * 16u);
+  EXPECT_EQ(c.map_points(), 2u);
+  EXPECT_TRUE(c.aggregates().empty());
+
+  // Thumbnails set the overlay scale; a camera the calibration does not name is an error.
+  msg::Image im;
+  im.encoding("mono8");
+  im.width(1616);
+  im.height(12);
+  im.step(1616);
+  im.data(std::vector<std::uint8_t>(1616 * 12, 90));
+  auto t = c.thumbnail(0, im);
+  ASSERT_TRUE(t.ok()) << t.message();
+  EXPECT_EQ(t->topic, "live/cam/0/image");
+  EXPECT_EQ(json::parse(t->payload)["frame_id"], "front");
+  EXPECT_FALSE(c.thumbnail(2, im).ok());
+  EXPECT_NE(c.thumbnail(2, im).message().find("camera 2"), std::string::npos);
+}
+
+TEST(LiveConverter, TheGroundTruthIsPutOntoTheEstimateAtItsFirstMetricPoseAndTheErrorFollows) {
+  // Reference: 50 poses 10 ms apart along a curve. The estimate's world is the
+  // reference's moved by A (a yaw of 90 deg and a shift), so every estimate
+  // pose is A * G(t): the converted ground truth must be A * G for every pose.
+  Eigen::Isometry3d A = Eigen::Isometry3d::Identity();
+  A.linear() = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  A.translation() = Eigen::Vector3d(3, -1, 0.5);
+  eval::Trajectory ref;
+  ref.has_stamps = true;
+  for (int i = 0; i < 50; ++i) {
+    eval::StampedPose g;
+    g.stamp = 1'000'000'000 + i * 10'000'000LL;
+    g.T_world_body.linear() = Eigen::AngleAxisd(0.02 * i, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    g.T_world_body.translation() = Eigen::Vector3d(0.1 * i, 0.01 * i * i, 0);
+    ref.poses.push_back(g);
+  }
+  LiveConverter c;
+  c.set_ground_truth(ref, 20);  // at most 20 of the 50 poses sent: every 3rd
+  auto estimate = [&](int i, msg::TrackingState st, double off_x = 0) {
+    Eigen::Isometry3d E = A * ref.poses[i].T_world_body;
+    E.translation().x() += off_x;
+    msg::RigPose p;
+    p.trace().exposure_ns(ref.poses[i].stamp + 2'000'000);  // 2 ms off: within the 5 ms tolerance
+    p.trace().frame_seq(static_cast<std::uint64_t>(i));
+    p.T_world_rig(msg::to_msg(E));
+    p.state(st);
+    return p;
+  };
+  EXPECT_EQ(by_topic(c.on_pose(estimate(1, msg::TRACKING_UP_TO_SCALE))).count("live/ground_truth"), 0u)
+      << "no alignment on an up-to-scale pose";
+  EXPECT_FALSE(c.pose_error_m());
+  const auto out = by_topic(c.on_pose(estimate(4, msg::TRACKING_METRIC)));
+  ASSERT_EQ(out.count("live/ground_truth"), 1u);
+  const json& gt = out.at("live/ground_truth");
+  EXPECT_EQ(gt["frame_id"], "world");
+  ASSERT_EQ(gt["poses"].size(), 17u);  // 0, 3, ..., 48
+  double worst = 0;
+  for (std::size_t k = 0; k < gt["poses"].size(); ++k) {
+    const Eigen::Isometry3d E = A * ref.poses[3 * k].T_world_body;
+    const json& p = gt["poses"][k];
+    const Eigen::Vector3d t(p["position"]["x"].get<double>(), p["position"]["y"].get<double>(),
+                            p["position"]["z"].get<double>());
+    const Eigen::Quaterniond q(p["orientation"]["w"].get<double>(), p["orientation"]["x"].get<double>(),
+                               p["orientation"]["y"].get<double>(), p["orientation"]["z"].get<double>());
+    worst = std::max({worst, (t - E.translation()).norm(), q.angularDistance(Eigen::Quaterniond(E.linear()))});
+  }
+  EXPECT_LT(worst, 1e-12);
+  ASSERT_TRUE(c.pose_error_m());
+  EXPECT_LT(*c.pose_error_m(), 1e-12);
+  // Later poses: the error is the drift from the alignment; the ground truth is not sent again.
+  EXPECT_EQ(by_topic(c.on_pose(estimate(10, msg::TRACKING_METRIC, 0.25))).count("live/ground_truth"), 0u);
+  EXPECT_NEAR(*c.pose_error_m(), 0.25, 1e-12);
+  // A new run (the frame counter goes back) aligns again.
+  EXPECT_EQ(by_topic(c.on_pose(estimate(0, msg::TRACKING_METRIC))).count("live/ground_truth"), 1u);
+  // A pose with no reference within 5 ms (past the reference's end): no error for it.
+  auto far = estimate(49, msg::TRACKING_METRIC, 9);
+  far.trace().exposure_ns(ref.poses[49].stamp + 6'000'000);
+  c.on_pose(far);
+  EXPECT_LT(*c.pose_error_m(), 1e-12);
+}
+
+TEST(LiveConverter, TheCalibrationDrawsOneArrowAndLabelPerCameraInItsOwnFrame) {
+  LiveConverter c;
+  msg::RigCalibration cal;
+  cal.stamp_ns(5);
+  msg::CameraCalibration a, b;
+  a.name("cam0");
+  a.model("pinhole-radtan");
+  b.name("cam1");
+  b.model("equisolid");
+  cal.cameras({a, b});
+  const auto out = by_topic(c.on_calibration(cal));
+  ASSERT_EQ(out.count("live/scene"), 1u);
+  const json& scene = out.at("live/scene");
+  ASSERT_EQ(scene["entities"].size(), 2u);
+  EXPECT_EQ(scene["deletions"][0]["type"], 1);  // ALL: what an earlier calibration drew
+  const json& e = scene["entities"][1];
+  EXPECT_EQ(e["frame_id"], "cam1");
+  EXPECT_EQ(e["id"], "camera/cam1");
+  EXPECT_TRUE(e["frame_locked"].get<bool>());
+  EXPECT_EQ(e["texts"][0]["text"], "cam1");
+  EXPECT_EQ(e["metadata"][0]["value"], "equisolid");
+  // The arrow's +x (Foxglove's arrow direction) onto the camera's optical axis +z.
+  const json& q = e["arrows"][0]["pose"]["orientation"];
+  const Eigen::Quaterniond r(q["w"].get<double>(), q["x"].get<double>(), q["y"].get<double>(), q["z"].get<double>());
+  EXPECT_LT((r * Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitZ()).norm(), 1e-12);
+  EXPECT_EQ(json::parse(json_schema(kSceneUpdate))["title"], kSceneUpdate);
+}
+
+TEST(LiveConverter, ConvertDecodesByTypeAndNamesTheTopicOfBytesThatDoNotDecode) {
+  LiveConverter c;
+  auto bytes = msg::encode(pose(7, 1, 1));
+  ASSERT_TRUE(bytes.ok());
+  auto out = c.convert("omnislam/rig/pose", msg::type_name_v<msg::RigPose>, *bytes);
+  ASSERT_TRUE(out.ok()) << out.message();
+  EXPECT_EQ(by_topic(*out).count("live/pose"), 1u);
+  const std::vector<std::uint8_t> junk = {1, 2, 3};
+  auto bad = c.convert("omnislam/rig/pose", msg::type_name_v<msg::RigPose>, junk);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.message().find("omnislam/rig/pose"), std::string::npos) << bad.message();
+  auto other = c.convert("omnislam/rig/keyframe", msg::type_name_v<msg::Keyframe>, junk);
+  ASSERT_TRUE(other.ok());
+  EXPECT_TRUE(other->empty()) << "types the live view does not convert give nothing";
 }
 
 // ---------------------------------------------------------------- send queue

@@ -198,8 +198,7 @@ int main(int argc, char** argv) {
     if (ground_truth.empty() && !dataset.empty()) ground_truth = launch::ProgressWatch::default_ground_truth(dataset);
     std::optional<eval::Trajectory> gt;
     if (!ground_truth.empty()) {
-      auto f = eval::detect_format(ground_truth);
-      auto t = f ? eval::read_trajectory(ground_truth, *f) : Result<eval::Trajectory>(f.error());
+      auto t = eval::read_trajectory(ground_truth);
       if (!t) supervisor.say("no pose error on the progress line: " + t.message());
       else gt = std::move(*t);
     }

@@ -20,6 +20,7 @@ Result<std::unique_ptr<ProgressWatch>> ProgressWatch::create(transport::Particip
   std::unique_ptr<ProgressWatch> w(new ProgressWatch());
   w->total_ = total_frames;
   w->gt_ = std::move(ground_truth);
+  if (w->gt_ && !w->gt_->poses.empty()) w->alignment_.emplace(*w->gt_);
   auto* self = w.get();
   typename transport::Subscriber<msg::RigPose>::Options o;
   o.queue_capacity = 1;
@@ -34,16 +35,11 @@ void ProgressWatch::on_pose(msg::RigPose&& p) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (poses_ == 0) first_ns_ = steady_now_ns();
   ++poses_;
-  if (gt_ && !gt_->poses.empty()) {
+  if (alignment_) {
     auto T = msg::from_msg(p.T_world_rig(), topics::kRigPose);
-    const TimeNs t = p.trace().exposure_ns();
-    auto it = std::lower_bound(gt_->poses.begin(), gt_->poses.end(), t,
-                               [](const eval::StampedPose& g, TimeNs s) { return g.stamp < s; });
     const bool tracking = p.state() == msg::TRACKING_METRIC || p.state() == msg::TRACKING_RELOCALISED;
-    if (T && it != gt_->poses.end() && std::llabs(it->stamp - t) <= 5'000'000 && tracking) {
-      if (!T_ref_est_) T_ref_est_ = it->T_world_body * T->inverse();
-      error_m_ = ((*T_ref_est_ * *T).translation() - it->T_world_body.translation()).norm();
-    }
+    if (T && tracking)
+      if (auto e = alignment_->add(p.trace().exposure_ns(), *T)) error_m_ = e;
   }
   last_ = std::move(p);
 }

@@ -14,6 +14,7 @@
 
 #include <Eigen/Geometry>
 
+#include "common/eval/start_alignment.hpp"
 #include "common/eval/trajectory.hpp"
 #include "common/transport/typed.hpp"
 
@@ -45,7 +46,7 @@ class ProgressWatch {
   std::unique_ptr<transport::Subscriber<msg::RigPose>> sub_;
   std::uint64_t poses_ = 0;
   std::optional<msg::RigPose> last_;
-  std::optional<Eigen::Isometry3d> T_ref_est_;  // start alignment
+  std::optional<eval::StartAlignment> alignment_;  // of gt_ (which it refers to)
   std::optional<double> error_m_;
   std::int64_t first_ns_ = 0, last_line_ns_ = 0;
   std::uint64_t last_line_poses_ = 0;

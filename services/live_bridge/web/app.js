@@ -8,6 +8,7 @@ const live = (window.omnislamLive = {
   messages: 0,
   trajectoryPoses: 0,
   trajectoryDraws: 0,
+  groundTruthPoses: 0,
   mapPoints: 0,
   poses: 0,
   cameraImages: {},
@@ -20,10 +21,10 @@ const $ = (id) => document.getElementById(id);
 const channels = new Map(); // channel id -> channel
 const bySubscription = new Map(); // subscription id -> topic
 let nextSubscription = 1;
-const state = { trajectory: [], pose: null, map: null, health: new Map(), cameras: new Map() };
+const state = { trajectory: [], groundTruth: [], pose: null, map: null, health: new Map(), cameras: new Map() };
 
 function wanted(topic) {
-  return /^live\/(pose|trajectory|map|health|stats|cam\/\d+\/(image|features))$/.test(topic);
+  return /^live\/(pose|trajectory|ground_truth|map|health|stats|cam\/\d+\/(image|features))$/.test(topic);
 }
 
 function connect() {
@@ -80,6 +81,11 @@ function onMessage(topic, m) {
     state.trajectory = m.poses;
     live.trajectoryPoses = m.poses.length;
     drawTop();
+  } else if (topic === "live/ground_truth") {
+    state.groundTruth = m.poses;
+    live.groundTruthPoses = m.poses.length;
+    $("gt-legend").style.display = "";
+    drawTop();
   } else if (topic === "live/map") {
     state.map = decodeCloud(m);
     live.mapPoints = state.map.length / 4;
@@ -130,6 +136,8 @@ function drawTop() {
   g.fillStyle = "#101214";
   g.fillRect(0, 0, w, h);
   const pts = state.trajectory.map((p) => [p.position.x, p.position.y]);
+  // The ground truth is fitted only where the run has been: the whole
+  // reference would shrink a run that has just started to a dot.
   if (state.pose) pts.push([state.pose.position.x, state.pose.position.y]);
   // Fit the trajectory and the central 90 % of the map points (a few far
   // points would otherwise shrink the path to a dot).
@@ -169,6 +177,16 @@ function drawTop() {
   g.beginPath();
   state.trajectory.forEach((p, i) => (i ? g.lineTo : g.moveTo).call(g, X(p.position.x), Y(p.position.y)));
   g.stroke();
+  // Over the trajectory, dashed: an accurate run would otherwise hide it.
+  if (state.groundTruth.length) {
+    g.strokeStyle = "#e040fb";
+    g.lineWidth = 2.5;
+    g.setLineDash([6, 4]);
+    g.beginPath();
+    state.groundTruth.forEach((p, i) => (i ? g.lineTo : g.moveTo).call(g, X(p.position.x), Y(p.position.y)));
+    g.stroke();
+    g.setLineDash([]);
+  }
   if (state.pose) {
     const q = state.pose.orientation;
     const yaw = Math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z));
@@ -276,6 +294,10 @@ function drawStats(m) {
   $("poses").textContent = m.poses;
   $("clients").textContent = m.clients;
   $("dropped").textContent = m.dropped;
+  if (m.pose_error_m !== null && m.pose_error_m !== undefined) {
+    $("error-box").style.display = "";
+    $("pose-error").textContent = m.pose_error_m.toFixed(3);
+  }
   $("stages").textContent =
     "last pose, ms after the first stage: " + m.last_pose_stages_ms.map((s) => `${s.stage} ${s.ms.toFixed(1)}`).join(" · ");
   $("topics").innerHTML = "";

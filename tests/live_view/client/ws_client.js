@@ -45,7 +45,7 @@ const out = {
 };
 const readers = new Map(); // channel id -> MessageReader
 const subs = new Map(); // subscription id -> channel
-const needConverted = ["live/pose", "live/trajectory", "live/tf", "live/tf/cameras", "live/map", "live/health",
+const needConverted = ["live/pose", "live/trajectory", "live/tf", "live/tf/cameras", "live/scene", "live/map", "live/health",
   "live/stats", "live/cam/0/image", "live/cam/0/features"];
 let unsubscribedAt = 0;
 let unsubscribeSub = null;
