@@ -129,7 +129,6 @@ void Bridge::convert(const std::string& topic, const std::string& type, const tr
   // The camera channels are added on the main loop (on_calibration), before
   // any of their messages can be sent.
   Result<std::vector<LiveMessage>> out = std::vector<LiveMessage>{};
-  std::optional<msg::RigCalibration> cal;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (type == msg::type_name_v<msg::RigCalibration>) {
