@@ -669,6 +669,10 @@ Traffic lagging_client(Queue& q, int frames, int reads, std::uint64_t seed) {
     s = s * 6364136223846793005ull + 1442695040888963407ull;
     return n + (s >> 33) % (n / 4 + 1);
   };
+  auto uniform = [&](std::size_t lo, std::size_t hi) {
+    s = s * 6364136223846793005ull + 1442695040888963407ull;
+    return lo + (s >> 33) % (hi - lo + 1);
+  };
   Traffic t;
   auto pop = [&] {
     if (q.empty()) return;
@@ -690,11 +694,12 @@ Traffic lagging_client(Queue& q, int frames, int reads, std::uint64_t seed) {
     if (f % 5 == 0) burst.push_back(binary(kMap, jitter(200000), f)), ++t.maps_sent, t.last_map_sent = f;
     if (f % 6 == 0) burst.push_back(binary(kStats, jitter(1500), f));
     ++t.poses_sent;
-    // `reads` reads spread over the burst.
+    // About `reads` reads (+-50 %, a client's pace varies) spread over the burst.
     const std::size_t n = burst.size();
+    const std::size_t k = uniform(static_cast<std::size_t>(reads) / 2, static_cast<std::size_t>(reads) * 3 / 2);
     for (std::size_t i = 0; i < n; ++i) {
       t.dropped += q.push(std::move(burst[i]));
-      for (std::size_t r = i * reads / n; r < (i + 1) * reads / n; ++r) pop();
+      for (std::size_t r = i * k / n; r < (i + 1) * k / n; ++r) pop();
     }
   }
   while (!q.empty()) pop();
@@ -727,7 +732,7 @@ struct DropOldestQueue {
 
 TEST(SendQueue, ALaggingClientOfTheLiveViewLosesImagesButNoPoseAndNotTheNewestMap) {
   // 60 frames = 10 s at the reference rig's 6 Hz; the test's queue of 32 messages and the default 256;
-  // the client reading half and a quarter of what arrives.
+  // the client reading about half and a quarter of what arrives (its pace varies per frame, by seed).
   for (const std::uint64_t seed : {1u, 2u, 3u}) {
     for (const std::size_t queue_messages : {32u, 256u}) {
       for (const int reads : {14, 7}) {
@@ -744,6 +749,11 @@ TEST(SendQueue, ALaggingClientOfTheLiveViewLosesImagesButNoPoseAndNotTheNewestMa
         // when a newer one is queued behind it, and the last one arrives.
         EXPECT_GE(t.maps_received, 1u);
         EXPECT_EQ(t.last_map_received, t.last_map_sent);
+        std::printf("seed %llu queue %3zu reads %2d/frame: poses %zu/%zu (drop-oldest %zu/%zu), maps %zu/%zu (%zu/%zu), "
+                    "dropped %zu (%zu)\n",
+                    static_cast<unsigned long long>(seed), queue_messages, reads, t.poses_received, t.poses_sent,
+                    ref.poses_received, ref.poses_sent, t.maps_received, t.maps_sent, ref.maps_received, ref.maps_sent,
+                    t.dropped, ref.dropped);
       }
     }
   }
