@@ -9,6 +9,7 @@ const live = (window.omnislamLive = {
   trajectoryPoses: 0,
   trajectoryDraws: 0,
   groundTruthPoses: 0,
+  poseErrorM: null,
   mapPoints: 0,
   poses: 0,
   cameraImages: {},
@@ -297,6 +298,7 @@ function drawStats(m) {
   if (m.pose_error_m !== null && m.pose_error_m !== undefined) {
     $("error-box").style.display = "";
     $("pose-error").textContent = m.pose_error_m.toFixed(3);
+    live.poseErrorM = m.pose_error_m;
   }
   $("stages").textContent =
     "last pose, ms after the first stage: " + m.last_pose_stages_ms.map((s) => `${s.stage} ${s.ms.toFixed(1)}`).join(" · ");

@@ -6,7 +6,8 @@
 // Passes when, between two samples of the page's counters (window.omnislamLive),
 // the trajectory grew, every camera panel drew a new thumbnail and overlay,
 // and the top view has trajectory-coloured pixels (and, with --ground-truth,
-// the ground truth arrived and has pixels of its colour); saves a screenshot.
+// the ground truth arrived, has pixels of its colour and the pose error is
+// shown); saves a screenshot.
 "use strict";
 
 const fs = require("fs");
@@ -48,7 +49,7 @@ const expectGroundTruth = rest.includes("--ground-truth");
     const s = await sample();
     samples.push({ t: Date.now(), ...s });
     if (!first && ready(s)) first = s;
-    else if (first && s.trajectoryPoses > first.trajectoryPoses &&
+    else if (first && s.trajectoryPoses > first.trajectoryPoses && (!expectGroundTruth || s.poseErrorM !== null) &&
              [...Array(cameras).keys()].every((i) => s.cameraImages[i] > first.cameraImages[i] &&
                                                      s.cameraOverlays[i] > first.cameraOverlays[i])) {
       second = s;
