@@ -10,7 +10,8 @@ add_library(omnislam_dataset STATIC
   mcap_dataset.cpp
   contract_mcap.cpp
   convert.cpp
-  prefetch.cpp)
+  prefetch.cpp
+  dropout.cpp)
 add_library(omnislam::dataset ALIAS omnislam_dataset)
 target_include_directories(omnislam_dataset PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(omnislam_dataset

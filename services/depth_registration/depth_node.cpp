@@ -123,10 +123,23 @@ msg::DepthSet DepthNode::answer(const msg::FeatureSet& m) {
     ok += x.status == DepthStatus::kOk;
     stale += x.status == DepthStatus::kStaleScan;
   }
+  // A silent LiDAR is said once when it goes and once when it is back (it
+  // was one warning per camera per frame: 594 lines for a 10 s outage).
   if (stale > 0) {
     sink_.count("stale_scans", 1);
-    sink_.warn(fmt::format("{}: frame {} (exposure {} ns): no scan within {} ms", topics::camera_features(m.camera_index()),
-                           m.trace().frame_seq(), m.trace().exposure_ns(), options_.depth.max_scan_age_ns / 1'000'000));
+    if (!stale_since_frame_) {
+      stale_since_frame_ = m.trace().frame_seq();
+      sink_.warn(fmt::format("{}: frame {} (exposure {} ns): no scan within {} ms: the LiDAR is silent, features go "
+                             "without depth (the map keeps the metric scale); counted in stale_scans, said again "
+                             "when scans are back",
+                             topics::camera_features(m.camera_index()), m.trace().frame_seq(), m.trace().exposure_ns(),
+                             options_.depth.max_scan_age_ns / 1'000'000));
+    }
+  } else if (stale_since_frame_ && res && d.scan_stamp_ns != 0) {
+    sink_.warn(fmt::format("{}: frame {} (exposure {} ns): scans are back (silent since frame {})",
+                           topics::camera_features(m.camera_index()), m.trace().frame_seq(), m.trace().exposure_ns(),
+                           *stale_since_frame_));
+    stale_since_frame_.reset();
   }
   if (res && d.scan_stamp_ns != 0 && !d.motion_compensated && registrar_->has_poses()) {
     // Poses arrive but do not reach the sweep or the exposure: the scan is

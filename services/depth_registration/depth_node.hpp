@@ -86,6 +86,7 @@ class DepthNode {
   std::deque<Pending> pending_;
   std::optional<TimeNs> latest_pose_ns_;   ///< exposure of the newest pose seen
   std::deque<TimeNs> answered_;            ///< exposures answered lately (ascending, a few)
+  std::optional<std::uint64_t> stale_since_frame_;  ///< the LiDAR silent (no scan within max_scan_age_ns) since this frame
   bool warned_not_deskewed_ = false;       ///< the depth_sets_not_deskewed warning was given
 };
 

@@ -164,6 +164,11 @@ Result<RunResult> run_dataset(const std::string& input, const PipelineOptions& o
   };
   auto reader = dataset::open_dataset(input, dopt);
   if (!reader) return reader.error();
+  auto dropout_counts = std::make_shared<dataset::DropoutCounts>();
+  if (!run.dropouts.empty()) {
+    reader = dataset::with_dropouts(std::move(*reader), run.dropouts, dopt, dropout_counts);
+    if (!reader) return reader.error();
+  }
   // Images decoded ahead in worker threads (the same bytes as decoding here).
   auto prefetch = dataset::PrefetchReader::create(std::move(*reader), replay::wire_prefetch_options(options.image_encoding));
   if (!prefetch) return prefetch.error();
@@ -247,6 +252,8 @@ Result<RunResult> run_dataset(const std::string& input, const PipelineOptions& o
     }
   }
   if (auto s = close_frame(); !s) return s.error();
+  prefetch->reset();  // the reader thread is done with the counts
+  result.dropouts = *dropout_counts;
   if (const estimation::PanoramicOdometry* odo = (*pipe)->optimiser().odometry();
       odo && odo->extrinsics_refiner().enabled())
     result.extrinsics_refinement = odo->extrinsics_refiner().summary();

@@ -26,6 +26,7 @@
 #include "common/camera/rig.hpp"
 #include "common/core/node_sink.hpp"
 #include "common/core/result.hpp"
+#include "common/dataset/dropout.hpp"
 #include "common/msg/messages.hpp"
 #include "fusion/tracking/tracker_config.hpp"
 #include "services/budget_manager/budget_node.hpp"
@@ -107,6 +108,9 @@ struct RunOptions {
   std::function<void(const FrameResult&)> on_frame;
   /// Dataset warnings (default: logged).
   std::function<void(const std::string&)> on_warning;
+  /// Sensor dropouts injected as the data is read (common/dataset/dropout.hpp;
+  /// times from the first stamp of the data, before --start applies).
+  std::vector<dataset::DropoutSpec> dropouts;
 };
 
 struct RunResult {
@@ -120,6 +124,8 @@ struct RunResult {
   /// The extrinsics refinement at the end (ExtrinsicsRefiner::summary());
   /// empty when it is off.
   std::string extrinsics_refinement;
+  /// What RunOptions::dropouts withheld or blacked out.
+  dataset::DropoutCounts dropouts;
 };
 
 /// Reads a dataset (EuRoC/KITTI folder or MCAP, dataset::open_dataset) and

@@ -74,10 +74,24 @@ std::optional<msg::FeatureSet> TrackerNode::on_image(const msg::Image& image) {
     set("features_live", frame->num_candidates);
     set("last_total_us", static_cast<std::uint64_t>(frame->timings.total_ms * 1000));
     last_frame_ = std::move(*frame);
+    if (bad_run_ > 0)
+      sink_.warn(fmt::format("{}: images usable again after {} bad ones in a row", what, bad_run_));
+    bad_run_ = 0;
+    bad_kind_.clear();
   }
   if (!input) {
     add("bad_images");
-    sink_.warn(input.message());
+    // A run of bad images for one reason (a camera black for 5 s: 50
+    // warnings) is said once, and again when the reason changes; the count
+    // is in bad_images, and the end of the run is said.
+    std::string kind = input.message();
+    std::erase_if(kind, [](char c) { return (c >= '0' && c <= '9') || c == '.'; });
+    if (kind != bad_kind_) {
+      sink_.warn(bad_run_ == 0 ? input.message()
+                               : input.message() + " (after " + std::to_string(bad_run_) + " bad images of another kind)");
+      bad_kind_ = std::move(kind);
+    }
+    ++bad_run_;
     out = empty_feature_set(image.trace(), camera, tracker_->camera().width(), tracker_->camera().height(), use_quota);
   }
   msg::add_stage(out.trace(), options_.stage);

@@ -66,6 +66,8 @@ class TrackerNode {
   std::optional<std::uint64_t> last_image_seq_;
   std::optional<tracking::TrackerFrame> last_frame_;
   std::map<std::string, std::uint64_t> counters_;
+  std::uint64_t bad_run_ = 0;  ///< bad images in a row (warned once per kind, see on_image)
+  std::string bad_kind_;       ///< the last bad image's message without its numbers
 };
 
 }  // namespace omnislam::tracker_service

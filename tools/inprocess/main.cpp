@@ -60,6 +60,7 @@ int main(int argc, char** argv) {
   bool no_lidar = false, single_centre = false;
   double start_s = 0, end_s = 0, progress_s = 1.0;
   std::size_t max_frames = 0;
+  std::vector<std::string> dropout_texts;
   CLI::App app{"omnislam-inprocess: the whole pipeline in one process (no DDS) on a dataset folder or MCAP"};
   app.add_option("INPUT", input, "dataset folder (EuRoC/ASL, KITTI raw) or MCAP file")->required();
   app.add_option("--config", config_path, "YAML with tracker:, depth:, budget:, optimiser: sections (all optional)");
@@ -73,6 +74,10 @@ int main(int argc, char** argv) {
   app.add_option("--end", end_s, "stop after first stamp + END [s]; 0 = to the end")
       ->check(cli::at_least(0))->capture_default_str();
   app.add_option("--max-frames", max_frames, "stop after this many frames; 0 = all");
+  app.add_option("--dropout", dropout_texts,
+                 "inject a sensor dropout as the data is read (repeatable): cameras=SET,start=S,duration=D"
+                 "[,mode=silent|black] (SET: 3, 1-5, 0+2+4 or all) or lidar,start=S,duration=D; S from the first "
+                 "stamp [s]; silent = not delivered, black = all-zero pixels (docs/robustness.md \"Sensor dropouts\")");
   app.add_option("--out", out_path, "write the poses as a TUM trajectory (t x y z qx qy qz qw)");
   app.add_option("--stats", stats_path, "write per-frame numbers as CSV (state, features, selected, stage ms)");
   app.add_option("--stage-digests", digests_path,
@@ -90,6 +95,12 @@ int main(int argc, char** argv) {
     return 2;
   }
   init_logging("inprocess", log_level);
+  std::vector<dataset::DropoutSpec> dropouts;
+  for (const std::string& t : dropout_texts) {
+    auto d = dataset::parse_dropout(t);
+    if (!d) { std::fprintf(stderr, "error: --dropout: %s\n", d.message().c_str()); return 2; }
+    dropouts.push_back(*d);
+  }
 
   pipeline::PipelineOptions options;
   if (!config_path.empty()) {
@@ -170,6 +181,7 @@ int main(int argc, char** argv) {
   run.start_s = start_s;
   run.end_s = end_s;
   run.max_frames = max_frames;
+  run.dropouts = dropouts;
   run.on_frame = [&](const pipeline::FrameResult& r) {
     ++n;
     auto T = msg::from_msg(r.pose.T_world_rig(), "RigPose");
@@ -235,6 +247,9 @@ int main(int argc, char** argv) {
               static_cast<double>(result->frames.size()) / std::max(wall, 1e-9));
   if (result->bad_images)
     std::printf("images skipped (unreadable, warned above): %zu\n", result->bad_images);
+  if (!dropouts.empty())
+    std::printf("dropouts: %zu images withheld, %zu blacked out, %zu scans withheld\n",
+                result->dropouts.images_withheld, result->dropouts.images_blacked, result->dropouts.scans_withheld);
   if (!result->extrinsics_refinement.empty())
     std::printf("extrinsics refinement (camera rotations against the calibration): %s\n",
                 result->extrinsics_refinement.c_str());
