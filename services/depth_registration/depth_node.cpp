@@ -131,7 +131,7 @@ msg::DepthSet DepthNode::answer(const msg::FeatureSet& m) {
       stale_since_frame_ = m.trace().frame_seq();
       sink_.warn(fmt::format("{}: frame {} (exposure {} ns): no scan within {} ms: the LiDAR is silent, features go "
                              "without depth (the map keeps the metric scale); counted in stale_scans, said again "
-                             "when scans are back",
+                             "when the LiDAR returns",
                              topics::camera_features(m.camera_index()), m.trace().frame_seq(), m.trace().exposure_ns(),
                              options_.depth.max_scan_age_ns / 1'000'000));
     }

@@ -108,6 +108,55 @@ TEST_F(Node, BadInputIsWarnedNotInvented) {
   EXPECT_EQ(rec_.counters["stale_scans"], 1u);
 }
 
+// A silent LiDAR (sensor dropout, docs/robustness.md "Sensor dropouts") is
+// said once when it goes and once when scans are back, not once per camera
+// per frame (a 10 s outage of a 6-camera rig gave 594 warnings); every stale
+// DepthSet is still counted.
+TEST_F(Node, ASilentLidarIsSaidOnceAndItsReturnOnce) {
+  node_->on_scan(frame_.scan);
+  ASSERT_EQ(node_->on_features(frame_.feature_sets[0], 0).size(), 1u);
+  const TimeNs wait = DepthNode::Options{}.wait_for_scan_ns;
+  TimeNs now = 0;
+  for (int k = 1; k <= 3; ++k) {  // frames 1..3 s after the scan, both cameras: no scan
+    for (const auto& fs : frame_.feature_sets) {
+      msg::FeatureSet late = fs;
+      late.trace().exposure_ns(kFrameStamp + k * 1'000'000'000LL);
+      late.trace().frame_seq(3 + k);
+      EXPECT_TRUE(node_->on_features(late, now).empty());
+    }
+    now += wait + 1;
+    auto out = node_->poll(now);
+    ASSERT_EQ(out.size(), 2u);
+    for (const auto& d : out)
+      for (const auto& x : d.depths()) EXPECT_EQ(x.status(), msg::DEPTH_STALE_SCAN);
+  }
+  EXPECT_EQ(rec_.counters["stale_scans"], 6u);
+  auto count = [&](const char* what) {
+    int n = 0;
+    for (const auto& w : rec_.warnings) n += w.find(what) != std::string::npos;
+    return n;
+  };
+  EXPECT_EQ(count("the LiDAR is silent"), 1);
+  EXPECT_EQ(count("scans are back"), 0) << ::testing::PrintToString(rec_.warnings);
+  // Scans again: said once.
+  msg::PointCloud scan = frame_.scan;
+  scan.trace().exposure_ns(kFrameStamp + 4'000'000'000LL);
+  scan.scan_seq(scan.scan_seq() + 1);
+  node_->on_scan(scan);
+  for (const auto& fs : frame_.feature_sets) {
+    msg::FeatureSet back = fs;
+    back.trace().exposure_ns(kFrameStamp + 4'040'000'000LL);
+    back.trace().frame_seq(7);
+    auto out = node_->on_features(back, now);
+    ASSERT_EQ(out.size(), 1u);
+    EXPECT_EQ(out[0].scan_stamp_ns(), kFrameStamp + 4'000'000'000LL);
+  }
+  EXPECT_EQ(rec_.counters["stale_scans"], 6u);
+  EXPECT_EQ(count("the LiDAR is silent"), 1);
+  ASSERT_EQ(count("scans are back"), 1);
+  EXPECT_NE(rec_.warnings.back().find("silent since frame 4"), std::string::npos) << rec_.warnings.back();
+}
+
 TEST_F(Node, EarlyFeatureSetWaitsForItsScan) {
   auto out = node_->on_features(frame_.feature_sets[0], 1000);
   EXPECT_TRUE(out.empty());

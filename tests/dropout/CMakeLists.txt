@@ -5,7 +5,7 @@
 add_executable(test_dropout test_dropout.cpp test_dropout_pipeline.cpp)
 target_include_directories(test_dropout PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(test_dropout PRIVATE OMNISLAM_DROPOUT_WORK="${CMAKE_CURRENT_BINARY_DIR}/work")
-target_link_libraries(test_dropout PRIVATE omnislam::pipeline omnislam::dataset omnislam::eval GTest::gtest_main)
+target_link_libraries(test_dropout PRIVATE omnislam::pipeline omnislam::dataset omnislam::eval omnislam::image_wire omnislam::tracker_shell GTest::gtest_main)
 foreach(seed 1 2)
   add_test(NAME dropout.simulate_seed${seed}
     COMMAND omnislam-simulate --preset ladybug5 --scale 0.25 --duration 16 --trajectory loop --seed ${seed}

@@ -12,11 +12,14 @@
 #include <map>
 #include <string>
 
+#include "common/dataset/convert.hpp"
 #include "common/dataset/dropout.hpp"
 #include "common/eval/evaluate.hpp"
 #include "common/eval/trajectory_io.hpp"
 #include "common/msg/rig_calibration.hpp"
 #include "services/pipeline/inprocess.hpp"
+#include "services/sensor_replayer/image_wire.hpp"
+#include "services/tracker/tracker_node.hpp"
 
 namespace omnislam {
 namespace {
@@ -231,6 +234,51 @@ std::string case_name(const ::testing::TestParamInfo<std::tuple<int, int>>& info
 }
 
 INSTANTIATE_TEST_SUITE_P(Sim, Dropout, ::testing::Combine(::testing::Values(1, 2), ::testing::Range(0, 5)), case_name);
+
+// A camera black for 5 s is said once when it goes black and once when its
+// images are usable again (it was one warning per image: 50 per camera);
+// every black image is still counted in bad_images and answered with an
+// empty FeatureSet.
+TEST(DropoutTracker, ABlackCameraIsSaidOnceAndItsReturnOnce) {
+  const std::string dir = kWork + "/seed1";
+  auto reader = dataset::open_dataset(dir);
+  ASSERT_TRUE(reader.ok()) << reader.message() << " (made by the CTest fixture dropout.simulate_seed1)";
+  auto spec = dataset::parse_dropout("cameras=0,start=1,duration=2,mode=black");
+  ASSERT_TRUE(spec.ok());
+  auto in = dataset::with_dropouts(std::move(*reader), {*spec});
+  ASSERT_TRUE(in.ok());
+  std::vector<std::string> warnings;
+  NodeSink sink;
+  sink.warn = [&](const std::string& w) { warnings.push_back(w); };
+  tracker_service::TrackerNode node({.camera = 0, .tracker = {}, .stage = ""}, sink);
+  std::uint64_t seq = 0;
+  std::size_t empty_sets = 0;
+  while (seq < 50) {  // 5 s of camera 0
+    auto e = (*in)->next();
+    ASSERT_TRUE(e.ok()) << e.message();
+    ASSERT_TRUE(e->has_value());
+    if (auto* c = std::get_if<dataset::CalibrationEvent>(&**e)) {
+      ASSERT_TRUE(node.set_rig(c->rig).ok());
+      continue;
+    }
+    auto* im = std::get_if<dataset::ImageEvent>(&**e);
+    if (!im || im->camera_index != 0) continue;
+    ASSERT_TRUE(replay::encode_for_wire(*im, "raw").ok());
+    auto fs = node.on_image(dataset::to_msg(*im, seq, seq, "cam0"));
+    ASSERT_TRUE(fs.has_value());
+    empty_sets += fs->features().empty();
+    ++seq;
+  }
+  int black = 0, again = 0;
+  for (const auto& w : warnings) {
+    black += w.find("image is black") != std::string::npos;
+    again += w.find("images usable again after 20 bad ones") != std::string::npos;
+  }
+  EXPECT_EQ(black, 1) << ::testing::PrintToString(warnings);
+  EXPECT_EQ(again, 1) << ::testing::PrintToString(warnings);
+  EXPECT_EQ(node.counters().at("bad_images"), 20u);
+  EXPECT_EQ(empty_sets, 20u);
+}
 
 }  // namespace
 }  // namespace omnislam
