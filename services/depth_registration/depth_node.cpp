@@ -129,6 +129,7 @@ msg::DepthSet DepthNode::answer(const msg::FeatureSet& m) {
     sink_.count("stale_scans", 1);
     if (!stale_since_frame_) {
       stale_since_frame_ = m.trace().frame_seq();
+      sink_.gauge("lidar_silent", 1);
       sink_.warn(fmt::format("{}: frame {} (exposure {} ns): no scan within {} ms: the LiDAR is silent, features go "
                              "without depth (the map keeps the metric scale); counted in stale_scans, said again "
                              "when the LiDAR returns",
@@ -140,6 +141,7 @@ msg::DepthSet DepthNode::answer(const msg::FeatureSet& m) {
                            topics::camera_features(m.camera_index()), m.trace().frame_seq(), m.trace().exposure_ns(),
                            *stale_since_frame_));
     stale_since_frame_.reset();
+    sink_.gauge("lidar_silent", 0);
   }
   if (res && d.scan_stamp_ns != 0 && !d.motion_compensated && registrar_->has_poses()) {
     // Poses arrive but do not reach the sweep or the exposure: the scan is

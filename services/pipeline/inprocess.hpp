@@ -124,7 +124,8 @@ struct RunResult {
   /// The extrinsics refinement at the end (ExtrinsicsRefiner::summary());
   /// empty when it is off.
   std::string extrinsics_refinement;
-  /// What RunOptions::dropouts withheld or blacked out.
+  /// What RunOptions::dropouts withheld or blacked out (of the events read:
+  /// with --end or max_frames, the read-ahead may count a few beyond).
   dataset::DropoutCounts dropouts;
 };
 

@@ -111,9 +111,10 @@ TEST_F(Node, BadInputIsWarnedNotInvented) {
 // A silent LiDAR (sensor dropout, docs/robustness.md "Sensor dropouts") is
 // said once when it goes and once when scans are back, not once per camera
 // per frame (a 10 s outage of a 6-camera rig gave 594 warnings); every stale
-// DepthSet is still counted.
+// DepthSet is still counted, and the Health level lidar_silent says it.
 TEST_F(Node, ASilentLidarIsSaidOnceAndItsReturnOnce) {
   node_->on_scan(frame_.scan);
+  EXPECT_FALSE(rec_.gauges.count("lidar_silent"));
   ASSERT_EQ(node_->on_features(frame_.feature_sets[0], 0).size(), 1u);
   const TimeNs wait = DepthNode::Options{}.wait_for_scan_ns;
   TimeNs now = 0;
@@ -138,6 +139,7 @@ TEST_F(Node, ASilentLidarIsSaidOnceAndItsReturnOnce) {
   };
   EXPECT_EQ(count("the LiDAR is silent"), 1);
   EXPECT_EQ(count("scans are back"), 0) << ::testing::PrintToString(rec_.warnings);
+  EXPECT_EQ(rec_.gauges["lidar_silent"], 1u);
   // Scans again: said once.
   msg::PointCloud scan = frame_.scan;
   scan.trace().exposure_ns(kFrameStamp + 4'000'000'000LL);
@@ -155,6 +157,7 @@ TEST_F(Node, ASilentLidarIsSaidOnceAndItsReturnOnce) {
   EXPECT_EQ(count("the LiDAR is silent"), 1);
   ASSERT_EQ(count("scans are back"), 1);
   EXPECT_NE(rec_.warnings.back().find("silent since frame 4"), std::string::npos) << rec_.warnings.back();
+  EXPECT_EQ(rec_.gauges.at("lidar_silent"), 0u);
 }
 
 TEST_F(Node, EarlyFeatureSetWaitsForItsScan) {

@@ -98,7 +98,7 @@ int main(int argc, char** argv) {
   std::vector<dataset::DropoutSpec> dropouts;
   for (const std::string& t : dropout_texts) {
     auto d = dataset::parse_dropout(t);
-    if (!d) { std::fprintf(stderr, "error: --dropout: %s\n", d.message().c_str()); return 2; }
+    if (!d) { std::fprintf(stderr, "error: --%s\n", d.message().c_str()); return 2; }
     dropouts.push_back(*d);
   }
 
