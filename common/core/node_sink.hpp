@@ -14,8 +14,11 @@ struct NodeSink {
   std::function<void(const std::string& counter, std::uint64_t n)> count = [](const std::string&, std::uint64_t) {};
   /// Set value `name` to v (Health counters that are levels: features in the last frame, last latency).
   std::function<void(const std::string& name, std::uint64_t v)> gauge = [](const std::string&, std::uint64_t) {};
-  /// A problem with one input, naming the input and the problem.
+  /// A problem with one input, naming the input and the problem (Health's last error).
   std::function<void(const std::string& message)> warn = [](const std::string&) {};
+  /// News that is no problem, e.g. a sensor back after an outage that was warned: logged, and
+  /// not Health's last error (which keeps saying what went wrong).
+  std::function<void(const std::string& message)> info = [](const std::string&) {};
 };
 
 }  // namespace omnislam

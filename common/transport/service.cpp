@@ -123,6 +123,7 @@ NodeSink health_sink(HealthReporter& health) {
   sink.count = [&health](const std::string& c, std::uint64_t n) { health.add(c, n); };
   sink.gauge = [&health](const std::string& c, std::uint64_t v) { health.set(c, v); };
   sink.warn = [&health](const std::string& m) { health.report_error(m); };
+  sink.info = [](const std::string& m) { log().info("{}", m); };
   return sink;
 }
 

@@ -46,7 +46,7 @@ struct ServiceShell {
 /// Errors: the participant or the Health writer cannot be created (the message says why).
 Result<ServiceShell> open_service(TransportConfig config, const std::string& name);
 
-/// A NodeSink reporting to `health`: count adds, gauge sets, warn is report_error.
+/// A NodeSink reporting to `health`: count adds, gauge sets, warn is report_error, info is logged.
 NodeSink health_sink(HealthReporter& health);
 
 /// The limit for the first calibration wait: timeout_s > 0 s, else "forever" (a year).

@@ -137,7 +137,7 @@ msg::DepthSet DepthNode::answer(const msg::FeatureSet& m) {
                              options_.depth.max_scan_age_ns / 1'000'000));
     }
   } else if (stale_since_frame_ && res && d.scan_stamp_ns != 0) {
-    sink_.warn(fmt::format("{}: frame {} (exposure {} ns): scans are back (silent since frame {})",
+    sink_.info(fmt::format("{}: frame {} (exposure {} ns): scans are back (silent since frame {})",
                            topics::camera_features(m.camera_index()), m.trace().frame_seq(), m.trace().exposure_ns(),
                            *stale_since_frame_));
     stale_since_frame_.reset();

@@ -176,6 +176,7 @@ Result<RunResult> run_dataset(const std::string& input, const PipelineOptions& o
   RunResult result;
   NodeSink sink;
   sink.warn = [](const std::string& m) { log().warn("{}", m); };
+  sink.info = [](const std::string& m) { log().info("{}", m); };
   auto pipe = InProcessPipeline::create(options, sink);
   if (!pipe) return pipe.error();
 

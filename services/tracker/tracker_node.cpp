@@ -75,7 +75,7 @@ std::optional<msg::FeatureSet> TrackerNode::on_image(const msg::Image& image) {
     set("last_total_us", static_cast<std::uint64_t>(frame->timings.total_ms * 1000));
     last_frame_ = std::move(*frame);
     if (bad_run_ > 0)
-      sink_.warn(fmt::format("{}: images usable again after {} bad ones in a row", what, bad_run_));
+      sink_.info(fmt::format("{}: images usable again after {} bad ones in a row", what, bad_run_));
     bad_run_ = 0;
     bad_kind_.clear();
   }

@@ -85,12 +85,13 @@ inline Frame make_frame() {
 struct RecordingSink {
   std::map<std::string, std::uint64_t> counters;
   std::map<std::string, std::uint64_t> gauges;
-  std::vector<std::string> warnings;
+  std::vector<std::string> warnings, infos;
   NodeSink sink() {
     NodeSink s;
     s.count = [this](const std::string& c, std::uint64_t n) { counters[c] += n; };
     s.gauge = [this](const std::string& g, std::uint64_t v) { gauges[g] = v; };
     s.warn = [this](const std::string& m) { warnings.push_back(m); };
+    s.info = [this](const std::string& m) { infos.push_back(m); };
     return s;
   }
 };

@@ -132,13 +132,13 @@ TEST_F(Node, ASilentLidarIsSaidOnceAndItsReturnOnce) {
       for (const auto& x : d.depths()) EXPECT_EQ(x.status(), msg::DEPTH_STALE_SCAN);
   }
   EXPECT_EQ(rec_.counters["stale_scans"], 6u);
-  auto count = [&](const char* what) {
+  auto count = [&](const std::vector<std::string>& lines, const char* what) {
     int n = 0;
-    for (const auto& w : rec_.warnings) n += w.find(what) != std::string::npos;
+    for (const auto& w : lines) n += w.find(what) != std::string::npos;
     return n;
   };
-  EXPECT_EQ(count("the LiDAR is silent"), 1);
-  EXPECT_EQ(count("scans are back"), 0) << ::testing::PrintToString(rec_.warnings);
+  EXPECT_EQ(count(rec_.warnings, "the LiDAR is silent"), 1);
+  EXPECT_EQ(count(rec_.infos, "scans are back"), 0) << ::testing::PrintToString(rec_.infos);
   EXPECT_EQ(rec_.gauges["lidar_silent"], 1u);
   // Scans again: said once.
   msg::PointCloud scan = frame_.scan;
@@ -154,9 +154,10 @@ TEST_F(Node, ASilentLidarIsSaidOnceAndItsReturnOnce) {
     EXPECT_EQ(out[0].scan_stamp_ns(), kFrameStamp + 4'000'000'000LL);
   }
   EXPECT_EQ(rec_.counters["stale_scans"], 6u);
-  EXPECT_EQ(count("the LiDAR is silent"), 1);
-  ASSERT_EQ(count("scans are back"), 1);
-  EXPECT_NE(rec_.warnings.back().find("silent since frame 4"), std::string::npos) << rec_.warnings.back();
+  EXPECT_EQ(count(rec_.warnings, "the LiDAR is silent"), 1);
+  EXPECT_EQ(count(rec_.warnings, "scans are back"), 0) << "the return is news, not Health's last error";
+  ASSERT_EQ(count(rec_.infos, "scans are back"), 1);
+  EXPECT_NE(rec_.infos.back().find("silent since frame 4"), std::string::npos) << rec_.infos.back();
   EXPECT_EQ(rec_.gauges.at("lidar_silent"), 0u);
 }
 

@@ -247,9 +247,10 @@ TEST(DropoutTracker, ABlackCameraIsSaidOnceAndItsReturnOnce) {
   ASSERT_TRUE(spec.ok());
   auto in = dataset::with_dropouts(std::move(*reader), {*spec});
   ASSERT_TRUE(in.ok());
-  std::vector<std::string> warnings;
+  std::vector<std::string> warnings, infos;
   NodeSink sink;
   sink.warn = [&](const std::string& w) { warnings.push_back(w); };
+  sink.info = [&](const std::string& w) { infos.push_back(w); };
   tracker_service::TrackerNode node({.camera = 0, .tracker = {}, .stage = ""}, sink);
   std::uint64_t seq = 0;
   std::size_t empty_sets = 0;
@@ -270,12 +271,11 @@ TEST(DropoutTracker, ABlackCameraIsSaidOnceAndItsReturnOnce) {
     ++seq;
   }
   int black = 0, again = 0;
-  for (const auto& w : warnings) {
-    black += w.find("image is black") != std::string::npos;
-    again += w.find("images usable again after 20 bad ones") != std::string::npos;
-  }
+  for (const auto& w : warnings) black += w.find("image is black") != std::string::npos;
+  for (const auto& w : infos) again += w.find("images usable again after 20 bad ones") != std::string::npos;
   EXPECT_EQ(black, 1) << ::testing::PrintToString(warnings);
-  EXPECT_EQ(again, 1) << ::testing::PrintToString(warnings);
+  EXPECT_EQ(warnings.size(), 1u) << "the return is news (info), not Health's last error: " << ::testing::PrintToString(warnings);
+  EXPECT_EQ(again, 1) << ::testing::PrintToString(infos);
   EXPECT_EQ(node.counters().at("bad_images"), 20u);
   EXPECT_EQ(empty_sets, 20u);
 }
