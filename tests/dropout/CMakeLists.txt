@@ -10,7 +10,10 @@ foreach(seed 1 2)
   add_test(NAME dropout.simulate_seed${seed}
     COMMAND omnislam-simulate --preset ladybug5 --scale 0.25 --duration 16 --trajectory loop --seed ${seed}
             --lidar-beams 32 --force --out ${CMAKE_CURRENT_BINARY_DIR}/work/seed${seed})
-  set_tests_properties(dropout.simulate_seed${seed} PROPERTIES LABELS unit FIXTURES_SETUP dropout_seed${seed} TIMEOUT 300)
+  set_tests_properties(dropout.simulate_seed${seed} PROPERTIES LABELS unit FIXTURES_SETUP dropout_sequences TIMEOUT 300)
 endforeach()
+# One fixture name for both sequences: a list ("a;b") given to gtest_discover_tests'
+# PROPERTIES reaches the tests as its first element only (the seed-2 cases then
+# ran before their sequence existed).
 gtest_discover_tests(test_dropout TEST_PREFIX "dropout." PROPERTIES LABELS unit TIMEOUT 300
-  FIXTURES_REQUIRED "dropout_seed1;dropout_seed2")
+  FIXTURES_REQUIRED dropout_sequences)
