@@ -265,6 +265,16 @@ Result<DropoutSpec> parse_dropout(const std::string& text) {
   return s;
 }
 
+Result<std::vector<DropoutSpec>> parse_dropouts(const std::vector<std::string>& texts) {
+  std::vector<DropoutSpec> out;
+  for (const auto& t : texts) {
+    auto d = parse_dropout(t);
+    if (!d) return d.error();
+    out.push_back(std::move(*d));
+  }
+  return out;
+}
+
 Result<std::unique_ptr<DatasetReader>> with_dropouts(std::unique_ptr<DatasetReader> inner,
                                                      std::vector<DropoutSpec> specs, DatasetOptions options,
                                                      std::shared_ptr<DropoutCounts> counts) {

@@ -43,6 +43,13 @@ struct DropoutSpec {
 
 /// Reads one spec (syntax above); an error names the spec and the bad part.
 Result<DropoutSpec> parse_dropout(const std::string& text);
+/// Every spec of a repeated --dropout option; the error is the first bad spec's ("dropout '...': ...").
+Result<std::vector<DropoutSpec>> parse_dropouts(const std::vector<std::string>& texts);
+/// The --dropout option's help text (omnislam-inprocess, omnislam-sensor-replayer).
+inline constexpr const char* kDropoutOptionHelp =
+    "inject a sensor dropout as the data is read (repeatable): cameras=SET,start=S,duration=D"
+    "[,mode=silent|black] (SET: 3, 1-5, 0+2+4 or all) or lidar,start=S,duration=D; S from the first "
+    "stamp [s]; silent = not delivered, black = all-zero pixels (docs/robustness.md \"Sensor dropouts\")";
 
 /// Counts of what the wrapper changed (for reports and tests).
 struct DropoutCounts {

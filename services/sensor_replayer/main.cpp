@@ -46,6 +46,8 @@ int main(int argc, char** argv) {
   app.add_option("--end", c.end_s, "stop ... seconds after the first stamp (0 = at the end)")
       ->check(cli::at_least(0))->capture_default_str();
   app.add_flag("--loop", c.loop, "start again at the end (stamps shifted, frame_seq continues)");
+  std::vector<std::string> dropout_texts;
+  app.add_option("--dropout", dropout_texts, dataset::kDropoutOptionHelp);
   app.add_option("--sensor-qos", c.sensor_qos, "QoS profile of images and scans (default: stream with --lockstep, else sensor)");
   app.add_option("--wait-readers", c.wait_readers, "readers per image topic to wait for before the first frame (default 1 with --lockstep, else 0)");
   app.add_option("--wait-timeout", c.wait_timeout_s, "seconds to wait for readers / acknowledgers at start")->capture_default_str();
@@ -69,6 +71,14 @@ int main(int argc, char** argv) {
   cli::add_log_level(app, log_level);
   transport::add_transport_options(app, tcli);
   if (auto rc = cli::parse(app, argc, argv)) return *rc;
+  {
+    auto d = dataset::parse_dropouts(dropout_texts);
+    if (!d) {
+      std::fprintf(stderr, "error: --%s\n", d.message().c_str());
+      return 2;
+    }
+    c.dropouts = std::move(*d);
+  }
 
   init_logging("sensor_replayer", log_level);
   transport::install_stop_handlers();

@@ -52,6 +52,10 @@ Result<std::unique_ptr<Replayer>> Replayer::create(transport::Participant& parti
   auto r = std::unique_ptr<Replayer>(new Replayer(participant, std::move(config), health));
   auto in = dataset::open_dataset(r->config_.input);
   if (!in) return in.error();
+  if (!r->config_.dropouts.empty()) {
+    in = dataset::with_dropouts(std::move(*in), r->config_.dropouts);
+    if (!in) return in.error();
+  }
   auto pf = dataset::PrefetchReader::create(
       std::move(*in), wire_prefetch_options(r->config_.image_encoding, r->config_.read_ahead, r->config_.decode_threads));
   if (!pf) return pf.error();

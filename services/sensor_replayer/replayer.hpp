@@ -39,6 +39,7 @@
 #include <string>
 
 #include "common/dataset/dataset.hpp"
+#include "common/dataset/dropout.hpp"
 #include "common/dataset/prefetch.hpp"
 #include "common/transport/health.hpp"
 #include "common/transport/typed.hpp"
@@ -47,6 +48,7 @@ namespace omnislam::replay {
 
 struct ReplayerConfig {
   std::string input;                ///< dataset folder or MCAP file
+  std::vector<dataset::DropoutSpec> dropouts;  ///< sensor dropouts injected as the data is read (common/dataset/dropout.hpp)
   double speed = 1.0;               ///< real-time factor (> 0); ignored in lockstep
   bool lockstep = false;
   int ack_count = 1;                ///< lockstep: services that must acknowledge each frame (>= 1)

@@ -1,7 +1,7 @@
 // The replayer class in-process over DDS (loopback, domains 64..67): every
 // message stamped and numbered as documented, late calibration readers get
 // the calibration, lockstep waits for each frame's acknowledgement, the
-// start/end window, a ROS 2 bag, and config errors that name the key.
+// start/end window, dropouts, a ROS 2 bag, and config errors that name the key.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -380,6 +380,49 @@ TEST(Replayer, StartAndEndWindowAndPngPassThrough) {
     EXPECT_EQ(im->data(), omnislam::testing::file_bytes(file));
   }
   EXPECT_FALSE(cam0->wait_take(300ms).has_value());
+}
+
+// --dropout (common/dataset/dropout.hpp): the replayer withholds one camera
+// in a window and blacks another in another; everything else goes as usual.
+TEST(Replayer, DropoutsWithholdOneCameraAndBlackAnotherInTheirWindows) {
+  omnislam::testing::FolderSpec spec;
+  spec.frames = 10;
+  spec.scans = 0;
+  spec.cameras = 2;
+  const auto root = folder("dropout", spec);
+  auto p = participant("fastdds", 66);
+  auto cam0 = subscribe<msg::Image>(*p, topics::camera_image(0), "stream");
+  auto cam1 = subscribe<msg::Image>(*p, topics::camera_image(1), "stream");
+  replay::ReplayerConfig c;
+  c.input = root.string();
+  c.speed = 50;
+  c.sensor_qos = "stream";
+  c.wait_readers = 1;
+  c.progress_period_s = 0;
+  // Frames are 50 ms apart: [0.1, 0.3) s holds frames 2..5, [0.2, 0.3) s frames 4 and 5.
+  auto d = dataset::parse_dropouts({"cameras=1,start=0.1,duration=0.2", "cameras=0,start=0.2,duration=0.1,mode=black"});
+  ASSERT_TRUE(d.ok()) << d.message();
+  c.dropouts = *d;
+  auto r = replay::Replayer::create(*p, c);
+  ASSERT_TRUE(r.ok()) << r.message();
+  ASSERT_TRUE((*r)->run().ok());
+  for (int k = 0; k < 10; ++k) {
+    auto im = cam0->wait_take(5s);
+    ASSERT_TRUE(im.has_value()) << k;
+    EXPECT_EQ(im->trace().exposure_ns(), spec.t0 + k * spec.frame_dt);
+    ASSERT_EQ(im->data().size(), static_cast<std::size_t>(spec.width * spec.height)) << k;
+    const bool black = std::all_of(im->data().begin(), im->data().end(), [](std::uint8_t v) { return v == 0; });
+    EXPECT_EQ(black, k == 4 || k == 5) << "frame " << k;
+  }
+  std::vector<TimeNs> got1;
+  while (auto im = cam1->wait_take(500ms)) got1.push_back(im->trace().exposure_ns());
+  std::vector<TimeNs> want1;
+  for (int k : {0, 1, 6, 7, 8, 9}) want1.push_back(spec.t0 + k * spec.frame_dt);
+  EXPECT_EQ(got1, want1) << "camera 1 silent for frames 2..5";
+  // A spec that does not parse names itself.
+  auto bad = dataset::parse_dropouts({"cameras=1,start=0.1,duration=0.2", "cameras=1,start=0.1"});
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.message().find("cameras=1,start=0.1'"), std::string::npos) << bad.message();
 }
 
 TEST(Replayer, Ros2BagReplaysIntoOurMessagesWithItsStampsAndPixels) {

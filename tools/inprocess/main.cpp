@@ -74,10 +74,7 @@ int main(int argc, char** argv) {
   app.add_option("--end", end_s, "stop after first stamp + END [s]; 0 = to the end")
       ->check(cli::at_least(0))->capture_default_str();
   app.add_option("--max-frames", max_frames, "stop after this many frames; 0 = all");
-  app.add_option("--dropout", dropout_texts,
-                 "inject a sensor dropout as the data is read (repeatable): cameras=SET,start=S,duration=D"
-                 "[,mode=silent|black] (SET: 3, 1-5, 0+2+4 or all) or lidar,start=S,duration=D; S from the first "
-                 "stamp [s]; silent = not delivered, black = all-zero pixels (docs/robustness.md \"Sensor dropouts\")");
+  app.add_option("--dropout", dropout_texts, dataset::kDropoutOptionHelp);
   app.add_option("--out", out_path, "write the poses as a TUM trajectory (t x y z qx qy qz qw)");
   app.add_option("--stats", stats_path, "write per-frame numbers as CSV (state, features, selected, stage ms)");
   app.add_option("--stage-digests", digests_path,
@@ -95,12 +92,12 @@ int main(int argc, char** argv) {
     return 2;
   }
   init_logging("inprocess", log_level);
-  std::vector<dataset::DropoutSpec> dropouts;
-  for (const std::string& t : dropout_texts) {
-    auto d = dataset::parse_dropout(t);
-    if (!d) { std::fprintf(stderr, "error: --%s\n", d.message().c_str()); return 2; }
-    dropouts.push_back(*d);
+  auto parsed_dropouts = dataset::parse_dropouts(dropout_texts);
+  if (!parsed_dropouts) {
+    std::fprintf(stderr, "error: --%s\n", parsed_dropouts.message().c_str());
+    return 2;
   }
+  const std::vector<dataset::DropoutSpec> dropouts = std::move(*parsed_dropouts);
 
   pipeline::PipelineOptions options;
   if (!config_path.empty()) {
