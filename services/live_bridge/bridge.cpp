@@ -77,15 +77,10 @@ bool Bridge::wanted_as_cdr(const std::string& topic) const {
   return false;
 }
 
-bool Bridge::needed_for_conversion(const std::string& topic) const {
-  return topic == topics::kRigCalibration || topic == topics::kRigPose || topic == topics::kMapPoints ||
-         topic == topics::kSelectedFeatures || topic == topics::kHealth;
-}
-
 Status Bridge::ensure_reader(const std::string& topic) {
   if (readers_.count(topic)) return ok_status();
   const bool cdr = wanted_as_cdr(topic);
-  if (!cdr && !needed_for_conversion(topic)) return ok_status();
+  if (!cdr && !converted_topic(topic)) return ok_status();
   const auto info = topics::find_topic(topic);
   if (!info) return fail("--topics: '" + topic + "' is not an omnislam topic (docs/topics.md)");
   auto qos = part_.qos().get(info->qos_profile);
@@ -167,12 +162,11 @@ void Bridge::on_pose(const msg::RigPose& p, std::uint64_t log_time) {
 
 void Bridge::on_image(const std::string& topic, transport::RawSample&& s) {
   if (o_.thumbnail_hz <= 0) return;
-  const std::string digits = topic.substr(std::string("omnislam/cam/").size());
-  const int cam = std::atoi(digits.c_str());
+  const auto cam = image_camera(topic);
   const TimeNs now = steady_now_ns();
   std::lock_guard<std::mutex> lock(mutex_);
-  if (cam < 0 || static_cast<std::size_t>(cam) >= cameras_.size()) return;
-  auto& c = cameras_[static_cast<std::size_t>(cam)];
+  if (!cam || *cam >= cameras_.size()) return;
+  auto& c = cameras_[*cam];
   if (!server_.has_subscribers(c.image_channel)) return;
   if (now - c.last_thumbnail_ns < static_cast<TimeNs>(1e9 / o_.thumbnail_hz)) return;
   c.last_thumbnail_ns = now;

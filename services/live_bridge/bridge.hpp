@@ -76,7 +76,6 @@ class Bridge {
   void add_json(const LiveChannel& c);
   void publish(std::uint64_t log_time, const std::vector<LiveMessage>& messages);
   bool wanted_as_cdr(const std::string& topic) const;
-  bool needed_for_conversion(const std::string& topic) const;
   Status ensure_reader(const std::string& topic);
 
   // ---- DDS threads: short work only ----

@@ -1,9 +1,12 @@
 #include "services/live_bridge/live_converter.hpp"
 
 #include <algorithm>
+#include <cstdlib>
 
 #include "common/msg/cdr.hpp"
 #include "common/msg/rig_calibration.hpp"
+#include "common/transport/topic_registry.hpp"
+#include "common/transport/topics.hpp"
 #include "services/live_bridge/thumbnail.hpp"
 
 namespace omnislam::live {
@@ -15,6 +18,27 @@ std::vector<LiveChannel> fixed_live_channels(bool with_ground_truth) {
                                 {"live/health", kLiveHealth}};
   if (with_ground_truth) c.push_back({"live/ground_truth", kPosesInFrame});
   return c;
+}
+
+const char* live_schema(const std::string& topic) {
+  for (const auto& c : fixed_live_channels(true))
+    if (c.topic == topic) return c.schema;
+  const std::string prefix = "live/cam/";
+  if (topic.rfind(prefix, 0) != 0) return nullptr;
+  const std::size_t i = std::strtoul(topic.c_str() + prefix.size(), nullptr, 10);
+  for (const auto& c : camera_live_channels(i))
+    if (c.topic == topic) return c.schema;
+  return nullptr;
+}
+
+bool converted_topic(const std::string& topic) {
+  return topic == topics::kRigCalibration || topic == topics::kRigPose || topic == topics::kMapPoints ||
+         topic == topics::kSelectedFeatures || topic == topics::kHealth;
+}
+
+std::optional<std::size_t> image_camera(const std::string& topic) {
+  if (!topics::topic_matches("omnislam/cam/<i>/image", topic)) return std::nullopt;
+  return static_cast<std::size_t>(std::strtoul(topic.c_str() + std::string("omnislam/cam/").size(), nullptr, 10));
 }
 
 void LiveConverter::set_ground_truth(eval::Trajectory reference, std::size_t max_poses) {

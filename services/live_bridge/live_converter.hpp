@@ -41,6 +41,14 @@ struct LiveMessage {
 std::vector<LiveChannel> fixed_live_channels(bool with_ground_truth);
 /// Camera i's: live/cam/<i>/image (thumbnails) and live/cam/<i>/features.
 std::vector<LiveChannel> camera_live_channels(std::size_t i);
+/// The schema name of a converted channel's topic (of the two lists above); nullptr for another topic.
+const char* live_schema(const std::string& topic);
+
+/// The pipeline topics the converter turns into live/* channels (convert()),
+/// besides the camera images (thumbnail()).
+bool converted_topic(const std::string& topic);
+/// i of omnislam/cam/<i>/image, else nullopt.
+std::optional<std::size_t> image_camera(const std::string& topic);
 
 struct LiveConverterOptions {
   std::uint32_t thumbnail_width = 320;  ///< thumbnails at most this wide [px] (0 = full size)

@@ -20,19 +20,6 @@ std::span<const std::uint8_t> bytes(const std::string& s) {
 /// t - t0 [ns], negative when a message is older than t0 (files are in write order, not always in log-time order).
 double since(std::uint64_t t, std::uint64_t t0) { return static_cast<double>(static_cast<std::int64_t>(t - t0)); }
 
-/// The topics the bridge converts (bridge.cpp reads the same ones).
-bool converted_topic(const std::string& topic) {
-  return topic == topics::kRigCalibration || topic == topics::kRigPose || topic == topics::kMapPoints ||
-         topic == topics::kSelectedFeatures || topic == topics::kHealth;
-}
-
-/// i of omnislam/cam/<i>/image, else nullopt.
-std::optional<std::size_t> image_camera(const std::string& topic) {
-  if (!topics::topic_matches("omnislam/cam/<i>/image", topic)) return std::nullopt;
-  const std::string digits = topic.substr(std::string("omnislam/cam/").size());
-  return static_cast<std::size_t>(std::stoul(digits));
-}
-
 class Output {
  public:
   explicit Output(mcap::Writer& w) : w_(w) {}
@@ -56,7 +43,8 @@ class Output {
   Status write_live(const live::LiveMessage& m, std::uint64_t log_time, FoxgloveStats& st) {
     auto it = live_.find(m.topic);
     if (it == live_.end()) {
-      const char* schema_name = schema_of(m.topic);
+      const char* schema_name = live::live_schema(m.topic);
+      if (!schema_name) return fail(m.topic + ": not a converted channel");
       auto schema = live_schemas_.find(schema_name);
       if (schema == live_schemas_.end()) {
         const std::string schema_text = live::json_schema(schema_name);
@@ -73,13 +61,6 @@ class Output {
   }
 
  private:
-  static const char* schema_of(const std::string& topic) {
-    for (const auto& c : live::fixed_live_channels(true))
-      if (c.topic == topic) return c.schema;
-    // live/cam/<i>/image or /features
-    return topic.size() > 6 && topic.substr(topic.size() - 6) == "/image" ? live::kCompressedImage
-                                                                          : live::kImageAnnotations;
-  }
   mcap::Writer& w_;
   std::map<std::uint16_t, std::uint16_t> copied_, schemas_;  // input id -> output id
   std::map<std::string, std::uint16_t> live_schemas_;          // schema name -> output id
@@ -129,7 +110,7 @@ Result<FoxgloveStats> add_foxglove_channels(const std::string& input, mcap::Writ
     const auto schema = (*r)->schemas().find(channel.schema_id);
     const std::string type = schema == (*r)->schemas().end() ? "" : schema->second.name;
     const std::string where = input + ": " + channel.topic + " message at log time " + std::to_string(m.log_time);
-    if (converted_topic(channel.topic)) {
+    if (live::converted_topic(channel.topic)) {
       auto conv_out = conv.convert(channel.topic, type, m.data);
       if (!conv_out) {
         ++st.decode_errors;
@@ -137,7 +118,7 @@ Result<FoxgloveStats> add_foxglove_channels(const std::string& input, mcap::Writ
       } else if (auto s = emit(*conv_out, m.log_time); !s) {
         return s.error();
       }
-    } else if (auto cam = image_camera(channel.topic); cam && o.thumbnail_hz > 0 && *cam < conv.cameras() &&
+    } else if (auto cam = live::image_camera(channel.topic); cam && o.thumbnail_hz > 0 && *cam < conv.cameras() &&
                                                         type == msg::type_name_v<msg::Image>) {
       auto last = last_thumbnail.find(*cam);
       if (last == last_thumbnail.end() || since(m.log_time, last->second) >= 1e9 / o.thumbnail_hz) {
