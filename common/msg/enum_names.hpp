@@ -40,6 +40,7 @@ inline const char* name(DepthStatus s) {
     case DEPTH_OUT_OF_RANGE: return "OUT_OF_RANGE";
     case DEPTH_STALE_SCAN: return "STALE_SCAN";
     case DEPTH_INVALID_INPUT: return "INVALID_INPUT";
+    case DEPTH_OCCLUSION_EDGE: return "OCCLUSION_EDGE";
   }
   return "?";
 }

@@ -121,7 +121,7 @@ Status validate(const DepthSet& m, std::string_view what) {
   for (std::size_t i = 0; i < m.depths().size(); ++i) {
     const auto& d = m.depths()[i];
     const std::string where = "depths[" + std::to_string(i) + "]";
-    if (static_cast<std::uint32_t>(d.status()) > static_cast<std::uint32_t>(DEPTH_INVALID_INPUT))
+    if (static_cast<std::uint32_t>(d.status()) > static_cast<std::uint32_t>(DEPTH_OCCLUSION_EDGE))
       return fail(at(what, where + ".status " + std::to_string(static_cast<std::uint32_t>(d.status())) +
                                " is not a DepthStatus"));
     if (d.status() == DEPTH_OK && !(d.range_m() > 0 && std::isfinite(d.range_m()) &&

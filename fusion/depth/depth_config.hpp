@@ -44,6 +44,19 @@ struct DepthConfig {
   double split_gap_abs_m = 0.3;
   double split_gap_rel = 0.15;
 
+  /// edge_cone_fraction: the ray takes the range layer (the neighbours
+  /// split at every such gap) of the LiDAR point nearest to it. When a point
+  /// of another layer lies within this fraction of the neighbourhood radius
+  /// of the ray, the ray runs along an occlusion edge and gets no depth
+  /// (OCCLUSION_EDGE) [-]. 0 = no edge test (the nearest point's layer).
+  double edge_cone_fraction = 0.2;
+  /// edge_parallax: the edge test allows for the parallax between the
+  /// LiDAR's and the camera's centres: background the LiDAR saw beside a
+  /// nearer object may be hidden behind it for the camera (shifted by
+  /// |L_perp| x (1/r_front - 1/r_background) rad, L = the LiDAR's centre in
+  /// the camera frame); such background near the ray is an edge too.
+  bool edge_parallax = true;
+
   // --- acceptance --------------------------------------------------------
   /// min_support: fewest foreground points (plane inliers) for a depth.
   int min_support = 5;

@@ -58,6 +58,7 @@ const char* to_string(DepthStatus s) {
     case DepthStatus::kOutOfRange: return "OUT_OF_RANGE";
     case DepthStatus::kStaleScan: return "STALE_SCAN";
     case DepthStatus::kInvalidInput: return "INVALID_INPUT";
+    case DepthStatus::kOcclusionEdge: return "OCCLUSION_EDGE";
   }
   return "?";
 }
@@ -75,6 +76,11 @@ struct DepthRegistrar::RigCloud {
   TimeNs key = 0;  ///< exposure (or kNoMotionKey)
   std::uint64_t pose_version = 0;
   std::vector<Eigen::Vector3f> p_rig;  ///< at the exposure time
+  /// Where the LiDAR's centre was when it measured each point, in the rig
+  /// frame at the exposure time: origin_rig[origin[i]] (origin empty: all
+  /// points share origin_rig[0]).
+  std::vector<Eigen::Vector3f> origin_rig;
+  std::vector<std::uint32_t> origin;
 };
 
 struct DepthRegistrar::CameraView {
@@ -85,6 +91,8 @@ struct DepthRegistrar::CameraView {
   int camera = 0;
   std::vector<Eigen::Vector3f> bearing;  ///< bearing_cam of each point
   std::vector<float> range;              ///< |p_cam| [m]
+  std::vector<std::uint32_t> origin;     ///< per point: index into origin_cam (empty: all 0)
+  std::vector<Eigen::Vector3f> origin_cam;  ///< the LiDAR's centre(s) when it measured the points, camera frame
   std::unique_ptr<AngularIndex> index;
 };
 
@@ -286,6 +294,8 @@ std::shared_ptr<const DepthRegistrar::RigCloud> DepthRegistrar::rig_cloud(const 
   cloud->pose_version = version;
   const std::size_t n = scan.p_lidar.size();
   cloud->p_rig.resize(n);
+  cloud->origin_rig.clear();
+  cloud->origin.clear();
   auto transform_of = [&](TimeNs t) -> Eigen::Isometry3f {
     Eigen::Isometry3d T = T_rig_lidar_;
     if (motion) {
@@ -298,9 +308,16 @@ std::shared_ptr<const DepthRegistrar::RigCloud> DepthRegistrar::rig_cloud(const 
     const Eigen::Matrix3f R = T.linear();
     const Eigen::Vector3f t = T.translation();
     for (std::size_t i = 0; i < n; ++i) cloud->p_rig[i] = affine(R, t, scan.p_lidar[i]);
+    cloud->origin_rig.push_back(t);
   } else if (config_.deskew_bin_ns == 0) {
-    for (std::size_t i = 0; i < n; ++i)
-      cloud->p_rig[i] = transform_of(scan.stamp_ns + scan.time_offset_ns[i]) * scan.p_lidar[i];
+    cloud->origin.resize(n);
+    cloud->origin_rig.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const Eigen::Isometry3f T = transform_of(scan.stamp_ns + scan.time_offset_ns[i]);
+      cloud->p_rig[i] = T * scan.p_lidar[i];
+      cloud->origin_rig[i] = T.translation();
+      cloud->origin[i] = static_cast<std::uint32_t>(i);
+    }
   } else {
     const TimeNs bin = config_.deskew_bin_ns;
     const TimeNs t0 = st.t_begin - scan.stamp_ns;
@@ -312,10 +329,13 @@ std::shared_ptr<const DepthRegistrar::RigCloud> DepthRegistrar::rig_cloud(const 
       R[b] = T.linear();
       t[b] = T.translation();
     }
+    cloud->origin.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
       const std::size_t b = static_cast<std::size_t>((scan.time_offset_ns[i] - t0) / bin);
       cloud->p_rig[i] = affine(R[b], t[b], scan.p_lidar[i]);
+      cloud->origin[i] = static_cast<std::uint32_t>(b);
     }
+    cloud->origin_rig = std::move(t);
   }
   clouds_.push_back(cloud);
   return cloud;
@@ -345,6 +365,7 @@ std::shared_ptr<const DepthRegistrar::CameraView> DepthRegistrar::camera_view(co
   view->range = std::move(range);
   view->bearing.clear();
   view->range.clear();
+  view->origin.clear();
   view->scan_seq = cloud->scan_seq;
   view->stamp_ns = cloud->stamp_ns;
   view->key = cloud->key;
@@ -379,8 +400,11 @@ std::shared_ptr<const DepthRegistrar::CameraView> DepthRegistrar::camera_view(co
       const float r = std::sqrt(r2);
       view->bearing.push_back(p / r);
       view->range.push_back(r);
+      if (!cloud->origin.empty()) view->origin.push_back(cloud->origin[i]);
     }
   }
+  view->origin_cam.clear();
+  for (const Eigen::Vector3f& o : cloud->origin_rig) view->origin_cam.push_back(affine(g.R_cam_rig, g.t_cam_rig, o));
   {
     Stopwatch sw(&timing_.index_s);
     view->index = config_.index == IndexKind::kGrid
@@ -402,7 +426,8 @@ FeatureDepth DepthRegistrar::estimate_once(const CameraView& view, const Eigen::
                                            double radius_rad) {
   FeatureDepth out;
   const DepthConfig& c = config_;
-  std::size_t fg = 0;
+  // The support: one range layer of the neighbourhood, [lo, hi) in by_range_.
+  std::size_t lo = 0, hi = 0;
   {
     Stopwatch sw(&timing_.query_s);
     neighbours_.clear();
@@ -414,31 +439,88 @@ FeatureDepth DepthRegistrar::estimate_once(const CameraView& view, const Eigen::
     by_range_.clear();
     for (std::uint32_t i : neighbours_) by_range_.emplace_back(view.range[i], i);
     std::sort(by_range_.begin(), by_range_.end());
-    // Foreground: up to the first gap larger than max(abs, rel * range).
-    fg = by_range_.size();
+    // Range layers: split at every gap larger than max(abs, rel * range).
+    layer_.assign(by_range_.size(), 0);
     for (std::size_t i = 1; i < by_range_.size(); ++i) {
       const double r0 = by_range_[i - 1].first;
-      if (by_range_[i].first - r0 > std::max(c.split_gap_abs_m, c.split_gap_rel * r0)) {
-        fg = i;
-        break;
+      const bool gap = by_range_[i].first - r0 > std::max(c.split_gap_abs_m, c.split_gap_rel * r0);
+      layer_[i] = layer_[i - 1] + (gap ? 1 : 0);
+    }
+    // The ray meets the layer of the LiDAR point nearest to it (a feature on
+    // a pole in front of a wall takes the pole's depth, one beside the pole
+    // the wall's) - unless another layer also has a point within the edge
+    // cone around the ray: then the ray runs along an occlusion edge (or
+    // through foliage, or past a point the camera cannot see from where it
+    // is) and which surface it meets is a guess: OCCLUSION_EDGE.
+    std::size_t nearest = 0;
+    float nearest_chord2 = std::numeric_limits<float>::max();
+    chord2_.resize(by_range_.size());
+    for (std::size_t k = 0; k < by_range_.size(); ++k) {
+      chord2_[k] = (view.bearing[by_range_[k].second] - bearing).squaredNorm();
+      if (chord2_[k] < nearest_chord2) {
+        nearest_chord2 = chord2_[k];
+        nearest = k;
       }
     }
+    const int layer = layer_[nearest];
+    if (c.edge_cone_fraction > 0) {
+      // Squared chords (2 sin(angle / 2))^2 throughout.
+      const float edge = static_cast<float>(2 * std::sin(0.5 * c.edge_cone_fraction * radius_rad));
+      const float edge2 = edge * edge;
+      // Parallax between the LiDAR's centre L and the camera's (first
+      // order): a point at range r is seen from the camera displaced by
+      // L_perp / r against where the LiDAR saw it (L_perp: L's part normal
+      // to the ray). So an object in front of the nearest point's layer is
+      // seen shifted by S = L_perp (1/r_front - 1/r_nearest) against that
+      // background, and background the LiDAR saw beside the object lies,
+      // for the camera, behind the object's point F within the segment
+      // [F - S, F]: a ray that near it may meet the object. The test is
+      // then the distance of the ray to that segment, not to F.
+      // L: where the LiDAR was when it measured the nearest point (moved
+      // with the rig to the exposure, like the points).
+      const std::uint32_t o = view.origin.empty() ? 0 : view.origin[by_range_[nearest].second];
+      const Eigen::Vector3f L = c.edge_parallax ? view.origin_cam[o] : Eigen::Vector3f::Zero();
+      const Eigen::Vector3f L_perp = L - L.dot(bearing) * bearing;
+      const float inv_near = 1.0f / by_range_[nearest].first;
+      for (std::size_t k = 0; k < by_range_.size(); ++k) {
+        if (layer_[k] == layer) continue;
+        float d2 = chord2_[k];
+        if (layer_[k] < layer && d2 > edge2) {
+          const Eigen::Vector3f S = L_perp * (1.0f / by_range_[k].first - inv_near);
+          const Eigen::Vector3f F = view.bearing[by_range_[k].second];
+          const float s2 = S.squaredNorm();
+          if (s2 > 0) {
+            const float t = std::clamp((F - bearing).dot(S) / s2, 0.0f, 1.0f);
+            d2 = (F - t * S - bearing).squaredNorm();
+          }
+        }
+        if (d2 <= edge2) {
+          out.status = DepthStatus::kOcclusionEdge;
+          return out;
+        }
+      }
+    }
+    lo = nearest;
+    while (lo > 0 && layer_[lo - 1] == layer) --lo;
+    hi = nearest + 1;
+    while (hi < by_range_.size() && layer_[hi] == layer) ++hi;
   }
+  const std::size_t fg = hi - lo;
   out.support = static_cast<std::uint16_t>(std::min<std::size_t>(fg, 65535));
   if (static_cast<int>(fg) < c.min_support) {
     out.status = DepthStatus::kTooSparse;
     return out;
   }
-  const double r_min = by_range_.front().first, r_max = by_range_[fg - 1].first;
-  const double r_med = by_range_[fg / 2].first;
+  const double r_min = by_range_[lo].first, r_max = by_range_[hi - 1].first;
+  const double r_med = by_range_[lo + fg / 2].first;
   const bool spread = r_max - r_min > std::max(c.max_spread_m, c.max_spread_rel * r_med);
   Stopwatch sw(&timing_.fit_s);
   points_.clear();
   angle2_.clear();
-  for (std::size_t k = 0; k < fg; ++k) {
+  for (std::size_t k = lo; k < hi; ++k) {
     const std::uint32_t i = by_range_[k].second;
     points_.push_back((view.bearing[i] * view.range[i]).cast<double>());
-    angle2_.push_back((view.bearing[i] - bearing).squaredNorm());
+    angle2_.push_back(chord2_[k]);
   }
   // Seed the fit with the quarter of the points nearest the ray (at least
   // min_support), and remember the nearest one.

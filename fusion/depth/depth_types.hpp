@@ -31,8 +31,9 @@ enum class DepthStatus : std::uint8_t {
   kOutOfRange,      ///< intersection behind the camera, nearer than min_range_m or beyond max_range_m
   kStaleScan,       ///< no scan close enough in time
   kInvalidInput,    ///< the feature itself is invalid (non-finite or non-unit bearing)
+  kOcclusionEdge,   ///< points of two range layers next to the ray: which one it meets is a guess
 };
-inline constexpr int kNumDepthStatus = 9;
+inline constexpr int kNumDepthStatus = 10;
 const char* to_string(DepthStatus s);
 
 struct FeatureDepth {

@@ -57,11 +57,20 @@ TEST(DepthConfig, BadValuesNameTheKey) {
   c = {};
   c.widen_factor = 0.5;
   expect_key(c, "widen_factor");
+  c = {};
+  c.edge_cone_fraction = 1.5;
+  expect_key(c, "edge_cone_fraction");
+  c.edge_cone_fraction = -0.1;
+  expect_key(c, "edge_cone_fraction");
 }
 
 TEST(DepthConfig, YamlSection) {
-  auto c = parse_depth_config("depth:\n  min_support: 7\n  index: kdtree\n  max_range_m: 80\n", "t.yaml");
+  auto c = parse_depth_config(
+      "depth:\n  min_support: 7\n  index: kdtree\n  max_range_m: 80\n  edge_cone_fraction: 0.3\n  edge_parallax: false\n",
+      "t.yaml");
   ASSERT_TRUE(c.ok()) << c.message();
+  EXPECT_EQ(c->edge_cone_fraction, 0.3);
+  EXPECT_FALSE(c->edge_parallax);
   EXPECT_EQ(c->min_support, 7);
   EXPECT_EQ(c->index, IndexKind::kKdTree);
   EXPECT_EQ(c->max_range_m, 80);

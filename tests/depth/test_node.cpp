@@ -20,6 +20,7 @@ static_assert(static_cast<int>(msg::DEPTH_SPREAD) == static_cast<int>(DepthStatu
 static_assert(static_cast<int>(msg::DEPTH_OUT_OF_RANGE) == static_cast<int>(DepthStatus::kOutOfRange));
 static_assert(static_cast<int>(msg::DEPTH_STALE_SCAN) == static_cast<int>(DepthStatus::kStaleScan));
 static_assert(static_cast<int>(msg::DEPTH_INVALID_INPUT) == static_cast<int>(DepthStatus::kInvalidInput));
+static_assert(static_cast<int>(msg::DEPTH_OCCLUSION_EDGE) == static_cast<int>(DepthStatus::kOcclusionEdge));
 
 class Node : public ::testing::Test {
  protected:

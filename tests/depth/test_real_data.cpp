@@ -98,29 +98,26 @@ LooResult leave_one_out(const Rig& rig, int camera, const std::vector<Eigen::Vec
   for (const auto& d : res->depths) ++hist[static_cast<int>(d.status)];
   for (int k = 0; k < kNumDepthStatus; ++k)
     if (hist[k]) r.statuses += std::string(to_string(static_cast<DepthStatus>(k))) + "=" + std::to_string(hist[k]) + " ";
-  // For every feature with depth, the held-out point nearest its bearing
-  // (within the neighbourhood radius); the depth model is then evaluated at
-  // that point's own bearing and compared with the point's measured range.
+  // For every feature with depth, the held-out points within the
+  // neighbourhood radius of its bearing (each point once); the depth model
+  // is then evaluated at each point's own bearing and compared with the
+  // point's measured range.
   std::vector<Eigen::Vector3f> probe;
   std::vector<double> probe_range;
+  std::vector<char> used(held_cam.size(), 0);
   const double cos_match = std::cos(res->radius_rad);
   for (std::size_t i = 0; i < bearings.size(); ++i) {
     const FeatureDepth& d = res->depths[i];
     if (d.status != DepthStatus::kOk) continue;
     ++r.with_depth;
     const Eigen::Vector3d b = bearings[i].cast<double>();
-    double best_cos = cos_match;
-    const Eigen::Vector3d* best = nullptr;
-    for (const auto& q : held_cam) {
-      const double c = b.dot(q) / q.norm();
-      if (c > best_cos) {
-        best_cos = c;
-        best = &q;
-      }
+    for (std::size_t k = 0; k < held_cam.size(); ++k) {
+      const Eigen::Vector3d& q = held_cam[k];
+      if (used[k] || b.dot(q) / q.norm() <= cos_match) continue;
+      used[k] = 1;
+      probe.push_back(q.normalized().cast<float>());
+      probe_range.push_back(q.norm());
     }
-    if (!best) continue;
-    probe.push_back(best->normalized().cast<float>());
-    probe_range.push_back(best->norm());
   }
   auto at_held = (*reg)->register_features(camera, kStamp, probe);
   EXPECT_TRUE(at_held.ok());
@@ -191,13 +188,19 @@ TEST(DepthRealData, NuScenesSixCamerasLeaveOneOut) {
     with_depth += r.with_depth;
     ASSERT_GT(r.compared, 10u) << rig.cameras[c].name;
     medians.push_back(r.median_rel);
-    EXPECT_LT(r.median_rel, 0.03) << rig.cameras[c].name;
+    // Measured (2026-12-18): medians 0.07-0.23 %, p90 0.98-2.6 % per camera
+    // (before the nearest-layer rule and the edge test: p90 31-68 % on five
+    // of six cameras, one depth in ten a background range on a foreground
+    // corner or the reverse).
+    EXPECT_LT(r.median_rel, 0.005) << rig.cameras[c].name;
+    EXPECT_LT(r.p90_rel, 0.05) << rig.cameras[c].name;
   }
   const double fraction = double(with_depth) / features;
   std::cout << "nuscenes all: " << features << " features, " << 100 * fraction << " % with depth\n";
   // A 32-beam LiDAR covers the lower part of the images, never the sky;
   // FAST corners cluster on trees and silhouettes (often rejected).
-  EXPECT_GT(fraction, 0.15);
+  // Measured: 25.5 % (25.7 % before; the edge test rejects about 1 in 25).
+  EXPECT_GT(fraction, 0.22);
   EXPECT_LT(fraction, 0.9);
 }
 
@@ -256,7 +259,9 @@ TEST(DepthRealData, LidarCameraPairRadtanLeaveOneOut) {
             << 100 * r.fraction() << " %), " << r.compared << " compared, median rel error " << 100 * r.median_rel
             << " %, p90 " << 100 * r.p90_rel << " % [" << r.statuses << "]\n";
   ASSERT_GT(r.compared, 10u);
-  EXPECT_LT(r.median_rel, 0.03);
+  // Measured: median 0.16 %, p90 0.94 % (before: 0.61 %, 59 %).
+  EXPECT_LT(r.median_rel, 0.005);
+  EXPECT_LT(r.p90_rel, 0.02);
   EXPECT_GT(r.fraction(), 0.05);
   EXPECT_LT(r.fraction(), 0.9);
 }

@@ -38,7 +38,7 @@ struct Stats {
   std::vector<double> rel;  ///< |range - truth| / truth of features with depth and a surface
   std::size_t features = 0, with_depth = 0, surface = 0, surface_with_depth = 0;
   std::size_t sky = 0, sky_no_return = 0, sky_with_depth = 0;
-  std::size_t edges = 0, edges_foreground = 0;
+  std::size_t edges = 0, edges_foreground = 0, edges_right = 0;
 };
 
 Stats run() {
@@ -148,6 +148,7 @@ Stats run() {
         if (!any_sky && hi > 1.2 * lo) {  // a depth discontinuity at the feature
           ++st.edges;
           st.edges_foreground += std::abs(d.range_m - lo) < std::abs(d.range_m - hi);
+          st.edges_right += std::abs(d.range_m - truth) < 0.05 * truth;
         }
         st.rel.push_back(std::abs(d.range_m - truth) / truth);
       }
@@ -169,7 +170,7 @@ TEST(DepthSim, Ladybug5With32BeamLidarMatchesGroundTruth) {
             << 100 * fraction << " % with depth (" << 100 * surface_fraction << " % of those on a surface); median rel error "
             << 100 * median << " %, p90 " << 100 * p90 << " %; sky " << st.sky << " (" << st.sky_no_return
             << " NO_RETURN, " << st.sky_with_depth << " with depth); edges " << st.edges << " (" << st.edges_foreground
-            << " foreground)\n";
+            << " foreground, " << st.edges_right << " within 5 % of the truth at the pixel)\n";
   for (int k = 0; k < kNumDepthStatus; ++k) std::cout << to_string(static_cast<DepthStatus>(k)) << "=" << st.status[k] << "/" << st.in_fov_status[k] << " ";
   std::cout << "(all/in the LiDAR's field of view)\nin the LiDAR's field of view: " << st.in_lidar_fov << " features, "
             << 100 * lidar_fraction << " % with depth\n";
@@ -181,8 +182,13 @@ TEST(DepthSim, Ladybug5With32BeamLidarMatchesGroundTruth) {
   ASSERT_GT(st.sky, 100u);
   EXPECT_EQ(st.sky_with_depth, 0u);
   EXPECT_EQ(st.sky_no_return, st.sky);
+  // Features with a depth discontinuity within 3 px: the ray takes the
+  // surface of the LiDAR point nearest to it, so its depth is the truth at
+  // the pixel or (within a LiDAR point of the silhouette) the other
+  // surface's. Measured (2026-12-18): 121 of 229 within 5 % of the truth,
+  // 114 the nearer surface's (before: the nearer surface always, 173 of 177).
   if (st.edges >= 10) {
-    EXPECT_GE(st.edges_foreground, 0.8 * st.edges);
+    EXPECT_GE(st.edges_right, 0.4 * st.edges);
   }
 }
 

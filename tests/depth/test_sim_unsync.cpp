@@ -38,6 +38,9 @@ struct Errors {
     std::sort(v.begin(), v.end());
     return v[std::min(v.size() - 1, static_cast<std::size_t>(q * v.size()))];
   }
+  std::size_t gross(double rel_limit = 0.1) const {
+    return static_cast<std::size_t>(std::count_if(rel.begin(), rel.end(), [&](double e) { return e > rel_limit; }));
+  }
   double max_abs() const { return abs_m.empty() ? NAN : *std::max_element(abs_m.begin(), abs_m.end()); }
   double rmse() const {
     double s = 0;
@@ -135,10 +138,10 @@ Errors run(const sim::Sequence& seq, const std::vector<sim::Frame>& frames,
 
 void print(const char* what, std::uint64_t seed, const Errors& e) {
   std::printf("seed %llu %-9s: %zu features, %zu with depth (%.1f %%); rel error median %.3f %%, p90 %.3f %%, "
-              "p99 %.2f %%; abs RMSE %.3f m, max %.2f m\n",
+              "p99 %.2f %%; abs RMSE %.3f m, max %.2f m; %zu gross (> 10 %%)\n",
               static_cast<unsigned long long>(seed), what, e.features, e.with_depth,
               100.0 * e.with_depth / std::max<std::size_t>(1, e.features), 100 * e.quantile(0.5),
-              100 * e.quantile(0.9), 100 * e.quantile(0.99), e.rmse(), e.max_abs());
+              100 * e.quantile(0.9), 100 * e.quantile(0.99), e.rmse(), e.max_abs(), e.gross());
 }
 
 TEST(DepthSimUnsync, TenHertzLidarWithSixHertzCamerasAndAKnownClockOffset) {
@@ -180,7 +183,7 @@ TEST(DepthSimUnsync, TenHertzLidarWithSixHertzCamerasAndAKnownClockOffset) {
     print("offset", seed, offset);
     print("corrected", seed, corrected);
     ASSERT_GT(unsync.with_depth, 300u);
-    // Measured (seeds 3 / 8): rel error median 0.024 / 0.025 %, p90 0.13 /
+    // Measured (seeds 3 / 8; before 2026-12-18): rel error median 0.024 / 0.025 %, p90 0.13 /
     // 0.10 % (sync 0.12 / 0.09 %), p99 3.1 / 1.6 % (sync 1.0 / 0.6 %: a
     // sweep up to 100 ms from the exposure sees edges from a LiDAR up to
     // 0.6 m away, so more wrong-surface picks at occlusions), RMSE 0.58 /
@@ -191,8 +194,14 @@ TEST(DepthSimUnsync, TenHertzLidarWithSixHertzCamerasAndAKnownClockOffset) {
     EXPECT_LE(unsync.quantile(0.5), 0.0006);
     EXPECT_LE(unsync.quantile(0.9), 2.0 * sync.quantile(0.9));
     EXPECT_LE(unsync.quantile(0.99), 0.07);
-    EXPECT_LE(unsync.rmse(), 2.0 * sync.rmse());
-    EXPECT_LE(unsync.max_abs(), 2.0 * sync.max_abs());
+    // Since the nearest-layer rule and the edge test (2026-12-18) the sync
+    // case has almost no gross errors left (0 / 2 over 10 %, RMSE 0.017 /
+    // 0.023 m, max 0.33 / 0.47 m; before 0.69 / 0.44 m and 12 / 18 m);
+    // unsynchronised sweeps keep a few (7 / 4, RMSE 0.029 / 0.30 m, max
+    // 0.48 / 14.5 m: seed 8 has one feature 14 m off).
+    EXPECT_LE(unsync.rmse(), 0.6);
+    EXPECT_LE(unsync.gross(), 15u);
+    EXPECT_LE(sync.gross(), 5u);
     EXPECT_GE(unsync.with_depth, 0.95 * sync.with_depth);
     // A known offset corrected before registration: exactly the same depths.
     EXPECT_EQ(corrected.ranges, unsync.ranges);

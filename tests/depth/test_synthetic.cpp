@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <optional>
 
 #include "common/camera/camera_model.hpp"
 #include "fusion/depth/depth_registrar.hpp"
@@ -180,56 +181,100 @@ TEST(DepthSynthetic, FisheyeBeyond180DegreesInARoom) {
   EXPECT_GE(ok_band, 0.75 * band) << describe(*res);
 }
 
-TEST(DepthSynthetic, PoleInFrontOfWallTakesTheForeground) {
+/// Pole (radius 0.25 m at 8 m) in front of a wall at 12 m; the camera 0.2 m
+/// below the LiDAR. Bearings across the pole and beside it, at a few
+/// heights; f = azimuth / the pole's angular half-width (|f| < 1: the ray
+/// meets the pole).
+struct PoleRun {
+  std::vector<double> f;
+  std::vector<std::optional<double>> ref;
+  FrameDepth res;
+};
+
+PoleRun run_pole(const DepthConfig& config) {
   Scene scene;
   scene.planes.push_back({Eigen::Vector3d::UnitX(), 12.0});
   scene.cylinders.push_back({Eigen::Vector2d(8.0, 0.0), 0.25, -3.0, 4.0});
   const Eigen::Isometry3d T_rig_cam = testing::looking(0.0, 0.0, {0.0, 0.0, -0.2});
   const Camera cam = pinhole(640, 480, 500);
-  auto reg = make(testing::make_rig({{cam, T_rig_cam}}), DepthConfig{});  // a round pole is not flat
+  auto reg = make(testing::make_rig({{cam, T_rig_cam}}), config);
   SpinningLidar l;
-  ASSERT_TRUE(reg->add_scan(testing::simulate_scan(scene, l, at_rest(), kStamp)).ok());
-  // Bearings across the pole's silhouette and beside it, at a few heights.
+  EXPECT_TRUE(reg->add_scan(testing::simulate_scan(scene, l, at_rest(), kStamp)).ok());
   std::vector<Eigen::Vector3f> bearings;
-  std::vector<double> azimuth;
+  PoleRun run;
   const double half_width = std::asin(0.25 / 8.0);
   for (double el : {-0.2, -0.1, 0.0, 0.1})
     for (double f = -3.0; f <= 3.0; f += 0.1) {
       const double az = f * half_width;
       const Eigen::Vector3d d_world(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
       bearings.push_back((T_rig_cam.linear().transpose() * d_world).cast<float>());
-      azimuth.push_back(f);
+      run.f.push_back(f);
     }
   auto res = reg->register_features(0, kStamp, bearings);
-  ASSERT_TRUE(res.ok());
-  const auto ref = truth(scene, T_rig_cam, bearings);
-  int on_pole = 0, ok_on_pole = 0, on_wall = 0, ok_on_wall = 0;
-  for (std::size_t i = 0; i < bearings.size(); ++i) {
-    const auto& d = res->depths[i];
-    ASSERT_TRUE(ref[i]);
-    const bool pole = *ref[i] < 10.0;
-    if (pole && std::abs(azimuth[i]) < 0.5) {  // the central half of the pole
+  EXPECT_TRUE(res.ok());
+  run.res = *res;
+  run.ref = truth(scene, T_rig_cam, bearings);
+  return run;
+}
+
+TEST(DepthSynthetic, PoleInFrontOfWallTakesTheSurfaceTheRayMeets) {
+  const PoleRun run = run_pole(DepthConfig{});
+  int on_pole = 0, ok_on_pole = 0, on_wall = 0, ok_on_wall = 0, beside = 0, ok_beside = 0;
+  for (std::size_t i = 0; i < run.f.size(); ++i) {
+    const auto& d = run.res.depths[i];
+    ASSERT_TRUE(run.ref[i]);
+    const double ref = *run.ref[i];
+    const bool pole = ref < 10.0;
+    const double af = std::abs(run.f[i]);
+    if (pole && af < 0.5) {  // the central half of the pole
       ++on_pole;
-      if (d.status == DepthStatus::kOk) {
-        ++ok_on_pole;
-        EXPECT_NEAR(d.range_m, *ref[i], 0.03 * *ref[i]) << "pole feature " << azimuth[i];
-      }
-    } else if (std::abs(azimuth[i]) > 2.2) {  // well clear of the pole
+      ok_on_pole += d.status == DepthStatus::kOk;
+    } else if (af > 2.2) {  // well clear of the pole
       ++on_wall;
-      if (d.status == DepthStatus::kOk) {
-        ++ok_on_wall;
-        EXPECT_NEAR(d.range_m, *ref[i], 0.01 * *ref[i]) << "wall feature " << azimuth[i];
-      }
+      ok_on_wall += d.status == DepthStatus::kOk;
+    } else if (!pole && af > 1.3) {  // beside the pole, within the neighbourhood radius of it
+      ++beside;
+      ok_beside += d.status == DepthStatus::kOk;
     }
-    // Never the wall's depth for a feature on the pole (near its silhouette
-    // the ray grazes the round surface: GRAZING is right there).
-    if (pole && d.status == DepthStatus::kOk) {
-      EXPECT_NEAR(d.range_m, *ref[i], 0.03 * *ref[i]);
+    // Every depth given is the one of the surface the ray meets: never the
+    // wall's for a ray on the pole (near its silhouette the ray grazes the
+    // round surface: GRAZING is right there), never the pole's for a ray
+    // beside it (the gross error of the foreground rule this replaced) -
+    // except within one LiDAR column (3.5 mrad = 0.11 f) of the silhouette,
+    // where the scan cannot tell which side the ray is on.
+    const bool silhouette = af > 0.89 && af < 1.12;
+    if (d.status == DepthStatus::kOk && !silhouette) {
+      EXPECT_NEAR(d.range_m, ref, (pole ? 0.03 : 0.01) * ref) << "f " << run.f[i] << (pole ? " (pole)" : " (wall)");
+    }
+    // Edges only where two surfaces are next to the ray.
+    if (d.status == DepthStatus::kOcclusionEdge) {
+      EXPECT_GT(af, 0.5) << "f " << run.f[i];
+      EXPECT_LT(af, 2.2) << "f " << run.f[i];
     }
   }
   ASSERT_GT(on_pole, 10);
-  EXPECT_GE(ok_on_pole, 0.9 * on_pole) << describe(*res);
-  EXPECT_GE(ok_on_wall, 0.8 * on_wall) << describe(*res);
+  ASSERT_GT(beside, 10);
+  EXPECT_GE(ok_on_pole, 0.9 * on_pole) << describe(run.res);
+  EXPECT_GE(ok_on_wall, 0.8 * on_wall) << describe(run.res);
+  // Beside the pole the wall is measured (the foreground rule gave none of
+  // these the wall's depth).
+  EXPECT_GE(ok_beside, 0.5 * beside) << describe(run.res);
+}
+
+TEST(DepthSynthetic, WithoutTheParallaxTestTheCameraSeesThePoleWhereTheLidarSawTheWall) {
+  // The same scene with edge_parallax off: rays on the pole near its
+  // silhouette get the wall's depth (the LiDAR, 0.2 m higher, saw the wall
+  // there), which is why the test is on by default.
+  DepthConfig config;
+  config.edge_parallax = false;
+  const PoleRun run = run_pole(config);
+  int wrong = 0;
+  for (std::size_t i = 0; i < run.f.size(); ++i) {
+    const auto& d = run.res.depths[i];
+    if (d.status == DepthStatus::kOk && *run.ref[i] < 10.0 && std::abs(d.range_m - *run.ref[i]) > 0.1 * *run.ref[i])
+      ++wrong;
+  }
+  EXPECT_GT(wrong, 0) << describe(run.res);
 }
 
 TEST(DepthSynthetic, SkyHasNoReturn) {
