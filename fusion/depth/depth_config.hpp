@@ -37,8 +37,8 @@ struct DepthConfig {
   /// max_angular_radius_rad). 1 = no second try.
   double widen_factor = 2.0;
 
-  // --- foreground / background split -----------------------------------
-  /// Neighbours are sorted by range; the foreground ends at the first gap
+  // --- range layers ------------------------------------------------------
+  /// Neighbours are sorted by range and cut into layers at every gap
   /// between consecutive ranges larger than max(split_gap_abs_m,
   /// split_gap_rel x range) [m], [-].
   double split_gap_abs_m = 0.3;
@@ -58,7 +58,7 @@ struct DepthConfig {
   bool edge_parallax = true;
 
   // --- acceptance --------------------------------------------------------
-  /// min_support: fewest foreground points (plane inliers) for a depth.
+  /// min_support: fewest points of the ray's layer (plane inliers) for a depth.
   int min_support = 5;
   /// Plane fit RMS residual limit: max(max_plane_rms_m, max_plane_rms_rel x range) [m], [-].
   double max_plane_rms_m = 0.03;

@@ -8,8 +8,9 @@
 // frame at the exposure (each point with the rig pose at its own time:
 // de-skew and time association in one step; no poses = no compensation),
 // into the camera, reduced to the camera's field of view, indexed by
-// bearing, and every feature gets the plane through its foreground
-// neighbours intersected with its ray (docs/depth-registration.md).
+// bearing, and every feature gets the plane through the neighbours of the
+// range layer its nearest LiDAR point is on, intersected with its ray, or
+// no depth at an occlusion edge (docs/depth-registration.md).
 #pragma once
 
 #include <cstdint>

@@ -24,10 +24,10 @@ struct LidarScan {
 enum class DepthStatus : std::uint8_t {
   kOk = 0,          ///< depth and sigma are valid
   kNoReturn,        ///< no LiDAR points near the bearing (sky, outside the LiDAR's view)
-  kTooSparse,       ///< too few foreground points (or all on one beam line)
+  kTooSparse,       ///< too few points in the ray's range layer (or all on one beam line)
   kPoorFit,         ///< plane fit residual too large (or the hit lies outside the support)
   kGrazing,         ///< the ray is nearly parallel to the plane
-  kSpread,          ///< foreground range spread too large
+  kSpread,          ///< range spread of the ray's layer too large
   kOutOfRange,      ///< intersection behind the camera, nearer than min_range_m or beyond max_range_m
   kStaleScan,       ///< no scan close enough in time
   kInvalidInput,    ///< the feature itself is invalid (non-finite or non-unit bearing)
@@ -62,7 +62,7 @@ struct DepthTiming {
   double deskew_s = 0;     ///< scan -> rig frame at the exposure (motion compensation)
   double transform_s = 0;  ///< rig -> camera, field-of-view selection, bearings
   double index_s = 0;      ///< building the angular index
-  double query_s = 0;      ///< neighbour search + foreground split
+  double query_s = 0;      ///< neighbour search, range layers, edge test
   double fit_s = 0;        ///< plane fits, intersection, sigma
 };
 
