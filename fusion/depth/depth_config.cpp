@@ -42,6 +42,8 @@ Status DepthConfig::validate() const {
     return bad("split_gap_abs_m", "split_gap_abs_m and split_gap_rel are both 0 (every gap would split)");
   if (!std::isfinite(edge_cone_fraction) || edge_cone_fraction < 0 || edge_cone_fraction > 1)
     return bad("edge_cone_fraction", fmt::format("must be in [0, 1], got {}", edge_cone_fraction));
+  if (!std::isfinite(edge_sigma_factor) || edge_sigma_factor < 0 || edge_sigma_factor > 10)
+    return bad("edge_sigma_factor", fmt::format("must be in [0, 10], got {}", edge_sigma_factor));
   if (min_support < 3 || min_support > 65535)
     return bad("min_support", fmt::format("must be in [3, 65535] (a plane needs 3 points), got {}", min_support));
   if (!finite_positive(max_plane_rms_m))
@@ -104,6 +106,7 @@ static Result<DepthConfig> parse_depth_config_unguarded(const std::string& text,
       {"split_gap_abs_m", [&](const YAML::Node& n) { c.split_gap_abs_m = n.as<double>(); }},
       {"split_gap_rel", [&](const YAML::Node& n) { c.split_gap_rel = n.as<double>(); }},
       {"edge_cone_fraction", [&](const YAML::Node& n) { c.edge_cone_fraction = n.as<double>(); }},
+      {"edge_sigma_factor", [&](const YAML::Node& n) { c.edge_sigma_factor = n.as<double>(); }},
       {"edge_parallax", [&](const YAML::Node& n) { c.edge_parallax = n.as<bool>(); }},
       {"min_support", [&](const YAML::Node& n) { c.min_support = n.as<int>(); }},
       {"max_plane_rms_m", [&](const YAML::Node& n) { c.max_plane_rms_m = n.as<double>(); }},

@@ -84,6 +84,11 @@ struct DepthConfig {
   std::int64_t lidar_clock_offset_ns = 0;
 
   // --- uncertainty (sigma_m) --------------------------------------------
+  /// edge_sigma_factor: a ray with a point of another range layer in its
+  /// neighbourhood (beyond the edge cone) may meet that surface instead:
+  /// sigma_m^2 += (this x gap x edge cone / that point's angle)^2, gap = the
+  /// range difference to it [-]. 0 = off.
+  double edge_sigma_factor = 1.0;
   /// Floor of the LiDAR range noise added to the fit's own estimate [m].
   double range_noise_floor_m = 0.01;
   /// 1-sigma angular error of a feature bearing (about 1 px / f) [rad].

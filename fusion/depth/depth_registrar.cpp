@@ -428,6 +428,9 @@ FeatureDepth DepthRegistrar::estimate_once(const CameraView& view, const Eigen::
   const DepthConfig& c = config_;
   // The support: one range layer of the neighbourhood, [lo, hi) in by_range_.
   std::size_t lo = 0, hi = 0;
+  // The other layers' point nearest to the ray: (angle relative to the
+  // edge cone, range difference to the nearest point) for sigma_m.
+  double other_ratio = 0, other_gap_m = 0;
   {
     Stopwatch sw(&timing_.query_s);
     neighbours_.clear();
@@ -497,6 +500,11 @@ FeatureDepth DepthRegistrar::estimate_once(const CameraView& view, const Eigen::
         if (d2 <= edge2) {
           out.status = DepthStatus::kOcclusionEdge;
           return out;
+        }
+        const double ratio = std::sqrt(edge2 / d2);
+        if (ratio > other_ratio) {
+          other_ratio = ratio;
+          other_gap_m = std::abs(by_range_[k].first - by_range_[nearest].first);
         }
       }
     }
@@ -572,7 +580,11 @@ FeatureDepth DepthRegistrar::estimate_once(const CameraView& view, const Eigen::
   }
   out.status = DepthStatus::kOk;
   out.range_m = static_cast<float>(hit.range_m);
-  out.sigma_m = static_cast<float>(hit.sigma_m);
+  // Near another layer the ray may meet that surface instead (within about
+  // a LiDAR point of a silhouette the scan cannot tell): sigma_m grows with
+  // the gap to it, weighted by how near it is (edge cone / its angle).
+  const double s_edge = c.edge_sigma_factor * other_ratio * other_gap_m;
+  out.sigma_m = static_cast<float>(std::sqrt(hit.sigma_m * hit.sigma_m + s_edge * s_edge));
   return out;
 }
 

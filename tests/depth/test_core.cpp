@@ -62,6 +62,9 @@ TEST(DepthConfig, BadValuesNameTheKey) {
   expect_key(c, "edge_cone_fraction");
   c.edge_cone_fraction = -0.1;
   expect_key(c, "edge_cone_fraction");
+  c = {};
+  c.edge_sigma_factor = NAN;
+  expect_key(c, "edge_sigma_factor");
 }
 
 TEST(DepthConfig, YamlSection) {

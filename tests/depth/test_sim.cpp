@@ -36,6 +36,7 @@ struct Stats {
   std::size_t in_lidar_fov = 0, in_lidar_fov_with_depth = 0;
   std::size_t in_fov_status[kNumDepthStatus] = {};
   std::vector<double> rel;  ///< |range - truth| / truth of features with depth and a surface
+  std::vector<double> z;    ///< |range - truth| / sigma of the same features
   std::size_t features = 0, with_depth = 0, surface = 0, surface_with_depth = 0;
   std::size_t sky = 0, sky_no_return = 0, sky_with_depth = 0;
   std::size_t edges = 0, edges_foreground = 0, edges_right = 0;
@@ -151,6 +152,7 @@ Stats run() {
           st.edges_right += std::abs(d.range_m - truth) < 0.05 * truth;
         }
         st.rel.push_back(std::abs(d.range_m - truth) / truth);
+        st.z.push_back(std::abs(d.range_m - truth) / d.sigma_m);
       }
     }
   }
@@ -174,6 +176,17 @@ TEST(DepthSim, Ladybug5With32BeamLidarMatchesGroundTruth) {
   for (int k = 0; k < kNumDepthStatus; ++k) std::cout << to_string(static_cast<DepthStatus>(k)) << "=" << st.status[k] << "/" << st.in_fov_status[k] << " ";
   std::cout << "(all/in the LiDAR's field of view)\nin the LiDAR's field of view: " << st.in_lidar_fov << " features, "
             << 100 * lidar_fraction << " % with depth\n";
+  const auto within = [&](double k) {
+    return double(std::count_if(st.z.begin(), st.z.end(), [&](double z) { return z <= k; })) / st.z.size();
+  };
+  std::cout << "sigma_m: |error| <= 1 sigma " << 100 * within(1) << " %, <= 2 sigma " << 100 * within(2)
+            << " %, <= 3 sigma " << 100 * within(3) << " % (a Gaussian: 68.3 / 95.4 / 99.7 %)\n";
+  // Measured (2026-12-18): 91 / 95.2 / 97.5 % (without the edge term of
+  // sigma_m: 86 / 88.6 / 89.4 %, the tail all features within a LiDAR point
+  // of a silhouette).
+  EXPECT_GE(within(2), 0.90);
+  EXPECT_LE(within(2), 0.98);
+  EXPECT_GE(within(3), 0.95);
   EXPECT_LE(median, 0.01);
   // Half of the ladybug5's view is above the 32-beam LiDAR's +15 deg (and
   // the up camera sees no LiDAR at all): the 60 % is of the features the
