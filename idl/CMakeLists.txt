@@ -68,3 +68,45 @@ add_library(omnislam::msgs_c ALIAS omnislam_msgs_c)
 target_include_directories(omnislam_msgs_c PUBLIC ${GEN_C})
 target_link_libraries(omnislam_msgs_c PUBLIC CycloneDDS::ddsc)
 target_compile_options(omnislam_msgs_c PRIVATE -w)
+
+# ROS 2 message types on the DDS wire (idl/ros2/, docs/ros2.md): generated the
+# same way into their own libraries; users include "ros2/<package>.h" through
+# common/msg/ros2.hpp.
+set(OMNISLAM_ROS2_IDL_NAMES builtin_interfaces std_msgs geometry_msgs sensor_msgs nav_msgs tf2_msgs)
+set(GEN_ROS2_CPP ${CMAKE_CURRENT_BINARY_DIR}/gen/cpp/ros2)
+set(ros2_idl_files "")
+set(ros2_cpp_outputs "")
+set(ros2_c_outputs "")
+set(ros2_idlc_cmds "")
+foreach(name IN LISTS OMNISLAM_ROS2_IDL_NAMES)
+  list(APPEND ros2_idl_files ${IDL_ROOT}/ros2/${name}.idl)
+  list(APPEND ros2_cpp_outputs ${GEN_ROS2_CPP}/${name}.h ${GEN_ROS2_CPP}/${name}.cxx)
+  list(APPEND ros2_c_outputs ${GEN_C}/ros2/${name}.h ${GEN_C}/ros2/${name}.c)
+  list(APPEND ros2_idlc_cmds COMMAND ${IDLC_EXECUTABLE} -l c -I ${IDL_ROOT} -b ${IDL_ROOT} -o ${GEN_C}
+       ${IDL_ROOT}/ros2/${name}.idl)
+endforeach()
+add_custom_command(
+  OUTPUT ${ros2_cpp_outputs}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${GEN_ROS2_CPP}
+  COMMAND ${FASTDDSGEN_EXECUTABLE} -cs -replace -d ${GEN_ROS2_CPP} -I ${IDL_ROOT} ${ros2_idl_files}
+          > ${CMAKE_CURRENT_BINARY_DIR}/fastddsgen-ros2.log 2>&1
+  DEPENDS ${ros2_idl_files}
+  COMMENT "fastddsgen: C++ types from idl/ros2/"
+  VERBATIM)
+add_custom_command(
+  OUTPUT ${ros2_c_outputs}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${GEN_C}
+  ${ros2_idlc_cmds}
+  DEPENDS ${ros2_idl_files}
+  COMMENT "idlc: C types from idl/ros2/"
+  VERBATIM)
+add_library(omnislam_ros2_msgs STATIC ${ros2_cpp_outputs})
+add_library(omnislam::ros2_msgs ALIAS omnislam_ros2_msgs)
+target_include_directories(omnislam_ros2_msgs PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/gen/cpp)
+target_link_libraries(omnislam_ros2_msgs PUBLIC fastcdr)
+target_compile_options(omnislam_ros2_msgs PRIVATE -w)
+add_library(omnislam_ros2_msgs_c STATIC ${ros2_c_outputs})
+add_library(omnislam::ros2_msgs_c ALIAS omnislam_ros2_msgs_c)
+target_include_directories(omnislam_ros2_msgs_c PUBLIC ${GEN_C})
+target_link_libraries(omnislam_ros2_msgs_c PUBLIC CycloneDDS::ddsc)
+target_compile_options(omnislam_ros2_msgs_c PRIVATE -w)

@@ -27,3 +27,8 @@ add_custom_command(
 add_library(omnislam_msg_idl STATIC ${_idl_cpp})
 add_library(omnislam::msg_idl ALIAS omnislam_msg_idl)
 target_include_directories(omnislam_msg_idl PUBLIC ${PROJECT_SOURCE_DIR})
+
+# ROS 2 message types (idl/ros2/) with their DDS type names and helpers.
+add_library(omnislam_msg_ros2 STATIC ros2.cpp)
+add_library(omnislam::msg_ros2 ALIAS omnislam_msg_ros2)
+target_link_libraries(omnislam_msg_ros2 PUBLIC omnislam::msg omnislam::ros2_msgs)

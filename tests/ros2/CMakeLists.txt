@@ -1,0 +1,28 @@
+# ROS 2 room (#26): ROS 2 message types on the DDS wire without ROS.
+set(OMNISLAM_DEPLOY_DIR ${PROJECT_SOURCE_DIR}/deploy)
+
+# Byte layouts derived by hand from the .msg definitions; names, stamps.
+add_executable(test_ros2_cdr test_ros2_cdr.cpp)
+target_include_directories(test_ros2_cdr PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(test_ros2_cdr PRIVATE omnislam::msg_ros2 GTest::gtest_main)
+gtest_discover_tests(test_ros2_cdr PROPERTIES LABELS unit)
+
+# Independent reference: Foxglove's ROS 2 serializer (node, npm packages
+# installed into the build tree by the ros2_npm_ci fixture; network, so not `unit`).
+find_program(NODE_EXECUTABLE NAMES node nodejs)
+find_program(NPM_EXECUTABLE npm)
+set(ROS2_REFERENCE_DIR ${CMAKE_CURRENT_BINARY_DIR}/cdr_reference)
+foreach(f package.json package-lock.json encode.js)
+  configure_file(cdr_reference/${f} ${ROS2_REFERENCE_DIR}/${f} COPYONLY)
+endforeach()
+add_test(NAME ros2_npm_ci
+  COMMAND ${CMAKE_COMMAND} -DNPM=${NPM_EXECUTABLE} -DDIR=${ROS2_REFERENCE_DIR}
+          "-DWHAT=the ROS 2 CDR reference (tests/ros2/cdr_reference)"
+          -P ${PROJECT_SOURCE_DIR}/tests/support/npm_ci.cmake)
+set_tests_properties(ros2_npm_ci PROPERTIES FIXTURES_SETUP ros2_npm LABELS multiprocess TIMEOUT 300)
+add_executable(test_ros2_npm test_ros2_npm.cpp)
+target_include_directories(test_ros2_npm PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(test_ros2_npm PRIVATE
+  OMNISLAM_NODE="${NODE_EXECUTABLE}" OMNISLAM_ROS2_CDR_REFERENCE="${ROS2_REFERENCE_DIR}/encode.js")
+target_link_libraries(test_ros2_npm PRIVATE omnislam::msg_ros2 nlohmann_json::nlohmann_json GTest::gtest_main)
+gtest_discover_tests(test_ros2_npm PROPERTIES LABELS multiprocess FIXTURES_REQUIRED ros2_npm TIMEOUT 120)
