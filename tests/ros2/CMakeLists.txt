@@ -26,3 +26,10 @@ target_compile_definitions(test_ros2_npm PRIVATE
   OMNISLAM_NODE="${NODE_EXECUTABLE}" OMNISLAM_ROS2_CDR_REFERENCE="${ROS2_REFERENCE_DIR}/encode.js")
 target_link_libraries(test_ros2_npm PRIVATE omnislam::msg_ros2 nlohmann_json::nlohmann_json GTest::gtest_main)
 gtest_discover_tests(test_ros2_npm PROPERTIES LABELS multiprocess FIXTURES_REQUIRED ros2_npm TIMEOUT 120)
+
+# Cross-vendor DDS round trips of the ROS 2 types (domain 200 or OMNISLAM_DOMAIN_ID).
+add_executable(test_ros2_dds test_ros2_dds.cpp)
+target_include_directories(test_ros2_dds PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(test_ros2_dds PRIVATE OMNISLAM_DEPLOY_DIR="${OMNISLAM_DEPLOY_DIR}")
+target_link_libraries(test_ros2_dds PRIVATE omnislam::msg_ros2 omnislam::transport GTest::gtest_main)
+gtest_discover_tests(test_ros2_dds PROPERTIES LABELS dds RUN_SERIAL TRUE TIMEOUT 120)
