@@ -8,6 +8,8 @@ add_library(omnislam_dataset STATIC
   euroc.cpp
   kitti.cpp
   mcap_dataset.cpp
+  tf_tree.cpp
+  ros2_convert.cpp
   contract_mcap.cpp
   convert.cpp
   prefetch.cpp
@@ -15,5 +17,5 @@ add_library(omnislam_dataset STATIC
 add_library(omnislam::dataset ALIAS omnislam_dataset)
 target_include_directories(omnislam_dataset PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(omnislam_dataset
-  PUBLIC omnislam::camera omnislam::mcap omnislam::msg omnislam::msg_rig omnislam::msg_idl
+  PUBLIC omnislam::camera omnislam::mcap omnislam::msg omnislam::msg_rig omnislam::msg_idl omnislam::msg_ros2
   PRIVATE yaml-cpp Threads::Threads)

@@ -74,6 +74,10 @@ TimeNs event_stamp(const Event& e);
 struct DatasetOptions {
   /// Called for every warning (default: logged with omnislam::log()).
   std::function<void(const std::string&)> on_warning;
+  /// ROS 2 bags: the tf frame that is our rig frame. T_rig_cam and
+  /// T_rig_lidar are looked up in the bag's /tf_static from this frame to the
+  /// frame_id of each camera's images and of the point clouds (docs/ros2.md).
+  std::string ros2_rig_frame = "base_link";
 };
 
 class DatasetReader {

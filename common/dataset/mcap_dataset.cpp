@@ -1,6 +1,7 @@
 // MCAP files as datasets: ours (omgidl schemas, omnislam topics) and ROS 2
 // bags (ros2msg/ros2idl schemas, CDR): sensor_msgs/msg/Image,
-// CompressedImage, PointCloud2 and CameraInfo.
+// CompressedImage, PointCloud2 and CameraInfo, and /tf_static
+// (tf2_msgs/msg/TFMessage) for the cameras' and the LiDAR's poses in the rig.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -9,81 +10,27 @@
 #include <tuple>
 
 #include "common/dataset/dataset.hpp"
+#include "common/dataset/ros2_convert.hpp"
+#include "common/dataset/tf_tree.hpp"
 #include "common/mcap/reader.hpp"
 #include "common/msg/cdr.hpp"
 #include "common/msg/messages.hpp"
 #include "common/msg/rig_calibration.hpp"
+#include "common/msg/ros2.hpp"
 
 namespace omnislam::dataset {
 namespace {
 
-// ---- a minimal CDR reader for ROS 2 messages (XCDR1, either endianness) ----
-class RosCdr {
- public:
-  explicit RosCdr(std::span<const std::uint8_t> b) : b_(b) {
-    ok_ = b.size() >= 4 && b[0] == 0 && (b[1] == 0 || b[1] == 1);
-    little_ = ok_ && b[1] == 1;
-    pos_ = 4;
-  }
-  bool ok() const { return ok_; }
-  template <class T>
-  T get() {
-    T v{};
-    align(sizeof(T));
-    if (!need(sizeof(T))) return v;
-    std::uint8_t tmp[sizeof(T)];
-    std::memcpy(tmp, b_.data() + pos_, sizeof(T));
-    if (!little_) std::reverse(tmp, tmp + sizeof(T));
-    std::memcpy(&v, tmp, sizeof(T));
-    pos_ += sizeof(T);
-    return v;
-  }
-  std::string str() {
-    const auto n = get<std::uint32_t>();
-    if (!need(n)) return {};
-    std::string s(reinterpret_cast<const char*>(b_.data() + pos_), n ? n - 1 : 0);  // NUL included in n
-    pos_ += n;
-    return s;
-  }
-  std::vector<std::uint8_t> bytes() {
-    const auto n = get<std::uint32_t>();
-    if (!need(n)) return {};
-    std::vector<std::uint8_t> v(b_.begin() + pos_, b_.begin() + pos_ + n);
-    pos_ += n;
-    return v;
-  }
-  std::vector<double> doubles(std::size_t n) {
-    std::vector<double> v(n);
-    for (auto& x : v) x = get<double>();
-    return v;
-  }
-  TimeNs header_stamp() {
-    const auto sec = get<std::int32_t>();
-    const auto nsec = get<std::uint32_t>();
-    (void)str();  // frame_id
-    return static_cast<TimeNs>(sec) * 1'000'000'000 + nsec;
-  }
+// ROS 2 messages are decoded with the generated classes of idl/ros2/
+// (common/msg/ros2.hpp), the same ones the DDS adapters use.
+template <class T>
+Result<T> decode_ros(const mcap::Message& m, const std::string& where) {
+  return msg::decode<T>(m.data, where);
+}
 
- private:
-  void align(std::size_t n) {
-    const std::size_t rel = pos_ - 4;
-    if (rel % n) pos_ += n - rel % n;
-  }
-  bool need(std::size_t n) {
-    if (pos_ > b_.size() || n > b_.size() - pos_) {
-      ok_ = false;
-      pos_ = b_.size();
-      return false;
-    }
-    return true;
-  }
-  std::span<const std::uint8_t> b_;
-  std::size_t pos_ = 0;
-  bool ok_ = false;
-  bool little_ = true;
-};
+std::string stamp_frame(const ros2::Header& h) { return TfTree::frame(h.frame_id()); }
 
-enum class Kind { Ignore, Calibration, Image, Scan, RosImage, RosCompressed, RosCloud, RosInfo };
+enum class Kind { Ignore, Calibration, Image, Scan, RosImage, RosCompressed, RosCloud, RosInfo, RosTfStatic };
 
 Kind kind_of(const mcap::Channel& ch, const std::map<std::uint16_t, mcap::Schema>& schemas) {
   auto s = schemas.find(ch.schema_id);
@@ -99,6 +46,8 @@ Kind kind_of(const mcap::Channel& ch, const std::map<std::uint16_t, mcap::Schema
   if (n == "sensor_msgs/msg/CompressedImage") return Kind::RosCompressed;
   if (n == "sensor_msgs/msg/PointCloud2") return Kind::RosCloud;
   if (n == "sensor_msgs/msg/CameraInfo") return Kind::RosInfo;
+  if (n == "tf2_msgs/msg/TFMessage" && (ch.topic == "/tf_static" || ch.topic == "tf_static"))
+    return Kind::RosTfStatic;
   return Kind::Ignore;
 }
 
@@ -119,6 +68,9 @@ class McapDataset : public DatasetReader {
     // topic, ROS 2 from CameraInfo (first of each camera) within the first
     // messages.
     std::map<std::string, msg::CameraCalibration> infos;  // camera_info parent ns -> camera
+    std::map<std::string, std::string> frame_of_topic;    // image / cloud topic -> header.frame_id
+    TfTree statics;                                       // /tf_static
+    std::size_t tf_static_messages = 0;
     std::size_t scanned = 0;
     while (true) {
       auto m = reader_->next();
@@ -142,19 +94,43 @@ class McapDataset : public DatasetReader {
         calibration_bytes_ = (*m)->data;
         break;
       }
+      const std::string where = reader_->path() + ": " + ch.topic + " message " + std::to_string((*m)->sequence);
+      if (k == Kind::RosTfStatic) {
+        auto tf = decode_ros<ros2::TFMessage>(**m, where);
+        if (!tf) {
+          warn(tf.message() + "; skipped");
+        } else {
+          ++tf_static_messages;
+          for (const auto& t : tf->transforms())
+            if (auto st = statics.add(t, where); !st) warn(st.message() + "; skipped");
+        }
+      }
+      if ((k == Kind::RosImage || k == Kind::RosCompressed || k == Kind::RosCloud) &&
+          !frame_of_topic.count(ch.topic)) {
+        Result<ros2::Header> h = fail("");
+        if (k == Kind::RosImage) {
+          auto im = decode_ros<ros2::Image>(**m, where);
+          h = im ? Result<ros2::Header>(im->header()) : Result<ros2::Header>(im.error());
+        } else if (k == Kind::RosCompressed) {
+          auto im = decode_ros<ros2::CompressedImage>(**m, where);
+          h = im ? Result<ros2::Header>(im->header()) : Result<ros2::Header>(im.error());
+        } else {
+          auto pc = decode_ros<ros2::PointCloud2>(**m, where);
+          h = pc ? Result<ros2::Header>(pc->header()) : Result<ros2::Header>(pc.error());
+        }
+        if (h) frame_of_topic[ch.topic] = stamp_frame(*h);
+      }
       if (k == Kind::RosInfo && !infos.count(parent(ch.topic))) {
-        RosCdr c((*m)->data);
-        c.header_stamp();
-        msg::CameraCalibration cc;
-        const auto h = c.get<std::uint32_t>(), w = c.get<std::uint32_t>();
-        const std::string dm = c.str();
-        const auto nd = c.get<std::uint32_t>();
-        const auto d = c.doubles(std::min<std::uint32_t>(nd, 64));
-        const auto K = c.doubles(9);
-        if (!c.ok()) {
-          warn(reader_->path() + ": " + ch.topic + ": malformed CameraInfo; skipped");
+        auto info = decode_ros<ros2::CameraInfo>(**m, where);
+        if (!info) {
+          warn(info.message() + "; skipped");
           continue;
         }
+        msg::CameraCalibration cc;
+        const auto h = info->height(), w = info->width();
+        const std::string dm = info->distortion_model();
+        const auto& d = info->d();
+        const auto& K = info->k();
         cc.width(w);
         cc.height(h);
         std::vector<double> p = {K[0], K[4], K[2], K[5]};
@@ -204,13 +180,32 @@ class McapDataset : public DatasetReader {
           cc.T_rig_cam().rotation().w(1.0);
         }
         cc.name(t);
+        if (auto T = rig_pose(statics, tf_static_messages, frame_of_topic, t, "T_rig_cam"))
+          cc.T_rig_cam(msg::to_msg(*T));
         rc.cameras().push_back(cc);
+      }
+      // The LiDAR: the first point-cloud topic (by name) whose frame /tf_static places in the rig.
+      std::vector<std::string> cloud_topics;
+      for (const auto& [id, ch] : reader_->channels())
+        if (kind_of(ch, reader_->schemas()) == Kind::RosCloud) cloud_topics.push_back(ch.topic);
+      std::sort(cloud_topics.begin(), cloud_topics.end());
+      std::string lidar_source;
+      if (!cloud_topics.empty()) {
+        const std::string& t = cloud_topics.front();
+        if (auto T = rig_pose(statics, tf_static_messages, frame_of_topic, t, "T_rig_lidar")) {
+          rc.has_lidar(true);
+          rc.lidar().name(frame_of_topic[t]);
+          rc.lidar().T_rig_lidar(msg::to_msg(*T));
+          lidar_source = reader_->path() + ": /tf_static '" + options_.ros2_rig_frame + "' -> '" +
+                         frame_of_topic[t] + "' (" + t + ")";
+        }
       }
       auto rig = msg::from_msg(rc, reader_->path());
       if (rig) {
-        calibration_ = CalibrationEvent{std::move(*rig), "ros2", reader_->path() + ": CameraInfo", {}, {}};
-        warn(reader_->path() + ": ROS 2 bag: camera poses in the rig (tf) are not read; "
-                               "T_rig_cam is the identity for every camera");
+        calibration_ = CalibrationEvent{std::move(*rig), "ros2",
+                                        reader_->path() + ": CameraInfo" +
+                                            (tf_static_messages ? std::string(", /tf_static") : ""),
+                                        "tf frame '" + options_.ros2_rig_frame + "'", lidar_source};
       } else {
         warn(rig.message());
       }
@@ -325,132 +320,60 @@ class McapDataset : public DatasetReader {
         return Event(std::move(s));
       }
       case Kind::RosImage: {
-        RosCdr c(m.data);
-        ImageEvent e;
-        e.stamp_ns = c.header_stamp();
-        e.height = c.get<std::uint32_t>();
-        e.width = c.get<std::uint32_t>();
-        e.encoding = c.str();
-        (void)c.get<std::uint8_t>();  // is_bigendian
-        e.step = c.get<std::uint32_t>();
-        e.data = c.bytes();
-        if (!c.ok()) return warn_none(where + ": malformed sensor_msgs/msg/Image CDR; skipped");
-        if (e.encoding == "8UC1") e.encoding = "mono8";
-        if (e.encoding == "8UC3") e.encoding = "bgr8";
-        if (e.encoding != "mono8" && e.encoding != "rgb8" && e.encoding != "bgr8" &&
-            e.encoding != "mono16") {
-          return warn_none(where + ": image encoding '" + e.encoding + "' is not supported; skipped");
-        }
-        if (static_cast<std::uint64_t>(e.step) * e.height != e.data.size()) {
-          return warn_none(where + ": step " + std::to_string(e.step) + " x height " +
-                           std::to_string(e.height) + " != " + std::to_string(e.data.size()) +
-                           " data bytes; skipped");
-        }
-        e.camera_index = camera_of_topic_.count(ch.topic) ? camera_of_topic_[ch.topic] : 0;
-        e.source = where;
-        return check_image(std::move(e));
+        auto im = decode_ros<ros2::Image>(m, where);
+        if (!im) return warn_none(im.message() + "; skipped");
+        auto e = image_event(*im, where);
+        if (!e) return warn_none(e.message() + "; skipped");
+        e->camera_index = camera_of_topic_.count(ch.topic) ? camera_of_topic_[ch.topic] : 0;
+        return check_image(std::move(*e));
       }
       case Kind::RosCompressed: {
-        RosCdr c(m.data);
-        ImageEvent e;
-        e.stamp_ns = c.header_stamp();
-        const std::string format = c.str();
-        e.data = c.bytes();
-        if (!c.ok()) return warn_none(where + ": malformed sensor_msgs/msg/CompressedImage CDR; skipped");
-        if (auto sz = png_size(e.data)) {
-          e.encoding = "png";
-          e.width = sz->first;
-          e.height = sz->second;
-        } else if (e.data.size() > 2 && e.data[0] == 0xFF && e.data[1] == 0xD8) {
-          e.encoding = "jpeg";
-        } else {
-          return warn_none(where + ": compressed image format '" + format + "' is not png or jpeg; skipped");
-        }
-        e.camera_index = camera_of_topic_.count(ch.topic) ? camera_of_topic_[ch.topic] : 0;
-        e.source = where;
-        return check_image(std::move(e));
+        auto im = decode_ros<ros2::CompressedImage>(m, where);
+        if (!im) return warn_none(im.message() + "; skipped");
+        auto e = image_event(*im, where);
+        if (!e) return warn_none(e.message() + "; skipped");
+        e->camera_index = camera_of_topic_.count(ch.topic) ? camera_of_topic_[ch.topic] : 0;
+        return check_image(std::move(*e));
       }
-      case Kind::RosCloud:
-        return ros_cloud(m, where);
+      case Kind::RosCloud: {
+        auto pc = decode_ros<ros2::PointCloud2>(m, where);
+        if (!pc) return warn_none(pc.message() + "; skipped");
+        auto s = scan_event(*pc, where);
+        if (!s) return warn_none(s.message() + "; skipped");
+        if (calibration_ && calibration_->rig.lidar) s->sensor_name = calibration_->rig.lidar->name;
+        return Event(std::move(*s));
+      }
       default:
         return std::nullopt;
     }
   }
 
-  std::optional<Event> ros_cloud(const mcap::Message& m, const std::string& where) {
-    RosCdr c(m.data);
-    ScanEvent s;
-    s.stamp_ns = c.header_stamp();
-    const auto height = c.get<std::uint32_t>(), width = c.get<std::uint32_t>();
-    struct Field {
-      std::string name;
-      std::uint32_t offset;
-      std::uint8_t datatype;
-    };
-    std::vector<Field> fields(std::min<std::uint32_t>(c.get<std::uint32_t>(), 64));
-    for (auto& f : fields) {
-      f.name = c.str();
-      f.offset = c.get<std::uint32_t>();
-      f.datatype = c.get<std::uint8_t>();
-      (void)c.get<std::uint32_t>();  // count
+  // T_rig_sensor for `topic` from /tf_static: the rig frame to the frame_id
+  // of the topic's first message; a warning (and nullopt: identity for a
+  // camera, no LiDAR) when the bag does not say.
+  std::optional<Eigen::Isometry3d> rig_pose(const TfTree& statics, std::size_t tf_static_messages,
+                                            const std::map<std::string, std::string>& frame_of_topic,
+                                            const std::string& topic, const std::string& what) {
+    const std::string& rig_frame = options_.ros2_rig_frame;
+    const bool camera = what == "T_rig_cam";
+    const std::string otherwise = camera ? what + " is the identity" : "the LiDAR is not in the calibration";
+    auto f = frame_of_topic.find(topic);
+    if (f == frame_of_topic.end() || f->second.empty()) {
+      warn(reader_->path() + ": " + topic + ": no header.frame_id in its first message; " + otherwise);
+      return std::nullopt;
     }
-    const bool big = c.get<std::uint8_t>() != 0;
-    const auto point_step = c.get<std::uint32_t>();
-    (void)c.get<std::uint32_t>();  // row_step
-    const auto data = c.bytes();
-    if (!c.ok()) return warn_none(where + ": malformed sensor_msgs/msg/PointCloud2 CDR; skipped");
-    if (big) return warn_none(where + ": big-endian point data is not supported; skipped");
-    const std::uint64_t n = static_cast<std::uint64_t>(height) * width;
-    // n > size / step, not n * step > size: height x width x point_step of a
-    // damaged message overflows 64 bits and passed the check.
-    if (point_step == 0 || n > data.size() / point_step) {
-      return warn_none(where + ": " + std::to_string(n) + " points of " + std::to_string(point_step) +
-                       " bytes do not fit in " + std::to_string(data.size()) + " data bytes; skipped");
+    if (f->second == TfTree::frame(rig_frame)) return Eigen::Isometry3d::Identity();
+    if (!tf_static_messages) {
+      warn(reader_->path() + ": no /tf_static in the first messages (ROS 2 bag): " + topic + " (frame '" +
+           f->second + "'): " + otherwise);
+      return std::nullopt;
     }
-    static const int kSize[9] = {0, 1, 1, 2, 2, 4, 4, 4, 8};
-    auto find = [&](std::initializer_list<const char*> names) -> const Field* {
-      for (const char* nm : names)
-        for (const auto& f : fields)
-          if (f.name == nm && f.datatype >= 1 && f.datatype <= 8 && f.offset + kSize[f.datatype] <= point_step)
-            return &f;
-      return nullptr;
-    };
-    auto value = [&](const Field& f, std::size_t k) -> double {
-      const std::uint8_t* p = data.data() + k * point_step + f.offset;
-      switch (f.datatype) {
-        case 1: return static_cast<std::int8_t>(*p);
-        case 2: return *p;
-        case 3: { std::int16_t v; std::memcpy(&v, p, 2); return v; }
-        case 4: { std::uint16_t v; std::memcpy(&v, p, 2); return v; }
-        case 5: { std::int32_t v; std::memcpy(&v, p, 4); return v; }
-        case 6: { std::uint32_t v; std::memcpy(&v, p, 4); return v; }
-        case 7: { float v; std::memcpy(&v, p, 4); return v; }
-        default: { double v; std::memcpy(&v, p, 8); return v; }
-      }
-    };
-    const Field *x = find({"x"}), *y = find({"y"}), *z = find({"z"});
-    if (!x || !y || !z) return warn_none(where + ": PointCloud2 without x, y, z fields; skipped");
-    const Field* in = find({"intensity", "reflectivity"});
-    const Field* ring = find({"ring"});
-    const Field* t_rel_s = find({"time"});        // float seconds since the sweep start (Velodyne)
-    const Field* t_rel_ns = find({"t"});          // uint32 ns since the sweep start (Ouster)
-    const Field* t_abs_s = find({"timestamp"});   // float64 absolute seconds (Hesai, Livox)
-    s.xyz.resize(3 * n);
-    if (in) s.intensity.resize(n);
-    if (ring) s.ring.resize(n);
-    if (t_rel_s || t_rel_ns || t_abs_s) s.time_offset_ns.resize(n);
-    for (std::size_t k = 0; k < n; ++k) {
-      s.xyz[3 * k] = static_cast<float>(value(*x, k));
-      s.xyz[3 * k + 1] = static_cast<float>(value(*y, k));
-      s.xyz[3 * k + 2] = static_cast<float>(value(*z, k));
-      if (in) s.intensity[k] = static_cast<float>(value(*in, k));
-      if (ring) s.ring[k] = static_cast<std::uint16_t>(value(*ring, k));
-      if (t_rel_s) s.time_offset_ns[k] = static_cast<std::int32_t>(std::llround(value(*t_rel_s, k) * 1e9));
-      else if (t_rel_ns) s.time_offset_ns[k] = static_cast<std::int32_t>(value(*t_rel_ns, k));
-      else if (t_abs_s) s.time_offset_ns[k] = static_cast<std::int32_t>(std::llround(value(*t_abs_s, k) * 1e9 - static_cast<double>(s.stamp_ns)));
+    auto T = statics.lookup(rig_frame, f->second);
+    if (!T) {
+      warn(reader_->path() + ": /tf_static has no transforms from the rig frame '" + rig_frame +
+           "' to '" + f->second + "' (frame of " + topic + "): " + otherwise);
     }
-    s.source = where;
-    return Event(std::move(s));
+    return T;
   }
 
   std::optional<Event> check_image(ImageEvent e) {

@@ -33,3 +33,9 @@ target_include_directories(test_ros2_dds PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(test_ros2_dds PRIVATE OMNISLAM_DEPLOY_DIR="${OMNISLAM_DEPLOY_DIR}")
 target_link_libraries(test_ros2_dds PRIVATE omnislam::msg_ros2 omnislam::transport GTest::gtest_main)
 gtest_discover_tests(test_ros2_dds PROPERTIES LABELS dds RUN_SERIAL TRUE TIMEOUT 120)
+
+# ROS 2 bags: T_rig_cam / T_rig_lidar from /tf_static (bags built in the test).
+add_executable(test_ros2_tf test_ros2_tf.cpp)
+target_include_directories(test_ros2_tf PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(test_ros2_tf PRIVATE omnislam::dataset GTest::gtest_main)
+gtest_discover_tests(test_ros2_tf PROPERTIES LABELS unit)
