@@ -39,3 +39,19 @@ add_executable(test_ros2_tf test_ros2_tf.cpp)
 target_include_directories(test_ros2_tf PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(test_ros2_tf PRIVATE omnislam::dataset GTest::gtest_main)
 gtest_discover_tests(test_ros2_tf PROPERTIES LABELS unit)
+
+# omnislam-ros2-bridge's message logic, in-process.
+add_executable(test_ros2_output test_ros2_output.cpp)
+target_include_directories(test_ros2_output PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(test_ros2_output PRIVATE omnislam::ros2_output GTest::gtest_main)
+gtest_discover_tests(test_ros2_output PROPERTIES LABELS unit)
+
+# omnislam-ros2-bridge as a process (Fast DDS), Cyclone subscribers of the
+# ROS 2 types (domain 201 or OMNISLAM_DOMAIN_ID + 1).
+add_executable(test_ros2_bridge test_ros2_bridge.cpp)
+target_include_directories(test_ros2_bridge PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(test_ros2_bridge PRIVATE OMNISLAM_DEPLOY_DIR="${OMNISLAM_DEPLOY_DIR}"
+  OMNISLAM_ROS2_BRIDGE="$<TARGET_FILE:omnislam-ros2-bridge>")
+target_link_libraries(test_ros2_bridge PRIVATE omnislam::ros2_output omnislam::transport GTest::gtest_main)
+add_dependencies(test_ros2_bridge omnislam-ros2-bridge)
+gtest_discover_tests(test_ros2_bridge PROPERTIES LABELS multiprocess RUN_SERIAL TRUE TIMEOUT 180)
