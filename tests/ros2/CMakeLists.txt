@@ -55,3 +55,21 @@ target_compile_definitions(test_ros2_bridge PRIVATE OMNISLAM_DEPLOY_DIR="${OMNIS
 target_link_libraries(test_ros2_bridge PRIVATE omnislam::ros2_output omnislam::transport GTest::gtest_main)
 add_dependencies(test_ros2_bridge omnislam-ros2-bridge)
 gtest_discover_tests(test_ros2_bridge PROPERTIES LABELS multiprocess RUN_SERIAL TRUE TIMEOUT 180)
+
+# ROS 2 sensor messages -> our events / messages (the input adapter's logic).
+add_executable(test_ros2_convert test_ros2_convert.cpp)
+target_include_directories(test_ros2_convert PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(test_ros2_convert PRIVATE omnislam::ros2_input GTest::gtest_main)
+gtest_discover_tests(test_ros2_convert PROPERTIES LABELS unit)
+
+# omnislam-ros2-input as a process (Cyclone) fed by a stand-in ROS 2 driver
+# (Fast DDS; domain 202 or OMNISLAM_DOMAIN_ID + 2).
+find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
+add_executable(test_ros2_input test_ros2_input.cpp)
+target_include_directories(test_ros2_input PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(test_ros2_input PRIVATE OMNISLAM_DEPLOY_DIR="${OMNISLAM_DEPLOY_DIR}"
+  OMNISLAM_ROS2_INPUT="$<TARGET_FILE:omnislam-ros2-input>")
+target_link_libraries(test_ros2_input PRIVATE omnislam::ros2_input omnislam::msg_rig omnislam::transport
+                      ${OpenCV_LIBS} GTest::gtest_main)
+add_dependencies(test_ros2_input omnislam-ros2-input)
+gtest_discover_tests(test_ros2_input PROPERTIES LABELS multiprocess RUN_SERIAL TRUE TIMEOUT 180)
