@@ -1,5 +1,6 @@
 #include "common/dataset/ros2_convert.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -47,6 +48,12 @@ Result<ImageEvent> image_event(const ros2::CompressedImage& m, const std::string
 }
 
 namespace {
+// double -> float without undefined behaviour: finite values beyond float's
+// range become +-FLT_MAX (NaN and infinities pass as they are).
+float to_float(double v) {
+  constexpr double hi = std::numeric_limits<float>::max();
+  return std::isfinite(v) ? static_cast<float>(std::min(hi, std::max(-hi, v))) : static_cast<float>(v);
+}
 std::int32_t clamp_i32(double v) {
   if (!std::isfinite(v)) return 0;
   constexpr double lo = std::numeric_limits<std::int32_t>::min(), hi = std::numeric_limits<std::int32_t>::max();
@@ -105,10 +112,10 @@ Result<ScanEvent> scan_event(const ros2::PointCloud2& m, const std::string& wher
   if (ring) s.ring.resize(n);
   if (t_rel_s || t_rel_ns || t_abs_s) s.time_offset_ns.resize(n);
   for (std::uint64_t k = 0; k < n; ++k) {
-    s.xyz[3 * k] = static_cast<float>(value(*x, k));
-    s.xyz[3 * k + 1] = static_cast<float>(value(*y, k));
-    s.xyz[3 * k + 2] = static_cast<float>(value(*z, k));
-    if (in) s.intensity[k] = static_cast<float>(value(*in, k));
+    s.xyz[3 * k] = to_float(value(*x, k));
+    s.xyz[3 * k + 1] = to_float(value(*y, k));
+    s.xyz[3 * k + 2] = to_float(value(*z, k));
+    if (in) s.intensity[k] = to_float(value(*in, k));
     if (ring) s.ring[k] = static_cast<std::uint16_t>(std::min(65535.0, std::max(0.0, value(*ring, k))));
     if (t_rel_s) s.time_offset_ns[k] = clamp_i32(value(*t_rel_s, k) * 1e9);
     else if (t_rel_ns) s.time_offset_ns[k] = clamp_i32(value(*t_rel_ns, k));

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 #include "common/camera/default_cameras.hpp"
 #include "common/camera/pinhole_radtan.hpp"
@@ -104,6 +105,13 @@ TEST(Ros2Convert, Float64PointsAndTheOtherTimeConventions) {
   // 1.7e9 + 0.0625 s is exact in float64 to ~0.2 us: 62.5 ms within 1 us.
   EXPECT_EQ(s->time_offset_ns[0], 0);
   EXPECT_NEAR(s->time_offset_ns[1], 62'500'000, 1000);
+
+  // A float64 beyond float's range is clamped, not undefined behaviour.
+  ros2::PointCloud2 far = c;
+  put<double>(far.data(), 0, 1e300);
+  auto sf = dataset::scan_event(far, "rt/hesai/points");
+  ASSERT_TRUE(sf.ok()) << sf.message();
+  EXPECT_EQ(sf->xyz[0], std::numeric_limits<float>::max());
 
   // Velodyne: float32 seconds since the sweep start.
   ros2::PointCloud2 v = c;
