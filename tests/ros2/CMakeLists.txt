@@ -48,12 +48,15 @@ gtest_discover_tests(test_ros2_output PROPERTIES LABELS unit)
 
 # omnislam-ros2-bridge as a process (Fast DDS), Cyclone subscribers of the
 # ROS 2 types (domain 201 or OMNISLAM_DOMAIN_ID + 1).
+# A plain C subscriber (Cyclone's C API, idlc types of idl/ros2/) of the bridge's output.
+add_executable(ros2_echo_c c_client/ros2_echo.c)
+target_link_libraries(ros2_echo_c PRIVATE omnislam::ros2_msgs_c)
 add_executable(test_ros2_bridge test_ros2_bridge.cpp)
 target_include_directories(test_ros2_bridge PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(test_ros2_bridge PRIVATE OMNISLAM_DEPLOY_DIR="${OMNISLAM_DEPLOY_DIR}"
-  OMNISLAM_ROS2_BRIDGE="$<TARGET_FILE:omnislam-ros2-bridge>")
+  OMNISLAM_ROS2_BRIDGE="$<TARGET_FILE:omnislam-ros2-bridge>" OMNISLAM_ROS2_ECHO_C="$<TARGET_FILE:ros2_echo_c>")
 target_link_libraries(test_ros2_bridge PRIVATE omnislam::ros2_output omnislam::transport GTest::gtest_main)
-add_dependencies(test_ros2_bridge omnislam-ros2-bridge)
+add_dependencies(test_ros2_bridge omnislam-ros2-bridge ros2_echo_c)
 gtest_discover_tests(test_ros2_bridge PROPERTIES LABELS multiprocess RUN_SERIAL TRUE TIMEOUT 180)
 
 # ROS 2 sensor messages -> our events / messages (the input adapter's logic).

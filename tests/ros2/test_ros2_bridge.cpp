@@ -1,12 +1,16 @@
-// omnislam-ros2-bridge as its own process (Fast DDS) and plain subscribers of
-// the ROS 2 types from the other vendor (Cyclone DDS) on rt/odom, rt/tf and
-// rt/omnislam/map with ROS 2's QoS, as ROS 2 nodes would see them: poses and
-// map points published here must come out equal to what Ros2Output computes
-// in-process from the same messages. Also --help and bad options.
+// omnislam-ros2-bridge as its own process (Fast DDS) and subscribers of the
+// ROS 2 types from the other vendor (Cyclone DDS) on rt/odom, rt/tf and
+// rt/omnislam/map with ROS 2's QoS, as ROS 2 nodes would see them: ours, and
+// two plain C clients (tests/ros2/c_client/ros2_echo.c: Cyclone's C API and
+// idlc's types from idl/ros2/, so Cyclone's own generated code decodes every
+// field). Poses and map points published here must come out equal to what
+// Ros2Output computes in-process from the same messages. Also --help and bad options.
 // Domain: 201, or OMNISLAM_DOMAIN_ID + 1 (tests/transport/loopback.hpp).
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdarg>
+#include <cstdio>
 #include <cmath>
 #include <filesystem>
 
@@ -47,6 +51,42 @@ msg::RigPose pose(int k, msg::TrackingState state) {
   return p;
 }
 
+// The lines tests/ros2/c_client/ros2_echo.c prints, made here from our
+// classes with the same format (%.17g: equal strings are equal values).
+std::string fmt(const char* f, ...) __attribute__((format(printf, 1, 2)));
+std::string fmt(const char* f, ...) {
+  char buf[512];
+  va_list ap;
+  va_start(ap, f);
+  std::vsnprintf(buf, sizeof buf, f, ap);
+  va_end(ap);
+  return buf;
+}
+std::string odom_line(const ros2::Odometry& o) {
+  const auto& p = o.pose().pose();
+  std::string s = fmt("odom %d %u %s %s %.17g %.17g %.17g %.17g %.17g %.17g %.17g", o.header().stamp().sec(),
+                      o.header().stamp().nanosec(), o.header().frame_id().c_str(), o.child_frame_id().c_str(),
+                      p.position().x(), p.position().y(), p.position().z(), p.orientation().x(), p.orientation().y(),
+                      p.orientation().z(), p.orientation().w());
+  for (double c : o.pose().covariance()) s += fmt(" %.17g", c);
+  for (double c : o.twist().covariance()) s += fmt(" %.17g", c);
+  return s;
+}
+std::string tf_line(const ros2::TFMessage& m) {
+  std::string s = fmt("tf %u", static_cast<unsigned>(m.transforms().size()));
+  for (const auto& t : m.transforms()) {
+    const auto& x = t.transform();
+    s += fmt(" %d %u %s %s %.17g %.17g %.17g %.17g %.17g %.17g %.17g", t.header().stamp().sec(),
+             t.header().stamp().nanosec(), t.header().frame_id().c_str(), t.child_frame_id().c_str(),
+             x.translation().x(), x.translation().y(), x.translation().z(), x.rotation().x(), x.rotation().y(),
+             x.rotation().z(), x.rotation().w());
+  }
+  return s;
+}
+bool has_line(const std::string& output, const std::string& line) {
+  return ("\n" + output).find("\n" + line + "\n") != std::string::npos;
+}
+
 std::string log_path(const std::string& name) {
   return (std::filesystem::path(::testing::TempDir()) / name).string();
 }
@@ -59,6 +99,14 @@ TEST(Ros2Bridge, PosesTfAndMapReachACycloneSubscriberOfTheRos2Types) {
                 "--base-frame", "base_link"},
                {}, log_path("omnislam_ros2_bridge.log"));
   ASSERT_TRUE(bridge.started()) << bridge.output();
+  // Two plain C subscribers (Cyclone C API, idlc types) beside ours.
+  // The domain as an argument: an inherited OMNISLAM_DOMAIN_ID would win over an added one.
+  const std::vector<std::string> c_env = {"CYCLONEDDS_URI=file://" + std::string(OMNISLAM_DEPLOY_DIR) +
+                                          "/cyclonedds/loopback.xml"};
+  Child c_odom({OMNISLAM_ROS2_ECHO_C, "odom", "rt/odom", "90", std::to_string(domain)}, c_env, log_path("omnislam_ros2_echo_odom.log"));
+  Child c_tf({OMNISLAM_ROS2_ECHO_C, "tf", "rt/tf", "90", std::to_string(domain)}, c_env, log_path("omnislam_ros2_echo_tf.log"));
+  ASSERT_TRUE(wait_for_output(c_odom, "ready", 30s)) << c_odom.output();
+  ASSERT_TRUE(wait_for_output(c_tf, "ready", 30s)) << c_tf.output();
   auto part = must(transport::create_participant(fixtures::loopback_config(transport::Backend::Cyclone, domain)));
   auto pose_pub = must(Publisher<msg::RigPose>::create(*part, topics::kRigPose, "state"));
   auto map_pub = must(Publisher<msg::MapPoints>::create(*part, topics::kMapPoints, "state"));
@@ -82,6 +130,11 @@ TEST(Ros2Bridge, PosesTfAndMapReachACycloneSubscriberOfTheRos2Types) {
     warm = odom_sub->wait_take(150ms).has_value();
   }
   ASSERT_TRUE(warm) << "no Odometry from the bridge in 15 s\n" << bridge.output();
+  // The C clients too must be past their first sample (the same volatile-reader start).
+  for (int i = 0; i < 100 && !(wait_for_output(c_odom, "\nodom ", 100ms) && wait_for_output(c_tf, "\ntf ", 100ms)); ++i)
+    ASSERT_TRUE(pose_pub->publish(pose(2000 + i, msg::TRACKING_METRIC)).ok());
+  ASSERT_TRUE(wait_for_output(c_odom, "\nodom ", 1s) && wait_for_output(c_tf, "\ntf ", 1s))
+      << c_odom.output() << c_tf.output();
   while (odom_sub->wait_take(300ms)) {}
   while (tf_sub->wait_take(100ms)) {}
 
@@ -109,6 +162,17 @@ TEST(Ros2Bridge, PosesTfAndMapReachACycloneSubscriberOfTheRos2Types) {
     EXPECT_TRUE(*got == expected_tf[i]) << "TFMessage " << i << " differs";
   }
   EXPECT_FALSE(odom_sub->wait_take(300ms).has_value()) << "more Odometry than poses";
+  // What the C clients decoded: the same values, every field.
+  // Wait for the last samples' lines ("... SEC NANOSEC odom base_link ..." in both formats).
+  const auto last_ns = std::to_string(expected_odom.back().header().stamp().nanosec());
+  (void)wait_for_output(c_odom, " " + last_ns + " odom base_link", 10s);
+  (void)wait_for_output(c_tf, " " + last_ns + " odom base_link", 10s);
+  c_odom.terminate();
+  c_tf.terminate();
+  (void)c_odom.wait(10s);
+  (void)c_tf.wait(10s);
+  for (const auto& o : expected_odom) EXPECT_TRUE(has_line(c_odom.output(), odom_line(o))) << odom_line(o) << "\n" << c_odom.output().substr(0, 2000);
+  for (const auto& t : expected_tf) EXPECT_TRUE(has_line(c_tf.output(), tf_line(t))) << tf_line(t);
 
   // The map: a snapshot then a delta; the cloud is the whole map each time.
   ros2bridge::Ros2Output map_reference{ros2bridge::OutputOptions{}};
