@@ -54,8 +54,10 @@ int main(int argc, char** argv) {
   app.add_option("--rig-name", rig_name, "RigCalibration.rig_name")->capture_default_str();
   app.add_option("--image", image_topics,
                  "ROS 2 image topic of camera 0, 1, ... (repeat; sensor_msgs/Image, or "
-                 "sensor_msgs/CompressedImage png/jpeg when the name ends in /compressed)")
-      ->required();
+                 "sensor_msgs/CompressedImage png/jpeg when the name ends in /compressed); "
+                 "also comma-separated in one value")
+      ->required()
+      ->delimiter(',');
   app.add_option("--cloud", cloud_topic, "ROS 2 sensor_msgs/PointCloud2 topic of the LiDAR (any field layout)");
   app.add_flag("--reliable", reliable,
                "subscribe reliable, keep last 10 (ROS 2 default QoS) instead of sensor data (best effort, keep last 5)");

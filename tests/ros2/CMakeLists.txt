@@ -76,3 +76,12 @@ target_link_libraries(test_ros2_input PRIVATE omnislam::ros2_input omnislam::msg
                       ${OpenCV_LIBS} GTest::gtest_main)
 add_dependencies(test_ros2_input omnislam-ros2-input)
 gtest_discover_tests(test_ros2_input PROPERTIES LABELS multiprocess RUN_SERIAL TRUE TIMEOUT 180)
+
+# deploy/launch/ros2-live.yaml expands as documented (omnislam-launch --dry-run).
+add_executable(test_ros2_launch test_ros2_launch.cpp)
+target_include_directories(test_ros2_launch PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(test_ros2_launch PRIVATE OMNISLAM_DEPLOY_DIR="${OMNISLAM_DEPLOY_DIR}"
+  OMNISLAM_LAUNCH_EXE="$<TARGET_FILE:omnislam-launch>")
+target_link_libraries(test_ros2_launch PRIVATE omnislam::camera GTest::gtest_main)
+add_dependencies(test_ros2_launch omnislam-launch)
+gtest_discover_tests(test_ros2_launch PROPERTIES LABELS multiprocess TIMEOUT 60)
