@@ -85,3 +85,15 @@ target_compile_definitions(test_ros2_launch PRIVATE OMNISLAM_DEPLOY_DIR="${OMNIS
 target_link_libraries(test_ros2_launch PRIVATE omnislam::camera GTest::gtest_main)
 add_dependencies(test_ros2_launch omnislam-launch)
 gtest_discover_tests(test_ros2_launch PROPERTIES LABELS multiprocess TIMEOUT 60)
+
+# The issue's round trip: a stand-in ROS 2 driver -> omnislam-ros2-input -> the
+# pipeline services == the in-process run, bit for bit (domain 203 or OMNISLAM_DOMAIN_ID + 3).
+add_executable(test_ros2_roundtrip test_ros2_roundtrip.cpp)
+target_include_directories(test_ros2_roundtrip PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(test_ros2_roundtrip PRIVATE OMNISLAM_DEPLOY_DIR="${OMNISLAM_DEPLOY_DIR}"
+  OMNISLAM_SIMULATE="$<TARGET_FILE:omnislam-simulate>" OMNISLAM_BIN="${CMAKE_BINARY_DIR}/bin")
+target_link_libraries(test_ros2_roundtrip PRIVATE omnislam::pipeline omnislam::image_wire omnislam::msg_ros2
+                      omnislam::transport omnislam::mcap GTest::gtest_main)
+add_dependencies(test_ros2_roundtrip omnislam-simulate omnislam-bin-links omnislam-ros2-input omnislam-tracker
+  omnislam-depth-registration omnislam-budget-manager omnislam-pose-optimiser)
+gtest_discover_tests(test_ros2_roundtrip PROPERTIES LABELS multiprocess RUN_SERIAL TRUE TIMEOUT 600)
