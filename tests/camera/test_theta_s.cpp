@@ -6,6 +6,8 @@
 //    calibration's own residual; a wrong formula or parameter order would not.
 #include <glob.h>
 
+#include <algorithm>
+
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -195,21 +197,67 @@ std::vector<double> fit_board(const Camera& cam, const std::vector<Eigen::Vector
   return r2;
 }
 
-double board_rms(const Camera& cam, int* images = nullptr) {
+// Per-image reprojection RMS (the definition docs/calibration.md gives and
+// omnislam-calibrate reports): the board pose of each image refined by
+// minimising the pixel error through the model (fit_board; Ceres LM over the
+// same corners gives the same numbers to 6 digits), RMS of the 2-D error
+// norm over the image's corners, sqrt(sum |e|^2 / n). "Overall" pools the
+// corners of the inlier images; an image whose RMS is above 3x the median
+// is an outlier frame and is reported apart.
+//
+// Issue #23 asked why this test reported 0.377 px (small-board DS) and
+// 0.442 px (DS) while an independent check found 0.156-0.163 px: the
+// definition and the pose fit are the same; the old number pooled every
+// image, and two front frames (front0018: board past 90 deg at the rim of
+// the image circle; front0060: board 16 cm from the lens) have 1.3 and
+// 1.9 px through Kalibr's DS (1.0 and 1.2 px through a DS fitted to these
+// frames themselves, so no intrinsics fix them: a residual growing column by
+// column along the board, not a lens model error). They dominate a pooled
+// RMS: without them it is 0.167 px (DS) and 0.169 px (small-board DS).
+struct BoardStats {
+  std::vector<double> image_rms;  // per image, px
+  double median_image_rms = 0;
+  double overall_rms = 0;         // inlier images pooled, px
+  double all_rms = 0;             // every image pooled, px
+  int images = 0, outliers = 0;
+};
+
+BoardStats board_stats(const Camera& cam) {
   const Views& v = front_views();
-  double sum = 0;
-  size_t count = 0;
-  int ok = 0;
+  BoardStats s;
+  std::vector<std::vector<double>> r2s;
   for (const auto& c : v.corners) {
-    const std::vector<double> r2 = fit_board(cam, c, v.board);
+    std::vector<double> r2 = fit_board(cam, c, v.board);
     if (r2.empty()) continue;
-    ++ok;
+    double sum = 0;
     for (double x : r2) sum += x;
-    count += r2.size();
+    s.image_rms.push_back(std::sqrt(sum / r2.size()));
+    r2s.push_back(std::move(r2));
   }
-  if (images) *images = ok;
-  return count ? std::sqrt(sum / count) : 1e9;
+  s.images = static_cast<int>(r2s.size());
+  if (r2s.empty()) return s;
+  std::vector<double> sorted = s.image_rms;
+  std::sort(sorted.begin(), sorted.end());
+  const size_t m = sorted.size();
+  s.median_image_rms = m % 2 ? sorted[m / 2] : 0.5 * (sorted[m / 2 - 1] + sorted[m / 2]);
+  double sum_in = 0, sum_all = 0;
+  size_t n_in = 0, n_all = 0;
+  for (size_t i = 0; i < r2s.size(); ++i) {
+    const bool inlier = s.image_rms[i] <= 3 * s.median_image_rms;
+    for (double x : r2s[i]) {
+      sum_all += x;
+      if (inlier) sum_in += x;
+    }
+    n_all += r2s[i].size();
+    if (inlier) n_in += r2s[i].size();
+    else ++s.outliers;
+  }
+  s.overall_rms = std::sqrt(sum_in / n_in);
+  s.all_rms = std::sqrt(sum_all / n_all);
+  return s;
 }
+
+double board_rms(const Camera& cam) { return board_stats(cam).overall_rms; }
 
 TEST(ThetaS, CheckerboardFitsEveryModelOfTheFrontLens) {
   OMNISLAM_NEEDS_TEST_DATA();
@@ -220,23 +268,29 @@ TEST(ThetaS, CheckerboardFitsEveryModelOfTheFrontLens) {
     Camera cam;
     double limit_px;
   };
-  // Kalibr's reported residual std is ~0.2 px per axis (RMS ~0.29 px) for the
-  // large board of another capture; these are small-board frames with SB
-  // corners, and a pose per image is fitted (6 dof per 40 corners).
+  // Measured overall RMS (inlier frames): 0.164-0.169 px for all five
+  // (omni-radtan also drops a third frame); limits ~2x.
+  // Kalibr reports a residual std of ~0.2 px per axis (0.29 px 2-D RMS) on
+  // its own large-board capture.
   const Entry entries[] = {
-      {"camodocal mei", camodocal("front"), 0.6},
-      {"kalibr smallboard ds", kalibr("kalibr_smallboard_ds-none_front.yaml"), 0.6},
-      {"kalibr ds", kalibr("kalibr_ds-none_front.yaml"), 0.8},
-      {"kalibr eucm", kalibr("kalibr_eucm-none_front.yaml"), 0.8},
-      {"kalibr omni-radtan", kalibr("kalibr_omni-radtan_front.yaml"), 0.8},
+      {"camodocal mei", camodocal("front"), 0.35},
+      {"kalibr smallboard ds", kalibr("kalibr_smallboard_ds-none_front.yaml"), 0.35},
+      {"kalibr ds", kalibr("kalibr_ds-none_front.yaml"), 0.35},
+      {"kalibr eucm", kalibr("kalibr_eucm-none_front.yaml"), 0.35},
+      {"kalibr omni-radtan", kalibr("kalibr_omni-radtan_front.yaml"), 0.35},
   };
   for (const Entry& e : entries) {
-    int images = 0;
-    const double rms = board_rms(e.cam, &images);
-    std::cout << "[theta_s] board fit, " << e.what << ": RMS " << rms << " px over " << images
-              << " images\n";
-    EXPECT_EQ(images, static_cast<int>(v.corners.size())) << e.what;
-    EXPECT_LT(rms, e.limit_px) << e.what;
+    const BoardStats s = board_stats(e.cam);
+    std::cout << "[theta_s] board fit, " << e.what << ": overall RMS " << s.overall_rms
+              << " px over " << s.images - s.outliers << " images (median per-image "
+              << s.median_image_rms << " px; " << s.outliers << " outlier frames; all "
+              << s.images << " images pooled " << s.all_rms << " px)\n";
+    EXPECT_EQ(s.images, static_cast<int>(v.corners.size())) << e.what;
+    EXPECT_LT(s.overall_rms, e.limit_px) << e.what;
+    // front0018 and front0060 (see above); a wrong calibration would make
+    // most frames outliers or none.
+    EXPECT_LE(s.outliers, 3) << e.what;
+    EXPECT_GE(s.outliers, 1) << e.what;
   }
 }
 
