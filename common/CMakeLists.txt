@@ -1,6 +1,7 @@
 # common/: types, camera models, geometry, config, transport interface.
 add_subdirectory(core)
 add_subdirectory(camera)
+add_subdirectory(calib)
 add_subdirectory(eval)
 add_subdirectory(geometry)
 add_subdirectory(image)
