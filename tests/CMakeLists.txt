@@ -18,6 +18,7 @@ set_tests_properties(test_data_setting PROPERTIES LABELS unit)
 
 add_subdirectory(core)
 add_subdirectory(camera)
+add_subdirectory(calib)
 add_subdirectory(eval)
 add_subdirectory(mcap)
 add_subdirectory(estimation)

@@ -1,10 +1,12 @@
 #include "common/calib/board.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
 #include <fmt/format.h>
 #include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
 
 namespace omnislam::calib {
 
@@ -71,6 +73,18 @@ BoardDetection detect_board(const cv::Mat& gray, const BoardSpec& board,
     d.reason = fmt::format("too little contrast: {:.1f} grey levels (limit {})", d.contrast,
                            options.min_contrast);
     return d;
+  }
+  if (options.subpix_refine) {
+    double spacing = 1e9;
+    for (int r = 0; r < board.rows; ++r)
+      for (int c = 0; c < board.cols; ++c) {
+        const cv::Point2f& p = pts[r * board.cols + c];
+        if (c + 1 < board.cols) spacing = std::min(spacing, double(cv::norm(p - pts[r * board.cols + c + 1])));
+        if (r + 1 < board.rows) spacing = std::min(spacing, double(cv::norm(p - pts[(r + 1) * board.cols + c])));
+      }
+    const int half = std::clamp(static_cast<int>(0.4 * spacing), 2, std::max(2, options.max_subpix_half_px));
+    cv::cornerSubPix(gray, pts, cv::Size(half, half), cv::Size(-1, -1),
+                     cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-5));
   }
   for (const auto& p : pts) d.corners_px.emplace_back(p.x, p.y);
   d.found = true;

@@ -3,8 +3,8 @@
 //   BoardSpec        inner corners cols x rows, square side in metres; the
 //                    board frame has its origin at the first inner corner,
 //                    x along a row (cols), y down the columns, z = 0.
-//   detect_board     findChessboardCornersSB (sub-pixel by construction;
-//                    EXHAUSTIVE | ACCURACY), then checks that reject a view
+//   detect_board     findChessboardCornersSB (EXHAUSTIVE | ACCURACY), then
+//                    optionally cv::cornerSubPix, then checks that reject a view
 //                    with a reason: no full board, corners touching the
 //                    image border (a partial board), edges too blurred
 //                    (estimateChessboardSharpness), too little contrast.
@@ -46,6 +46,10 @@ struct DetectOptions {
   /// Smallest difference between the average bright and dark levels along
   /// the board's edges (0-255 grey levels).
   double min_contrast = 20.0;
+  /// Refine SB's corners with cv::cornerSubPix, the half window
+  /// 0.4 x the shortest corner spacing, clamped to [2, max_subpix_half_px].
+  bool subpix_refine = false;
+  int max_subpix_half_px = 5;
 };
 
 struct BoardDetection {
