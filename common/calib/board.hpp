@@ -40,8 +40,8 @@ struct DetectOptions {
   /// partial board (px).
   double border_margin_px = 3.0;
   /// Largest average edge rise width (estimateChessboardSharpness, px)
-  /// accepted; wider edges are a blurred view. Sharp Theta S frames
-  /// measure 1.5-3.5 px.
+  /// accepted; wider edges are a blurred view. The Theta S frames measure
+  /// 1.4-3.9 px.
   double max_edge_width_px = 6.0;
   /// Smallest difference between the average bright and dark levels along
   /// the board's edges (0-255 grey levels).

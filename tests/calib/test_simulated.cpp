@@ -35,6 +35,8 @@ const Case kCases[] = {
      1.3, 0.2, 0.45, 0.5},
 };
 
+void PrintTo(const Case& c, std::ostream* os) { *os << c.model; }
+
 class Simulated : public ::testing::TestWithParam<Case> {};
 
 TEST_P(Simulated, RecoversItsOwnIntrinsics) {

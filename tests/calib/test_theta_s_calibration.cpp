@@ -53,6 +53,8 @@ struct Lens {
   double max_rms_px;     // ~2x our measured overall RMS
 };
 
+void PrintTo(const Lens& l, std::ostream* os) { *os << l.name; }
+
 class ThetaSCalibration : public ::testing::TestWithParam<Lens> {};
 
 TEST_P(ThetaSCalibration, OurFitsAreNoWorseThanKalibrsOnTheSameFrames) {
