@@ -8,6 +8,7 @@ add_library(omnislam_calib STATIC
   calibrate.cpp
   report.cpp
   image_folder.cpp
+  extrinsics.cpp
 )
 add_library(omnislam::calib ALIAS omnislam_calib)
 target_include_directories(omnislam_calib PUBLIC ${PROJECT_SOURCE_DIR} ${OpenCV_INCLUDE_DIRS})

@@ -6,6 +6,7 @@ add_executable(test_calib
   test_simulated.cpp
   test_theta_s_calibration.cpp
   test_bad_input.cpp
+  test_extrinsics.cpp
 )
 target_include_directories(test_calib PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(test_calib PRIVATE omnislam::calib omnislam::camera omnislam::test_data

@@ -2,6 +2,7 @@
 // checkerboard images, one folder per camera; --compare fits several models
 // on the same corners and prints them side by side. Every option and output
 // file: docs/calibration.md.
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -13,6 +14,7 @@
 #include <fmt/format.h>
 
 #include "common/calib/calibrate.hpp"
+#include "common/calib/extrinsics.hpp"
 #include "common/calib/image_folder.hpp"
 #include "common/calib/report.hpp"
 #include "common/camera/rig_io.hpp"
@@ -134,6 +136,16 @@ int run(const Arguments& a) {
     cams.push_back(std::move(*views));
   }
 
+  for (size_t c = 1; c < cams.size(); ++c) {
+    if (cams[c].files.size() != cams[0].files.size()) {
+      std::cerr << fmt::format(
+          "omnislam-calibrate: cam{}: {} has {} images, cam0's {} has {}: with several cameras the "
+          "k-th image (sorted by name) of every folder must be the same moment\n",
+          c, a.image_dirs[c], cams[c].files.size(), a.image_dirs[0], cams[0].files.size());
+      return 1;
+    }
+  }
+
   namespace fs = std::filesystem;
   std::error_code ec;
   fs::create_directories(a.out_dir, ec);
@@ -214,17 +226,57 @@ int run(const Arguments& a) {
       report += fmt::format("{} cam{}: corners cover {:.0f} % of the image ({})\n", models[m], c,
                             100 * covered, png);
     }
-    const Rig rig = rig_of(names, rs);
-    const std::string rig_path = (dir / "rig.yaml").string();
-    if (Status s = write_rig_yaml(rig, rig_path); !s) {
-      std::cerr << "omnislam-calibrate: " << s.message() << "\n";
-      return 1;
+    Rig rig = rig_of(names, rs);
+    // Extrinsics: every camera against cam0 over the moments both see the board.
+    auto moments_of = [&](size_t c) {
+      CameraCalibration cc{&cams[c].input, &results[m][c], {}};
+      for (const View& v : cams[c].input.views) {
+        const auto it = std::find(cams[c].files.begin(), cams[c].files.end(), v.name);
+        cc.moment.push_back(static_cast<int>(it - cams[c].files.begin()));
+      }
+      return cc;
+    };
+    bool extrinsics_ok = true;
+    for (size_t c = 1; c < cams.size(); ++c) {
+      auto e = calibrate_pair(moments_of(0), moments_of(c), a.fit.huber_px);
+      if (!e) {
+        report += fmt::format("{} cam{}: no extrinsics: {}\n", models[m], c, e.message());
+        extrinsics_ok = false;
+        continue;
+      }
+      rig.cameras[c].T_rig_cam = e->T_cam_i_cam_j;
+      const Eigen::Vector3d t = e->T_cam_i_cam_j.translation();
+      const Eigen::AngleAxisd aa(e->T_cam_i_cam_j.linear());
+      report += fmt::format(
+          "{} T_cam0_cam{}: t [{:.4f}, {:.4f}, {:.4f}] m, rotation {:.3f} deg about [{:.3f}, "
+          "{:.3f}, {:.3f}]; {} moments, RMS {:.3f} px (initial spread {:.2f} deg, {:.1f} mm)\n",
+          models[m], c, t.x(), t.y(), t.z(), aa.angle() * 180 / M_PI, aa.axis().x(), aa.axis().y(),
+          aa.axis().z(), e->moments, e->rms_px, e->spread_deg, e->spread_m * 1000);
     }
-    const std::string kalibr_path = (dir / "camchain.yaml").string();
-    if (Status s = write_kalibr_camchain(rig, kalibr_path); !s)
-      report += fmt::format("{}: no Kalibr camchain: {}\n", models[m], s.message());
-    else
-      report += fmt::format("{}: wrote {} and {}\n", models[m], rig_path, kalibr_path);
+    // Without every extrinsic, one file per camera (never a rig with a made-up pose).
+    std::vector<std::pair<Rig, std::string>> outputs;
+    if (extrinsics_ok) {
+      outputs.emplace_back(rig, "");
+    } else {
+      for (size_t c = 0; c < cams.size(); ++c) {
+        Rig one;
+        one.cameras.push_back(rig.cameras[c]);
+        one.cameras[0].T_rig_cam = Eigen::Isometry3d::Identity();
+        outputs.emplace_back(one, fmt::format("_cam{}", c));
+      }
+    }
+    for (const auto& [out_rig, suffix] : outputs) {
+      const std::string rig_path = (dir / ("rig" + suffix + ".yaml")).string();
+      if (Status s = write_rig_yaml(out_rig, rig_path); !s) {
+        std::cerr << "omnislam-calibrate: " << s.message() << "\n";
+        return 1;
+      }
+      const std::string kalibr_path = (dir / ("camchain" + suffix + ".yaml")).string();
+      if (Status s = write_kalibr_camchain(out_rig, kalibr_path); !s)
+        report += fmt::format("{}: no Kalibr camchain: {}\n", models[m], s.message());
+      else
+        report += fmt::format("{}: wrote {} and {}\n", models[m], rig_path, kalibr_path);
+    }
   }
   const std::string report_path = (fs::path(a.out_dir) / "report.txt").string();
   if (Status s = write_text(report_path, report); !s) {
@@ -244,7 +296,9 @@ int main(int argc, char** argv) {
       "images (docs/calibration.md)."};
   app.add_option("--images", a.image_dirs,
                  "folder of one camera's checkerboard images (*.png, *.jpg); repeat for more "
-                 "cameras (cam0, cam1, ... in this order)")
+                 "cameras (cam0, cam1, ... in this order): the k-th image (sorted by name) of "
+                 "every folder is one moment, and T_cam0_camI comes from the moments where both "
+                 "see the board")
       ->required()
       ->check(CLI::ExistingDirectory);
   app.add_option("--board", a.board, "inner corners of the checkerboard, COLSxROWS (e.g. 8x5)")
