@@ -350,6 +350,9 @@ int main(int argc, char** argv) {
                  "a board with a corner this close to the image border is rejected as partial, px")
       ->capture_default_str()
       ->check(cli::at_least(0));
+  app.add_flag("--subpix", a.detect.subpix_refine,
+               "refine the corners with cv::cornerSubPix (better on sharp rendered images, worse "
+               "on the Theta S frames; docs/calibration.md)");
   app.add_flag("--quiet", a.quiet, "no progress lines on stderr");
   if (auto rc = cli::parse(app, argc, argv)) return *rc;
   return run(a);
