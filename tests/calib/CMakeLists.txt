@@ -7,15 +7,21 @@ add_executable(test_calib
   test_theta_s_calibration.cpp
   test_bad_input.cpp
   test_extrinsics.cpp
-  test_cli.cpp
 )
 target_include_directories(test_calib PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(test_calib PRIVATE omnislam::calib omnislam::camera omnislam::test_data
   GTest::gtest_main opencv_core opencv_imgproc opencv_imgcodecs)
-target_compile_definitions(test_calib PRIVATE
-  OMNISLAM_CALIBRATE_BIN="$<TARGET_FILE:omnislam-calibrate>")
-add_dependencies(test_calib omnislam-calibrate)
 gtest_discover_tests(test_calib PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
+# omnislam-calibrate end to end (spawns the tool: not `unit`, as tests/tools).
+add_executable(test_calib_cli test_cli.cpp)
+target_include_directories(test_calib_cli PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(test_calib_cli PRIVATE omnislam::calib omnislam::camera
+  GTest::gtest_main opencv_core opencv_imgproc opencv_imgcodecs)
+target_compile_definitions(test_calib_cli PRIVATE
+  OMNISLAM_CALIBRATE_BIN="$<TARGET_FILE:omnislam-calibrate>")
+add_dependencies(test_calib_cli omnislam-calibrate)
+gtest_discover_tests(test_calib_cli PROPERTIES LABELS multiprocess TIMEOUT 120)
 
 # The CLI: --help, and bad options named with a clear message.
 add_test(NAME calibrate_cli.help COMMAND omnislam-calibrate --help)
