@@ -198,10 +198,12 @@ TEST(DepthSim, Ladybug5With32BeamLidarMatchesGroundTruth) {
   // Features with a depth discontinuity within 3 px: the ray takes the
   // surface of the LiDAR point nearest to it, so its depth is the truth at
   // the pixel or (within a LiDAR point of the silhouette) the other
-  // surface's. Measured (2026-12-18): 121 of 229 within 5 % of the truth,
-  // 114 the nearer surface's (before: the nearer surface always, 173 of 177).
+  // surface's. Measured (2026-12-18): x0.25 121 of 229 within 5 % of the
+  // truth, 114 the nearer surface's (before: the nearer surface always, 173
+  // of 177); full size 236 of 680, 446 the nearer (3 px is 4x nearer the
+  // silhouette there).
   if (st.edges >= 10) {
-    EXPECT_GE(st.edges_right, 0.4 * st.edges);
+    EXPECT_GE(st.edges_right, (OMNISLAM_DEPTH_SIM_FULL ? 0.25 : 0.4) * st.edges);
   }
 }
 
