@@ -36,7 +36,7 @@ struct QosProfile {
 
 /// Built-in profiles:
 /// - "sensor":      best effort, volatile, keep last 2 (images, scans: newest wins)
-/// - "state":       reliable, volatile, keep last 10 (features, depth, poses, quotas)
+/// - "state":       reliable, transient local, keep last 10 (features, depth, poses, quotas; a late-matched reader still gets them)
 /// - "calibration": reliable, transient local, keep last 1 (late joiners get it)
 /// - "stream":      reliable, volatile, keep all (lossless: lockstep replay, recording)
 /// - "health":      reliable, transient local, keep last 1 (last state of each service)
