@@ -62,6 +62,20 @@ std::optional<std::pair<std::uint32_t, std::uint32_t>> jpeg_size(std::span<const
   return std::nullopt;
 }
 
+bool identify_compressed(std::span<const std::uint8_t> bytes, ImageEvent* e) {
+  if (auto size = png_size(bytes)) {
+    e->encoding = "png";
+    e->width = size->first;
+    e->height = size->second;
+    return true;
+  }
+  if (bytes.size() >= 3 && bytes[0] == 0xFF && bytes[1] == 0xD8) {
+    e->encoding = "jpeg";
+    return true;
+  }
+  return false;
+}
+
 Status check_image_header(std::span<const std::uint8_t> bytes, const std::string& encoding) {
   std::optional<std::pair<std::uint32_t, std::uint32_t>> size;
   if (encoding == "png") {

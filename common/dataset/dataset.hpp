@@ -138,6 +138,11 @@ Result<std::unique_ptr<DatasetReader>> open_dataset(const std::string& path, Dat
 std::optional<std::pair<std::uint32_t, std::uint32_t>> png_size(std::span<const std::uint8_t> bytes);
 /// Width and height from a JPEG file's frame header (SOFn; nullopt when none).
 std::optional<std::pair<std::uint32_t, std::uint32_t>> jpeg_size(std::span<const std::uint8_t> bytes);
+/// Names compressed image bytes in `e` (the one test the file readers and
+/// ROS 2 CompressedImage use): a PNG sets encoding "png" and the size from its
+/// IHDR, a JPEG (SOI marker FF D8) encoding "jpeg" (size left as it is: known
+/// at decode). False for anything else (`e` unchanged).
+bool identify_compressed(std::span<const std::uint8_t> bytes, ImageEvent* e);
 
 /// The guard every decode of PNG / JPEG bytes runs first (the replayer, the
 /// in-process pipeline, the tracker): the size the header claims must be

@@ -49,14 +49,7 @@ std::optional<Event> ItemReader::load(const Item& item) {
     im.camera_index = item.camera_index;
     im.stamp_ns = item.stamp_ns;
     im.source = item.path;
-    const std::string ext = item.path.substr(item.path.find_last_of('.') + 1);
-    if (auto size = png_size(*bytes)) {
-      im.encoding = "png";
-      im.width = size->first;
-      im.height = size->second;
-    } else if (bytes->size() >= 3 && (*bytes)[0] == 0xFF && (*bytes)[1] == 0xD8) {
-      im.encoding = "jpeg";
-    } else {
+    if (!identify_compressed(*bytes, &im)) {
       warn(item.path + ": not a PNG or JPEG file (" + std::to_string(bytes->size()) +
            " bytes); skipped");
       return std::nullopt;

@@ -32,17 +32,9 @@ Result<ImageEvent> image_event(const ros2::Image& m, const std::string& where) {
 Result<ImageEvent> image_event(const ros2::CompressedImage& m, const std::string& where) {
   ImageEvent e;
   e.stamp_ns = ros2::stamp_ns(m.header().stamp());
-  const auto& d = m.data();
-  if (auto sz = png_size(d)) {
-    e.encoding = "png";
-    e.width = sz->first;
-    e.height = sz->second;
-  } else if (d.size() > 2 && d[0] == 0xFF && d[1] == 0xD8) {
-    e.encoding = "jpeg";
-  } else {
+  if (!identify_compressed(m.data(), &e))
     return fail(where + ": compressed image format '" + m.format() + "' is not png or jpeg");
-  }
-  e.data = d;
+  e.data = m.data();
   e.source = where;
   return e;
 }

@@ -426,8 +426,9 @@ FeatureDepth DepthRegistrar::estimate_once(const CameraView& view, const Eigen::
                                            double radius_rad) {
   FeatureDepth out;
   const DepthConfig& c = config_;
-  // The support: one range layer of the neighbourhood, [lo, hi) in by_range_.
-  std::size_t lo = 0, hi = 0;
+  // The support: one range layer of the neighbourhood, [lo, hi) in by_range_,
+  // holding the point nearest to the ray (at `nearest`).
+  std::size_t lo = 0, hi = 0, nearest = 0;
   // The other layers' point nearest to the ray: (angle relative to the
   // edge cone, range difference to the nearest point) for sigma_m.
   double other_ratio = 0, other_gap_m = 0;
@@ -455,7 +456,6 @@ FeatureDepth DepthRegistrar::estimate_once(const CameraView& view, const Eigen::
     // cone around the ray: then the ray runs along an occlusion edge (or
     // through foliage, or past a point the camera cannot see from where it
     // is) and which surface it meets is a guess: OCCLUSION_EDGE.
-    std::size_t nearest = 0;
     float nearest_chord2 = std::numeric_limits<float>::max();
     chord2_.resize(by_range_.size());
     for (std::size_t k = 0; k < by_range_.size(); ++k) {
@@ -524,21 +524,19 @@ FeatureDepth DepthRegistrar::estimate_once(const CameraView& view, const Eigen::
   const bool spread = r_max - r_min > std::max(c.max_spread_m, c.max_spread_rel * r_med);
   Stopwatch sw(&timing_.fit_s);
   points_.clear();
-  angle2_.clear();
   for (std::size_t k = lo; k < hi; ++k) {
     const std::uint32_t i = by_range_[k].second;
     points_.push_back((view.bearing[i] * view.range[i]).cast<double>());
-    angle2_.push_back(chord2_[k]);
   }
   // Seed the fit with the quarter of the points nearest the ray (at least
-  // min_support), and remember the nearest one.
+  // min_support); the squared chords of the support are chord2_[lo, hi).
+  const float* const chord2 = chord2_.data() + lo;
   seed_.assign(fg, 0);
-  const std::size_t nearest = static_cast<std::size_t>(std::min_element(angle2_.begin(), angle2_.end()) - angle2_.begin());
   {
-    angle2_sorted_.assign(angle2_.begin(), angle2_.end());
+    chord2_sorted_.assign(chord2, chord2 + fg);
     const std::size_t m = std::min(fg, std::max<std::size_t>(c.min_support, fg / 4)) - 1;
-    std::nth_element(angle2_sorted_.begin(), angle2_sorted_.begin() + m, angle2_sorted_.end());
-    for (std::size_t k = 0; k < fg; ++k) seed_[k] = angle2_[k] <= angle2_sorted_[m];
+    std::nth_element(chord2_sorted_.begin(), chord2_sorted_.begin() + m, chord2_sorted_.end());
+    for (std::size_t k = 0; k < fg; ++k) seed_[k] = chord2[k] <= chord2_sorted_[m];
   }
   PlaneFit fit;
   if (!fit_plane_robust(points_, seed_, &fit) || fit.inliers < c.min_support || fit.collinear) {
@@ -550,7 +548,7 @@ FeatureDepth DepthRegistrar::estimate_once(const CameraView& view, const Eigen::
   const RayHit hit = intersect(fit, b, c.range_noise_floor_m, c.bearing_sigma_rad);
   // The point nearest the ray must lie on the plane, else the ray meets
   // another surface than the one fitted (a corner or an edge).
-  if (!fit.inlier[nearest]) {
+  if (!fit.inlier[nearest - lo]) {
     out.status = DepthStatus::kPoorFit;
     return out;
   }

@@ -115,7 +115,7 @@ class DepthRegistrar {
   std::vector<std::uint32_t> neighbours_;
   std::vector<std::pair<float, std::uint32_t>> by_range_;
   std::vector<Eigen::Vector3d> points_;
-  std::vector<float> angle2_, angle2_sorted_, chord2_;
+  std::vector<float> chord2_, chord2_sorted_;
   std::vector<int> layer_;
   std::vector<std::uint8_t> seed_;
 };

@@ -286,22 +286,11 @@ std::string Trajectory::poses_in_frame(const std::string& world_frame) const {
   return live::poses_in_frame(last_stamp_ns_, world_frame, poses_);
 }
 
-void MapCloud::apply(const msg::MapPoints& m) {
-  if (m.full_snapshot()) points_.clear();
-  for (const auto& p : m.points()) {
-    points_[p.id()] = Point{static_cast<float>(p.p_world().x()), static_cast<float>(p.p_world().y()),
-                            static_cast<float>(p.p_world().z()), p.from_lidar()};
-  }
-  for (auto id : m.removed_ids()) points_.erase(id);
-  version_ = m.map_version();
-  stamp_ns_ = m.stamp_ns();
-}
-
 std::string MapCloud::point_cloud(const std::string& world_frame) const {
   constexpr std::size_t kStride = 16;
-  std::vector<std::uint8_t> data(points_.size() * kStride);
+  std::vector<std::uint8_t> data(map_.size() * kStride);
   std::size_t k = 0;
-  for (const auto& [id, p] : points_) {
+  for (const auto& [id, p] : map_.points()) {
     const float v[4] = {p.x, p.y, p.z, p.from_lidar ? 1.0f : 0.0f};
     std::memcpy(data.data() + k * kStride, v, sizeof v);  // little-endian host (x86-64, arm64)
     ++k;
@@ -312,7 +301,7 @@ std::string MapCloud::point_cloud(const std::string& world_frame) const {
   for (int i = 0; i < 4; ++i) fields.push_back({{"name", names[i]}, {"offset", 4 * i}, {"type", kFloat32}});
   msg::Transform identity;
   identity.rotation().w(1.0);
-  return json{{"timestamp", time_json(stamp_ns_)},
+  return json{{"timestamp", time_json(map_.stamp_ns())},
               {"frame_id", world_frame},
               {"pose", pose_json(identity)},
               {"point_stride", kStride},

@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/core/result.hpp"
+#include "common/msg/map_state.hpp"
 #include "common/msg/messages.hpp"
 
 namespace omnislam::live {
@@ -86,26 +87,20 @@ class Trajectory {
   std::vector<msg::Transform> poses_;
 };
 
-/// The map as MapPoints snapshots and deltas describe it.
+/// The map as MapPoints snapshots and deltas describe it (msg::MapState).
 class MapCloud {
  public:
   /// A full snapshot replaces the map; a delta updates/adds `points` and
   /// removes `removed_ids`.
-  void apply(const msg::MapPoints& m);
-  std::size_t size() const { return points_.size(); }
-  std::uint64_t version() const { return version_; }
+  void apply(const msg::MapPoints& m) { map_.apply(m); }
+  std::size_t size() const { return map_.size(); }
+  std::uint64_t version() const { return map_.version(); }
   /// foxglove.PointCloud in `world_frame`, identity pose, point_stride 16:
   /// x, y, z (FLOAT32, offsets 0, 4, 8) and from_lidar (FLOAT32 1 or 0, offset 12).
   std::string point_cloud(const std::string& world_frame) const;
 
  private:
-  struct Point {
-    float x, y, z;
-    bool from_lidar;
-  };
-  std::map<std::uint64_t, Point> points_;
-  std::uint64_t version_ = 0;
-  std::int64_t stamp_ns_ = 0;
+  msg::MapState map_;
 };
 
 /// Colours of the feature overlays (RGBA 0..1), by depth source.

@@ -27,10 +27,7 @@ using transport::Publisher;
 using transport::Subscriber;
 
 namespace {
-bool compressed(const std::string& topic) {
-  const std::string tail = "/compressed";
-  return topic.size() > tail.size() && topic.compare(topic.size() - tail.size(), tail.size(), tail) == 0;
-}
+bool compressed(const std::string& topic) { return topic != "/compressed" && topic.ends_with("/compressed"); }
 // One camera's input: either message type, taken from its subscriber.
 struct CameraInput {
   std::string ros_topic;

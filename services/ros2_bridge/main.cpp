@@ -81,7 +81,10 @@ int main(int argc, char** argv) {
   auto pose_sub = Subscriber<msg::RigPose>::create(part, topics::kRigPose, "state", pose_opts);
   Subscriber<msg::MapPoints>::Options map_opts;
   map_opts.queue_capacity = 256;  // deltas must not be lost: each one changes the map kept here
-  auto map_sub = Subscriber<msg::MapPoints>::create(part, topics::kMapPoints, "state", map_opts);
+  // --no-map: the map is neither read nor kept.
+  using MapSub = std::unique_ptr<Subscriber<msg::MapPoints>>;
+  auto map_sub = no_map ? Result<MapSub>(MapSub{})
+                        : Subscriber<msg::MapPoints>::create(part, topics::kMapPoints, "state", map_opts);
   for (const Status& s : {odom_pub ? ok_status() : Status(odom_pub.error()), tf_pub ? ok_status() : Status(tf_pub.error()),
                           map_pub ? ok_status() : Status(map_pub.error()), pose_sub ? ok_status() : Status(pose_sub.error()),
                           map_sub ? ok_status() : Status(map_sub.error())})
@@ -105,17 +108,17 @@ int main(int argc, char** argv) {
       if (!no_tf)
         if (auto t = node.tf(*pose)) report((*tf_pub)->publish(*t), "tf_out");
     }
-    while (auto m = (*map_sub)->take()) {
-      const auto cloud = node.map_cloud(*m);
-      if (!no_map) report((*map_pub)->publish(cloud), "map_out");
+    if (*map_sub) {
+      while (auto m = (*map_sub)->take()) report((*map_pub)->publish(node.map_cloud(*m)), "map_out");
+      // Lost map deltas leave the map kept here wrong until the next full snapshot: say so.
+      const auto mc = (*map_sub)->counters();
+      if (mc.dropped != last_map_drops) {
+        h.report_error("dropped " + std::to_string(mc.dropped - last_map_drops) + " " + topics::kMapPoints +
+                       " messages (too slow); the map may be incomplete until the next full snapshot");
+        last_map_drops = mc.dropped;
+      }
     }
-    // Lost map deltas leave the map kept here wrong until the next full snapshot: say so.
-    const auto pc = (*pose_sub)->counters(), mc = (*map_sub)->counters();
-    if (mc.dropped != last_map_drops) {
-      h.report_error("dropped " + std::to_string(mc.dropped - last_map_drops) + " " + topics::kMapPoints +
-                     " messages (too slow); the map may be incomplete until the next full snapshot");
-      last_map_drops = mc.dropped;
-    }
+    const auto pc = (*pose_sub)->counters();
     if (pc.dropped != last_pose_drops) {
       h.add("poses_dropped", pc.dropped - last_pose_drops);
       last_pose_drops = pc.dropped;

@@ -100,12 +100,8 @@ std::optional<ros2::TFMessage> Ros2Output::tf(const msg::RigPose& pose) const {
 }
 
 ros2::PointCloud2 Ros2Output::map_cloud(const msg::MapPoints& points) {
-  if (points.full_snapshot()) map_.clear();
-  for (auto id : points.removed_ids()) map_.erase(id);
-  for (const auto& p : points.points()) {
-    map_[p.id()] = MapPoint{static_cast<float>(p.p_world().x()), static_cast<float>(p.p_world().y()),
-                            static_cast<float>(p.p_world().z()), p.sigma_m()};
-  }
+  map_.apply(points);
+  constexpr std::uint32_t kStep = 16;  // x, y, z, sigma: float32 each
   ros2::PointCloud2 c;
   c.header(ros2::make_header(points.stamp_ns(), options_.map_frame));
   c.height(1);
@@ -120,13 +116,14 @@ ros2::PointCloud2 Ros2Output::map_cloud(const msg::MapPoints& points) {
     c.fields().push_back(f);
   }
   c.is_bigendian(false);
-  c.point_step(sizeof(MapPoint));
-  c.row_step(static_cast<std::uint32_t>(sizeof(MapPoint) * map_.size()));
-  std::vector<std::uint8_t> data(sizeof(MapPoint) * map_.size());
+  c.point_step(kStep);
+  c.row_step(static_cast<std::uint32_t>(kStep * map_.size()));
+  std::vector<std::uint8_t> data(kStep * map_.size());
   std::size_t at = 0;
-  for (const auto& [id, p] : map_) {
-    std::memcpy(data.data() + at, &p, sizeof(MapPoint));
-    at += sizeof(MapPoint);
+  for (const auto& [id, p] : map_.points()) {
+    const float v[4] = {p.x, p.y, p.z, p.sigma_m};
+    std::memcpy(data.data() + at, v, sizeof v);  // little-endian host (is_bigendian false)
+    at += kStep;
   }
   c.data(std::move(data));
   c.is_dense(true);

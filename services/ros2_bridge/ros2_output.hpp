@@ -14,11 +14,11 @@
 
 #include <array>
 #include <cstdint>
-#include <map>
 #include <optional>
 #include <string>
 
 #include "common/core/result.hpp"
+#include "common/msg/map_state.hpp"
 #include "common/msg/messages.hpp"
 #include "common/msg/ros2.hpp"
 
@@ -67,11 +67,8 @@ class Ros2Output {
   const OutputOptions& options() const { return options_; }
 
  private:
-  struct MapPoint {
-    float x, y, z, sigma_m;
-  };
   OutputOptions options_;
-  std::map<std::uint64_t, MapPoint> map_;  // id -> point
+  msg::MapState map_;
 };
 
 }  // namespace omnislam::ros2bridge
